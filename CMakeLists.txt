@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.16)
+project(UrbanTrench VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(UT_BUILD_EXTRACT "Build the trench-map extractor (needs GDAL and Boost)" ON)
+option(UT_BUILD_TOOLS "Build the offline GNSS tools: RINEX, replay, simulator, reports (needs Cairo)" ON)
+option(UT_BUILD_EXAMPLES "Build the integration examples" ON)
+option(UT_BUILD_TESTS "Build the tests" ON)
+option(UT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(UT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(UT_WERROR "Treat warnings in project code as errors" OFF)
+
+include(GNUInstallDirs)
+include(cmake/UtWarnings.cmake)
+
+if(UT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Where the real sample data lives; tests skip with a message where it is absent.
+set(UT_DATA_DIR "$ENV{UT_DATA_DIR}" CACHE PATH "Real sample data (default: ../shared/data beside the checkout)")
+if(NOT UT_DATA_DIR)
+  get_filename_component(UT_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+endif()
+
+add_subdirectory(sdk)
+if(UT_BUILD_EXTRACT AND EXISTS "${PROJECT_SOURCE_DIR}/extract/CMakeLists.txt")
+  add_subdirectory(extract)
+endif()
+if(UT_BUILD_TOOLS AND EXISTS "${PROJECT_SOURCE_DIR}/tools/CMakeLists.txt")
+  add_subdirectory(tools)
+endif()
+if(UT_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/examples/CMakeLists.txt")
+  add_subdirectory(examples)
+endif()
+if(UT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(UT_BUILD_BENCHMARKS AND EXISTS "${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt")
+  add_subdirectory(bench)
+endif()
+
+# Package config: find_package(UrbanTrench) -> UrbanTrench::sdk
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/UrbanTrenchConfig.cmake.in
+  "${PROJECT_BINARY_DIR}/UrbanTrenchConfig.cmake"
+  INSTALL_DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/UrbanTrench")
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/UrbanTrenchConfigVersion.cmake"
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/UrbanTrenchConfig.cmake"
+              "${PROJECT_BINARY_DIR}/UrbanTrenchConfigVersion.cmake"
+        DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/UrbanTrench")
+install(EXPORT UrbanTrenchTargets NAMESPACE UrbanTrench::
+        DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/UrbanTrench")
+install(DIRECTORY include/urbantrench DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+install(DIRECTORY schema/ DESTINATION "${CMAKE_INSTALL_DATADIR}/urbantrench/schema")

@@ -1,0 +1,49 @@
+-- UrbanTrench trench map, layout 1.0.
+-- A GeoPackage 1.3 file. The GeoPackage core tables (gpkg_spatial_ref_sys,
+-- gpkg_contents, gpkg_geometry_columns) and the R-tree index on ut_arcs.geom are
+-- created by the writer in the standard way; this file is the single source of the
+-- project's own tables, read by utrench-extract to create them and by the SDK to
+-- check them (every column named here must exist in a map the SDK opens).
+
+-- One row per road arc: a road line between two intersections (or profile changes).
+-- Left/right are relative to the arc's digitised direction (first vertex to last).
+CREATE TABLE ut_arcs (
+  fid               INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL,
+  geom              LINESTRING NOT NULL,        -- EPSG:4326, lon/lat, GeoPackage binary
+  arc_id            INTEGER NOT NULL UNIQUE,    -- stable id, also the SDK's ut_match.arc_id
+  source_id         INTEGER NOT NULL DEFAULT 0, -- source feature id (OSM way id), 0 if unknown
+  name              TEXT,                       -- street name, NULL if none
+  road_class        TEXT,                       -- e.g. OSM highway value
+  length_m          REAL NOT NULL CHECK (length_m > 0),
+  w_left_m          REAL NOT NULL CHECK (w_left_m > 0),
+  w_right_m         REAL NOT NULL CHECK (w_right_m > 0),
+  h_left_m          REAL NOT NULL CHECK (h_left_m >= 0),
+  h_right_m         REAL NOT NULL CHECK (h_right_m >= 0),
+  coverage_left     REAL NOT NULL CHECK (coverage_left BETWEEN 0 AND 1),  -- share of stations with a facade
+  coverage_right    REAL NOT NULL CHECK (coverage_right BETWEEN 0 AND 1),
+  w_left_spread_m   REAL NOT NULL CHECK (w_left_spread_m >= 0),  -- robust spread (scaled MAD) along the arc
+  w_right_spread_m  REAL NOT NULL CHECK (w_right_spread_m >= 0),
+  h_left_spread_m   REAL NOT NULL CHECK (h_left_spread_m >= 0),
+  h_right_spread_m  REAL NOT NULL CHECK (h_right_spread_m >= 0),
+  stations          INTEGER NOT NULL CHECK (stations >= 1),     -- casting stations along the arc
+  stations_left     INTEGER NOT NULL CHECK (stations_left >= 0),   -- stations that hit a left facade
+  stations_right    INTEGER NOT NULL CHECK (stations_right >= 0),
+  h_left_source     TEXT NOT NULL CHECK (h_left_source IN ('measured','levels','parts','default','none')),
+  h_right_source    TEXT NOT NULL CHECK (h_right_source IN ('measured','levels','parts','default','none'))
+);
+
+-- Key/value metadata about the map and how it was made.
+-- Required keys: layout_version_major, layout_version_minor, software_version,
+-- created_utc, metric_crs, and extraction parameters as param.<name>.
+CREATE TABLE ut_metadata (
+  key   TEXT PRIMARY KEY NOT NULL,
+  value TEXT NOT NULL
+);
+
+-- The input files the map was made from.
+CREATE TABLE ut_inputs (
+  path       TEXT NOT NULL,
+  role       TEXT NOT NULL,      -- 'osm', 'roads', 'buildings'
+  size_bytes INTEGER NOT NULL,
+  sha256     TEXT NOT NULL
+);

@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# ut_add_gtest(NAME SOURCES... [LIBS libs...]): one GoogleTest program, registered with ctest.
+function(ut_add_gtest name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES} ${ARG_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE urbantrench_sdk GTest::gtest GTest::gtest_main Threads::Threads ${ARG_LIBS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/sdk ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE UT_DATA_DIR="${UT_DATA_DIR}" UT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  ut_project_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "UT_DATA_DIR=${UT_DATA_DIR}")
+endfunction()
+
+# Each part of the project keeps its tests in a folder of its own with its own CMakeLists.txt.
+file(GLOB ut_test_dirs LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*")
+list(SORT ut_test_dirs)
+foreach(dir ${ut_test_dirs})
+  if(IS_DIRECTORY "${dir}" AND EXISTS "${dir}/CMakeLists.txt")
+    add_subdirectory("${dir}")
+  endif()
+endforeach()
