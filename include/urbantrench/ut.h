@@ -79,6 +79,7 @@ typedef enum ut_status {
     UT_ERR_SINGULAR_GEOMETRY = 307,       /* the normal matrix cannot be inverted */
     UT_ERR_NOT_CONVERGED = 308,           /* the iterations did not converge */
     UT_ERR_NO_MAP = 309,                  /* a map-based mode was requested on a solver without a map */
+    UT_ERR_SIGMA_NOT_POSITIVE = 310,      /* a satellite's sigma_m is <= 0 (NaN selects the weight model) */
 
     /* 9xx: internal */
     UT_ERR_OUT_OF_MEMORY = 900,
@@ -236,6 +237,352 @@ ut_status ut_map_match(const ut_map *map, double lat_deg, double lon_deg, double
  */
 ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, double heading_deg,
                             double max_distance_m, ut_match *matches, size_t capacity, size_t *count);
+
+/* ------------------------------------------------------------------------- */
+/* Solver                                                                    */
+/* ------------------------------------------------------------------------- */
+
+/*
+ * One epoch of pseudoranges in, one position per mode out. Four modes, all of them
+ * computable on every epoch:
+ *
+ *   UT_MODE_STANDARD       iterated weighted least squares (Gauss-Newton) on every
+ *                          satellite above the mask: the open-sky reference.
+ *   UT_MODE_LOS_ONLY       the same, on the satellites the trench classifies as LOS.
+ *   UT_MODE_CORRECTED      LOS satellites plus reflected ones, each modelled as a LOS
+ *                          signal from its IMAGE satellite (mirrored in the facade plane
+ *                          for one reflection, translated by both planes for two), so the
+ *                          correction follows the estimated position; blocked excluded.
+ *   UT_MODE_PROBABILISTIC  each satellite is LOS / one / two reflections (/ blocked) with
+ *                          probabilities; the solution is the probability-weighted mean of
+ *                          all 3^n hypothesis solutions, its covariance the mixture's.
+ *
+ * The map-based modes need a street: the epoch's street override when given, else
+ * ut_map_match() on the solver's map at the rough fix.
+ *
+ * Measurement model (every mode):
+ *   pseudorange = |S' - r| + c*dt(constellation) + T + I + e,
+ *   S' = the satellite's ECEF position at transmission rotated by the Earth's rotation
+ *   during the flight (Sagnac), mirrored in the facade planes for image rows;
+ *   T = Saastamoinen troposphere (standard atmosphere, 70 % humidity) unless the satellite
+ *   says tropo_corrected; I = GPS Klobuchar (scaled by (f_L1/f)^2 for GLONASS G1 and
+ *   BeiDou B1I) unless iono_corrected, when the configuration holds valid coefficients;
+ *   without them the satellite's variance grows by (iono_sigma_m * obliquity)^2 instead.
+ *   One clock unknown per constellation present among the used satellites.
+ *
+ * Weights (unless the satellite carries its own sigma_m):
+ *   sigma^2 = sigma0_m^2 / max(sin el, sin min_weight_elevation)^2
+ *             * 10^(clamp(cn0_ref_dbhz - cn0, 0, cn0_max_penalty_db) / 10)
+ *   (a C/N0 above the reference, or an unknown one, costs nothing). Elevation and azimuth
+ *   for the mask, the weights and the atmosphere are taken at the rough fix, so the rough
+ *   fix should be within a few kilometres of the truth.
+ *
+ * Probabilistic model (trench-model.md section 3). With el01 = el_los_deg and
+ * el12 = el_one_reflection_deg from ut_classify() at the current estimate:
+ *   S(x; c, w) = clamp((x - c)/w + 1/2, 0, 1)           (UT_PROB_RAMP), or
+ *   S(x; c, w) = Phi((x - c)/w), w from the arc's spreads (UT_PROB_NORMAL_CDF)
+ *   P0 = S(el; el01, w01),  P2 = (1 - P0)(1 - S(el; el12, w12)),  P1 = 1 - P0 - P2.
+ * A satellite the deterministic model calls BLOCKED keeps P0 and puts the rest, 1 - P0,
+ * on a BLOCKED state ("NLOS of unknown path"): its row stays, its range is corrected by
+ * blocked_extra_path_mean_m and the state carries blocked_extra_path_sigma_m^2 of variance.
+ * Each reflected state also carries the variance of its extra path from the facade
+ * spreads and the lateral position uncertainty. With prob_deweight set, every satellite
+ * is weighted by 1/(sigma^2 + Var(correction)), the same weight in every hypothesis, so
+ * uncertain satellites count less and the closed form stays exact.
+ * Closed form (UT_MIXTURE_CLOSED_FORM, default): one linearisation shared by all
+ * hypotheses (each satellite's row is its probability-weighted mean row), iterated to
+ * convergence: x = x0 - K E[Delta], Cov = K diag(sigma^2 + Var Delta) K^T, O(n).
+ * Enumeration (UT_MIXTURE_ENUMERATION): every hypothesis with non-zero weight is solved
+ * with its own rows (image rows per state) from the closed-form point; subtrees lighter
+ * than prune_weight, and everything after max_hypotheses, are dropped and their mass
+ * reported; the weights of the rest are renormalised.
+ *
+ * Integrity (trench-model.md section 4), on each mode's covariance C rotated to ENU:
+ *   HPL = k_hpl * sqrt((C_EE + C_NN)/2 + sqrt(((C_EE - C_NN)/2)^2 + C_EN^2)), VPL = k_vpl * sqrt(C_UU)
+ *   UTPL_3D = k_utpl * sqrt(lambda_max(Sigma)), UTPL_H = k_utpl * sqrt(lambda_max(Sigma_EN)),
+ *   UTPL_V = k_utpl * sqrt(Sigma_UU), with Sigma the total covariance of the hypothesis
+ *   mixture, sum_h w_h [P_h + (x_h - xbar)(x_h - xbar)^T] (for the single-hypothesis modes
+ *   Sigma = C). HPL/VPL always use the open-sky WLS covariance of the mode's own rows.
+ */
+
+#define UT_MAX_SATELLITES 64
+
+/** GNSS constellations. Values outside this list are rejected (UT_ERR_UNKNOWN_CONSTELLATION). */
+typedef enum ut_constellation {
+    UT_CONSTELLATION_GPS = 0,
+    UT_CONSTELLATION_GLONASS = 1,
+    UT_CONSTELLATION_GALILEO = 2,
+    UT_CONSTELLATION_BEIDOU = 3,
+    UT_CONSTELLATION_QZSS = 4
+} ut_constellation;
+#define UT_NUM_CONSTELLATIONS 5
+
+/** Solution modes; a configuration selects them with a bitmask of UT_MODE_BIT(mode). */
+typedef enum ut_mode {
+    UT_MODE_STANDARD = 0,
+    UT_MODE_LOS_ONLY = 1,
+    UT_MODE_CORRECTED = 2,
+    UT_MODE_PROBABILISTIC = 3
+} ut_mode;
+#define UT_NUM_MODES 4
+#define UT_MODE_BIT(mode) (1u << (unsigned)(mode))
+#define UT_MODES_ALL 0xFu
+
+/** How P0/P1/P2 depend on the elevation around the trench's boundaries. */
+typedef enum ut_prob_form {
+    UT_PROB_RAMP = 0,      /* linear ramps of configured widths (deg) */
+    UT_PROB_NORMAL_CDF = 1 /* normal CDF, width from the arc's spreads + lateral uncertainty */
+} ut_prob_form;
+
+/** How the probabilistic mode averages the hypotheses. */
+typedef enum ut_mixture_method {
+    UT_MIXTURE_CLOSED_FORM = 0, /* O(n), one shared linearisation */
+    UT_MIXTURE_ENUMERATION = 1  /* every hypothesis with its own rows, pruned by mass */
+} ut_mixture_method;
+
+typedef struct ut_solver_config {
+    unsigned modes;                   /* bitmask of UT_MODE_BIT(); non-zero, <= UT_MODES_ALL. Default all */
+    double elevation_mask_deg;        /* [0, 90). Default 5 */
+    double sigma0_m;                  /* zenith pseudorange sigma at good C/N0, > 0. Default 3 */
+    double min_weight_elevation_deg;  /* floor of the elevation in the weight, (0, 90]. Default 5 */
+    double cn0_ref_dbhz;              /* C/N0 at which the weight stops improving, finite. Default 45 */
+    double cn0_max_penalty_db;        /* cap of the C/N0 variance penalty, [0, 60]. Default 20 */
+    double iono_sigma_m;              /* zenith sigma of an uncorrected ionosphere, >= 0. Default 5 */
+    int klobuchar_valid;              /* non-zero: the alpha/beta below are the broadcast ones */
+    double klobuchar_alpha[4];        /* s, s/semicircle, s/semicircle^2, s/semicircle^3 */
+    double klobuchar_beta[4];         /* s, s/semicircle, ... */
+    int max_iterations;               /* Gauss-Newton iterations per mode, [1, 100]. Default 20 */
+    double convergence_m;             /* stop when the step is below this, (0, 10]. Default 1e-4 */
+    int reclassify_iterations;        /* iterations during which the classification follows the
+                                         estimate (then frozen, so the iteration settles), [0, 100].
+                                         Default 5 */
+    double antenna_height_m;          /* antenna above the road, [0, 10]. Default 1.5 */
+    double match_radius_m;            /* search radius of ut_map_match(), > 0. Default 30 */
+    ut_prob_form prob_form;           /* Default UT_PROB_RAMP */
+    double ramp_width_los_deg;        /* w01 of the ramp around el01, > 0. Default 4 */
+    double ramp_width_reflection_deg; /* w12 of the ramp around el12, > 0. Default 4 */
+    double cdf_min_sigma_deg;         /* floor of the CDF widths, > 0. Default 0.5 */
+    double lateral_sigma_m;           /* lateral position uncertainty added to the solution's, >= 0.
+                                         Default 1 */
+    double blocked_extra_path_mean_m; /* range correction of the BLOCKED state, >= 0. Default 10 */
+    double blocked_extra_path_sigma_m;/* its sigma, > 0. Default 20 */
+    int prob_deweight;                /* non-zero: weight 1/(sigma^2 + Var correction). Default 1 */
+    ut_mixture_method mixture;        /* Default UT_MIXTURE_CLOSED_FORM */
+    double prune_weight;              /* enumeration: drop subtrees lighter than this, [0, 1). Default 1e-9 */
+    uint64_t max_hypotheses;          /* enumeration: at most this many solved, >= 1. Default 200000 */
+    double k_hpl;                     /* > 0. Default 6.18 */
+    double k_vpl;                     /* > 0. Default 5.33 */
+    double k_utpl;                    /* > 0. Default 6.18 */
+    double street_azimuth_sigma_deg;  /* reported as the environment bearing uncertainty, >= 0. Default 5 */
+} ut_solver_config;
+
+/** The defaults listed above. Never fails. */
+ut_solver_config ut_solver_config_default(void);
+
+/** A solver: the configuration, an optional map and the workspace of ut_solve(). Opaque. */
+typedef struct ut_solver ut_solver;
+
+/**
+ * Creates a solver; the only allocation of the solve path happens here.
+ *
+ *  config      copied; NULL means ut_solver_config_default().
+ *  map         optional (NULL: map-based modes need the epoch's street override). Not
+ *              owned: it must outlive the solver.
+ *  solver      receives the handle (NULL on failure); free it with ut_solver_destroy().
+ *
+ * Returns UT_OK, or UT_ERR_NULL_ARGUMENT (solver NULL), UT_ERR_INVALID_CONFIG (a field
+ * outside its range, or a NaN), UT_ERR_OUT_OF_MEMORY.
+ * Threads: one solver per thread (ut_solve writes the solver's workspace).
+ */
+ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut_solver **solver);
+
+/** Destroys a solver; NULL is accepted and ignored. */
+void ut_solver_destroy(ut_solver *solver);
+
+/** One tracked satellite of an epoch. */
+typedef struct ut_satellite_obs {
+    ut_constellation constellation;
+    int prn;                /* satellite number within its constellation, 1..255 not checked */
+    double sat_ecef_m[3];   /* satellite position at transmission time (WGS84 ECEF, m), its
+                               distance from the Earth's centre in [1e7, 5e7] m */
+    double pseudorange_m;   /* with the satellite clock (and group delay) already removed, finite */
+    double sigma_m;         /* the caller's sigma, > 0; NaN: the solver's weight model */
+    double cn0_dbhz;        /* NaN when unknown */
+    int iono_corrected;     /* non-zero: the ionosphere is already removed from pseudorange_m */
+    int tropo_corrected;    /* non-zero: the troposphere is already removed */
+} ut_satellite_obs;
+
+/** One epoch; caller-owned, fixed capacity. */
+typedef struct ut_epoch {
+    int gps_week;            /* >= 0 */
+    double tow_s;            /* time of week of reception, [0, 604800) */
+    double rough_lat_deg;    /* rough fix: starting point, mask, weights, map matching */
+    double rough_lon_deg;
+    double rough_height_m;   /* within 100 km of the ellipsoid */
+    double heading_deg;      /* direction of travel, clockwise from north; NaN when unknown */
+    size_t num_satellites;   /* <= UT_MAX_SATELLITES */
+    ut_satellite_obs sats[UT_MAX_SATELLITES];
+    /* Non-zero: use street_override instead of ut_map_match() (tests, simulator, replay,
+       callers weighing candidate arcs). Fields read: trench, street_azimuth_deg, and
+       matched_lat_deg/matched_lon_deg = a point of the street axis (the facades are the
+       vertical planes parallel to the axis at w_left_m/w_right_m from it), the four
+       *_spread_m (>= 0; they set the CDF widths and the extra-path variances). The others
+       are copied to the result untouched. */
+    int use_street_override;
+    ut_match street_override;
+} ut_epoch;
+
+/** What a mode did with a satellite. */
+typedef enum ut_sat_use {
+    UT_SAT_USED = 0,                 /* a LOS row */
+    UT_SAT_USED_IMAGE = 1,           /* corrected mode: a row from the image satellite */
+    UT_SAT_USED_MIXTURE = 2,         /* probabilistic mode: a row averaged over its states */
+    UT_SAT_EXCLUDED_BELOW_MASK = 3,  /* elevation at the rough fix below elevation_mask_deg */
+    UT_SAT_EXCLUDED_REFLECTED = 4,   /* LOS-only mode: classified as one or two reflections */
+    UT_SAT_EXCLUDED_BLOCKED = 5,     /* LOS-only and corrected modes: classified as blocked */
+    UT_SAT_NOT_SOLVED = 6            /* the mode did not run or failed */
+} ut_sat_use;
+
+/** A facade plane at the reflection: a point on it and the plane's facing direction. */
+typedef struct ut_facade {
+    int valid;          /* 0 when the satellite has no modelled reflection */
+    double lat_deg;     /* the last bounce point of the reflected path */
+    double lon_deg;
+    double height_m;    /* ellipsoidal */
+    double azimuth_deg; /* the direction the facade faces (its normal, pointing into the street), [0, 360) */
+} ut_facade;
+
+typedef struct ut_sat_result {
+    ut_constellation constellation;
+    int prn;
+    double azimuth_deg;          /* at the report position (see ut_result), [0, 360) */
+    double elevation_deg;
+    double sigma_m;              /* measurement sigma used (weight model or the caller's) */
+    ut_sat_use use[UT_NUM_MODES];
+    /* Street quantities at the report position; meaningful when ut_result.has_street. */
+    ut_classification classification; /* deterministic (ut_classify) */
+    double prob_los;             /* P0 */
+    double prob_one_reflection;  /* P1 */
+    double prob_two_reflections; /* P2 */
+    double prob_blocked;         /* mass of the BLOCKED state; P0+P1+P2+prob_blocked = 1 */
+    double expected_extra_path_m;/* E[Delta] over the states (m, >= 0) */
+    double extra_path_sigma_m;   /* sqrt(Var Delta), including the within-state variances */
+    ut_facade reflecting_facade; /* of the deterministic path (last bounce) */
+} ut_sat_result;
+
+typedef struct ut_solution {
+    ut_status status;            /* UT_OK, or why this mode has no solution (then the rest is NaN) */
+    double ecef_m[3];
+    double lat_deg, lon_deg, height_m;
+    double cov_ecef_m2[3][3];    /* the mode's covariance (probabilistic: the mixture's total one) */
+    double cov_enu_m2[3][3];     /* the same in East-North-Up at the solution */
+    double clock_m[UT_NUM_CONSTELLATIONS]; /* receiver clock times c per constellation; NaN if absent */
+    int num_used;                /* satellites with a row */
+    int iterations;              /* Gauss-Newton iterations */
+    double hpl_m, vpl_m;         /* standard (open sky) protection levels */
+    double utpl_3d_m, utpl_h_m, utpl_v_m;
+} ut_solution;
+
+typedef struct ut_result {
+    int gps_week;
+    double tow_s;
+    ut_solution solutions[UT_NUM_MODES]; /* indexed by ut_mode; status UT_ERR_INVALID_MODE when
+                                            the mode was not requested */
+    int has_street;               /* the street below is valid */
+    int street_from_override;     /* it came from the epoch's override, not ut_map_match() */
+    ut_match street;              /* the arc used and the match */
+    /* Report position of the per-satellite street quantities: the first mode solved of
+       PROBABILISTIC, CORRECTED, LOS_ONLY, STANDARD; the rough fix if none. */
+    ut_mode report_mode;
+    size_t num_satellites;        /* = the epoch's, in the same order */
+    ut_sat_result sats[UT_MAX_SATELLITES];
+    uint64_t hypotheses_evaluated;     /* probabilistic: hypotheses solved (closed form: 0) */
+    double probability_mass_dropped;   /* enumeration: pruned mass, [0, 1] */
+} ut_result;
+
+/**
+ * Solves one epoch in every mode the configuration requests.
+ *
+ * Input checks, in this order, each failing the whole epoch (every requested mode gets the
+ * same status, nothing else is meaningful): UT_ERR_NULL_ARGUMENT (any pointer NULL),
+ * UT_ERR_TOO_MANY_SATELLITES (num_satellites > UT_MAX_SATELLITES), UT_ERR_NOT_FINITE
+ * (a NaN/inf in the rough fix, a satellite position or pseudorange, a finite-required field of
+ * the override, or an infinite heading/sigma/C/N0), UT_ERR_LATITUDE_OUT_OF_RANGE,
+ * UT_ERR_POSITION_NOT_NEAR_EARTH (rough height beyond +-100 km), UT_ERR_UNKNOWN_CONSTELLATION,
+ * UT_ERR_SIGMA_NOT_POSITIVE, UT_ERR_SATELLITE_NOT_IN_ORBIT, UT_ERR_DUPLICATE_SATELLITE,
+ * UT_ERR_WIDTH_NOT_POSITIVE / UT_ERR_HEIGHT_NEGATIVE (override trench), UT_ERR_TOO_FEW_SATELLITES
+ * (fewer than 4 satellites in the epoch), UT_ERR_ALL_BELOW_HORIZON (none above the mask).
+ *
+ * Then each requested mode runs on its own and gets its own status: UT_OK,
+ * UT_ERR_TOO_FEW_SATELLITES (fewer used satellites than unknowns: 3 + one clock per
+ * constellation), UT_ERR_NO_MAP (map-based mode, no map and no override), UT_ERR_MAP_MISMATCH
+ * (map attached, no arc within match_radius_m, no override), UT_ERR_SINGULAR_GEOMETRY,
+ * UT_ERR_NOT_CONVERGED, UT_ERR_POSITION_NOT_NEAR_EARTH (the solution left the Earth).
+ *
+ * Returns UT_OK when every requested mode solved; otherwise the input status, or the status
+ * of the first failed mode in the order STANDARD, LOS_ONLY, CORRECTED, PROBABILISTIC; *result
+ * is filled in every case except UT_ERR_NULL_ARGUMENT, so check each solution's status.
+ * UT_ERR_INTERNAL if an unexpected error was caught. Allocates nothing.
+ *
+ * Example:
+ *     ut_solver *s; ut_solver_create(NULL, map, &s);
+ *     static ut_epoch e; static ut_result r;  (fill e.sats[0..n) from the receiver)
+ *     if (ut_solve(s, &e, &r), r.solutions[UT_MODE_PROBABILISTIC].status == UT_OK)
+ *         use(r.solutions[UT_MODE_PROBABILISTIC].lat_deg, ..., r.solutions[UT_MODE_PROBABILISTIC].utpl_h_m);
+ */
+ut_status ut_solve(ut_solver *solver, const ut_epoch *epoch, ut_result *result);
+
+/*
+ * The result in the shape of Android's GNSS HAL measurement corrections
+ * (hardware/interfaces/gnss measurement_corrections: MeasurementCorrections and
+ * SingleSatCorrection), for a platform that feeds them to its GNSS chip.
+ */
+#define UT_GNSS_HAS_SAT_IS_LOS_PROBABILITY 0x0001u
+#define UT_GNSS_HAS_EXCESS_PATH_LENGTH 0x0002u
+#define UT_GNSS_HAS_EXCESS_PATH_LENGTH_UNC 0x0004u
+#define UT_GNSS_HAS_REFLECTING_PLANE 0x0008u
+
+typedef struct ut_gnss_reflecting_plane {
+    double latitude_degrees;
+    double longitude_degrees;
+    double altitude_meters;   /* ellipsoidal */
+    double azimuth_degrees;   /* the facade's facing direction, clockwise from north */
+} ut_gnss_reflecting_plane;
+
+typedef struct ut_gnss_single_sat_correction {
+    unsigned single_sat_correction_flags; /* UT_GNSS_HAS_* */
+    ut_constellation constellation;
+    int svid;
+    double prob_sat_is_los;                       /* P0, [0, 1] */
+    double excess_path_length_meters;             /* E[Delta] */
+    double excess_path_length_uncertainty_meters; /* sqrt(Var Delta) */
+    ut_gnss_reflecting_plane reflecting_plane;    /* when HAS_REFLECTING_PLANE */
+} ut_gnss_single_sat_correction;
+
+typedef struct ut_gnss_measurement_corrections {
+    double latitude_degrees;
+    double longitude_degrees;
+    double altitude_meters;
+    double horizontal_position_uncertainty_meters; /* sqrt of the largest EN eigenvalue (1 sigma) */
+    double vertical_position_uncertainty_meters;   /* sqrt(C_UU) */
+    uint64_t toa_gps_nanoseconds_of_week;
+    int has_environment_bearing;
+    double environment_bearing_degrees;             /* the street axis, [0, 360) */
+    double environment_bearing_uncertainty_degrees; /* config street_azimuth_sigma_deg */
+    size_t num_satellites;                          /* only satellites above the mask */
+    ut_gnss_single_sat_correction sats[UT_MAX_SATELLITES];
+} ut_gnss_measurement_corrections;
+
+/**
+ * Fills *out from a result: the position of `mode` (its solution must be UT_OK), the street
+ * bearing, and per satellite above the mask P0, E[Delta], sqrt(Var Delta) and the facade of
+ * the deterministic reflection. Without a street only the position is filled (flags 0).
+ *
+ * Returns UT_OK, UT_ERR_NULL_ARGUMENT, UT_ERR_INVALID_MODE (mode outside ut_mode), or the
+ * mode's own failure status. Allocates nothing.
+ */
+ut_status ut_result_to_measurement_corrections(const ut_result *result, ut_mode mode,
+                                               ut_gnss_measurement_corrections *out);
 
 #ifdef __cplusplus
 }
