@@ -64,8 +64,10 @@ write_basic_package_version_file("${PROJECT_BINARY_DIR}/UrbanTrenchConfigVersion
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMajorVersion)
 install(FILES "${PROJECT_BINARY_DIR}/UrbanTrenchConfig.cmake"
               "${PROJECT_BINARY_DIR}/UrbanTrenchConfigVersion.cmake"
-        DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/UrbanTrench")
+        DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/UrbanTrench" COMPONENT sdk)
+# The SDK's export set holds only the SDK; other parts (extract) export their own
+# sets, which the package config includes when they are installed.
 install(EXPORT UrbanTrenchTargets NAMESPACE UrbanTrench::
-        DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/UrbanTrench")
-install(DIRECTORY include/urbantrench DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
-install(DIRECTORY schema/ DESTINATION "${CMAKE_INSTALL_DATADIR}/urbantrench/schema")
+        DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/UrbanTrench" COMPONENT sdk)
+install(DIRECTORY include/urbantrench DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}" COMPONENT sdk)
+install(DIRECTORY schema/ DESTINATION "${CMAKE_INSTALL_DATADIR}/urbantrench/schema" COMPONENT sdk)

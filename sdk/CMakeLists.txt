@@ -11,5 +11,7 @@ target_include_directories(urbantrench_sdk
 target_link_libraries(urbantrench_sdk PRIVATE Eigen3::Eigen SQLite::SQLite3 Threads::Threads)
 target_compile_definitions(urbantrench_sdk PRIVATE EIGEN_MPL2_ONLY)
 ut_project_warnings(urbantrench_sdk)
+# The map reader checks maps against schema/trench_map.sql, embedded at build time.
+include(${CMAKE_CURRENT_SOURCE_DIR}/map/schema.cmake)
 install(TARGETS urbantrench_sdk EXPORT UrbanTrenchTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk)

@@ -1,0 +1,67 @@
+#include "trench/trench.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace ut::trench {
+
+Geometry classify(const ut_trench &trench, double antenna_height_m, double lateral_offset_m, double sin_beta,
+                  double sin_el, double cos_el) {
+    const bool sat_on_right = sin_beta > 0.0;
+    const double a = std::fabs(sin_beta);
+    const double w_left_m = trench.w_left_m - lateral_offset_m;
+    const double w_right_m = trench.w_right_m + lateral_offset_m;
+    const double h_left_m = trench.h_left_m - antenna_height_m;
+    const double h_right_m = trench.h_right_m - antenna_height_m;
+    const double w_s = sat_on_right ? w_right_m : w_left_m;
+    const double w_o = sat_on_right ? w_left_m : w_right_m;
+    const double h_s = sat_on_right ? h_right_m : h_left_m;
+    const double h_o = sat_on_right ? h_left_m : h_right_m;
+    const int side_s = sat_on_right ? -1 : +1;
+    const int side_o = -side_s;
+
+    Geometry g{};
+    // Boundaries: the unfolded ray rises by tan(el)/a per metre across the street, so a
+    // facade at perpendicular distance d is cleared when d * sin_el >= h * a * cos_el.
+    const double h_s_pos = h_s > 0.0 ? h_s : 0.0;
+    g.el_los_rad = std::atan2(h_s_pos * a, w_s);
+    g.el_one_reflection_rad = std::atan2(h_s_pos * a, w_s + 2.0 * w_o);
+
+    // Clearance tests in the multiplied form (no division by a or by cos(el)).
+    const auto clears = [&](double distance_m, double height_m) {
+        return distance_m * sin_el >= height_m * a * cos_el;
+    };
+    const auto reflects = [&](double distance_m, double height_m) {
+        return distance_m * sin_el < height_m * a * cos_el;
+    };
+
+    // A satellite along the street axis, or a facade at or below the antenna on the
+    // satellite side, is in view.
+    if (a == 0.0 || clears(w_s, h_s)) {
+        g.path = UT_PATH_LOS;
+        g.extra_path_m = 0.0;
+        g.reflecting_side = 0;
+        return g;
+    }
+    const double projection = 2.0 * cos_el * a;
+    // One reflection on the opposite facade, then over the satellite-side roof.
+    if (reflects(w_o, h_o) && clears(2.0 * w_o + w_s, h_s)) {
+        g.path = UT_PATH_ONE_REFLECTION;
+        g.extra_path_m = projection * w_o;
+        g.reflecting_side = side_o;
+        return g;
+    }
+    // Two reflections: opposite facade, then the satellite-side facade (the last bounce).
+    if (reflects(w_s, h_s) && reflects(2.0 * w_s + w_o, h_o) && clears(3.0 * w_s + 2.0 * w_o, h_s)) {
+        g.path = UT_PATH_TWO_REFLECTIONS;
+        g.extra_path_m = projection * (w_o + w_s);
+        g.reflecting_side = side_s;
+        return g;
+    }
+    g.path = UT_PATH_BLOCKED;
+    g.extra_path_m = std::numeric_limits<double>::quiet_NaN();
+    g.reflecting_side = 0;
+    return g;
+}
+
+}  // namespace ut::trench

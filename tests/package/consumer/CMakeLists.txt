@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.16)
+project(ut_consumer C CXX)
+find_package(UrbanTrench 0.1 REQUIRED)
+add_executable(consumer main.c)
+target_link_libraries(consumer PRIVATE UrbanTrench::sdk m)
