@@ -1,0 +1,47 @@
+# The trench-map extractor: a library (UrbanTrench::extract) and the utrench-extract CLI.
+# Uses GDAL/OGR (inputs, PROJ, GeoPackage output) and Boost.Geometry (R-trees); never
+# linked into the SDK.
+find_package(GDAL CONFIG QUIET)
+if(NOT GDAL_FOUND)
+  find_package(GDAL REQUIRED)
+endif()
+find_package(Boost 1.66 REQUIRED)
+
+# The map's SQL is the single source of the project tables: embed it at build time so
+# the installed binary does not need the source tree.
+set(UT_SCHEMA_SQL "${PROJECT_SOURCE_DIR}/schema/trench_map.sql")
+set(UT_SCHEMA_HEADER "${CMAKE_CURRENT_BINARY_DIR}/generated/ut_schema_sql.hpp")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${UT_SCHEMA_SQL}")
+file(READ "${UT_SCHEMA_SQL}" UT_SCHEMA_TEXT)
+file(WRITE "${UT_SCHEMA_HEADER}.in"
+  "// Generated from schema/trench_map.sql by extract/CMakeLists.txt; do not edit.\n"
+  "#pragma once\n"
+  "namespace ut { namespace extract {\n"
+  "inline const char *trench_map_schema_sql() {\n"
+  "    return R\"ut_schema_sql(${UT_SCHEMA_TEXT})ut_schema_sql\";\n"
+  "}\n"
+  "}}\n")
+configure_file("${UT_SCHEMA_HEADER}.in" "${UT_SCHEMA_HEADER}" COPYONLY)
+
+add_library(urbantrench_extract
+  src/layers.cpp)
+add_library(UrbanTrench::extract ALIAS urbantrench_extract)
+set_target_properties(urbantrench_extract PROPERTIES OUTPUT_NAME urbantrench_extract EXPORT_NAME extract
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(urbantrench_extract
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(urbantrench_extract PRIVATE GDAL::GDAL Boost::headers Threads::Threads)
+target_compile_definitions(urbantrench_extract PRIVATE UT_SOFTWARE_VERSION="${PROJECT_VERSION}")
+ut_project_warnings(urbantrench_extract)
+
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp")
+add_executable(utrench-extract src/main.cpp)
+target_link_libraries(utrench-extract PRIVATE urbantrench_extract)
+ut_project_warnings(utrench-extract)
+endif()
+
+install(TARGETS urbantrench_extract utrench-extract EXPORT UrbanTrenchTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/urbantrench DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")

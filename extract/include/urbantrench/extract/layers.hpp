@@ -1,0 +1,156 @@
+// UrbanTrench extractor: reading buildings and roads exactly as utrench-extract does.
+//
+// This is the stable C++ API of the extract library (target UrbanTrench::extract,
+// namespace ut::extract). Other programs (the simulator, tests) call read_layers() to
+// get the same footprints, heights and road lines that the extractor casts against,
+// in the same local metric CRS, so that their results can be compared arc by arc.
+//
+// Units: metres (_m) in the metric CRS, degrees (_deg) for WGS84 lon/lat.
+// Errors: read_layers() throws ut::extract::Error (a std::runtime_error) with a
+// message naming the problem (missing file, layer, field, unreadable CRS, no road
+// lines...). Skipped features (invalid/empty geometry, unparsable height) are not
+// errors: they are counted in LayerData::warnings.
+//
+// Example:
+//   ut::extract::LayerOptions opt;
+//   opt.osm_path = "helsinki-center-2019.osm.pbf";
+//   ut::extract::LayerData data = ut::extract::read_layers(opt);
+//   for (const auto &b : data.buildings) use(b.outer, b.height_m);
+//   double lon_deg, lat_deg;
+//   data.frame.to_lonlat(data.roads[0].points[0], lon_deg, lat_deg);
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ut {
+namespace extract {
+
+// A fatal input problem; what() is a message for the user.
+class Error : public std::runtime_error {
+  public:
+    using std::runtime_error::runtime_error;
+};
+
+// A point in the local metric CRS (x east, y north, metres).
+struct XY {
+    double x_m = 0.0;
+    double y_m = 0.0;
+};
+
+// A closed ring; the first point is NOT repeated at the end. Outer rings are
+// counter-clockwise, holes clockwise (Boost.Geometry's "ccw, open" convention).
+using Ring = std::vector<XY>;
+
+// Where a building's height came from. Strings (as stored in the map):
+// "measured" (a numeric height tag/field), "levels" (levels x storey height),
+// "parts" (the tallest building:part over the footprint), "default" (no usable
+// height: the area's median known height or the fallback constant), "none"
+// (only used for open arc sides in the map, never for a building).
+enum class HeightSource { measured, levels, parts, default_height, none };
+const char *height_source_name(HeightSource source);
+
+// One building footprint (one polygon; a multipolygon source feature gives several
+// Building entries with the same source_id). Tile pieces of one building (MVT input)
+// are already merged into one footprint here.
+struct Building {
+    std::int64_t source_id = 0;  // OSM id / source FID (the first piece's for merged pieces)
+    Ring outer;                  // metric CRS, ccw, open
+    std::vector<Ring> holes;     // metric CRS, cw, open
+    double height_m = 0.0;       // top of the facade above ground, > 0
+    double min_height_m = 0.0;   // bottom of the facade above ground (0 unless the source says so)
+    HeightSource height_source = HeightSource::default_height;
+    int pieces = 1;  // source pieces merged into this footprint (MVT tile pieces)
+};
+
+// One road line (not yet split at intersections).
+struct Road {
+    std::int64_t source_id = 0;  // OSM way id / source FID
+    std::string name;            // empty if none
+    std::string road_class;      // e.g. OSM highway value or MVT class
+    std::vector<XY> points;      // metric CRS, >= 2 points, no repeated consecutive points
+};
+
+// The local metric CRS (a UTM zone chosen from the data's centre) and conversions.
+// Thread-safe: conversions may be called from several threads at once.
+class MetricFrame {
+  public:
+    MetricFrame();  // an unset frame: epsg() == 0, conversions throw Error
+    // The UTM zone (WGS84, EPSG 326zz / 327zz) containing lon/lat.
+    static MetricFrame utm_for(double lon_deg, double lat_deg);
+    // A frame from any EPSG code of a projected metric CRS; throws Error if PROJ does not know it.
+    static MetricFrame from_epsg(int epsg);
+
+    int epsg() const;         // e.g. 32635; 0 if unset
+    std::string wkt() const;  // WKT2 of the CRS, empty if unset
+    XY from_lonlat(double lon_deg, double lat_deg) const;
+    void to_lonlat(const XY &p, double &lon_deg, double &lat_deg) const;
+
+  private:
+    struct Impl;
+    std::shared_ptr<Impl> impl_;
+};
+
+struct LayerOptions {
+    // Either an OSM PBF/XML file (roads from drivable highway values, buildings from
+    // building and building:part areas) ...
+    std::string osm_path;
+    // ... or any GDAL vector source for each (GPKG, Shapefile, GeoJSON, FlatGeobuf,
+    // a folder of MVT tiles). Empty layer name: the only layer, or for MVT/OSM the
+    // conventional one ("building"/"transportation", "multipolygons"/"lines").
+    std::string buildings_path, buildings_layer;
+    std::string roads_path, roads_layer;
+
+    // Field names; empty = automatic (height: "height", "render_height"; min height:
+    // "min_height", "render_min_height"; levels: "building:levels", "levels";
+    // road class: "highway", "class", "fclass"). A named field that is absent is an Error.
+    std::string height_field, min_height_field, levels_field, road_class_field, name_field;
+    // Road classes kept; empty = the default drivable list (default_road_classes()).
+    std::vector<std::string> road_classes;
+    // Features whose "brunnel"/"tunnel" says tunnel are dropped (no facades underground).
+    bool skip_tunnels = true;
+
+    double storey_height_m = 3.0;
+    // Height for buildings without any usable height; NaN = the median known height
+    // of the area's buildings, or fallback_height_m if none is known.
+    double default_height_m = std::numeric_limits<double>::quiet_NaN();
+    double fallback_height_m = 10.0;
+    // Tile pieces closer than this are merged into one footprint (MVT input only,
+    // or always if merge_pieces is forced on). Covers the ~0.4 m tile quantisation.
+    double merge_tolerance_m = 0.5;
+    enum class Merge { automatic, always, never } merge_pieces = Merge::automatic;
+};
+
+std::vector<std::string> default_road_classes();
+
+struct LayerData {
+    MetricFrame frame;
+    std::vector<Building> buildings;
+    std::vector<Road> roads;  // sorted by source_id, then input order
+    // Skipped/odd features by reason, e.g. "building: invalid geometry (repaired)",
+    // "building: unparsable height '3 floors'", "road: empty geometry".
+    std::map<std::string, long> warnings;
+    // Counters for the summary.
+    long building_features_read = 0;  // source features (or pieces) with a polygon
+    long road_features_read = 0;      // source features kept as roads
+    long pieces_merged = 0;           // pieces that were merged into another footprint
+    double default_height_m = 0.0;    // the default actually used
+    std::string buildings_driver, roads_driver;
+};
+
+// Reads and converts both layers. Throws Error on fatal problems.
+LayerData read_layers(const LayerOptions &options);
+
+// Parses a height value as found in OSM/GIS data: "12", "12.5 m", "12,5", "40'",
+// "40 ft", "12'6\"". Returns false for anything else (NaN, <= 0, > 1000 m, words).
+bool parse_height_m(const std::string &text, double &height_m);
+// Parses a storey count ("5", "5.5"); false for garbage or values outside (0, 500].
+bool parse_levels(const std::string &text, double &levels);
+
+}  // namespace extract
+}  // namespace ut

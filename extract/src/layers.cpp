@@ -1,0 +1,927 @@
+// Reading buildings and roads through GDAL into the local metric CRS.
+#include "urbantrench/extract/layers.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <numeric>
+#include <set>
+#include <sstream>
+#include <sys/stat.h>
+
+#include <boost/geometry.hpp>
+#include <boost/geometry/index/rtree.hpp>
+
+#include <gdal_priv.h>
+#include <ogr_geometry.h>
+#include <ogr_spatialref.h>
+#include <ogrsf_frmts.h>
+
+#include "osm_tags.hpp"
+
+namespace bg = boost::geometry;
+namespace bgi = boost::geometry::index;
+
+namespace ut {
+namespace extract {
+
+const char *height_source_name(HeightSource source) {
+    switch (source) {
+        case HeightSource::measured:
+            return "measured";
+        case HeightSource::levels:
+            return "levels";
+        case HeightSource::parts:
+            return "parts";
+        case HeightSource::default_height:
+            return "default";
+        case HeightSource::none:
+            return "none";
+    }
+    return "none";
+}
+
+std::vector<std::string> default_road_classes() {
+    // OSM highway values a car can drive on, plus the OpenMapTiles classes for the same.
+    return {"motorway",      "motorway_link",  "trunk",    "trunk_link",    "primary",      "primary_link",
+            "secondary",     "secondary_link", "tertiary", "tertiary_link", "unclassified", "residential",
+            "living_street", "service",        "road",     "minor",         "busway"};
+}
+
+// ---------------------------------------------------------------- height parsing
+
+namespace {
+
+std::string trim(const std::string &s) {
+    size_t b = 0, e = s.size();
+    while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
+    while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
+    return s.substr(b, e - b);
+}
+
+std::string lower(std::string s) {
+    for (char &c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+}
+
+// Reads a plain decimal number ("12", "12.5", "12,5") at s[pos...]; advances pos.
+bool read_number(const std::string &s, size_t &pos, double &value) {
+    size_t start = pos;
+    std::string digits;
+    bool seen_digit = false, seen_sep = false;
+    while (pos < s.size()) {
+        char c = s[pos];
+        if (std::isdigit(static_cast<unsigned char>(c))) {
+            digits += c;
+            seen_digit = true;
+        } else if ((c == '.' || c == ',') && !seen_sep) {
+            digits += '.';
+            seen_sep = true;
+        } else {
+            break;
+        }
+        ++pos;
+    }
+    if (!seen_digit) {
+        pos = start;
+        return false;
+    }
+    value = std::strtod(digits.c_str(), nullptr);
+    return std::isfinite(value);
+}
+
+void skip_space(const std::string &s, size_t &pos) {
+    while (pos < s.size() && std::isspace(static_cast<unsigned char>(s[pos]))) ++pos;
+}
+
+}  // namespace
+
+bool parse_height_m(const std::string &text, double &height_m) {
+    const std::string s = lower(trim(text));
+    size_t pos = 0;
+    double value = 0.0;
+    if (!read_number(s, pos, value)) return false;
+    skip_space(s, pos);
+    const std::string unit = trim(s.substr(pos));
+    double metres = 0.0;
+    if (unit.empty() || unit == "m" || unit == "meter" || unit == "meters" || unit == "metre" ||
+        unit == "metres") {
+        metres = value;
+    } else if (unit == "'" || unit == "ft" || unit == "feet" || unit == "foot") {
+        metres = value * 0.3048;
+    } else if (unit[0] == '\'') {
+        // feet and inches: 12'6"
+        size_t p2 = 1;
+        std::string rest = unit;
+        skip_space(rest, p2);
+        double inches = 0.0;
+        if (!read_number(rest, p2, inches)) return false;
+        skip_space(rest, p2);
+        const std::string tail = rest.substr(p2);
+        if (tail != "\"" && tail != "''" && tail != "in") return false;
+        metres = value * 0.3048 + inches * 0.0254;
+    } else {
+        return false;
+    }
+    if (!(metres > 0.0) || metres > 1000.0) return false;
+    height_m = metres;
+    return true;
+}
+
+bool parse_levels(const std::string &text, double &levels) {
+    const std::string s = trim(text);
+    size_t pos = 0;
+    double value = 0.0;
+    if (!read_number(s, pos, value)) return false;
+    if (pos != s.size()) return false;
+    if (!(value > 0.0) || value > 500.0) return false;
+    levels = value;
+    return true;
+}
+
+// ---------------------------------------------------------------- metric frame
+
+struct MetricFrame::Impl {
+    int epsg = 0;
+    std::string wkt;
+    OGRSpatialReference metric, wgs84;
+    std::unique_ptr<OGRCoordinateTransformation> to_metric, to_wgs84;
+    std::mutex mutex;  // PROJ transformation objects are not thread-safe
+};
+
+MetricFrame::MetricFrame() = default;
+
+MetricFrame MetricFrame::from_epsg(int epsg) {
+    auto impl = std::make_shared<Impl>();
+    impl->epsg = epsg;
+    if (impl->metric.importFromEPSG(epsg) != OGRERR_NONE || impl->wgs84.importFromEPSG(4326) != OGRERR_NONE)
+        throw Error("PROJ does not know EPSG:" + std::to_string(epsg));
+    impl->metric.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    impl->wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    impl->to_metric.reset(OGRCreateCoordinateTransformation(&impl->wgs84, &impl->metric));
+    impl->to_wgs84.reset(OGRCreateCoordinateTransformation(&impl->metric, &impl->wgs84));
+    if (!impl->to_metric || !impl->to_wgs84)
+        throw Error("cannot build a transformation between EPSG:4326 and EPSG:" + std::to_string(epsg));
+    char *wkt = nullptr;
+    const char *wkt_options[] = {"FORMAT=WKT2_2019", nullptr};
+    if (impl->metric.exportToWkt(&wkt, wkt_options) == OGRERR_NONE && wkt) impl->wkt = wkt;
+    CPLFree(wkt);
+    MetricFrame f;
+    f.impl_ = impl;
+    return f;
+}
+
+MetricFrame MetricFrame::utm_for(double lon_deg, double lat_deg) {
+    if (!std::isfinite(lon_deg) || !std::isfinite(lat_deg) || std::fabs(lat_deg) > 84.0)
+        throw Error("data centre (" + std::to_string(lon_deg) + ", " + std::to_string(lat_deg) +
+                    ") is outside the UTM zones");
+    double lon = std::fmod(lon_deg + 180.0, 360.0);
+    if (lon < 0) lon += 360.0;
+    int zone = static_cast<int>(std::floor(lon / 6.0)) + 1;
+    zone = std::min(60, std::max(1, zone));
+    return from_epsg((lat_deg >= 0 ? 32600 : 32700) + zone);
+}
+
+int MetricFrame::epsg() const {
+    return impl_ ? impl_->epsg : 0;
+}
+std::string MetricFrame::wkt() const {
+    return impl_ ? impl_->wkt : std::string();
+}
+
+XY MetricFrame::from_lonlat(double lon_deg, double lat_deg) const {
+    if (!impl_) throw Error("metric frame not set");
+    double x = lon_deg, y = lat_deg;
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    if (!impl_->to_metric->Transform(1, &x, &y)) throw Error("cannot project lon/lat to the metric CRS");
+    return XY{x, y};
+}
+
+void MetricFrame::to_lonlat(const XY &p, double &lon_deg, double &lat_deg) const {
+    if (!impl_) throw Error("metric frame not set");
+    double x = p.x_m, y = p.y_m;
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    if (!impl_->to_wgs84->Transform(1, &x, &y)) throw Error("cannot convert metric coordinates to lon/lat");
+    lon_deg = x;
+    lat_deg = y;
+}
+
+// ---------------------------------------------------------------- reading
+
+namespace {
+
+using GeomPtr = std::unique_ptr<OGRGeometry>;
+
+struct DatasetCloser {
+    void operator()(GDALDataset *ds) const { GDALClose(ds); }
+};
+using DatasetPtr = std::unique_ptr<GDALDataset, DatasetCloser>;
+
+struct RawBuilding {
+    std::int64_t id = 0;
+    GeomPtr geom;  // source CRS until projected
+    const OGRSpatialReference *srs = nullptr;
+    double height_m = std::numeric_limits<double>::quiet_NaN();
+    double levels = std::numeric_limits<double>::quiet_NaN();
+    double min_height_m = 0.0;
+    bool is_part = false;
+};
+
+struct RawRoad {
+    std::int64_t id = 0;
+    size_t order = 0;
+    GeomPtr geom;
+    std::string name, road_class;
+};
+
+bool file_exists(const std::string &path) {
+    struct stat st;
+    return ::stat(path.c_str(), &st) == 0;
+}
+
+DatasetPtr open_vector(const std::string &path, const char *role) {
+    if (path.empty()) throw Error(std::string("no ") + role + " input given");
+    if (!file_exists(path)) throw Error(std::string(role) + " input '" + path + "': no such file or folder");
+    CPLErrorReset();
+    GDALDataset *ds = static_cast<GDALDataset *>(
+        GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+    if (!ds) {
+        std::string msg = std::string(role) + " input '" + path + "': GDAL cannot read it as a vector source";
+        const char *err = CPLGetLastErrorMsg();
+        if (err && *err) msg += std::string(" (") + err + ")";
+        throw Error(msg);
+    }
+    return DatasetPtr(ds);
+}
+
+std::string driver_name(GDALDataset *ds) {
+    GDALDriver *d = ds->GetDriver();
+    return d ? d->GetDescription() : "";
+}
+
+OGRLayer *pick_layer(GDALDataset *ds, const std::string &wanted, const std::vector<std::string> &conventional,
+                     const std::string &path, const char *role) {
+    if (!wanted.empty()) {
+        OGRLayer *l = ds->GetLayerByName(wanted.c_str());
+        if (!l) {
+            std::string names;
+            for (int i = 0; i < ds->GetLayerCount() && i < 30; ++i)
+                names += std::string(i ? ", " : "") + ds->GetLayer(i)->GetName();
+            throw Error(std::string(role) + " input '" + path + "' has no layer '" + wanted +
+                        "' (layers: " + names + ")");
+        }
+        return l;
+    }
+    for (const auto &name : conventional)
+        if (OGRLayer *l = ds->GetLayerByName(name.c_str())) return l;
+    if (ds->GetLayerCount() == 1) return ds->GetLayer(0);
+    if (ds->GetLayerCount() == 0) throw Error(std::string(role) + " input '" + path + "' has no layers");
+    throw Error(std::string(role) + " input '" + path + "' has " + std::to_string(ds->GetLayerCount()) +
+                " layers: name one with PATH:LAYER");
+}
+
+// Index of the first of `names` present in the layer, or the named field (Error if absent).
+int find_field(OGRFeatureDefn *defn, const std::string &explicit_name,
+               const std::vector<std::string> &candidates, const char *what, const std::string &layer_desc) {
+    if (!explicit_name.empty()) {
+        int i = defn->GetFieldIndex(explicit_name.c_str());
+        if (i < 0) throw Error(layer_desc + " has no " + what + " field '" + explicit_name + "'");
+        return i;
+    }
+    for (const auto &c : candidates) {
+        int i = defn->GetFieldIndex(c.c_str());
+        if (i >= 0) return i;
+    }
+    return -1;
+}
+
+std::string field_string(OGRFeature *f, int idx) {
+    if (idx < 0 || !f->IsFieldSetAndNotNull(idx)) return std::string();
+    return f->GetFieldAsString(idx);
+}
+
+std::int64_t feature_id(OGRFeature *f, int osm_id_idx, int osm_way_id_idx) {
+    if (osm_way_id_idx >= 0 && f->IsFieldSetAndNotNull(osm_way_id_idx))
+        return f->GetFieldAsInteger64(osm_way_id_idx);
+    if (osm_id_idx >= 0 && f->IsFieldSetAndNotNull(osm_id_idx)) return f->GetFieldAsInteger64(osm_id_idx);
+    return f->GetFID() == OGRNullFID ? 0 : f->GetFID();
+}
+
+struct Reader {
+    const LayerOptions &opt;
+    LayerData &out;
+    std::vector<RawBuilding> buildings;
+    std::vector<RawRoad> roads;
+    std::set<std::string> classes;
+    std::vector<std::unique_ptr<OGRSpatialReference>> srs_store;
+
+    void warn(const std::string &reason) { ++out.warnings[reason]; }
+
+    const OGRSpatialReference *keep_srs(const OGRSpatialReference *srs, const std::string &layer_desc) {
+        if (!srs) throw Error(layer_desc + " has no coordinate reference system (unreadable CRS)");
+        auto copy = std::make_unique<OGRSpatialReference>(*srs);
+        copy->SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+        srs_store.push_back(std::move(copy));
+        return srs_store.back().get();
+    }
+
+    // Height attributes from explicit fields and/or OSM tags.
+    void read_height(RawBuilding &b, const std::string &height, const std::string &levels,
+                     const std::string &min_height) {
+        if (!height.empty()) {
+            double h = 0;
+            if (parse_height_m(height, h))
+                b.height_m = h;
+            else
+                warn("building: unparsable height");
+        }
+        if (!levels.empty()) {
+            double l = 0;
+            if (parse_levels(levels, l))
+                b.levels = l;
+            else
+                warn("building: unparsable levels");
+        }
+        if (!min_height.empty()) {
+            double h = 0;
+            if (parse_height_m(min_height, h)) b.min_height_m = h;
+        }
+    }
+
+    bool road_class_kept(const std::string &cls) const { return classes.count(cls) > 0; }
+
+    static bool is_tunnel(const std::string &value) {
+        return !value.empty() && value != "no" && value != "building_passage";
+    }
+
+    void add_building_geometry(RawBuilding b, OGRGeometry *g) {
+        if (!g || g->IsEmpty()) {
+            warn("building: empty geometry");
+            return;
+        }
+        const auto type = wkbFlatten(g->getGeometryType());
+        if (type != wkbPolygon && type != wkbMultiPolygon && type != wkbCurvePolygon &&
+            type != wkbMultiSurface) {
+            warn("building: not a polygon");
+            return;
+        }
+        b.geom.reset(g->clone());
+        buildings.push_back(std::move(b));
+        ++out.building_features_read;
+    }
+
+    void add_road_geometry(RawRoad r, OGRGeometry *g) {
+        if (!g || g->IsEmpty()) {
+            warn("road: empty geometry");
+            return;
+        }
+        const auto type = wkbFlatten(g->getGeometryType());
+        if (type != wkbLineString && type != wkbMultiLineString) {
+            warn("road: not a line");
+            return;
+        }
+        r.geom.reset(g->clone());
+        r.order = roads.size();
+        roads.push_back(std::move(r));
+        ++out.road_features_read;
+    }
+
+    void read_osm(const std::string &path, const OGRSpatialReference *&srs) {
+        // Dataset-level iteration: the OSM driver reads the file once for all layers.
+        CPLSetConfigOption("OGR_INTERLEAVED_READING", "YES");
+        DatasetPtr ds = open_vector(path, "osm");
+        out.buildings_driver = out.roads_driver = driver_name(ds.get());
+        OGRLayer *lines = ds->GetLayerByName("lines");
+        OGRLayer *polys = ds->GetLayerByName("multipolygons");
+        if (!lines || !polys)
+            throw Error("osm input '" + path + "' lacks the OSM driver's lines/multipolygons layers");
+        srs = keep_srs(lines->GetSpatialRef(), "osm input '" + path + "'");
+        OGRFeatureDefn *ld = lines->GetLayerDefn();
+        OGRFeatureDefn *pd = polys->GetLayerDefn();
+        const int l_id = ld->GetFieldIndex("osm_id"), l_hw = ld->GetFieldIndex("highway"),
+                  l_name = ld->GetFieldIndex("name"), l_tags = ld->GetFieldIndex("other_tags");
+        const int p_id = pd->GetFieldIndex("osm_id"), p_way = pd->GetFieldIndex("osm_way_id"),
+                  p_bld = pd->GetFieldIndex("building"), p_tags = pd->GetFieldIndex("other_tags");
+        ds->ResetReading();
+        for (;;) {
+            OGRLayer *layer = nullptr;
+            OGRFeature *raw = ds->GetNextFeature(&layer, nullptr, nullptr, nullptr);
+            if (!raw) break;
+            std::unique_ptr<OGRFeature> f(raw);
+            if (layer == lines) {
+                const std::string hw = field_string(f.get(), l_hw);
+                const OsmTags tags(field_string(f.get(), l_tags));
+                if (!hw.empty()) {
+                    if (!road_class_kept(hw)) continue;
+                    if (opt.skip_tunnels && is_tunnel(tags.get("tunnel"))) {
+                        warn("road: tunnel (skipped)");
+                        continue;
+                    }
+                    if (tags.get("area") == "yes") continue;
+                    RawRoad r;
+                    r.id = feature_id(f.get(), l_id, -1);
+                    r.name = field_string(f.get(), l_name);
+                    r.road_class = hw;
+                    add_road_geometry(std::move(r), f->GetGeometryRef());
+                } else if (tags.has("building:part")) {
+                    // Closed building:part ways are not areas in GDAL's default osmconf.ini.
+                    auto *ls = dynamic_cast<OGRLineString *>(f->GetGeometryRef());
+                    if (!ls || ls->getNumPoints() < 4 || !ls->get_IsClosed()) continue;
+                    if (tags.get("building:part") == "no") continue;
+                    RawBuilding b;
+                    b.id = feature_id(f.get(), l_id, -1);
+                    b.is_part = true;
+                    read_height(b, tags.get("height"), tags.get("building:levels"), tags.get("min_height"));
+                    OGRPolygon poly;
+                    auto *ring = new OGRLinearRing();
+                    ring->addSubLineString(ls);
+                    poly.addRingDirectly(ring);
+                    add_building_geometry(std::move(b), &poly);
+                }
+            } else if (layer == polys) {
+                const std::string bld = field_string(f.get(), p_bld);
+                const OsmTags tags(field_string(f.get(), p_tags));
+                const std::string part = tags.get("building:part");
+                const bool is_building = !bld.empty() && bld != "no";
+                const bool is_part = !is_building && !part.empty() && part != "no";
+                if (!is_building && !is_part) continue;
+                RawBuilding b;
+                b.id = feature_id(f.get(), p_id, p_way);
+                b.is_part = is_part;
+                read_height(b, tags.get("height"), tags.get("building:levels"), tags.get("min_height"));
+                add_building_geometry(std::move(b), f->GetGeometryRef());
+            }
+        }
+    }
+
+    void read_buildings(const std::string &path, const std::string &layer_name,
+                        const OGRSpatialReference *&srs) {
+        DatasetPtr ds = open_vector(path, "buildings");
+        out.buildings_driver = driver_name(ds.get());
+        OGRLayer *layer =
+            pick_layer(ds.get(), layer_name, {"building", "buildings", "multipolygons"}, path, "buildings");
+        const std::string desc = "buildings layer '" + std::string(layer->GetName()) + "' of '" + path + "'";
+        srs = keep_srs(layer->GetSpatialRef(), desc);
+        OGRFeatureDefn *defn = layer->GetLayerDefn();
+        const int h_idx = find_field(defn, opt.height_field, {"height", "render_height", "HEIGHT", "Height"},
+                                     "height", desc);
+        const int mh_idx =
+            find_field(defn, opt.min_height_field, {"min_height", "render_min_height"}, "min height", desc);
+        const int l_idx = find_field(defn, opt.levels_field, {"building:levels", "levels", "building_levels"},
+                                     "levels", desc);
+        const int tags_idx = defn->GetFieldIndex("other_tags");
+        const int id_idx = defn->GetFieldIndex("osm_id"), way_idx = defn->GetFieldIndex("osm_way_id");
+        const int bld_idx = defn->GetFieldIndex("building");
+        layer->ResetReading();
+        for (;;) {
+            std::unique_ptr<OGRFeature> f(layer->GetNextFeature());
+            if (!f) break;
+            RawBuilding b;
+            b.id = feature_id(f.get(), id_idx, way_idx);
+            const OsmTags tags(field_string(f.get(), tags_idx));
+            if (bld_idx >= 0 && tags_idx >= 0) {
+                // An OSM-derived layer holding more than buildings: keep buildings and parts.
+                const std::string bld = field_string(f.get(), bld_idx);
+                const std::string part = tags.get("building:part");
+                const bool is_building = !bld.empty() && bld != "no";
+                b.is_part = !is_building && !part.empty() && part != "no";
+                if (!is_building && !b.is_part) continue;
+            }
+            std::string h = field_string(f.get(), h_idx), l = field_string(f.get(), l_idx),
+                        mh = field_string(f.get(), mh_idx);
+            if (h.empty()) h = tags.get("height");
+            if (l.empty()) l = tags.get("building:levels");
+            if (mh.empty()) mh = tags.get("min_height");
+            read_height(b, h, l, mh);
+            add_building_geometry(std::move(b), f->GetGeometryRef());
+        }
+    }
+
+    void read_roads(const std::string &path, const std::string &layer_name, const OGRSpatialReference *&srs) {
+        DatasetPtr ds = open_vector(path, "roads");
+        out.roads_driver = driver_name(ds.get());
+        OGRLayer *layer =
+            pick_layer(ds.get(), layer_name, {"transportation", "roads", "lines"}, path, "roads");
+        const std::string desc = "roads layer '" + std::string(layer->GetName()) + "' of '" + path + "'";
+        srs = keep_srs(layer->GetSpatialRef(), desc);
+        OGRFeatureDefn *defn = layer->GetLayerDefn();
+        const int cls_idx =
+            find_field(defn, opt.road_class_field, {"highway", "class", "fclass"}, "road class", desc);
+        const int name_idx = find_field(defn, opt.name_field, {"name", "NAME", "name_en"}, "name", desc);
+        const int tags_idx = defn->GetFieldIndex("other_tags");
+        const int brunnel_idx = defn->GetFieldIndex("brunnel"), tunnel_idx = defn->GetFieldIndex("tunnel");
+        const int id_idx = defn->GetFieldIndex("osm_id");
+        long lines_seen = 0, features_seen = 0;
+        layer->ResetReading();
+        for (;;) {
+            std::unique_ptr<OGRFeature> f(layer->GetNextFeature());
+            if (!f) break;
+            ++features_seen;
+            OGRGeometry *g = f->GetGeometryRef();
+            if (g) {
+                const auto t = wkbFlatten(g->getGeometryType());
+                if (t == wkbLineString || t == wkbMultiLineString) ++lines_seen;
+            }
+            const std::string cls = field_string(f.get(), cls_idx);
+            if (cls_idx >= 0 && !road_class_kept(cls)) continue;
+            const OsmTags tags(field_string(f.get(), tags_idx));
+            std::string tunnel = field_string(f.get(), brunnel_idx);
+            if (tunnel != "tunnel") tunnel = field_string(f.get(), tunnel_idx);
+            if (tunnel.empty()) tunnel = tags.get("tunnel");
+            if (opt.skip_tunnels && is_tunnel(tunnel) && tunnel != "bridge" && tunnel != "ford") {
+                warn("road: tunnel (skipped)");
+                continue;
+            }
+            RawRoad r;
+            r.id = feature_id(f.get(), id_idx, -1);
+            r.name = field_string(f.get(), name_idx);
+            r.road_class = cls;
+            add_road_geometry(std::move(r), g);
+        }
+        if (lines_seen == 0)
+            throw Error(desc + " has no line geometries (" + std::to_string(features_seen) +
+                        " features): not a road layer");
+    }
+};
+
+// Rings from OGR polygons, in Boost.Geometry's ccw-open convention.
+Ring ring_from(const OGRLinearRing *r) {
+    Ring out;
+    const int n = r->getNumPoints();
+    out.reserve(static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) {
+        XY p{r->getX(i), r->getY(i)};
+        if (!out.empty() && std::fabs(out.back().x_m - p.x_m) < 1e-6 &&
+            std::fabs(out.back().y_m - p.y_m) < 1e-6)
+            continue;
+        out.push_back(p);
+    }
+    if (out.size() > 1 && std::fabs(out.front().x_m - out.back().x_m) < 1e-6 &&
+        std::fabs(out.front().y_m - out.back().y_m) < 1e-6)
+        out.pop_back();
+    return out;
+}
+
+double signed_area(const Ring &r) {
+    double a = 0;
+    for (size_t i = 0, n = r.size(); i < n; ++i) {
+        const XY &p = r[i], &q = r[(i + 1) % n];
+        a += p.x_m * q.y_m - q.x_m * p.y_m;
+    }
+    return 0.5 * a;
+}
+
+void orient(Ring &r, bool ccw) {
+    if ((signed_area(r) > 0) != ccw) std::reverse(r.begin(), r.end());
+}
+
+// Collects the polygons of a (repaired) geometry.
+void collect_polygons(const OGRGeometry *g, std::vector<const OGRPolygon *> &polys) {
+    if (!g) return;
+    const auto t = wkbFlatten(g->getGeometryType());
+    if (t == wkbPolygon) {
+        polys.push_back(g->toPolygon());
+    } else if (t == wkbMultiPolygon || t == wkbGeometryCollection) {
+        for (const OGRGeometry *sub : *g->toGeometryCollection()) collect_polygons(sub, polys);
+    }
+}
+
+constexpr double kMinFootprintAreaM2 = 1.0;
+
+// Valid metric footprint geometry or nullptr (counted).
+GeomPtr clean_footprint(GeomPtr g, Reader &rd, const char *what) {
+    if (wkbFlatten(g->getGeometryType()) == wkbCurvePolygon ||
+        wkbFlatten(g->getGeometryType()) == wkbMultiSurface)
+        g.reset(g->getLinearGeometry());
+    if (g->IsEmpty()) {
+        rd.warn(std::string(what) + ": empty geometry");
+        return nullptr;
+    }
+    if (!g->IsValid()) {
+        CPLPushErrorHandler(CPLQuietErrorHandler);
+        GeomPtr fixed(g->MakeValid());
+        CPLPopErrorHandler();
+        if (!fixed || fixed->IsEmpty()) {
+            rd.warn(std::string(what) + ": invalid geometry (skipped)");
+            return nullptr;
+        }
+        rd.warn(std::string(what) + ": invalid geometry (repaired)");
+        g = std::move(fixed);
+    }
+    return g;
+}
+
+struct Footprint {
+    std::int64_t id;
+    GeomPtr geom;  // metric, valid
+    double height_m, levels, min_height_m;
+    bool is_part;
+    HeightSource source = HeightSource::default_height;
+    int pieces = 1;
+};
+
+using BPoint = bg::model::point<double, 2, bg::cs::cartesian>;
+using BBox = bg::model::box<BPoint>;
+
+BBox envelope_of(const OGRGeometry *g, double grow) {
+    OGREnvelope e;
+    g->getEnvelope(&e);
+    return BBox(BPoint(e.MinX - grow, e.MinY - grow), BPoint(e.MaxX + grow, e.MaxY + grow));
+}
+
+// Union-find over footprint indices.
+struct Groups {
+    std::vector<size_t> parent;
+    explicit Groups(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), size_t{0}); }
+    size_t find(size_t i) {
+        while (parent[i] != i) i = parent[i] = parent[parent[i]];
+        return i;
+    }
+    void join(size_t a, size_t b) {
+        a = find(a);
+        b = find(b);
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+};
+
+// Tile pieces of one building: same heights, closer than the tolerance. Merged by a
+// morphological closing (buffer out, union, buffer back) so the seam disappears.
+std::vector<Footprint> merge_pieces(std::vector<Footprint> in, double tol_m, long &merged) {
+    const size_t n = in.size();
+    std::vector<std::pair<BBox, size_t>> boxes;
+    boxes.reserve(n);
+    for (size_t i = 0; i < n; ++i) boxes.emplace_back(envelope_of(in[i].geom.get(), tol_m), i);
+    bgi::rtree<std::pair<BBox, size_t>, bgi::rstar<16>> tree(boxes.begin(), boxes.end());
+    Groups groups(n);
+    auto same = [](double a, double b) {
+        return (std::isnan(a) && std::isnan(b)) || std::fabs(a - b) < 0.01;
+    };
+    for (size_t i = 0; i < n; ++i) {
+        std::vector<std::pair<BBox, size_t>> hits;
+        tree.query(bgi::intersects(boxes[i].first), std::back_inserter(hits));
+        for (const auto &h : hits) {
+            const size_t j = h.second;
+            if (j <= i || groups.find(i) == groups.find(j)) continue;
+            const Footprint &a = in[i], &b = in[j];
+            if (a.is_part != b.is_part || !same(a.height_m, b.height_m) || !same(a.levels, b.levels) ||
+                !same(a.min_height_m, b.min_height_m))
+                continue;
+            if (a.geom->Distance(b.geom.get()) <= tol_m) groups.join(i, j);
+        }
+    }
+    std::map<size_t, std::vector<size_t>> members;
+    for (size_t i = 0; i < n; ++i) members[groups.find(i)].push_back(i);
+    std::vector<Footprint> out;
+    out.reserve(members.size());
+    const double r = 0.5 * tol_m + 0.05;
+    for (auto &kv : members) {
+        auto &idx = kv.second;
+        if (idx.size() == 1) {
+            out.push_back(std::move(in[idx[0]]));
+            continue;
+        }
+        OGRMultiPolygon grown;
+        for (size_t i : idx) {
+            GeomPtr b(in[i].geom->Buffer(r, 2));
+            std::vector<const OGRPolygon *> polys;
+            collect_polygons(b.get(), polys);
+            for (const OGRPolygon *p : polys) grown.addGeometry(p);
+        }
+        GeomPtr uni(grown.UnionCascaded());
+        GeomPtr shrunk(uni ? uni->Buffer(-r, 2) : nullptr);
+        if (!shrunk || shrunk->IsEmpty()) {
+            for (size_t i : idx) out.push_back(std::move(in[i]));
+            continue;
+        }
+        Footprint f = std::move(in[idx[0]]);
+        f.geom = std::move(shrunk);
+        f.pieces = static_cast<int>(idx.size());
+        merged += static_cast<long>(idx.size()) - 1;
+        out.push_back(std::move(f));
+    }
+    return out;
+}
+
+double median_of(std::vector<double> v) {
+    if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+    const size_t mid = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+    double m = v[mid];
+    if (v.size() % 2 == 0)
+        m = 0.5 * (m + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
+    return m;
+}
+
+}  // namespace
+
+LayerData read_layers(const LayerOptions &opt) {
+    GDALAllRegister();
+    LayerData out;
+    Reader rd{opt, out, {}, {}, {}, {}};
+    const std::vector<std::string> cls = opt.road_classes.empty() ? default_road_classes() : opt.road_classes;
+    rd.classes.insert(cls.begin(), cls.end());
+
+    const OGRSpatialReference *b_srs = nullptr, *r_srs = nullptr;
+    if (!opt.osm_path.empty()) {
+        if (!opt.buildings_path.empty() || !opt.roads_path.empty())
+            throw Error("give either an OSM file or roads and buildings inputs, not both");
+        rd.read_osm(opt.osm_path, b_srs);
+        r_srs = b_srs;
+    } else {
+        if (opt.roads_path.empty()) throw Error("no roads input given (--roads PATH[:LAYER] or --osm FILE)");
+        if (opt.buildings_path.empty())
+            throw Error("no buildings input given (--buildings PATH[:LAYER] or --osm FILE)");
+        rd.read_roads(opt.roads_path, opt.roads_layer, r_srs);
+        rd.read_buildings(opt.buildings_path, opt.buildings_layer, b_srs);
+    }
+    if (rd.roads.empty()) throw Error("no road lines of the wanted classes in the input");
+
+    // The centre of the data in lon/lat picks the UTM zone.
+    OGRSpatialReference wgs84;
+    wgs84.importFromEPSG(4326);
+    wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    double min_lon = 1e9, max_lon = -1e9, min_lat = 1e9, max_lat = -1e9;
+    auto add_extent = [&](const OGRSpatialReference *srs, const OGRGeometry *g) {
+        OGREnvelope e;
+        g->getEnvelope(&e);
+        std::unique_ptr<OGRCoordinateTransformation> ct(OGRCreateCoordinateTransformation(srs, &wgs84));
+        if (!ct) throw Error("cannot transform the input CRS to WGS84 (unreadable CRS)");
+        double xs[4] = {e.MinX, e.MaxX, e.MinX, e.MaxX}, ys[4] = {e.MinY, e.MinY, e.MaxY, e.MaxY};
+        if (!ct->Transform(4, xs, ys)) throw Error("cannot transform the input extent to WGS84");
+        for (int i = 0; i < 4; ++i) {
+            min_lon = std::min(min_lon, xs[i]);
+            max_lon = std::max(max_lon, xs[i]);
+            min_lat = std::min(min_lat, ys[i]);
+            max_lat = std::max(max_lat, ys[i]);
+        }
+    };
+    {
+        OGREnvelope road_env;
+        for (const auto &r : rd.roads) {
+            OGREnvelope e;
+            r.geom->getEnvelope(&e);
+            road_env.Merge(e);
+        }
+        OGRLineString diag;
+        diag.addPoint(road_env.MinX, road_env.MinY);
+        diag.addPoint(road_env.MaxX, road_env.MaxY);
+        add_extent(r_srs, &diag);
+    }
+    out.frame = MetricFrame::utm_for(0.5 * (min_lon + max_lon), 0.5 * (min_lat + max_lat));
+    OGRSpatialReference metric;
+    metric.importFromEPSG(out.frame.epsg());
+    metric.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+
+    // Roads.
+    {
+        std::unique_ptr<OGRCoordinateTransformation> ct(OGRCreateCoordinateTransformation(r_srs, &metric));
+        if (!ct) throw Error("cannot transform the roads' CRS to the metric CRS");
+        std::stable_sort(rd.roads.begin(), rd.roads.end(),
+                         [](const RawRoad &a, const RawRoad &b) { return a.id < b.id; });
+        for (auto &r : rd.roads) {
+            if (r.geom->transform(ct.get()) != OGRERR_NONE) {
+                rd.warn("road: cannot be projected");
+                continue;
+            }
+            std::vector<const OGRLineString *> parts;
+            if (wkbFlatten(r.geom->getGeometryType()) == wkbLineString) {
+                parts.push_back(r.geom->toLineString());
+            } else {
+                for (const OGRGeometry *sub : *r.geom->toGeometryCollection())
+                    if (wkbFlatten(sub->getGeometryType()) == wkbLineString)
+                        parts.push_back(sub->toLineString());
+            }
+            for (const OGRLineString *ls : parts) {
+                Road road;
+                road.source_id = r.id;
+                road.name = r.name;
+                road.road_class = r.road_class;
+                for (int i = 0; i < ls->getNumPoints(); ++i) {
+                    XY p{ls->getX(i), ls->getY(i)};
+                    if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m)) continue;
+                    if (!road.points.empty() &&
+                        std::hypot(road.points.back().x_m - p.x_m, road.points.back().y_m - p.y_m) < 1e-3)
+                        continue;
+                    road.points.push_back(p);
+                }
+                if (road.points.size() < 2) {
+                    rd.warn("road: degenerate line (fewer than 2 distinct points)");
+                    continue;
+                }
+                out.roads.push_back(std::move(road));
+            }
+        }
+    }
+    if (out.roads.empty()) throw Error("no usable road lines in the input");
+
+    // Buildings: project, repair, merge tile pieces, assign heights.
+    std::vector<Footprint> fps;
+    {
+        std::unique_ptr<OGRCoordinateTransformation> ct(OGRCreateCoordinateTransformation(b_srs, &metric));
+        if (!ct) throw Error("cannot transform the buildings' CRS to the metric CRS");
+        for (auto &b : rd.buildings) {
+            if (b.geom->transform(ct.get()) != OGRERR_NONE) {
+                rd.warn("building: cannot be projected");
+                continue;
+            }
+            GeomPtr g = clean_footprint(std::move(b.geom), rd, b.is_part ? "building part" : "building");
+            if (!g) continue;
+            fps.push_back(Footprint{b.id, std::move(g), b.height_m, b.levels, b.min_height_m, b.is_part,
+                                    HeightSource::default_height, 1});
+        }
+    }
+    const bool merge = opt.merge_pieces == LayerOptions::Merge::always ||
+                       (opt.merge_pieces == LayerOptions::Merge::automatic && out.buildings_driver == "MVT");
+    if (merge) fps = merge_pieces(std::move(fps), opt.merge_tolerance_m, out.pieces_merged);
+
+    // Own heights first.
+    for (auto &f : fps) {
+        if (std::isfinite(f.height_m)) {
+            f.source = HeightSource::measured;
+        } else if (std::isfinite(f.levels)) {
+            f.height_m = f.levels * opt.storey_height_m;
+            f.source = HeightSource::levels;
+        }
+    }
+    // Parts over an outline without a measured height: the tallest part wins.
+    std::vector<std::pair<BBox, size_t>> outline_boxes;
+    for (size_t i = 0; i < fps.size(); ++i)
+        if (!fps[i].is_part) outline_boxes.emplace_back(envelope_of(fps[i].geom.get(), 0.0), i);
+    bgi::rtree<std::pair<BBox, size_t>, bgi::rstar<16>> outline_tree(outline_boxes.begin(),
+                                                                     outline_boxes.end());
+    std::vector<double> tallest_part(fps.size(), std::numeric_limits<double>::quiet_NaN());
+    std::vector<bool> part_used(fps.size(), false);
+    for (size_t i = 0; i < fps.size(); ++i) {
+        if (!fps[i].is_part || fps[i].source == HeightSource::default_height) continue;
+        GeomPtr surface_point;
+        OGRGeometryH pos = OGR_G_PointOnSurface(OGRGeometry::ToHandle(fps[i].geom.get()));
+        if (!pos) continue;
+        surface_point.reset(OGRGeometry::FromHandle(pos));
+        if (wkbFlatten(surface_point->getGeometryType()) != wkbPoint) continue;
+        const OGRPoint &inside = *surface_point->toPoint();
+        std::vector<std::pair<BBox, size_t>> hits;
+        outline_tree.query(bgi::intersects(BPoint(inside.getX(), inside.getY())), std::back_inserter(hits));
+        for (const auto &h : hits) {
+            if (!fps[h.second].geom->Contains(&inside)) continue;
+            double &t = tallest_part[h.second];
+            if (!std::isfinite(t) || fps[i].height_m > t) t = fps[i].height_m;
+            part_used[i] = true;
+        }
+    }
+    for (size_t i = 0; i < fps.size(); ++i) {
+        if (fps[i].is_part && !part_used[i] && fps[i].source != HeightSource::default_height) {
+            // A part outside any outline is a building of its own.
+            fps[i].source = HeightSource::parts;
+        }
+        if (!fps[i].is_part && fps[i].source != HeightSource::measured && std::isfinite(tallest_part[i])) {
+            fps[i].height_m = tallest_part[i];
+            fps[i].source = HeightSource::parts;
+        }
+    }
+    // Parts inside outlines are not facades of their own; orphan parts stay.
+    std::vector<double> known;
+    for (size_t i = 0; i < fps.size(); ++i) {
+        const bool keep = !fps[i].is_part || !part_used[i];
+        if (keep && fps[i].source != HeightSource::default_height) known.push_back(fps[i].height_m);
+    }
+    out.default_height_m = std::isfinite(opt.default_height_m) ? opt.default_height_m : median_of(known);
+    if (!std::isfinite(out.default_height_m) || out.default_height_m <= 0)
+        out.default_height_m = opt.fallback_height_m;
+
+    for (size_t i = 0; i < fps.size(); ++i) {
+        Footprint &f = fps[i];
+        if (f.is_part && part_used[i]) continue;
+        if (f.is_part && f.source == HeightSource::default_height) {
+            // A part without height and without an outline: still a building.
+            ++rd.out.warnings["building part: no height, no outline (default height)"];
+        }
+        if (f.source == HeightSource::default_height) f.height_m = out.default_height_m;
+        std::vector<const OGRPolygon *> polys;
+        collect_polygons(f.geom.get(), polys);
+        for (const OGRPolygon *p : polys) {
+            if (p->get_Area() < kMinFootprintAreaM2) continue;
+            Building b;
+            b.source_id = f.id;
+            b.outer = ring_from(p->getExteriorRing());
+            if (b.outer.size() < 3) continue;
+            orient(b.outer, true);
+            for (int k = 0; k < p->getNumInteriorRings(); ++k) {
+                Ring h = ring_from(p->getInteriorRing(k));
+                if (h.size() < 3) continue;
+                orient(h, false);
+                b.holes.push_back(std::move(h));
+            }
+            b.height_m = f.height_m;
+            b.min_height_m = f.min_height_m;
+            b.height_source = f.source;
+            b.pieces = f.pieces;
+            out.buildings.push_back(std::move(b));
+        }
+    }
+    return out;
+}
+
+}  // namespace extract
+}  // namespace ut
