@@ -1,0 +1,1 @@
+ut_add_benchmark(bench_trench trench_bench.cpp)
