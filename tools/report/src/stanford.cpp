@@ -1,0 +1,402 @@
+#include "stanford.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include <cairo.h>
+
+#include "plot_common.hpp"
+#include "table_io.hpp"
+
+namespace ut_report {
+
+Region classify_region(double error_m, double pl_m, double alert_limit_m) {
+    if (pl_m >= alert_limit_m) return error_m > pl_m ? Region::kUnavailableMisleading : Region::kUnavailable;
+    if (error_m >= alert_limit_m) return Region::kHazardous;
+    if (error_m >= pl_m) return Region::kMisleading;
+    return Region::kNominal;
+}
+
+const char *region_key(Region region) {
+    switch (region) {
+        case Region::kNominal:
+            return "nominal";
+        case Region::kMisleading:
+            return "mi";
+        case Region::kHazardous:
+            return "hmi";
+        case Region::kUnavailable:
+            return "unavailable";
+        case Region::kUnavailableMisleading:
+            return "unavailable_mi";
+    }
+    return "?";
+}
+
+const char *region_label(Region region) {
+    switch (region) {
+        case Region::kNominal:
+            return "Normal operation";
+        case Region::kMisleading:
+            return "MI";
+        case Region::kHazardous:
+            return "HMI";
+        case Region::kUnavailable:
+            return "System unavailable";
+        case Region::kUnavailableMisleading:
+            return "Unavailable & MI";
+    }
+    return "?";
+}
+
+long long RegionCounts::total() const {
+    long long n = 0;
+    for (const long long c : count) n += c;
+    return n;
+}
+
+double RegionCounts::share(Region r) const {
+    const long long n = total();
+    return n > 0 ? static_cast<double>(of(r)) / static_cast<double>(n) : 0.0;
+}
+
+long long RegionCounts::misleading_total() const {
+    return of(Region::kMisleading) + of(Region::kHazardous) + of(Region::kUnavailableMisleading);
+}
+
+RegionCounts count_regions(const std::vector<ErrorPlPair> &pairs, double alert_limit_m) {
+    RegionCounts counts;
+    for (const ErrorPlPair &p : pairs)
+        ++counts.count[static_cast<int>(classify_region(p.error_m, p.pl_m, alert_limit_m))];
+    return counts;
+}
+
+StanfordPaths stanford_paths(const std::string &stem) {
+    return {stem + ".png", stem + ".svg", stem + "_regions.csv", stem + "_regions.json"};
+}
+
+namespace {
+
+constexpr Region kAllRegions[kRegionCount] = {Region::kNominal, Region::kMisleading, Region::kHazardous,
+                                              Region::kUnavailable, Region::kUnavailableMisleading};
+
+// Shares near zero matter most in integrity (1e-7 is the aviation budget), so small
+// non-zero shares keep three significant digits instead of rounding to "0.00%".
+std::string percent_text(long long count, long long total) {
+    if (total <= 0) return "0%";
+    const double pct = 100.0 * static_cast<double>(count) / static_cast<double>(total);
+    char buf[48];
+    if (count > 0 && pct < 0.01)
+        std::snprintf(buf, sizeof buf, "%.3g%%", pct);
+    else
+        std::snprintf(buf, sizeof buf, "%.2f%%", pct);
+    return buf;
+}
+
+struct Frame {
+    double left, top, side;  // plot square in pixels
+    double axis_max_m;
+    double px(double x_m) const { return left + std::clamp(x_m, 0.0, axis_max_m) / axis_max_m * side; }
+    double py(double y_m) const { return top + side - std::clamp(y_m, 0.0, axis_max_m) / axis_max_m * side; }
+};
+
+// A two-line label on a translucent white box so it stays legible over dense bins; the
+// font shrinks until the box fits `max_width_px` (narrow regions when AL is near the axis end).
+void draw_region_label(cairo_t *cr, const std::string &name, const std::string &value, double anchor_x,
+                       double anchor_y, HAlign align, double max_width_px, const Rgb &colour) {
+    double size = 14.0;
+    double width = 0.0;
+    for (; size > 8.0; size -= 0.5) {
+        width = std::max(text_width(cr, name, size, true), text_width(cr, value, size)) + 10.0;
+        if (width <= max_width_px) break;
+    }
+    const double line = size * 1.25;
+    const double height = 2.0 * line + 6.0;
+    double x0 = anchor_x;
+    if (align == HAlign::kCenter) x0 = anchor_x - width / 2.0;
+    if (align == HAlign::kRight) x0 = anchor_x - width;
+    const double y0 = anchor_y - height / 2.0;
+    cairo_set_source_rgba(cr, 1.0, 1.0, 1.0, 0.82);
+    cairo_rectangle(cr, x0, y0, width, height);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgba(cr, 0.3, 0.3, 0.3, 0.9);
+    cairo_set_line_width(cr, 0.8);
+    cairo_stroke(cr);
+    cairo_set_source_rgb(cr, colour.r, colour.g, colour.b);
+    draw_text(cr, name, x0 + width / 2.0, y0 + 3.0, size, HAlign::kCenter, VAlign::kTop, true);
+    draw_text(cr, value, x0 + width / 2.0, y0 + 3.0 + line, size, HAlign::kCenter, VAlign::kTop);
+}
+
+struct Histogram {
+    int bins = 0;
+    std::vector<long long> cells;  // [y * bins + x]
+    long long max_count = 0;
+    long long beyond = 0;
+};
+
+Histogram bin_pairs(const std::vector<ErrorPlPair> &pairs, double axis_max_m, double bin_m) {
+    Histogram h;
+    h.bins = std::max(1, static_cast<int>(std::ceil(axis_max_m / bin_m - 1e-9)));
+    h.cells.assign(static_cast<std::size_t>(h.bins) * static_cast<std::size_t>(h.bins), 0);
+    const auto index = [&](double v) {
+        const int i = static_cast<int>(std::floor(v / bin_m));
+        return std::clamp(i, 0, h.bins - 1);
+    };
+    for (const ErrorPlPair &p : pairs) {
+        if (p.error_m > axis_max_m || p.pl_m > axis_max_m) ++h.beyond;
+        long long &cell = h.cells[static_cast<std::size_t>(index(p.pl_m)) * static_cast<std::size_t>(h.bins) +
+                                  static_cast<std::size_t>(index(p.error_m))];
+        ++cell;
+        h.max_count = std::max(h.max_count, cell);
+    }
+    return h;
+}
+
+// log10 colour: a bin with 1 epoch is dark blue, the fullest bin dark red.
+double colour_position(long long count, long long max_count) {
+    if (max_count <= 1) return 0.0;
+    return std::log10(static_cast<double>(count)) / std::log10(static_cast<double>(max_count));
+}
+
+void draw_stanford(cairo_t *cr, const Histogram &hist, const RegionCounts &counts, const StanfordOptions &opt,
+                   double axis_max_m, long long beyond) {
+    const double w = opt.width_px, h = opt.height_px;
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+
+    const double margin_left = 78, margin_right = 150, margin_top = 74,
+                 margin_bottom = opt.credit.empty() ? 72 : 92;
+    const double side =
+        std::max(50.0, std::min(w - margin_left - margin_right, h - margin_top - margin_bottom));
+    Frame f{margin_left + std::max(0.0, (w - margin_left - margin_right - side) / 2.0), margin_top, side,
+            axis_max_m};
+    const double al = opt.alert_limit_m;
+
+    // Title and the numbers a reader needs to trust the figure.
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    draw_text(cr, opt.title, w / 2.0, 14, 19, HAlign::kCenter, VAlign::kTop, true);
+    std::ostringstream sub;
+    sub << counts.total() << " epochs   AL = " << tick_label(al) << " m   bin " << tick_label(opt.bin_m)
+        << " m";
+    if (opt.no_solution_epochs > 0)
+        sub << "   (" << opt.no_solution_epochs << " without solution, not plotted)";
+    cairo_set_source_rgb(cr, 0.25, 0.25, 0.25);
+    draw_text(cr, sub.str(), w / 2.0, 42, 12.5, HAlign::kCenter, VAlign::kTop);
+
+    // Grid under the data.
+    const std::vector<double> ticks = nice_ticks(0.0, axis_max_m, 6);
+    cairo_set_line_width(cr, 0.6);
+    cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
+    for (const double t : ticks) {
+        cairo_move_to(cr, f.px(t), f.top);
+        cairo_line_to(cr, f.px(t), f.top + side);
+        cairo_move_to(cr, f.left, f.py(t));
+        cairo_line_to(cr, f.left + side, f.py(t));
+    }
+    cairo_stroke(cr);
+
+    // Histogram cells, slightly overlapped so no hairline gaps show between neighbours.
+    const double cell_px = side / hist.bins * (opt.bin_m * hist.bins / axis_max_m);
+    for (int iy = 0; iy < hist.bins; ++iy) {
+        for (int ix = 0; ix < hist.bins; ++ix) {
+            const long long c =
+                hist.cells[static_cast<std::size_t>(iy) * static_cast<std::size_t>(hist.bins) +
+                           static_cast<std::size_t>(ix)];
+            if (c == 0) continue;
+            const Rgb col = jet_colour(colour_position(c, hist.max_count));
+            cairo_set_source_rgb(cr, col.r, col.g, col.b);
+            const double x0 = f.left + ix * cell_px;
+            const double y1 = f.top + side - iy * cell_px;
+            const double x1 = std::min(x0 + cell_px + 0.3, f.left + side);
+            const double y0 = std::max(y1 - cell_px - 0.3, f.top);
+            cairo_rectangle(cr, x0, y0, x1 - x0, y1 - y0);
+            cairo_fill(cr);
+        }
+    }
+
+    // Region boundaries: PL = PE, PE = AL, PL = AL.
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, 1.6);
+    cairo_move_to(cr, f.px(0), f.py(0));
+    cairo_line_to(cr, f.px(axis_max_m), f.py(axis_max_m));
+    cairo_move_to(cr, f.px(al), f.py(0));
+    cairo_line_to(cr, f.px(al), f.py(axis_max_m));
+    cairo_move_to(cr, f.px(0), f.py(al));
+    cairo_line_to(cr, f.px(axis_max_m), f.py(al));
+    cairo_stroke(cr);
+
+    // Region labels.
+    const double m = axis_max_m;
+    const double al_px = f.px(al) - f.left;
+    const double beyond_px = f.left + side - f.px(al);
+    const Rgb black{0, 0, 0}, dark_red{0.65, 0, 0}, dark_orange{0.6, 0.3, 0};
+    const auto value = [&](Region r) {
+        return std::to_string(counts.of(r)) + " (" + percent_text(counts.of(r), counts.total()) + ")";
+    };
+    draw_region_label(cr, region_label(Region::kNominal), value(Region::kNominal), f.px(0) + 8,
+                      f.py(0.88 * al), HAlign::kLeft, 0.72 * al_px, black);
+    draw_region_label(cr, region_label(Region::kMisleading), value(Region::kMisleading), f.px(0.64 * al),
+                      f.py(0) - 30, HAlign::kCenter, 0.6 * al_px, dark_orange);
+    draw_region_label(cr, region_label(Region::kHazardous), value(Region::kHazardous), f.px((al + m) / 2.0),
+                      f.py(al / 2.0), HAlign::kCenter, beyond_px - 8, dark_red);
+    draw_region_label(cr, region_label(Region::kUnavailable), value(Region::kUnavailable), f.px(0) + 8,
+                      f.py((al + m) / 2.0), HAlign::kLeft, 0.95 * al_px, black);
+    draw_region_label(cr, region_label(Region::kUnavailableMisleading), value(Region::kUnavailableMisleading),
+                      f.px((al + 2.0 * m) / 3.0), f.py((2.0 * al + m) / 3.0), HAlign::kCenter,
+                      (f.px(m) - f.px((2.0 * al + m) / 3.0)) * 1.7, dark_orange);
+
+    // Small line labels.
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    draw_text(cr, "AL", f.px(al) + 4, f.top + 4, 11, HAlign::kLeft, VAlign::kTop, true);
+    draw_text(cr, "AL", f.left + side - 4, f.py(al) - 3, 11, HAlign::kRight, VAlign::kBottom, true);
+    {
+        cairo_save(cr);
+        const double t = 0.93 * m;
+        cairo_translate(cr, f.px(t), f.py(t));
+        cairo_rotate(cr, -M_PI / 4.0);
+        draw_text(cr, "PL = PE", -6, -4, 11, HAlign::kRight, VAlign::kBottom, true);
+        cairo_restore(cr);
+    }
+
+    // Frame and ticks.
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, 1.2);
+    cairo_rectangle(cr, f.left, f.top, side, side);
+    cairo_stroke(cr);
+    cairo_set_line_width(cr, 1.0);
+    for (const double t : ticks) {
+        cairo_move_to(cr, f.px(t), f.top + side);
+        cairo_line_to(cr, f.px(t), f.top + side + 5);
+        cairo_move_to(cr, f.left, f.py(t));
+        cairo_line_to(cr, f.left - 5, f.py(t));
+        cairo_stroke(cr);
+        draw_text(cr, tick_label(t), f.px(t), f.top + side + 8, 12, HAlign::kCenter, VAlign::kTop);
+        draw_text(cr, tick_label(t), f.left - 8, f.py(t), 12, HAlign::kRight, VAlign::kMiddle);
+    }
+    draw_text(cr, opt.error_label + " [m]", f.left + side / 2.0, f.top + side + 30, 14, HAlign::kCenter,
+              VAlign::kTop);
+    draw_text_vertical(cr, opt.pl_label + " [m]", f.left - 50, f.top + side / 2.0, 14);
+    if (beyond > 0) {
+        cairo_set_source_rgb(cr, 0.3, 0.3, 0.3);
+        draw_text(cr, std::to_string(beyond) + " epochs beyond the axes drawn on the edge", f.left + side,
+                  f.top + side + 50, 10.5, HAlign::kRight, VAlign::kTop);
+    }
+
+    // Colour bar, log scale, with decade ticks labelled in epochs per bin.
+    const double bar_x = f.left + side + 28, bar_w = 18, bar_top = f.top, bar_h = side;
+    const long long max_count = std::max<long long>(1, hist.max_count);
+    // One gradient rather than many rectangles: abutting anti-aliased strips show seams.
+    cairo_pattern_t *gradient = cairo_pattern_create_linear(0.0, bar_top + bar_h, 0.0, bar_top);
+    for (int i = 0; i <= 32; ++i) {
+        const Rgb col = jet_colour(i / 32.0);
+        cairo_pattern_add_color_stop_rgb(gradient, i / 32.0, col.r, col.g, col.b);
+    }
+    cairo_set_source(cr, gradient);
+    cairo_rectangle(cr, bar_x, bar_top, bar_w, bar_h);
+    cairo_fill(cr);
+    cairo_pattern_destroy(gradient);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_set_line_width(cr, 1.0);
+    cairo_rectangle(cr, bar_x, bar_top, bar_w, bar_h);
+    cairo_stroke(cr);
+    const double log_max = std::log10(static_cast<double>(max_count));
+    std::vector<long long> bar_ticks;
+    if (log_max < 1.0) {
+        for (const long long v : {1LL, 2LL, 5LL})
+            if (v <= max_count) bar_ticks.push_back(v);
+        if (bar_ticks.back() != max_count) bar_ticks.push_back(max_count);
+    } else {
+        for (long long v = 1; v <= max_count; v *= 10) bar_ticks.push_back(v);
+    }
+    for (const long long v : bar_ticks) {
+        const double t = log_max > 0 ? std::log10(static_cast<double>(v)) / log_max : 0.0;
+        const double y = bar_top + bar_h - t * bar_h;
+        cairo_move_to(cr, bar_x + bar_w, y);
+        cairo_line_to(cr, bar_x + bar_w + 5, y);
+        cairo_stroke(cr);
+        draw_text(cr, std::to_string(v), bar_x + bar_w + 8, y, 11.5, HAlign::kLeft, VAlign::kMiddle);
+    }
+    draw_text_vertical(cr, "Epochs per bin (log scale)", bar_x + bar_w + 62, bar_top + bar_h / 2.0, 13);
+
+    if (!opt.credit.empty()) {
+        cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
+        draw_text(cr, opt.credit, 10, h - 8, 10.5, HAlign::kLeft, VAlign::kBottom);
+    }
+}
+
+}  // namespace
+
+std::string regions_csv(const RegionCounts &counts) {
+    std::ostringstream out;
+    out << "region,count,share\n";
+    for (const Region r : kAllRegions)
+        out << region_key(r) << ',' << counts.of(r) << ',' << format_fixed(counts.share(r), 9) << '\n';
+    out << "total," << counts.total() << ',' << format_fixed(counts.total() > 0 ? 1.0 : 0.0, 9) << '\n';
+    return out.str();
+}
+
+std::string regions_json(const RegionCounts &counts, const StanfordOptions &options,
+                         const StanfordResult &result) {
+    std::ostringstream out;
+    out << "{\n  \"title\": " << json_string(options.title) << ",\n";
+    out << "  \"alert_limit_m\": " << json_number(options.alert_limit_m, 3) << ",\n";
+    out << "  \"axis_max_m\": " << json_number(result.axis_max_m, 3) << ",\n";
+    out << "  \"bin_m\": " << json_number(options.bin_m, 3) << ",\n";
+    out << "  \"epochs\": " << counts.total() << ",\n";
+    out << "  \"no_solution_epochs\": " << options.no_solution_epochs << ",\n";
+    out << "  \"beyond_axes\": " << result.beyond_axes << ",\n";
+    out << "  \"regions\": {\n";
+    for (int i = 0; i < kRegionCount; ++i) {
+        const Region r = kAllRegions[i];
+        out << "    " << json_string(region_key(r)) << ": {\"count\": " << counts.of(r)
+            << ", \"share\": " << format_fixed(counts.share(r), 9) << "}" << (i + 1 < kRegionCount ? "," : "")
+            << "\n";
+    }
+    out << "  }\n}\n";
+    return out.str();
+}
+
+StanfordResult write_stanford(const std::vector<ErrorPlPair> &pairs, const StanfordOptions &options,
+                              const std::string &stem) {
+    if (!(options.alert_limit_m > 0.0)) throw std::runtime_error("alert limit must be > 0 m");
+    if (!(options.bin_m > 0.0)) throw std::runtime_error("bin size must be > 0 m");
+    if (options.width_px < 200 || options.height_px < 200 || options.width_px > 10000 ||
+        options.height_px > 10000)
+        throw std::runtime_error("image size must be 200..10000 px per side");
+
+    StanfordResult result;
+    result.counts = count_regions(pairs, options.alert_limit_m);
+    double axis = options.axis_max_m;
+    if (!(axis > 0.0)) {
+        double largest = 0.0;
+        for (const ErrorPlPair &p : pairs) largest = std::max({largest, p.error_m, p.pl_m});
+        axis = nice_ceiling(std::max(largest, 1.25 * options.alert_limit_m));
+    }
+    // Regions past AL must stay visible, or their counts would have nowhere to be drawn.
+    if (axis < 1.2 * options.alert_limit_m) {
+        const double widened = nice_ceiling(1.25 * options.alert_limit_m);
+        result.warnings.push_back("axis range " + tick_label(axis) +
+                                  " m does not show the regions past the AL; using " + tick_label(widened) +
+                                  " m");
+        axis = widened;
+    }
+    if (axis / options.bin_m > 4000.0)
+        throw std::runtime_error("bin size too small for the axis range (> 4000 bins)");
+    result.axis_max_m = axis;
+    const Histogram hist = bin_pairs(pairs, axis, options.bin_m);
+    result.beyond_axes = hist.beyond;
+    result.max_bin_count = hist.max_count;
+
+    const StanfordPaths paths = stanford_paths(stem);
+    write_png_and_svg(paths.png, paths.svg, options.width_px, options.height_px, [&](cairo_t *cr) {
+        draw_stanford(cr, hist, result.counts, options, axis, hist.beyond);
+    });
+    write_file_atomic(paths.regions_csv, regions_csv(result.counts));
+    write_file_atomic(paths.regions_json, regions_json(result.counts, options, result));
+    return result;
+}
+
+}  // namespace ut_report
