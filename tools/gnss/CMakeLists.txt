@@ -1,0 +1,19 @@
+# urbantrench_gnss: RINEX/SP3/truth readers, broadcast orbits and atmospheric corrections
+# for the offline tools (replay, simulator). Never linked into the SDK.
+file(GLOB UT_GNSS_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+add_library(urbantrench_gnss STATIC ${UT_GNSS_SOURCES})
+target_include_directories(urbantrench_gnss
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/sdk)
+target_link_libraries(urbantrench_gnss PUBLIC urbantrench_sdk Eigen3::Eigen)
+ut_project_warnings(urbantrench_gnss)
+
+# The parsers alone (no orbit code), for the libFuzzer targets built with clang++.
+set(UT_GNSS_PARSER_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/types.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/text_fields.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/rinex_obs.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/rinex_nav.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/truth.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/sp3.cpp
+  CACHE INTERNAL "Parser sources of urbantrench_gnss")
+set(UT_GNSS_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include CACHE INTERNAL "")
