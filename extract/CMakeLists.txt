@@ -24,7 +24,12 @@ file(WRITE "${UT_SCHEMA_HEADER}.in"
 configure_file("${UT_SCHEMA_HEADER}.in" "${UT_SCHEMA_HEADER}" COPYONLY)
 
 add_library(urbantrench_extract
-  src/layers.cpp)
+  src/layers.cpp
+  src/arcs.cpp
+  src/cast.cpp
+  src/gpkg_writer.cpp
+  src/sha256.cpp
+  src/extract.cpp)
 add_library(UrbanTrench::extract ALIAS urbantrench_extract)
 set_target_properties(urbantrench_extract PROPERTIES OUTPUT_NAME urbantrench_extract EXPORT_NAME extract
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
@@ -35,11 +40,9 @@ target_link_libraries(urbantrench_extract PRIVATE GDAL::GDAL Boost::headers Thre
 target_compile_definitions(urbantrench_extract PRIVATE UT_SOFTWARE_VERSION="${PROJECT_VERSION}")
 ut_project_warnings(urbantrench_extract)
 
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/main.cpp")
 add_executable(utrench-extract src/main.cpp)
 target_link_libraries(utrench-extract PRIVATE urbantrench_extract)
 ut_project_warnings(utrench-extract)
-endif()
 
 install(TARGETS urbantrench_extract utrench-extract EXPORT UrbanTrenchTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

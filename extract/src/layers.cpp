@@ -599,10 +599,12 @@ GeomPtr clean_footprint(GeomPtr g, Reader &rd, const char *what) {
         rd.warn(std::string(what) + ": empty geometry");
         return nullptr;
     }
-    if (!g->IsValid()) {
-        CPLPushErrorHandler(CPLQuietErrorHandler);
-        GeomPtr fixed(g->MakeValid());
-        CPLPopErrorHandler();
+    // GEOS explains each invalid ring as a warning; the reason count below is enough.
+    CPLPushErrorHandler(CPLQuietErrorHandler);
+    const bool valid = g->IsValid();
+    GeomPtr fixed(valid ? nullptr : g->MakeValid());
+    CPLPopErrorHandler();
+    if (!valid) {
         if (!fixed || fixed->IsEmpty()) {
             rd.warn(std::string(what) + ": invalid geometry (skipped)");
             return nullptr;
@@ -716,9 +718,37 @@ double median_of(std::vector<double> v) {
 
 }  // namespace
 
+namespace {
+
+// GDAL's own warnings while reading (unclosed OSM rings, self-intersections...) become
+// counted warnings of the summary instead of a flood on stderr.
+struct GdalWarningCounter {
+    std::map<std::string, long> &counts;
+    static void CPL_STDCALL handler(CPLErr cls, CPLErrorNum, const char *msg) {
+        auto *self = static_cast<GdalWarningCounter *>(CPLGetErrorHandlerUserData());
+        if (!self || cls < CE_Warning) return;
+        std::string m = msg ? msg : "";
+        const size_t at = m.find(" at or near");
+        if (at != std::string::npos) m.erase(at);
+        const size_t dot = m.find(". ");
+        if (dot != std::string::npos) m.erase(dot);
+        if (m.size() > 80) m.resize(80);
+        ++self->counts[std::string("gdal ") + (cls == CE_Warning ? "warning" : "error") + ": " + m];
+    }
+    explicit GdalWarningCounter(std::map<std::string, long> &c) : counts(c) {
+        CPLPushErrorHandlerEx(&GdalWarningCounter::handler, this);
+    }
+    ~GdalWarningCounter() { CPLPopErrorHandler(); }
+    GdalWarningCounter(const GdalWarningCounter &) = delete;
+    GdalWarningCounter &operator=(const GdalWarningCounter &) = delete;
+};
+
+}  // namespace
+
 LayerData read_layers(const LayerOptions &opt) {
     GDALAllRegister();
     LayerData out;
+    GdalWarningCounter gdal_warnings(out.warnings);
     Reader rd{opt, out, {}, {}, {}, {}};
     const std::vector<std::string> cls = opt.road_classes.empty() ? default_road_classes() : opt.road_classes;
     rd.classes.insert(cls.begin(), cls.end());

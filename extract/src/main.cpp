@@ -1,25 +1,249 @@
+// utrench-extract: builds an UrbanTrench trench map (GeoPackage) from OSM or GIS layers.
 #include <cstdio>
-#include "urbantrench/extract/layers.hpp"
-int main(int argc, char **argv) {
-    ut::extract::LayerOptions o;
-    if (argc == 2)
-        o.osm_path = argv[1];
-    else {
-        o.roads_path = argv[1];
-        o.buildings_path = argv[2];
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <vector>
+
+#include "urbantrench/extract/extract.hpp"
+
+#ifndef UT_SOFTWARE_VERSION
+#define UT_SOFTWARE_VERSION "unknown"
+#endif
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitInput = 1;  // a fatal problem with the inputs or the output
+constexpr int kExitUsage = 2;  // bad command line
+
+const char *kUsage =
+    "usage: utrench-extract (--osm FILE.osm.pbf | --roads PATH[:LAYER] --buildings PATH[:LAYER]) -o MAP.gpkg "
+    "[options]\n"
+    "\n"
+    "Inputs (any vector source GDAL reads: GPKG, Shapefile, GeoJSON, FlatGeobuf, a folder of MVT tiles, "
+    "OSM):\n"
+    "  --osm FILE               OSM PBF/XML: roads from drivable highway values, buildings and "
+    "building:parts\n"
+    "  --roads PATH[:LAYER]     road lines (default layer: the only one, or transportation/roads/lines)\n"
+    "  --buildings PATH[:LAYER] building footprints (default layer: the only one, or building/buildings)\n"
+    "  --height-field NAME      numeric height (default: height, render_height)\n"
+    "  --min-height-field NAME  facade bottom height (default: min_height, render_min_height)\n"
+    "  --levels-field NAME      storey count (default: building:levels, levels)\n"
+    "  --road-class-field NAME  road class (default: highway, class, fclass; none: keep every line)\n"
+    "  --name-field NAME        street name (default: name)\n"
+    "  --road-classes A,B,...   road classes kept (default: the drivable OSM/OpenMapTiles classes)\n"
+    "  --keep-tunnels           keep tunnel roads (default: skipped, no facades underground)\n"
+    "Heights:\n"
+    "  --storey-height-m X      height per storey for levels (default 3)\n"
+    "  --default-height-m X     height of buildings without one (default: median known height, else 10)\n"
+    "  --merge-pieces auto|always|never  merge touching tile pieces of one building (auto: MVT only)\n"
+    "  --merge-tolerance-m X    gap closed when merging pieces (default 0.5)\n"
+    "Casting:\n"
+    "  --station-spacing-m X    distance between stations along an arc (default 5)\n"
+    "  --max-distance-m X       cast length each side, width of an open side (default 50)\n"
+    "  --split-on-profile       also split arcs where width or height changes clearly\n"
+    "  --profile-threshold-m X  change that counts as clear (default 4)\n"
+    "  --profile-min-length-m X minimum length of a changed stretch (default 20)\n"
+    "  --threads N              worker threads (default: hardware); output does not depend on it\n"
+    "Output:\n"
+    "  -o, --output FILE.gpkg   the trench map; written to a temp file, then renamed\n"
+    "  -q, --quiet              no progress bar and no summary\n"
+    "  --version, -h/--help\n";
+
+bool path_exists(const std::string &p) {
+    struct stat st;
+    return ::stat(p.c_str(), &st) == 0;
+}
+
+// PATH[:LAYER]: the whole argument is the path when it exists (paths may hold ':').
+void split_path_layer(const std::string &arg, std::string &path, std::string &layer) {
+    path = arg;
+    layer.clear();
+    if (path_exists(arg)) return;
+    const size_t colon = arg.find_last_of(':');
+    if (colon != std::string::npos && colon > 0 && colon + 1 < arg.size()) {
+        path = arg.substr(0, colon);
+        layer = arg.substr(colon + 1);
     }
+}
+
+bool parse_double(const char *s, double &v) {
+    char *end = nullptr;
+    v = std::strtod(s, &end);
+    return end != s && *end == '\0' && std::isfinite(v);
+}
+
+std::vector<std::string> split_list(const std::string &s) {
+    std::vector<std::string> out;
+    size_t start = 0;
+    while (start <= s.size()) {
+        const size_t comma = s.find(',', start);
+        std::string item = s.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        if (!item.empty()) out.push_back(item);
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+    }
+    return out;
+}
+
+int usage_error(const std::string &msg) {
+    std::fprintf(stderr, "utrench-extract: %s\n(see utrench-extract --help)\n", msg.c_str());
+    return kExitUsage;
+}
+
+void print_summary(const ut::extract::Summary &s, const ut::extract::ExtractOptions &opt) {
+    std::fprintf(stderr, "utrench-extract: wrote %s\n", opt.output_path.c_str());
+    std::fprintf(stderr, "  metric CRS       EPSG:%d\n", s.metric_epsg);
+    std::fprintf(stderr, "  roads            %zu lines -> %zu arcs, %.2f km\n", s.roads, s.arcs,
+                 s.arc_length_km);
+    std::fprintf(stderr,
+                 "  buildings        %zu footprints (%ld tile pieces merged), default height %.1f m\n",
+                 s.buildings, s.pieces_merged, s.default_height_m);
+    std::fprintf(stderr, "  building heights");
+    for (const auto &kv : s.building_height_sources)
+        std::fprintf(stderr, " %s=%ld", kv.first.c_str(), kv.second);
+    std::fprintf(stderr, "\n  side heights    ");
+    for (const auto &kv : s.side_height_sources) std::fprintf(stderr, " %s=%ld", kv.first.c_str(), kv.second);
+    std::fprintf(
+        stderr, "\n  both sides covered (>= 0.5): %zu of %zu arcs (%.1f%%)\n", s.arcs_both_sides_covered,
+        s.arcs,
+        s.arcs ? 100.0 * static_cast<double>(s.arcs_both_sides_covered) / static_cast<double>(s.arcs) : 0.0);
+    std::fprintf(stderr, "  stations         %ld (%ld inside a footprint, not cast), %ld casts, %ld hits\n",
+                 s.cast.stations, s.cast.stations_inside, s.cast.casts, s.cast.hits);
+    if (!s.warnings.empty()) {
+        std::fprintf(stderr, "  skipped/odd features:\n");
+        for (const auto &kv : s.warnings) std::fprintf(stderr, "    %6ld  %s\n", kv.second, kv.first.c_str());
+    }
+    std::fprintf(stderr, "  time             read %.2f s, cast %.2f s, write %.2f s\n", s.seconds_read,
+                 s.seconds_cast, s.seconds_write);
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    ut::extract::ExtractOptions opt;
+    bool quiet = false;
+    std::string roads_arg, buildings_arg;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto value = [&](const char *name) -> const char * {
+            if (i + 1 >= argc) return nullptr;
+            (void)name;
+            return argv[++i];
+        };
+        auto number = [&](double &out) -> bool {
+            const char *v = value(a.c_str());
+            return v && parse_double(v, out);
+        };
+        if (a == "-h" || a == "--help") {
+            std::fputs(kUsage, stdout);
+            return kExitOk;
+        } else if (a == "--version") {
+            std::printf("utrench-extract %s\n", UT_SOFTWARE_VERSION);
+            return kExitOk;
+        } else if (a == "--osm") {
+            const char *v = value("--osm");
+            if (!v) return usage_error("--osm needs a file");
+            opt.layers.osm_path = v;
+        } else if (a == "--roads") {
+            const char *v = value("--roads");
+            if (!v) return usage_error("--roads needs PATH[:LAYER]");
+            roads_arg = v;
+        } else if (a == "--buildings") {
+            const char *v = value("--buildings");
+            if (!v) return usage_error("--buildings needs PATH[:LAYER]");
+            buildings_arg = v;
+        } else if (a == "-o" || a == "--output") {
+            const char *v = value("-o");
+            if (!v) return usage_error("-o needs a file name");
+            opt.output_path = v;
+        } else if (a == "--height-field" || a == "--min-height-field" || a == "--levels-field" ||
+                   a == "--road-class-field" || a == "--name-field") {
+            const char *v = value(a.c_str());
+            if (!v || !*v) return usage_error(a + " needs a field name");
+            if (a == "--height-field") opt.layers.height_field = v;
+            if (a == "--min-height-field") opt.layers.min_height_field = v;
+            if (a == "--levels-field") opt.layers.levels_field = v;
+            if (a == "--road-class-field") opt.layers.road_class_field = v;
+            if (a == "--name-field") opt.layers.name_field = v;
+        } else if (a == "--road-classes") {
+            const char *v = value(a.c_str());
+            if (!v) return usage_error("--road-classes needs a comma-separated list");
+            opt.layers.road_classes = split_list(v);
+            if (opt.layers.road_classes.empty()) return usage_error("--road-classes: empty list");
+        } else if (a == "--keep-tunnels") {
+            opt.layers.skip_tunnels = false;
+        } else if (a == "--storey-height-m") {
+            if (!number(opt.layers.storey_height_m) || opt.layers.storey_height_m <= 0)
+                return usage_error("--storey-height-m needs a number > 0");
+        } else if (a == "--default-height-m") {
+            if (!number(opt.layers.default_height_m) || opt.layers.default_height_m <= 0)
+                return usage_error("--default-height-m needs a number > 0");
+        } else if (a == "--merge-tolerance-m") {
+            if (!number(opt.layers.merge_tolerance_m) || opt.layers.merge_tolerance_m < 0)
+                return usage_error("--merge-tolerance-m needs a number >= 0");
+        } else if (a == "--merge-pieces") {
+            const char *v = value(a.c_str());
+            const std::string m = v ? v : "";
+            if (m == "auto")
+                opt.layers.merge_pieces = ut::extract::LayerOptions::Merge::automatic;
+            else if (m == "always")
+                opt.layers.merge_pieces = ut::extract::LayerOptions::Merge::always;
+            else if (m == "never")
+                opt.layers.merge_pieces = ut::extract::LayerOptions::Merge::never;
+            else
+                return usage_error("--merge-pieces needs auto, always or never");
+        } else if (a == "--station-spacing-m") {
+            if (!number(opt.cast.station_spacing_m) || opt.cast.station_spacing_m <= 0)
+                return usage_error("--station-spacing-m needs a number > 0");
+        } else if (a == "--max-distance-m") {
+            if (!number(opt.cast.max_distance_m) || opt.cast.max_distance_m <= 0)
+                return usage_error("--max-distance-m needs a number > 0");
+        } else if (a == "--split-on-profile") {
+            opt.cast.split_on_profile = true;
+        } else if (a == "--profile-threshold-m") {
+            if (!number(opt.cast.profile_threshold_m) || opt.cast.profile_threshold_m <= 0)
+                return usage_error("--profile-threshold-m needs a number > 0");
+        } else if (a == "--profile-min-length-m") {
+            if (!number(opt.cast.profile_min_length_m) || opt.cast.profile_min_length_m <= 0)
+                return usage_error("--profile-min-length-m needs a number > 0");
+        } else if (a == "--threads") {
+            double t = 0;
+            if (!number(t) || t < 1 || t > 1024 || t != std::floor(t))
+                return usage_error("--threads needs a whole number >= 1");
+            opt.cast.threads = static_cast<int>(t);
+        } else if (a == "-q" || a == "--quiet") {
+            quiet = true;
+        } else {
+            return usage_error("unknown argument '" + a + "'");
+        }
+    }
+    if (opt.output_path.empty()) return usage_error("no output given (-o MAP.gpkg)");
+    if (opt.layers.osm_path.empty() && (roads_arg.empty() || buildings_arg.empty()))
+        return usage_error("give --osm FILE, or both --roads and --buildings");
+    if (!opt.layers.osm_path.empty() && (!roads_arg.empty() || !buildings_arg.empty()))
+        return usage_error("give either --osm or --roads/--buildings, not both");
+    if (!roads_arg.empty()) split_path_layer(roads_arg, opt.layers.roads_path, opt.layers.roads_layer);
+    if (!buildings_arg.empty())
+        split_path_layer(buildings_arg, opt.layers.buildings_path, opt.layers.buildings_layer);
+    opt.progress = !quiet;
+
     try {
-        auto d = ut::extract::read_layers(o);
-        std::printf("epsg %d buildings %zu roads %zu merged %ld default %.2f\n", d.frame.epsg(),
-                    d.buildings.size(), d.roads.size(), d.pieces_merged, d.default_height_m);
-        int src[5] = {0, 0, 0, 0, 0};
-        for (auto &b : d.buildings) src[static_cast<int>(b.height_source)]++;
-        for (int i = 0; i < 5; ++i)
-            std::printf("%s %d\n", ut::extract::height_source_name(static_cast<ut::extract::HeightSource>(i)),
-                        src[i]);
-        for (auto &w : d.warnings) std::printf("warn %s: %ld\n", w.first.c_str(), w.second);
-    } catch (std::exception &e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        return 1;
+        const ut::extract::Summary s = ut::extract::run_extraction(opt);
+        if (!quiet) print_summary(s, opt);
+        return kExitOk;
+    } catch (const std::exception &e) {
+        std::fprintf(stderr, "utrench-extract: error: %s\nutrench-extract: no map written", e.what());
+        if (path_exists(opt.output_path))
+            std::fprintf(stderr, " ('%s' left as it was)", opt.output_path.c_str());
+        std::fprintf(stderr, "\n");
+        return kExitInput;
+    } catch (...) {
+        std::fprintf(stderr, "utrench-extract: error: unexpected failure; no map written\n");
+        return kExitInput;
     }
 }

@@ -1,0 +1,121 @@
+// UrbanTrench extractor: road arcs, perpendicular facade casting, trench-map output.
+//
+// The pipeline behind utrench-extract, as a library (UrbanTrench::extract):
+//   read_layers()  ->  split_roads()  ->  cast_arcs()  ->  write_trench_map()
+// or run_extraction() for all of it. Units: metres; left/right relative to the arc's
+// digitised direction (first vertex to last). Fatal problems throw ut::extract::Error.
+//
+// Example:
+//   ut::extract::ExtractOptions opt;
+//   opt.layers.osm_path = "helsinki-center-2019.osm.pbf";
+//   opt.output_path = "hel.gpkg";
+//   ut::extract::Summary s = ut::extract::run_extraction(opt);
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "urbantrench/extract/layers.hpp"
+
+namespace ut {
+namespace extract {
+
+// A road piece between two nodes (intersections, line ends, profile changes).
+struct Arc {
+    std::int64_t arc_id = 0;  // 1..n, deterministic: sorted by source id, then position along the source
+    std::int64_t source_id = 0;
+    std::string name, road_class;
+    std::vector<XY> points;  // metric CRS, >= 2 points
+    double length_m = 0.0;
+};
+
+// Splits road lines at nodes shared with another line (or with itself): OSM shared
+// nodes, and lines that cross at a common vertex. Lines crossing without a common
+// vertex (bridges) are not split. Arc ids are numbered in the output order.
+std::vector<Arc> split_roads(const std::vector<Road> &roads);
+
+struct CastOptions {
+    double station_spacing_m = 5.0;  // distance between casting stations along an arc
+    double max_distance_m = 50.0;    // cast length each side; also the width of an open side
+    // A facade whose bottom is at least this high does not stop a street-level cast
+    // (a bridge or an overhanging building:part).
+    double min_height_clearance_m = 3.0;
+    // Optional: split arcs where the profile changes clearly.
+    bool split_on_profile = false;
+    double profile_threshold_m = 4.0;    // width or height change that counts as clear
+    double profile_min_length_m = 20.0;  // a changed stretch must last at least this long
+    int threads = 0;                     // 0 = hardware concurrency
+};
+
+// One side of an arc.
+struct SideProfile {
+    double width_m = 0.0;   // median distance centreline -> facade of the hits; max_distance_m if open
+    double height_m = 0.0;  // median facade height of the hits; 0 if open
+    double coverage = 0.0;  // hits / cast stations, 0..1
+    double width_spread_m = 0.0, height_spread_m = 0.0;  // scaled MAD (1.4826 * MAD) of the hits
+    int hits = 0;
+    HeightSource source = HeightSource::none;  // majority source of the hits; none if open
+};
+
+struct ArcProfile {
+    Arc arc;
+    int stations = 0;         // stations along the arc (>= 1)
+    int stations_inside = 0;  // stations inside a footprint (passage, bridge): not cast
+    SideProfile left, right;
+};
+
+struct CastStats {
+    long stations = 0, stations_inside = 0, casts = 0, hits = 0;
+};
+
+// Casts every arc against the buildings. Output order and content do not depend on the
+// thread count. progress (may be empty) is called with (arcs done, arcs total) from
+// worker threads, serialised.
+std::vector<ArcProfile> cast_arcs(const std::vector<Arc> &arcs, const std::vector<Building> &buildings,
+                                  const CastOptions &options, CastStats *stats = nullptr,
+                                  const std::function<void(size_t, size_t)> &progress = {});
+
+struct InputFile {
+    std::string path, role;  // role: "osm", "roads", "buildings"
+};
+
+// Writes the GeoPackage atomically (temp file in the same folder, then rename()).
+// metadata: extra keys (param.<name>, ...); the writer adds layout_version_major/minor,
+// metric_crs, created_utc and software_version. Throws Error; on error no file is left
+// and an existing file at path is untouched.
+void write_trench_map(const std::string &path, const std::vector<ArcProfile> &profiles,
+                      const MetricFrame &frame, const std::map<std::string, std::string> &metadata,
+                      const std::vector<InputFile> &inputs);
+
+struct ExtractOptions {
+    LayerOptions layers;
+    CastOptions cast;
+    std::string output_path;
+    bool progress = false;  // draw a progress bar on stderr
+};
+
+struct Summary {
+    size_t arcs = 0, buildings = 0, roads = 0;
+    double arc_length_km = 0.0;
+    size_t arcs_both_sides_covered = 0;                   // coverage >= 0.5 on both sides
+    std::map<std::string, long> building_height_sources;  // per building
+    std::map<std::string, long> side_height_sources;      // per arc side
+    std::map<std::string, long> warnings;                 // skipped/odd features by reason
+    CastStats cast;
+    long pieces_merged = 0;
+    double default_height_m = 0.0;
+    int metric_epsg = 0;
+    double seconds_read = 0.0, seconds_cast = 0.0, seconds_write = 0.0;
+};
+
+Summary run_extraction(const ExtractOptions &options);
+
+// SHA-256 of a file as 64 lowercase hex digits; throws Error if unreadable.
+std::string sha256_file(const std::string &path);
+std::string sha256_hex(const std::string &bytes);
+
+}  // namespace extract
+}  // namespace ut

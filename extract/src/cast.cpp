@@ -1,0 +1,322 @@
+// Perpendicular casting from stations along each arc to the first facade.
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include <boost/geometry.hpp>
+#include <boost/geometry/index/rtree.hpp>
+
+#include "urbantrench/extract/extract.hpp"
+#include "geometry.hpp"
+
+namespace bg = boost::geometry;
+namespace bgi = boost::geometry::index;
+
+namespace ut {
+namespace extract {
+
+namespace {
+
+using BPoint = bg::model::point<double, 2, bg::cs::cartesian>;
+using BBox = bg::model::box<BPoint>;
+using BSegment = bg::model::segment<BPoint>;
+using EdgeValue = std::pair<BSegment, std::uint32_t>;  // facade edge, building index
+using BoxValue = std::pair<BBox, std::uint32_t>;
+
+double median_of(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    const size_t mid = v.size() / 2;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+    const double hi = v[mid];
+    if (v.size() % 2 == 1) return hi;
+    const double lo = *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid));
+    return 0.5 * (lo + hi);
+}
+
+// 1.4826 * MAD: the standard deviation for normal data, robust to a few outliers.
+double scaled_mad(const std::vector<double> &v, double med) {
+    if (v.size() < 2) return 0.0;
+    std::vector<double> dev(v.size());
+    for (size_t i = 0; i < v.size(); ++i) dev[i] = std::fabs(v[i] - med);
+    return 1.4826 * median_of(dev);
+}
+
+bool ring_contains(const Ring &r, double x, double y) {
+    bool in = false;
+    for (size_t i = 0, j = r.size() - 1; i < r.size(); j = i++) {
+        const XY &a = r[i], &b = r[j];
+        if ((a.y_m > y) != (b.y_m > y)) {
+            const double xc = a.x_m + (y - a.y_m) * (b.x_m - a.x_m) / (b.y_m - a.y_m);
+            if (x < xc) in = !in;
+        }
+    }
+    return in;
+}
+
+bool building_contains(const Building &b, double x, double y) {
+    if (!ring_contains(b.outer, x, y)) return false;
+    for (const Ring &h : b.holes)
+        if (ring_contains(h, x, y)) return false;
+    return true;
+}
+
+struct Index {
+    const std::vector<Building> &buildings;
+    bgi::rtree<EdgeValue, bgi::rstar<16>> edges;
+    bgi::rtree<BoxValue, bgi::rstar<16>> boxes;
+
+    Index(const std::vector<Building> &b, double clearance_m) : buildings(b) {
+        std::vector<EdgeValue> ev;
+        std::vector<BoxValue> bv;
+        for (std::uint32_t i = 0; i < b.size(); ++i) {
+            const Building &bd = b[i];
+            BBox box;
+            bg::assign_inverse(box);
+            for (const XY &p : bd.outer) bg::expand(box, BPoint(p.x_m, p.y_m));
+            bv.emplace_back(box, i);
+            if (bd.min_height_m >= clearance_m) continue;
+            auto add_ring = [&](const Ring &r) {
+                for (size_t k = 0; k < r.size(); ++k) {
+                    const XY &p = r[k], &q = r[(k + 1) % r.size()];
+                    ev.emplace_back(BSegment(BPoint(p.x_m, p.y_m), BPoint(q.x_m, q.y_m)), i);
+                }
+            };
+            add_ring(bd.outer);
+            for (const Ring &h : bd.holes) add_ring(h);
+        }
+        edges = bgi::rtree<EdgeValue, bgi::rstar<16>>(ev.begin(), ev.end());
+        boxes = bgi::rtree<BoxValue, bgi::rstar<16>>(bv.begin(), bv.end());
+    }
+
+    bool inside_any(const XY &p, std::vector<BoxValue> &scratch) const {
+        scratch.clear();
+        boxes.query(bgi::intersects(BPoint(p.x_m, p.y_m)), std::back_inserter(scratch));
+        for (const BoxValue &v : scratch)
+            if (building_contains(buildings[v.second], p.x_m, p.y_m)) return true;
+        return false;
+    }
+
+    // Distance to the first facade along p + t*d, t in (0, max]; -1 if none.
+    double cast(const XY &p, const XY &d, double max_m, std::uint32_t &hit_building,
+                std::vector<EdgeValue> &scratch) const {
+        const XY end{p.x_m + d.x_m * max_m, p.y_m + d.y_m * max_m};
+        const BSegment ray(BPoint(p.x_m, p.y_m), BPoint(end.x_m, end.y_m));
+        BBox box(BPoint(std::min(p.x_m, end.x_m), std::min(p.y_m, end.y_m)),
+                 BPoint(std::max(p.x_m, end.x_m), std::max(p.y_m, end.y_m)));
+        scratch.clear();
+        edges.query(bgi::intersects(box), std::back_inserter(scratch));
+        double best = -1.0;
+        for (const EdgeValue &v : scratch) {
+            const double ax = bg::get<0, 0>(v.first), ay = bg::get<0, 1>(v.first);
+            const double ex = bg::get<1, 0>(v.first) - ax, ey = bg::get<1, 1>(v.first) - ay;
+            const double denom = d.x_m * ey - d.y_m * ex;
+            if (std::fabs(denom) < 1e-12) continue;  // parallel: a wall along the ray is not a facade
+            const double wx = ax - p.x_m, wy = ay - p.y_m;
+            const double t = (wx * ey - wy * ex) / denom;
+            const double u = (wx * d.y_m - wy * d.x_m) / denom;
+            if (t <= 1e-6 || t > max_m || u < 0.0 || u > 1.0) continue;
+            if (best < 0.0 || t < best || (t == best && v.second < hit_building)) {
+                best = t;
+                hit_building = v.second;
+            }
+        }
+        return best;
+    }
+};
+
+struct Station {
+    double s_m = 0.0;
+    bool inside = false;
+    std::array<bool, 2> hit{{false, false}};
+    std::array<double, 2> w{{0.0, 0.0}}, h{{0.0, 0.0}};
+    std::array<HeightSource, 2> src{{HeightSource::none, HeightSource::none}};
+};
+
+SideProfile aggregate_side(const std::vector<Station> &st, size_t i0, size_t i1, int side, double max_m) {
+    SideProfile sp;
+    std::vector<double> w, h;
+    std::array<int, 5> votes{{0, 0, 0, 0, 0}};
+    int cast = 0;
+    for (size_t i = i0; i < i1; ++i) {
+        if (st[i].inside) continue;
+        ++cast;
+        if (!st[i].hit[side]) continue;
+        w.push_back(st[i].w[side]);
+        h.push_back(st[i].h[side]);
+        ++votes[static_cast<size_t>(st[i].src[side])];
+    }
+    sp.hits = static_cast<int>(w.size());
+    if (w.empty()) {
+        sp.width_m = max_m;
+        sp.height_m = 0.0;
+        sp.coverage = 0.0;
+        sp.source = HeightSource::none;
+        return sp;
+    }
+    sp.coverage = static_cast<double>(w.size()) / cast;
+    sp.width_m = median_of(w);
+    sp.height_m = median_of(h);
+    sp.width_spread_m = scaled_mad(w, sp.width_m);
+    sp.height_spread_m = scaled_mad(h, sp.height_m);
+    // Majority; ties go to the better-founded source (enum order).
+    size_t best = 0;
+    for (size_t k = 1; k < votes.size(); ++k)
+        if (votes[k] > votes[best]) best = k;
+    sp.source = static_cast<HeightSource>(best);
+    return sp;
+}
+
+// Profile value of a station for change detection: open sides count as (max, 0).
+std::array<double, 4> station_values(const Station &s, double max_m) {
+    return {{s.hit[0] ? s.w[0] : max_m, s.hit[0] ? s.h[0] : 0.0, s.hit[1] ? s.w[1] : max_m,
+             s.hit[1] ? s.h[1] : 0.0}};
+}
+
+// Station indices where a new piece starts (always includes 0).
+std::vector<size_t> profile_breaks(const std::vector<Station> &st, const CastOptions &opt) {
+    std::vector<size_t> breaks{0};
+    std::vector<size_t> idx;  // stations that were cast
+    for (size_t i = 0; i < st.size(); ++i)
+        if (!st[i].inside) idx.push_back(i);
+    const size_t run =
+        std::max<size_t>(2, static_cast<size_t>(std::ceil(opt.profile_min_length_m / opt.station_spacing_m)));
+    if (idx.size() < 2 * run) return breaks;
+    size_t start = 0;  // into idx
+    size_t j = run;
+    while (j + run <= idx.size()) {
+        // Reference: the median profile of the current piece so far.
+        std::array<double, 4> ref{};
+        for (int c = 0; c < 4; ++c) {
+            std::vector<double> v;
+            for (size_t k = start; k < j; ++k) v.push_back(station_values(st[idx[k]], opt.max_distance_m)[c]);
+            ref[c] = median_of(v);
+        }
+        bool changed = false;
+        for (int c = 0; c < 4 && !changed; ++c) {
+            bool all_up = true, all_down = true;
+            for (size_t k = j; k < j + run; ++k) {
+                const double v = station_values(st[idx[k]], opt.max_distance_m)[c];
+                all_up = all_up && v - ref[c] > opt.profile_threshold_m;
+                all_down = all_down && ref[c] - v > opt.profile_threshold_m;
+            }
+            changed = all_up || all_down;
+        }
+        if (changed) {
+            breaks.push_back(idx[j]);
+            start = j;
+            j = start + run;
+        } else {
+            ++j;
+        }
+    }
+    return breaks;
+}
+
+std::vector<ArcProfile> cast_one(const Arc &arc, const Index &index, const CastOptions &opt,
+                                 CastStats &stats) {
+    const int n = std::max(1, static_cast<int>(std::lround(arc.length_m / opt.station_spacing_m)));
+    std::vector<Station> st(static_cast<size_t>(n));
+    std::vector<EdgeValue> edge_scratch;
+    std::vector<BoxValue> box_scratch;
+    for (int k = 0; k < n; ++k) {
+        Station &s = st[static_cast<size_t>(k)];
+        s.s_m = (k + 0.5) * arc.length_m / n;
+        XY p, t;
+        point_at(arc.points, s.s_m, p, t);
+        ++stats.stations;
+        if (index.inside_any(p, box_scratch)) {
+            s.inside = true;
+            ++stats.stations_inside;
+            continue;
+        }
+        const XY normals[2] = {XY{-t.y_m, t.x_m}, XY{t.y_m, -t.x_m}};  // left, right
+        for (int side = 0; side < 2; ++side) {
+            std::uint32_t b = 0;
+            ++stats.casts;
+            const double dist = index.cast(p, normals[side], opt.max_distance_m, b, edge_scratch);
+            if (dist < 0.0) continue;
+            ++stats.hits;
+            s.hit[side] = true;
+            s.w[side] = dist;
+            s.h[side] = index.buildings[b].height_m;
+            s.src[side] = index.buildings[b].height_source;
+        }
+    }
+    std::vector<size_t> breaks{0};
+    if (opt.split_on_profile) breaks = profile_breaks(st, opt);
+    breaks.push_back(st.size());
+    std::vector<ArcProfile> out;
+    for (size_t b = 0; b + 1 < breaks.size(); ++b) {
+        const size_t i0 = breaks[b], i1 = breaks[b + 1];
+        ArcProfile ap;
+        ap.arc = arc;
+        if (breaks.size() > 2) {
+            // Cut halfway between the last station of one piece and the first of the next.
+            const double s0 = b == 0 ? 0.0 : 0.5 * (st[i0 - 1].s_m + st[i0].s_m);
+            const double s1 = i1 == st.size() ? arc.length_m : 0.5 * (st[i1 - 1].s_m + st[i1].s_m);
+            ap.arc.points = sub_polyline(arc.points, s0, s1);
+            ap.arc.length_m = s1 - s0;
+        }
+        ap.stations = static_cast<int>(i1 - i0);
+        for (size_t i = i0; i < i1; ++i) ap.stations_inside += st[i].inside ? 1 : 0;
+        ap.left = aggregate_side(st, i0, i1, 0, opt.max_distance_m);
+        ap.right = aggregate_side(st, i0, i1, 1, opt.max_distance_m);
+        out.push_back(std::move(ap));
+    }
+    return out;
+}
+
+}  // namespace
+
+std::vector<ArcProfile> cast_arcs(const std::vector<Arc> &arcs, const std::vector<Building> &buildings,
+                                  const CastOptions &opt, CastStats *stats_out,
+                                  const std::function<void(size_t, size_t)> &progress) {
+    if (!(opt.station_spacing_m > 0.0)) throw Error("station spacing must be > 0 m");
+    if (!(opt.max_distance_m > 0.0)) throw Error("max distance must be > 0 m");
+    const Index index(buildings, opt.min_height_clearance_m);
+    std::vector<std::vector<ArcProfile>> per_arc(arcs.size());
+    int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
+    threads = std::max(1, std::min(threads, static_cast<int>(std::max<size_t>(1, arcs.size()))));
+    std::atomic<size_t> next{0}, done{0};
+    std::mutex mutex;
+    std::vector<CastStats> stats(static_cast<size_t>(threads));
+    auto work = [&](int tid) {
+        for (;;) {
+            const size_t i = next.fetch_add(1);
+            if (i >= arcs.size()) break;
+            per_arc[i] = cast_one(arcs[i], index, opt, stats[static_cast<size_t>(tid)]);
+            const size_t d = done.fetch_add(1) + 1;
+            if (progress) {
+                std::lock_guard<std::mutex> lock(mutex);
+                progress(d, arcs.size());
+            }
+        }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+    work(0);
+    for (auto &t : pool) t.join();
+
+    std::vector<ArcProfile> out;
+    out.reserve(arcs.size());
+    for (auto &v : per_arc)
+        for (auto &ap : v) out.push_back(std::move(ap));
+    if (opt.split_on_profile)
+        for (size_t i = 0; i < out.size(); ++i) out[i].arc.arc_id = static_cast<std::int64_t>(i + 1);
+    if (stats_out) {
+        *stats_out = CastStats{};
+        for (const auto &s : stats) {
+            stats_out->stations += s.stations;
+            stats_out->stations_inside += s.stations_inside;
+            stats_out->casts += s.casts;
+            stats_out->hits += s.hits;
+        }
+    }
+    return out;
+}
+
+}  // namespace extract
+}  // namespace ut

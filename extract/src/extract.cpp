@@ -1,0 +1,115 @@
+// The whole extraction: read, split, cast, write, summarise.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <unistd.h>
+
+#include "urbantrench/extract/extract.hpp"
+
+namespace ut {
+namespace extract {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string num(double v) {
+    std::ostringstream s;
+    s.precision(10);
+    s << v;
+    return s.str();
+}
+
+std::string join(const std::vector<std::string> &v) {
+    std::string out;
+    for (size_t i = 0; i < v.size(); ++i) out += (i ? "," : "") + v[i];
+    return out;
+}
+
+}  // namespace
+
+Summary run_extraction(const ExtractOptions &opt) {
+    if (opt.output_path.empty()) throw Error("no output path given (-o FILE.gpkg)");
+    Summary sum;
+    auto t0 = std::chrono::steady_clock::now();
+    LayerData data = read_layers(opt.layers);
+    sum.seconds_read = seconds_since(t0);
+    sum.buildings = data.buildings.size();
+    sum.roads = data.roads.size();
+    sum.warnings = data.warnings;
+    sum.pieces_merged = data.pieces_merged;
+    sum.default_height_m = data.default_height_m;
+    sum.metric_epsg = data.frame.epsg();
+    for (const Building &b : data.buildings)
+        ++sum.building_height_sources[height_source_name(b.height_source)];
+
+    t0 = std::chrono::steady_clock::now();
+    const std::vector<Arc> arcs = split_roads(data.roads);
+    std::function<void(size_t, size_t)> progress;
+    const bool bar = opt.progress && ::isatty(::fileno(stderr));
+    size_t last_drawn = 0;
+    if (bar) {
+        progress = [&last_drawn](size_t done, size_t total) {
+            const size_t step = std::max<size_t>(1, total / 200);
+            if (done != total && done - last_drawn < step) return;
+            last_drawn = done;
+            const int width = 40;
+            const int filled = static_cast<int>(static_cast<double>(width) * static_cast<double>(done) /
+                                                static_cast<double>(std::max<size_t>(1, total)));
+            std::fprintf(stderr, "\rcasting [%-*.*s] %zu/%zu arcs", width, filled,
+                         "########################################", done, total);
+            if (done == total) std::fprintf(stderr, "\n");
+            std::fflush(stderr);
+        };
+    }
+    const std::vector<ArcProfile> profiles = cast_arcs(arcs, data.buildings, opt.cast, &sum.cast, progress);
+    sum.seconds_cast = seconds_since(t0);
+    sum.arcs = profiles.size();
+    for (const ArcProfile &ap : profiles) {
+        sum.arc_length_km += ap.arc.length_m / 1000.0;
+        if (ap.left.coverage >= 0.5 && ap.right.coverage >= 0.5) ++sum.arcs_both_sides_covered;
+        ++sum.side_height_sources[height_source_name(ap.left.source)];
+        ++sum.side_height_sources[height_source_name(ap.right.source)];
+    }
+    if (profiles.empty()) throw Error("no arcs to write");
+
+    std::map<std::string, std::string> meta;
+    const LayerOptions &lo = opt.layers;
+    meta["param.station_spacing_m"] = num(opt.cast.station_spacing_m);
+    meta["param.max_distance_m"] = num(opt.cast.max_distance_m);
+    meta["param.min_height_clearance_m"] = num(opt.cast.min_height_clearance_m);
+    meta["param.split_on_profile"] = opt.cast.split_on_profile ? "1" : "0";
+    meta["param.profile_threshold_m"] = num(opt.cast.profile_threshold_m);
+    meta["param.profile_min_length_m"] = num(opt.cast.profile_min_length_m);
+    meta["param.storey_height_m"] = num(lo.storey_height_m);
+    meta["param.default_height_m"] = num(data.default_height_m);
+    meta["param.default_height_rule"] =
+        std::isfinite(lo.default_height_m) ? "given" : "median of known heights";
+    meta["param.fallback_height_m"] = num(lo.fallback_height_m);
+    meta["param.merge_tolerance_m"] = num(lo.merge_tolerance_m);
+    meta["param.pieces_merged"] = std::to_string(data.pieces_merged);
+    meta["param.road_classes"] = join(lo.road_classes.empty() ? default_road_classes() : lo.road_classes);
+    meta["param.skip_tunnels"] = lo.skip_tunnels ? "1" : "0";
+    if (!lo.height_field.empty()) meta["param.height_field"] = lo.height_field;
+    if (!lo.levels_field.empty()) meta["param.levels_field"] = lo.levels_field;
+    if (!lo.road_class_field.empty()) meta["param.road_class_field"] = lo.road_class_field;
+    meta["metric_crs_wkt"] = data.frame.wkt();
+    std::vector<InputFile> inputs;
+    if (!lo.osm_path.empty()) {
+        inputs.push_back({lo.osm_path, "osm"});
+    } else {
+        inputs.push_back({lo.roads_path, "roads"});
+        inputs.push_back({lo.buildings_path, "buildings"});
+    }
+    t0 = std::chrono::steady_clock::now();
+    write_trench_map(opt.output_path, profiles, data.frame, meta, inputs);
+    sum.seconds_write = seconds_since(t0);
+    return sum;
+}
+
+}  // namespace extract
+}  // namespace ut

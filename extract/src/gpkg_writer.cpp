@@ -1,0 +1,261 @@
+// Writing the trench map: a GeoPackage whose project tables come from schema/trench_map.sql.
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <sstream>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <gdal_priv.h>
+#include <ogrsf_frmts.h>
+
+#include "urbantrench/extract/extract.hpp"
+#include "ut_schema_sql.hpp"
+
+#ifndef UT_SOFTWARE_VERSION
+#define UT_SOFTWARE_VERSION "unknown"
+#endif
+
+namespace ut {
+namespace extract {
+
+namespace {
+
+// Collects GDAL failures while writing so that a failed statement becomes an Error
+// with GDAL's own message instead of a line on stderr.
+struct GdalErrors {
+    std::string first_failure;
+    static void CPL_STDCALL handler(CPLErr cls, CPLErrorNum, const char *msg) {
+        auto *self = static_cast<GdalErrors *>(CPLGetErrorHandlerUserData());
+        if (cls >= CE_Failure && self && self->first_failure.empty()) self->first_failure = msg ? msg : "?";
+    }
+    GdalErrors() { CPLPushErrorHandlerEx(&GdalErrors::handler, this); }
+    ~GdalErrors() { CPLPopErrorHandler(); }
+    GdalErrors(const GdalErrors &) = delete;
+    GdalErrors &operator=(const GdalErrors &) = delete;
+    void check(const std::string &what) {
+        if (!first_failure.empty()) {
+            const std::string msg = what + ": " + first_failure;
+            first_failure.clear();
+            throw Error(msg);
+        }
+    }
+};
+
+std::string sql_quote(const std::string &s) {
+    std::string out = "'";
+    for (char c : s) {
+        if (c == '\'') out += '\'';
+        out += c;
+    }
+    return out + "'";
+}
+
+// Statements of the schema file, comments removed.
+std::vector<std::string> schema_statements() {
+    std::istringstream in(trench_map_schema_sql());
+    std::string line, text;
+    while (std::getline(in, line)) {
+        const size_t c = line.find("--");
+        if (c != std::string::npos) line.erase(c);
+        text += line + "\n";
+    }
+    std::vector<std::string> out;
+    size_t start = 0;
+    for (;;) {
+        const size_t semi = text.find(';', start);
+        std::string stmt = text.substr(start, semi == std::string::npos ? std::string::npos : semi - start);
+        if (stmt.find_first_not_of(" \t\r\n") != std::string::npos) out.push_back(stmt);
+        if (semi == std::string::npos) break;
+        start = semi + 1;
+    }
+    return out;
+}
+
+void exec(GDALDataset *ds, const std::string &sql, GdalErrors &errors, const std::string &what) {
+    OGRLayer *res = ds->ExecuteSQL(sql.c_str(), nullptr, nullptr);
+    if (res) ds->ReleaseResultSet(res);
+    errors.check(what);
+}
+
+std::string utc_now() {
+    std::time_t t = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return buf;
+}
+
+std::string temp_path_for(const std::string &path) {
+    const size_t slash = path.find_last_of('/');
+    const std::string dir = slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
+    const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
+    // The .gpkg suffix keeps GDAL's GeoPackage driver free of extension warnings.
+    return dir + "." + base + ".tmp" + std::to_string(::getpid()) + ".gpkg";
+}
+
+void remove_temp(const std::string &tmp) {
+    std::remove(tmp.c_str());
+    std::remove((tmp + "-journal").c_str());
+    std::remove((tmp + "-wal").c_str());
+    std::remove((tmp + "-shm").c_str());
+}
+
+void input_rows(const InputFile &in, std::vector<std::pair<std::string, InputFile>> &rows) {
+    struct stat st;
+    if (::stat(in.path.c_str(), &st) != 0)
+        throw Error("input '" + in.path + "' vanished before it was hashed");
+    if (!S_ISDIR(st.st_mode)) {
+        rows.emplace_back(in.path, in);
+        return;
+    }
+    // A folder (MVT tiles): one row per file, in a stable order.
+    char **files = VSIReadDirRecursive(in.path.c_str());
+    std::vector<std::string> names;
+    for (char **f = files; f && *f; ++f) names.emplace_back(*f);
+    CSLDestroy(files);
+    std::sort(names.begin(), names.end());
+    for (const std::string &n : names) {
+        const std::string full = in.path + "/" + n;
+        struct stat fs;
+        if (::stat(full.c_str(), &fs) == 0 && S_ISREG(fs.st_mode)) rows.emplace_back(full, in);
+    }
+}
+
+void write_all(const std::string &tmp, const std::vector<ArcProfile> &profiles, const MetricFrame &frame,
+               const std::map<std::string, std::string> &metadata, const std::vector<InputFile> &inputs) {
+    GdalErrors errors;
+    GDALDriver *drv = GetGDALDriverManager()->GetDriverByName("GPKG");
+    if (!drv) throw Error("GDAL has no GPKG driver");
+    const char *create_opts[] = {"VERSION=1.3", nullptr};
+    GDALDataset *ds = drv->Create(tmp.c_str(), 0, 0, 0, GDT_Unknown, create_opts);
+    errors.check("cannot create '" + tmp + "'");
+    if (!ds) throw Error("cannot create '" + tmp + "'");
+    try {
+        for (const std::string &stmt : schema_statements()) exec(ds, stmt, errors, "schema statement failed");
+        exec(ds,
+             "INSERT INTO gpkg_contents (table_name, data_type, identifier, description, srs_id) VALUES "
+             "('ut_arcs', 'features', 'ut_arcs', 'UrbanTrench street arcs (trench map layout 1.0)', 4326)",
+             errors, "cannot register ut_arcs");
+        exec(ds,
+             "INSERT INTO gpkg_geometry_columns (table_name, column_name, geometry_type_name, srs_id, z, m) "
+             "VALUES ('ut_arcs', 'geom', 'LINESTRING', 4326, 0, 0)",
+             errors, "cannot register ut_arcs geometry");
+    } catch (...) {
+        GDALClose(ds);
+        throw;
+    }
+    GDALClose(ds);
+    errors.check("cannot write '" + tmp + "'");
+
+    // Reopen so that GDAL sees ut_arcs as a feature layer.
+    ds = static_cast<GDALDataset *>(
+        GDALOpenEx(tmp.c_str(), GDAL_OF_VECTOR | GDAL_OF_UPDATE, nullptr, nullptr, nullptr));
+    if (!ds) throw Error("cannot reopen '" + tmp + "': " + errors.first_failure);
+    try {
+        OGRLayer *layer = ds->GetLayerByName("ut_arcs");
+        if (!layer) throw Error("ut_arcs is not a layer of the new GeoPackage");
+        if (ds->StartTransaction() != OGRERR_NONE) throw Error("cannot start a transaction");
+        for (const ArcProfile &ap : profiles) {
+            OGRFeature f(layer->GetLayerDefn());
+            OGRLineString ls;
+            for (const XY &p : ap.arc.points) {
+                double lon = 0, lat = 0;
+                frame.to_lonlat(p, lon, lat);
+                ls.addPoint(lon, lat);
+            }
+            f.SetGeometry(&ls);
+            f.SetField("arc_id", static_cast<GIntBig>(ap.arc.arc_id));
+            f.SetField("source_id", static_cast<GIntBig>(ap.arc.source_id));
+            if (!ap.arc.name.empty()) f.SetField("name", ap.arc.name.c_str());
+            if (!ap.arc.road_class.empty()) f.SetField("road_class", ap.arc.road_class.c_str());
+            f.SetField("length_m", ap.arc.length_m);
+            f.SetField("w_left_m", ap.left.width_m);
+            f.SetField("w_right_m", ap.right.width_m);
+            f.SetField("h_left_m", ap.left.height_m);
+            f.SetField("h_right_m", ap.right.height_m);
+            f.SetField("coverage_left", ap.left.coverage);
+            f.SetField("coverage_right", ap.right.coverage);
+            f.SetField("w_left_spread_m", ap.left.width_spread_m);
+            f.SetField("w_right_spread_m", ap.right.width_spread_m);
+            f.SetField("h_left_spread_m", ap.left.height_spread_m);
+            f.SetField("h_right_spread_m", ap.right.height_spread_m);
+            f.SetField("stations", ap.stations);
+            f.SetField("stations_left", ap.left.hits);
+            f.SetField("stations_right", ap.right.hits);
+            f.SetField("stations_inside", ap.stations_inside);
+            f.SetField("h_left_source", height_source_name(ap.left.source));
+            f.SetField("h_right_source", height_source_name(ap.right.source));
+            if (layer->CreateFeature(&f) != OGRERR_NONE)
+                throw Error("cannot write arc " + std::to_string(ap.arc.arc_id) + ": " +
+                            errors.first_failure);
+        }
+        errors.check("cannot write arcs");
+
+        std::map<std::string, std::string> meta = metadata;
+        meta["layout_version_major"] = "1";
+        meta["layout_version_minor"] = "0";
+        meta["metric_crs"] = "EPSG:" + std::to_string(frame.epsg());
+        meta["created_utc"] = utc_now();
+        meta["software_version"] = UT_SOFTWARE_VERSION;
+        for (const auto &kv : meta)
+            exec(ds,
+                 "INSERT INTO ut_metadata (key, value) VALUES (" + sql_quote(kv.first) + ", " +
+                     sql_quote(kv.second) + ")",
+                 errors, "cannot write metadata");
+        std::vector<std::pair<std::string, InputFile>> rows;
+        for (const InputFile &in : inputs) input_rows(in, rows);
+        for (const auto &r : rows) {
+            struct stat st;
+            ::stat(r.first.c_str(), &st);
+            exec(ds,
+                 "INSERT INTO ut_inputs (path, role, size_bytes, sha256) VALUES (" + sql_quote(r.first) +
+                     ", " + sql_quote(r.second.role) + ", " +
+                     std::to_string(static_cast<long long>(st.st_size)) + ", " +
+                     sql_quote(sha256_file(r.first)) + ")",
+                 errors, "cannot write inputs");
+        }
+        if (ds->CommitTransaction() != OGRERR_NONE) throw Error("cannot commit: " + errors.first_failure);
+        errors.check("cannot commit");
+        // The standard GeoPackage R-tree (rtree_ut_arcs_geom with its triggers), built once
+        // from the finished table.
+        exec(ds, "SELECT CreateSpatialIndex('ut_arcs', 'geom')", errors, "cannot create the R-tree index");
+    } catch (...) {
+        GDALClose(ds);
+        throw;
+    }
+    GDALClose(ds);
+    errors.check("cannot finish '" + tmp + "'");
+}
+
+}  // namespace
+
+void write_trench_map(const std::string &path, const std::vector<ArcProfile> &profiles,
+                      const MetricFrame &frame, const std::map<std::string, std::string> &metadata,
+                      const std::vector<InputFile> &inputs) {
+    GDALAllRegister();
+    if (path.empty()) throw Error("no output path given (-o FILE.gpkg)");
+    struct stat st;
+    if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
+        throw Error("output '" + path + "' is a folder");
+    const std::string tmp = temp_path_for(path);
+    remove_temp(tmp);
+    try {
+        write_all(tmp, profiles, frame, metadata, inputs);
+    } catch (...) {
+        remove_temp(tmp);
+        throw;
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        const std::string why = std::strerror(errno);
+        remove_temp(tmp);
+        throw Error("cannot rename the finished map to '" + path + "': " + why);
+    }
+}
+
+}  // namespace extract
+}  // namespace ut
