@@ -80,6 +80,7 @@ typedef enum ut_status {
     UT_ERR_NOT_CONVERGED = 308,           /* the iterations did not converge */
     UT_ERR_NO_MAP = 309,                  /* a map-based mode was requested on a solver without a map */
     UT_ERR_SIGMA_NOT_POSITIVE = 310,      /* a satellite's sigma_m is <= 0 (NaN selects the weight model) */
+    UT_ERR_TIME_OUT_OF_RANGE = 311,       /* gps_week < 0 or time of week outside [0, 604800) s */
 
     /* 9xx: internal */
     UT_ERR_OUT_OF_MEMORY = 900,
@@ -325,7 +326,7 @@ typedef enum ut_mode {
     UT_MODE_PROBABILISTIC = 3
 } ut_mode;
 #define UT_NUM_MODES 4
-#define UT_MODE_BIT(mode) (1u << (unsigned)(mode))
+#define UT_MODE_BIT(mode) (1u << (mode))
 #define UT_MODES_ALL 0xFu
 
 /** How P0/P1/P2 depend on the elevation around the trench's boundaries. */
@@ -426,7 +427,8 @@ typedef struct ut_epoch {
        callers weighing candidate arcs). Fields read: trench, street_azimuth_deg, and
        matched_lat_deg/matched_lon_deg = a point of the street axis (the facades are the
        vertical planes parallel to the axis at w_left_m/w_right_m from it), the four
-       *_spread_m (>= 0; they set the CDF widths and the extra-path variances). The others
+       *_spread_m (they set the CDF widths and the extra-path variances; NaN or negative
+       counts as 0). The others
        are copied to the result untouched. */
     int use_street_override;
     ut_match street_override;
@@ -491,6 +493,7 @@ typedef struct ut_result {
     int has_street;               /* the street below is valid */
     int street_from_override;     /* it came from the epoch's override, not ut_map_match() */
     ut_match street;              /* the arc used and the match */
+    double street_azimuth_sigma_deg; /* the configuration's, for the Android view */
     /* Report position of the per-satellite street quantities: the first mode solved of
        PROBABILISTIC, CORRECTED, LOS_ONLY, STANDARD; the rough fix if none. */
     ut_mode report_mode;
@@ -508,7 +511,8 @@ typedef struct ut_result {
  * UT_ERR_TOO_MANY_SATELLITES (num_satellites > UT_MAX_SATELLITES), UT_ERR_NOT_FINITE
  * (a NaN/inf in the rough fix, a satellite position or pseudorange, a finite-required field of
  * the override, or an infinite heading/sigma/C/N0), UT_ERR_LATITUDE_OUT_OF_RANGE,
- * UT_ERR_POSITION_NOT_NEAR_EARTH (rough height beyond +-100 km), UT_ERR_UNKNOWN_CONSTELLATION,
+ * UT_ERR_POSITION_NOT_NEAR_EARTH (rough height beyond +-100 km), UT_ERR_TIME_OUT_OF_RANGE,
+ * UT_ERR_UNKNOWN_CONSTELLATION,
  * UT_ERR_SIGMA_NOT_POSITIVE, UT_ERR_SATELLITE_NOT_IN_ORBIT, UT_ERR_DUPLICATE_SATELLITE,
  * UT_ERR_WIDTH_NOT_POSITIVE / UT_ERR_HEIGHT_NEGATIVE (override trench), UT_ERR_TOO_FEW_SATELLITES
  * (fewer than 4 satellites in the epoch), UT_ERR_ALL_BELOW_HORIZON (none above the mask).

@@ -1,0 +1,149 @@
+#include "solve/mixture.hpp"
+
+#include <cmath>
+
+#include <Eigen/Cholesky>
+
+namespace ut::solve {
+
+namespace {
+
+// Unknowns no row touches get a unit diagonal; a zero diagonal elsewhere means the
+// geometry cannot determine them.
+void pad_unused(Mat &normal) {
+    for (int k = 0; k < kMaxUnknowns; ++k)
+        if (normal(k, k) == 0.0) normal(k, k) = 1.0;
+}
+
+bool factor_ok(const Eigen::LDLT<Mat> &ldlt) {
+    if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
+    const auto d = ldlt.vectorD();
+    const double max_d = d.cwiseAbs().maxCoeff();
+    return d.minCoeff() > 1e-12 * max_d;
+}
+
+struct Enumerator {
+    const EnumerationInput &in;
+    int branching[kMaxSatellites];
+    int num_branching = 0;
+    uint64_t solved = 0;
+    double mass_dropped = 0.0;
+    double mass_kept = 0.0;
+    Vec first_moment = Vec::Zero();
+    Mat second_moment = Mat::Zero();
+
+    static void add(const StateRow &s, double noise_var, Mat &normal, Vec &rhs, Mat &meat) {
+        const double w = s.weight;
+        normal.noalias() += w * s.row * s.row.transpose();
+        rhs.noalias() += (w * s.prefit) * s.row;
+        meat.noalias() += (w * w * (noise_var + s.var)) * s.row * s.row.transpose();
+    }
+
+    void leaf(const Mat &normal_in, const Vec &rhs, const Mat &meat, double weight) {
+        Mat normal = normal_in;
+        pad_unused(normal);
+        const Eigen::LDLT<Mat> ldlt(normal);
+        if (!factor_ok(ldlt)) {
+            mass_dropped += weight;
+            return;
+        }
+        const Vec dx = ldlt.solve(rhs);
+        const Mat inv = ldlt.solve(Mat::Identity());
+        const Mat cov = inv * meat * inv;
+        ++solved;
+        mass_kept += weight;
+        first_moment.noalias() += weight * dx;
+        second_moment.noalias() += weight * (cov + dx * dx.transpose());
+    }
+
+    void descend(int depth, const Mat &normal, const Vec &rhs, const Mat &meat, double weight) {
+        if (depth == num_branching) {
+            leaf(normal, rhs, meat, weight);
+            return;
+        }
+        const int sat = branching[depth];
+        for (int s = 0; s < kNumStates; ++s) {
+            const StateRow &state = in.states[sat][s];
+            if (state.prob <= 0.0) continue;
+            const double w = weight * state.prob;
+            if (w < in.prune_weight || solved >= in.max_hypotheses) {
+                mass_dropped += w;
+                continue;
+            }
+            Mat n2 = normal, m2 = meat;
+            Vec r2 = rhs;
+            add(state, in.noise_var[sat], n2, r2, m2);
+            descend(depth + 1, n2, r2, m2, w);
+        }
+    }
+};
+
+}  // namespace
+
+bool mixture_closed_form(const SharedMixtureInput &in, bool want_cov, MixtureResult *out) {
+    Mat normal = Mat::Zero(), meat = Mat::Zero();
+    Vec rhs = Vec::Zero();
+    for (int i = 0; i < in.num_sats; ++i) {
+        double mean = 0.0, second = 0.0;
+        for (int s = 0; s < kNumStates; ++s) {
+            const double p = in.prob[i][s];
+            if (p <= 0.0) continue;
+            mean += p * in.mean[i][s];
+            second += p * (in.var[i][s] + in.mean[i][s] * in.mean[i][s]);
+        }
+        const double w = in.weight[i];
+        const Vec &h = in.rows[i];
+        normal.noalias() += w * h * h.transpose();
+        rhs.noalias() += (w * (in.prefit[i] - mean)) * h;
+        if (want_cov) {
+            const double var_delta = std::fmax(second - mean * mean, 0.0);
+            meat.noalias() += (w * w * (in.noise_var[i] + var_delta)) * h * h.transpose();
+        }
+    }
+    pad_unused(normal);
+    const Eigen::LDLT<Mat> ldlt(normal);
+    if (!factor_ok(ldlt)) return false;
+    out->dx = ldlt.solve(rhs);
+    if (want_cov) {
+        // K diag(noise + Var Delta) K^T with K = N^-1 H^T W, i.e. the sandwich N^-1 M N^-1.
+        const Mat inv = ldlt.solve(Mat::Identity());
+        out->wls_cov = inv;
+        out->cov = inv * meat * inv;
+    }
+    out->hypotheses = 0;
+    out->mass_dropped = 0.0;
+    return true;
+}
+
+bool mixture_enumerate(const EnumerationInput &in, MixtureResult *out) {
+    Enumerator e{in, {}, 0, 0, 0.0, 0.0, Vec::Zero(), Mat::Zero()};
+    // Satellites with a single possible state contribute the same rows to every hypothesis:
+    // add them once instead of at every node.
+    Mat normal = Mat::Zero(), meat = Mat::Zero();
+    Vec rhs = Vec::Zero();
+    double base_weight = 1.0;
+    for (int i = 0; i < in.num_sats; ++i) {
+        int nonzero = 0, only = 0;
+        for (int s = 0; s < kNumStates; ++s)
+            if (in.states[i][s].prob > 0.0) ++nonzero, only = s;
+        if (nonzero == 0) return false;
+        if (nonzero == 1) {
+            Enumerator::add(in.states[i][only], in.noise_var[i], normal, rhs, meat);
+            base_weight *= in.states[i][only].prob;
+        } else {
+            e.branching[e.num_branching++] = i;
+        }
+    }
+    e.descend(0, normal, rhs, meat, base_weight);
+    if (e.solved == 0 || !(e.mass_kept > 0.0)) return false;
+    const Vec mean = e.first_moment / e.mass_kept;
+    out->dx = mean;
+    out->cov = e.second_moment / e.mass_kept - mean * mean.transpose();
+    out->wls_cov.setZero();
+    out->hypotheses = e.solved;
+    const double total = e.mass_kept + e.mass_dropped;
+    out->mass_dropped = total > 0.0 ? e.mass_dropped / total : 1.0;
+    return true;
+}
+
+}  // namespace ut::solve

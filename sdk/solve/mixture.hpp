@@ -1,0 +1,74 @@
+// Averaging over the 3^n trench hypotheses (trench-model.md section 3): the O(n) closed
+// form under one shared linearisation, and the enumeration for when states change rows
+// or weights. Pure functions on fixed-size matrices: no allocation, no I/O.
+//
+// Unknowns are padded to kMaxUnknowns (3 position + one clock per constellation): an
+// unknown no row touches gets a unit diagonal, so every solve is one fixed-size
+// factorisation, and its step and covariance come out as zero.
+#pragma once
+
+#include <cstdint>
+
+#include <Eigen/Core>
+
+#include "urbantrench/ut.h"
+
+namespace ut::solve {
+
+inline constexpr int kMaxSatellites = UT_MAX_SATELLITES;
+inline constexpr int kMaxUnknowns = 3 + UT_NUM_CONSTELLATIONS;
+inline constexpr int kNumStates = 4;  // LOS, one reflection, two reflections, blocked
+
+using Vec = Eigen::Matrix<double, kMaxUnknowns, 1>;
+using Mat = Eigen::Matrix<double, kMaxUnknowns, kMaxUnknowns>;
+
+struct MixtureResult {
+    Vec dx;        // mean step from the linearisation point
+    Mat cov;       // total covariance of the mixture (law of total covariance)
+    Mat wls_cov;   // (H^T W H)^-1 of the shared rows (closed form only)
+    uint64_t hypotheses = 0;
+    double mass_dropped = 0.0;
+};
+
+// Same rows and weights in every hypothesis; hypotheses differ by the corrections only.
+struct SharedMixtureInput {
+    int num_sats = 0;
+    const Vec *rows = nullptr;        // design row per satellite
+    const double *weight = nullptr;   // 1/m^2, the same in every hypothesis
+    const double *noise_var = nullptr;// m^2, the measurement noise of the row
+    const double *prefit = nullptr;   // z - h(x0), m, before any trench correction
+    const double (*prob)[kNumStates] = nullptr;
+    const double (*mean)[kNumStates] = nullptr;  // correction (extra path) of each state, m
+    const double (*var)[kNumStates] = nullptr;   // its variance within the state, m^2
+};
+
+// x = x0 + K (y - E[Delta]),  Cov = K diag(noise_var + Var Delta) K^T,  K = (H^T W H)^-1 H^T W.
+// Returns false when the normal matrix is singular.
+// want_cov false skips the covariance (the iterations before the last need only the step).
+bool mixture_closed_form(const SharedMixtureInput &in, bool want_cov, MixtureResult *out);
+
+// One state of one satellite for the enumeration: its own row, weight and prefit (the latter
+// already net of the state's modelled correction).
+struct StateRow {
+    Vec row;
+    double weight;   // 1/m^2
+    double prefit;   // m
+    double var;      // variance of the state's correction, m^2
+    double prob;     // probability of the state, [0, 1]
+};
+
+struct EnumerationInput {
+    int num_sats = 0;
+    const StateRow (*states)[kNumStates] = nullptr;
+    const double *noise_var = nullptr;
+    double prune_weight = 0.0;       // drop subtrees whose probability is below this
+    uint64_t max_hypotheses = 0;     // and everything once this many are solved
+};
+
+// Every hypothesis h with non-zero probability: dx_h = N_h^-1 b_h,
+// P_h = N_h^-1 [sum w^2 (noise_var + var) h h^T] N_h^-1; mean and total covariance over the
+// retained hypotheses, their weights renormalised. States of probability 0 are skipped (not
+// counted as dropped). Returns false when no hypothesis could be solved.
+bool mixture_enumerate(const EnumerationInput &in, MixtureResult *out);
+
+}  // namespace ut::solve

@@ -1,0 +1,937 @@
+// The epoch solver behind ut_solve(): standard, LOS-only, corrected (image satellites) and
+// probabilistic (hypothesis mixture) solutions, with their protection levels.
+//
+// Everything the epoch needs lives in the solver object, allocated once by
+// ut_solver_create(); matrices are fixed-size Eigen types, so ut_solve() allocates nothing.
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <new>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "core/angles.hpp"
+#include "core/geodesy.hpp"
+#include "integrity/protection.hpp"
+#include "solve/atmosphere.hpp"
+#include "solve/mixture.hpp"
+#include "trench/trench.hpp"
+#include "urbantrench/ut.h"
+
+namespace {
+
+using ut::solve::kMaxSatellites;
+using ut::solve::kMaxUnknowns;
+using ut::solve::kNumStates;
+using ut::solve::Mat;
+using ut::solve::Vec;
+using Vec3 = Eigen::Vector3d;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kStateLos = 0, kStateOne = 1, kStateTwo = 2, kStateBlocked = 3;
+
+// The facades as planes fixed in ECEF: the vertical planes parallel to the street axis
+// at the reference point, n_left . p = c_left (left facade) and = c_right (right facade).
+struct Street {
+    ut_trench trench;
+    double azimuth_rad;
+    double sin_azimuth, cos_azimuth;
+    Vec3 ref_ecef;
+    Eigen::Matrix3d enu;  // rows: east, north, up at the reference point
+    Vec3 left_normal;     // horizontal unit vector pointing to the left facade
+    double c_left, c_right;
+    double w_left_spread_m, w_right_spread_m, h_left_spread_m, h_right_spread_m;
+};
+
+struct SatInput {
+    bool usable;        // above the mask
+    int clock_col;      // 3 + constellation
+    Vec3 sat_ecef;
+    double range_m;     // pseudorange less the modelled atmosphere
+    double noise_var;   // m^2
+    double az_rad, el_rad;  // at the rough fix
+};
+
+// Geometry of one satellite at one iterate.
+struct SatGeometry {
+    Vec3 u_los, u_one, u_two;  // unit vectors receiver -> (image) satellite
+    double range_los, extra_one, extra_two;  // m
+    double sin_el, cos_el, sin_beta;
+    bool on_right;
+};
+
+// What the trench says of one satellite at one iterate.
+struct SatTrench {
+    ut::trench::Geometry det;
+    double prob[kNumStates];
+    double var[kNumStates];
+};
+
+struct ModeOutput {
+    ut_status status;
+    Vec x;
+    Mat wls_cov;    // (H^T W H)^-1 of the mode's rows
+    Mat total_cov;  // the mode's covariance (mixture total for the probabilistic mode)
+    int iterations;
+    int used;
+};
+
+double sqr(double v) { return v * v; }
+
+bool finite(double v) { return std::isfinite(v); }
+
+ut_solver_config default_config() {
+    ut_solver_config c;
+    std::memset(&c, 0, sizeof c);
+    c.modes = UT_MODES_ALL;
+    c.elevation_mask_deg = 5.0;
+    c.sigma0_m = 3.0;
+    c.min_weight_elevation_deg = 5.0;
+    c.cn0_ref_dbhz = 45.0;
+    c.cn0_max_penalty_db = 20.0;
+    c.iono_sigma_m = 5.0;
+    c.klobuchar_valid = 0;
+    c.max_iterations = 20;
+    c.convergence_m = 1e-4;
+    c.reclassify_iterations = 5;
+    c.antenna_height_m = 1.5;
+    c.match_radius_m = 30.0;
+    c.prob_form = UT_PROB_RAMP;
+    c.ramp_width_los_deg = 4.0;
+    c.ramp_width_reflection_deg = 4.0;
+    c.cdf_min_sigma_deg = 0.5;
+    c.lateral_sigma_m = 1.0;
+    c.blocked_extra_path_mean_m = 10.0;
+    c.blocked_extra_path_sigma_m = 20.0;
+    c.prob_deweight = 1;
+    c.mixture = UT_MIXTURE_CLOSED_FORM;
+    c.prune_weight = 1e-9;
+    c.max_hypotheses = 200000;
+    c.k_hpl = 6.18;
+    c.k_vpl = 5.33;
+    c.k_utpl = 6.18;
+    c.street_azimuth_sigma_deg = 5.0;
+    return c;
+}
+
+bool config_valid(const ut_solver_config &c) {
+    auto in = [](double v, double lo, double hi) { return finite(v) && v >= lo && v <= hi; };
+    if (c.modes == 0 || c.modes > UT_MODES_ALL) return false;
+    if (!in(c.elevation_mask_deg, 0.0, 90.0) || c.elevation_mask_deg >= 90.0) return false;
+    if (!in(c.sigma0_m, 0.0, 1e6) || c.sigma0_m <= 0.0) return false;
+    if (!in(c.min_weight_elevation_deg, 0.0, 90.0) || c.min_weight_elevation_deg <= 0.0) return false;
+    if (!finite(c.cn0_ref_dbhz) || !in(c.cn0_max_penalty_db, 0.0, 60.0)) return false;
+    if (!in(c.iono_sigma_m, 0.0, 1e3)) return false;
+    if (c.klobuchar_valid)
+        for (int k = 0; k < 4; ++k)
+            if (!finite(c.klobuchar_alpha[k]) || !finite(c.klobuchar_beta[k])) return false;
+    if (c.max_iterations < 1 || c.max_iterations > 100) return false;
+    if (!in(c.convergence_m, 0.0, 10.0) || c.convergence_m <= 0.0) return false;
+    if (c.reclassify_iterations < 0 || c.reclassify_iterations > 100) return false;
+    if (!in(c.antenna_height_m, 0.0, 10.0)) return false;
+    if (!in(c.match_radius_m, 0.0, 1e5) || c.match_radius_m <= 0.0) return false;
+    if (c.prob_form != UT_PROB_RAMP && c.prob_form != UT_PROB_NORMAL_CDF) return false;
+    if (!in(c.ramp_width_los_deg, 0.0, 90.0) || c.ramp_width_los_deg <= 0.0) return false;
+    if (!in(c.ramp_width_reflection_deg, 0.0, 90.0) || c.ramp_width_reflection_deg <= 0.0) return false;
+    if (!in(c.cdf_min_sigma_deg, 0.0, 90.0) || c.cdf_min_sigma_deg <= 0.0) return false;
+    if (!in(c.lateral_sigma_m, 0.0, 1e3)) return false;
+    if (!in(c.blocked_extra_path_mean_m, 0.0, 1e4)) return false;
+    if (!in(c.blocked_extra_path_sigma_m, 0.0, 1e4) || c.blocked_extra_path_sigma_m <= 0.0) return false;
+    if (c.mixture != UT_MIXTURE_CLOSED_FORM && c.mixture != UT_MIXTURE_ENUMERATION) return false;
+    if (!in(c.prune_weight, 0.0, 1.0) || c.prune_weight >= 1.0) return false;
+    if (c.max_hypotheses < 1) return false;
+    if (!in(c.k_hpl, 0.0, 100.0) || c.k_hpl <= 0.0) return false;
+    if (!in(c.k_vpl, 0.0, 100.0) || c.k_vpl <= 0.0) return false;
+    if (!in(c.k_utpl, 0.0, 100.0) || c.k_utpl <= 0.0) return false;
+    if (!in(c.street_azimuth_sigma_deg, 0.0, 180.0)) return false;
+    return true;
+}
+
+// The satellite position at transmission, in the ECEF frame of the reception time: the
+// Earth turned by omega * flight time meanwhile. Small-angle series (theta ~ 5e-6 rad),
+// exact to far below a micrometre.
+Vec3 sagnac_rotated(const Vec3 &sat, const Vec3 &receiver) {
+    const double theta = ut::kEarthRotation_rad_s * (sat - receiver).norm() / ut::kSpeedOfLight_m_s;
+    const double s = theta - theta * theta * theta / 6.0;
+    const double c = 1.0 - 0.5 * theta * theta;
+    return {c * sat.x() + s * sat.y(), -s * sat.x() + c * sat.y(), sat.z()};
+}
+
+Vec3 mirror(const Vec3 &p, const Vec3 &normal, double offset) { return p - 2.0 * (normal.dot(p) - offset) * normal; }
+
+double spread_or_zero(double v) { return (finite(v) && v > 0.0) ? v : 0.0; }
+
+Street make_street(const ut_match &m, double height_m) {
+    Street s;
+    s.trench = m.trench;
+    s.azimuth_rad = m.street_azimuth_deg * ut::kRadPerDeg;
+    const ut::Geodetic ref{m.matched_lat_deg * ut::kRadPerDeg, m.matched_lon_deg * ut::kRadPerDeg, height_m};
+    s.ref_ecef = ut::geodetic_to_ecef(ref);
+    s.enu = ut::ecef_to_enu_rotation(ref.lat_rad, ref.lon_rad);
+    double sin_a = 0.0, cos_a = 0.0;
+    ut::sincos_deg(m.street_azimuth_deg, &sin_a, &cos_a);
+    // Street axis (east, north) = (sin a, cos a); its left normal is (-cos a, sin a).
+    s.sin_azimuth = sin_a;
+    s.cos_azimuth = cos_a;
+    const Vec3 left_enu(-cos_a, sin_a, 0.0);
+    s.left_normal = s.enu.transpose() * left_enu;
+    const double base = s.left_normal.dot(s.ref_ecef);
+    s.c_left = base + m.trench.w_left_m;
+    s.c_right = base - m.trench.w_right_m;
+    s.w_left_spread_m = spread_or_zero(m.w_left_spread_m);
+    s.w_right_spread_m = spread_or_zero(m.w_right_spread_m);
+    s.h_left_spread_m = spread_or_zero(m.h_left_spread_m);
+    s.h_right_spread_m = spread_or_zero(m.h_right_spread_m);
+    return s;
+}
+
+}  // namespace
+
+struct ut_solver {
+    ut_solver_config cfg;
+    const ut_map *map;
+    // Per-epoch workspace.
+    SatInput sats[kMaxSatellites];
+    SatGeometry geo[kMaxSatellites];
+    SatTrench trench[kMaxSatellites];
+    ut::trench::Geometry det_state[kMaxSatellites];  // LOS-only / corrected classification
+    Vec rows[kMaxSatellites];
+    double weight[kMaxSatellites];
+    double noise_var[kMaxSatellites];
+    double prefit[kMaxSatellites];
+    double prob[kMaxSatellites][kNumStates];
+    double mean[kMaxSatellites][kNumStates];
+    double var[kMaxSatellites][kNumStates];
+    int row_sat[kMaxSatellites];
+    ut::solve::StateRow states[kMaxSatellites][kNumStates];
+    ModeOutput out[UT_NUM_MODES];
+    Street street;
+    bool has_street;
+    double lateral_var_m2;
+    int num_sats;
+    uint64_t hypotheses;
+    double mass_dropped;
+};
+
+namespace {
+
+// LOS and image geometry of satellite i seen from receiver r.
+void evaluate_geometry(const ut_solver &s, int i, const Vec3 &r, SatGeometry *g) {
+    const Vec3 sat = sagnac_rotated(s.sats[i].sat_ecef, r);
+    const Vec3 d = sat - r;
+    g->range_los = d.norm();
+    g->u_los = d / g->range_los;
+    if (!s.has_street) return;
+    const Street &st = s.street;
+    const Vec3 u_enu = st.enu * g->u_los;
+    g->sin_el = u_enu.z() > 0.0 ? u_enu.z() : 0.0;
+    g->cos_el = std::hypot(u_enu.x(), u_enu.y());
+    const double sin_a = st.sin_azimuth, cos_a = st.cos_azimuth;
+    // sin(az - alpha) from the horizontal components, without an atan2.
+    g->sin_beta = g->cos_el > 0.0 ? (u_enu.x() * cos_a - u_enu.y() * sin_a) / g->cos_el : 0.0;
+    if (u_enu.z() <= 0.0) g->cos_el = 1.0;
+    g->on_right = g->u_los.dot(st.left_normal) < 0.0;
+    // One reflection on the opposite facade; two: the opposite one, then the satellite side.
+    const double c_opposite = g->on_right ? st.c_left : st.c_right;
+    const double c_same = g->on_right ? st.c_right : st.c_left;
+    const Vec3 image_one = mirror(sat, st.left_normal, c_opposite);
+    const Vec3 image_two = mirror(image_one, st.left_normal, c_same);
+    const Vec3 d1 = image_one - r, d2 = image_two - r;
+    const double r1 = d1.norm(), r2 = d2.norm();
+    g->u_one = d1 / r1;
+    g->u_two = d2 / r2;
+    g->extra_one = r1 - g->range_los;
+    g->extra_two = r2 - g->range_los;
+}
+
+double lateral_offset(const Street &st, const Vec3 &r) { return st.left_normal.dot(r - st.ref_ecef); }
+
+// The classifier needs the antenna strictly between the facades.
+double clamp_inside(const Street &st, double offset_m) {
+    const double lo = -st.trench.w_right_m + std::fmin(0.25, 0.1 * st.trench.w_right_m);
+    const double hi = st.trench.w_left_m - std::fmin(0.25, 0.1 * st.trench.w_left_m);
+    return offset_m < lo ? lo : (offset_m > hi ? hi : offset_m);
+}
+
+ut::trench::Geometry classify_at(const ut_solver &s, const SatGeometry &g, double offset_m) {
+    return ut::trench::classify(s.street.trench, s.cfg.antenna_height_m, clamp_inside(s.street, offset_m),
+                                g.sin_beta, g.sin_el, g.cos_el);
+}
+
+double ramp(double x, double centre, double width) {
+    const double v = (x - centre) / width + 0.5;
+    return v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v);
+}
+
+double normal_cdf(double x, double centre, double sigma) {
+    return 0.5 * std::erfc(-(x - centre) / (sigma * std::sqrt(2.0)));
+}
+
+// P0..P_blocked, and the variance of each state's correction (trench-model.md section 3).
+void trench_probabilities(const ut_solver &s, const SatGeometry &g, double offset_m, SatTrench *t) {
+    const ut_solver_config &c = s.cfg;
+    const Street &st = s.street;
+    t->det = classify_at(s, g, offset_m);
+    const double el = std::atan2(g.sin_el, g.cos_el);
+    const double el01 = t->det.el_los_rad, el12 = t->det.el_one_reflection_rad;
+    const double a = std::fabs(g.sin_beta);
+    const double off = clamp_inside(st, offset_m);
+    const double w_s = g.on_right ? st.trench.w_right_m + off : st.trench.w_left_m - off;
+    const double w_o = g.on_right ? st.trench.w_left_m - off : st.trench.w_right_m + off;
+    const double h_s = (g.on_right ? st.trench.h_right_m : st.trench.h_left_m) - c.antenna_height_m;
+    const double h_o = (g.on_right ? st.trench.h_left_m : st.trench.h_right_m) - c.antenna_height_m;
+    const double sw_s = g.on_right ? st.w_right_spread_m : st.w_left_spread_m;
+    const double sw_o = g.on_right ? st.w_left_spread_m : st.w_right_spread_m;
+    const double sh_s = g.on_right ? st.h_right_spread_m : st.h_left_spread_m;
+    const double lat_var = s.lateral_var_m2;
+
+    double s01 = 1.0, s12 = 1.0;
+    if (el01 > 0.0 && h_s > 0.0 && a > 0.0) {
+        if (c.prob_form == UT_PROB_RAMP) {
+            s01 = ramp(el, el01, c.ramp_width_los_deg * ut::kRadPerDeg);
+            s12 = ramp(el, el12, c.ramp_width_reflection_deg * ut::kRadPerDeg);
+        } else {
+            // el01 = atan(H a / W_s'), el12 = atan(H a / (W_s' + 2 W_o')): first-order propagation
+            // of the arc's spreads and of the lateral uncertainty (which moves W_s' and W_o'
+            // in opposite directions, so D = W_s' + 2 W_o' moves by one lateral unit).
+            const double floor_rad = c.cdf_min_sigma_deg * ut::kRadPerDeg;
+            const double g01 = h_s * a / w_s;
+            const double k01 = 1.0 / (1.0 + g01 * g01);
+            const double var01 =
+                sqr(k01 * a / w_s * sh_s) + sqr(k01 * h_s * a / (w_s * w_s)) * (sw_s * sw_s + lat_var);
+            const double d = w_s + 2.0 * w_o;
+            const double g12 = h_s * a / d;
+            const double k12 = 1.0 / (1.0 + g12 * g12);
+            const double var12 = sqr(k12 * a / d * sh_s) +
+                                 sqr(k12 * h_s * a / (d * d)) * (sw_s * sw_s + 4.0 * sw_o * sw_o + lat_var);
+            s01 = normal_cdf(el, el01, std::fmax(std::sqrt(var01), floor_rad));
+            s12 = normal_cdf(el, el12, std::fmax(std::sqrt(var12), floor_rad));
+        }
+    }
+    double p0 = s01, p1 = 0.0, p2 = 0.0, pb = 0.0;
+    if (t->det.path == UT_PATH_BLOCKED) {
+        pb = 1.0 - p0;
+    } else {
+        p2 = (1.0 - p0) * (1.0 - s12);
+        p1 = 1.0 - p0 - p2;
+        if (h_o <= 0.0) {  // no opposite facade to reflect on: the NLOS share is unmodelled
+            pb = p1 + p2;
+            p1 = p2 = 0.0;
+        }
+    }
+    t->prob[kStateLos] = p0;
+    t->prob[kStateOne] = p1 < 0.0 ? 0.0 : p1;
+    t->prob[kStateTwo] = p2;
+    t->prob[kStateBlocked] = pb;
+    // d1 moves by 2 cos(el) a per metre of W_o'; d2 depends on W_o + W_s only.
+    const double k = sqr(2.0 * g.cos_el * a);
+    t->var[kStateLos] = 0.0;
+    t->var[kStateOne] = k * (sw_o * sw_o + lat_var);
+    t->var[kStateTwo] = k * (sw_o * sw_o + sw_s * sw_s);
+    t->var[kStateBlocked] = sqr(c.blocked_extra_path_sigma_m);
+}
+
+void state_means(const ut_solver &s, const SatGeometry &g, double mean[kNumStates]) {
+    mean[kStateLos] = 0.0;
+    mean[kStateOne] = g.extra_one;
+    mean[kStateTwo] = g.extra_two;
+    mean[kStateBlocked] = s.cfg.blocked_extra_path_mean_m;
+}
+
+Vec make_row(const Vec3 &u, int clock_col) {
+    Vec h = Vec::Zero();
+    h.head<3>() = -u;
+    h(clock_col) = 1.0;
+    return h;
+}
+
+enum class Kind { Standard, LosOnly, Corrected, Probabilistic };
+
+int present_clocks(const ut_solver &s, int num_rows) {
+    bool seen[UT_NUM_CONSTELLATIONS] = {false, false, false, false, false};
+    int count = 0;
+    for (int k = 0; k < num_rows; ++k) {
+        const int c = s.sats[s.row_sat[k]].clock_col - 3;
+        if (!seen[c]) seen[c] = true, ++count;
+    }
+    return count;
+}
+
+// Iterated WLS for one mode from x. Rows are rebuilt at every iterate; the trench state
+// follows the estimate for the first reclassify_iterations iterations, then is frozen.
+ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, ModeOutput *out) {
+    const ut_solver_config &c = s.cfg;
+    out->iterations = 0;
+    out->used = 0;
+    for (int it = 0; it < c.max_iterations; ++it) {
+        const Vec3 r = x.head<3>();
+        const bool follow = it < c.reclassify_iterations || it == 0;
+        const double offset = s.has_street ? lateral_offset(s.street, r) : 0.0;
+        int n = 0;
+        for (int i = 0; i < s.num_sats; ++i) {
+            const SatInput &si = s.sats[i];
+            if (!si.usable) continue;
+            SatGeometry &g = s.geo[i];
+            evaluate_geometry(s, i, r, &g);
+            const double clock = x(si.clock_col);
+            Vec3 u = g.u_los;
+            double predicted = g.range_los + clock;
+            double w = 1.0 / si.noise_var;
+            if (kind == Kind::LosOnly || kind == Kind::Corrected) {
+                if (follow) s.det_state[i] = classify_at(s, g, offset);
+                const ut_path path = s.det_state[i].path;
+                if (path == UT_PATH_BLOCKED || (kind == Kind::LosOnly && path != UT_PATH_LOS)) continue;
+                if (path == UT_PATH_ONE_REFLECTION) u = g.u_one, predicted += g.extra_one;
+                if (path == UT_PATH_TWO_REFLECTIONS) u = g.u_two, predicted += g.extra_two;
+            }
+            if (kind == Kind::Probabilistic) {
+                SatTrench &t = s.trench[i];
+                if (follow) trench_probabilities(s, g, offset, &t);
+                state_means(s, g, s.mean[n]);
+                double e = 0.0, e2 = 0.0;
+                Vec3 mean_u = Vec3::Zero();
+                const Vec3 *dirs[kNumStates] = {&g.u_los, &g.u_one, &g.u_two, &g.u_los};
+                for (int st = 0; st < kNumStates; ++st) {
+                    const double p = t.prob[st];
+                    s.prob[n][st] = p;
+                    s.var[n][st] = t.var[st];
+                    if (p <= 0.0) continue;
+                    mean_u += p * *dirs[st];
+                    e += p * s.mean[n][st];
+                    e2 += p * (t.var[st] + s.mean[n][st] * s.mean[n][st]);
+                }
+                u = mean_u;
+                if (c.prob_deweight) w = 1.0 / (si.noise_var + std::fmax(e2 - e * e, 0.0));
+            }
+            s.row_sat[n] = i;
+            s.rows[n] = make_row(u, si.clock_col);
+            s.weight[n] = w;
+            s.noise_var[n] = si.noise_var;
+            s.prefit[n] = si.range_m - predicted;
+            ++n;
+        }
+        out->used = n;
+        if (n < 3 + present_clocks(s, n)) return UT_ERR_TOO_FEW_SATELLITES;
+        ut::solve::SharedMixtureInput in;
+        in.num_sats = n;
+        in.rows = s.rows;
+        in.weight = s.weight;
+        in.noise_var = s.noise_var;
+        in.prefit = s.prefit;
+        if (kind == Kind::Probabilistic) {
+            in.prob = s.prob;
+            in.mean = s.mean;
+            in.var = s.var;
+        } else {
+            // One certain state with no correction: the closed form reduces to plain WLS.
+            for (int k = 0; k < n; ++k)
+                for (int st = 0; st < kNumStates; ++st)
+                    s.prob[k][st] = st == 0 ? 1.0 : 0.0, s.mean[k][st] = 0.0, s.var[k][st] = 0.0;
+            in.prob = s.prob;
+            in.mean = s.mean;
+            in.var = s.var;
+        }
+        ut::solve::MixtureResult mix;
+        // The covariance is only needed where the iteration stops; computing it on the
+        // iterations that turn out to be the last costs one sandwich product each.
+        if (!ut::solve::mixture_closed_form(in, true, &mix)) return UT_ERR_SINGULAR_GEOMETRY;
+        x += mix.dx;
+        out->iterations = it + 1;
+        if (!x.allFinite()) return UT_ERR_NOT_CONVERGED;
+        if (mix.dx.head<3>().norm() < c.convergence_m) {
+            out->x = x;
+            out->wls_cov = mix.wls_cov;
+            out->total_cov = mix.cov;
+            return UT_OK;
+        }
+    }
+    return UT_ERR_NOT_CONVERGED;
+}
+
+// Every hypothesis with its own rows (image rows per state), one Gauss-Newton step from
+// the closed-form solution, which is already within millimetres of each hypothesis' own
+// linearisation point for the small corrections involved.
+ut_status enumerate_from(ut_solver &s, ModeOutput *out) {
+    const ut_solver_config &c = s.cfg;
+    const Vec x = out->x;
+    const Vec3 r = x.head<3>();
+    const double offset = lateral_offset(s.street, r);
+    int n = 0;
+    for (int i = 0; i < s.num_sats; ++i) {
+        const SatInput &si = s.sats[i];
+        if (!si.usable) continue;
+        SatGeometry &g = s.geo[i];
+        evaluate_geometry(s, i, r, &g);
+        SatTrench &t = s.trench[i];
+        trench_probabilities(s, g, offset, &t);
+        double means[kNumStates];
+        state_means(s, g, means);
+        double e = 0.0, e2 = 0.0;
+        for (int st = 0; st < kNumStates; ++st)
+            e += t.prob[st] * means[st], e2 += t.prob[st] * (t.var[st] + means[st] * means[st]);
+        const double w = c.prob_deweight ? 1.0 / (si.noise_var + std::fmax(e2 - e * e, 0.0)) : 1.0 / si.noise_var;
+        const Vec3 *dirs[kNumStates] = {&g.u_los, &g.u_one, &g.u_two, &g.u_los};
+        const double base = si.range_m - g.range_los - x(si.clock_col);
+        for (int st = 0; st < kNumStates; ++st) {
+            ut::solve::StateRow &row = s.states[n][st];
+            row.row = make_row(*dirs[st], si.clock_col);
+            row.weight = w;
+            row.prefit = base - means[st];
+            row.var = t.var[st];
+            row.prob = t.prob[st];
+        }
+        s.noise_var[n] = si.noise_var;
+        ++n;
+    }
+    ut::solve::EnumerationInput in;
+    in.num_sats = n;
+    in.states = s.states;
+    in.noise_var = s.noise_var;
+    in.prune_weight = c.prune_weight;
+    in.max_hypotheses = c.max_hypotheses;
+    ut::solve::MixtureResult mix;
+    if (!ut::solve::mixture_enumerate(in, &mix)) return UT_ERR_SINGULAR_GEOMETRY;
+    out->x = x + mix.dx;
+    out->total_cov = mix.cov;
+    s.hypotheses = mix.hypotheses;
+    s.mass_dropped = mix.mass_dropped;
+    return UT_OK;
+}
+
+void nan_solution(ut_solution *sol, ut_status status) {
+    sol->status = status;
+    sol->ecef_m[0] = sol->ecef_m[1] = sol->ecef_m[2] = kNaN;
+    sol->lat_deg = sol->lon_deg = sol->height_m = kNaN;
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) sol->cov_ecef_m2[a][b] = sol->cov_enu_m2[a][b] = kNaN;
+    for (int k = 0; k < UT_NUM_CONSTELLATIONS; ++k) sol->clock_m[k] = kNaN;
+    sol->num_used = 0;
+    sol->iterations = 0;
+    sol->hpl_m = sol->vpl_m = sol->utpl_3d_m = sol->utpl_h_m = sol->utpl_v_m = kNaN;
+}
+
+void fill_solution(const ut_solver &s, const ModeOutput &m, ut_solution *sol) {
+    if (m.status != UT_OK) {
+        nan_solution(sol, m.status);
+        sol->iterations = m.iterations;
+        return;
+    }
+    const Vec3 r = m.x.head<3>();
+    const ut::Geodetic geo = ut::ecef_to_geodetic(r);
+    if (!(std::fabs(geo.height_m) <= 1e5)) {
+        nan_solution(sol, UT_ERR_POSITION_NOT_NEAR_EARTH);
+        return;
+    }
+    sol->status = UT_OK;
+    for (int a = 0; a < 3; ++a) sol->ecef_m[a] = r(a);
+    sol->lat_deg = geo.lat_rad * ut::kDegPerRad;
+    sol->lon_deg = geo.lon_rad * ut::kDegPerRad;
+    sol->height_m = geo.height_m;
+    const Eigen::Matrix3d rot = ut::ecef_to_enu_rotation(geo.lat_rad, geo.lon_rad);
+    const Eigen::Matrix3d total = m.total_cov.topLeftCorner<3, 3>();
+    const Eigen::Matrix3d total_enu = rot * total * rot.transpose();
+    const Eigen::Matrix3d wls_enu = rot * m.wls_cov.topLeftCorner<3, 3>() * rot.transpose();
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) sol->cov_ecef_m2[a][b] = total(a, b), sol->cov_enu_m2[a][b] = total_enu(a, b);
+    // A clock no row touched is a padded unknown: zero variance.
+    bool present[UT_NUM_CONSTELLATIONS];
+    for (int k = 0; k < UT_NUM_CONSTELLATIONS; ++k) present[k] = m.total_cov(3 + k, 3 + k) > 0.0;
+    for (int k = 0; k < UT_NUM_CONSTELLATIONS; ++k)
+        sol->clock_m[k] = present[k] ? m.x(3 + k) : kNaN;
+    sol->num_used = m.used;
+    sol->iterations = m.iterations;
+    ut::integrity::standard_protection(wls_enu, s.cfg.k_hpl, s.cfg.k_vpl, &sol->hpl_m, &sol->vpl_m);
+    ut::integrity::utpl(total_enu, s.cfg.k_utpl, &sol->utpl_3d_m, &sol->utpl_h_m, &sol->utpl_v_m);
+}
+
+ut_status validate_epoch(const ut_solver_config &c, const ut_epoch &e) {
+    if (e.num_satellites > UT_MAX_SATELLITES) return UT_ERR_TOO_MANY_SATELLITES;
+    if (!finite(e.rough_lat_deg) || !finite(e.rough_lon_deg) || !finite(e.rough_height_m) || !finite(e.tow_s) ||
+        std::isinf(e.heading_deg))
+        return UT_ERR_NOT_FINITE;
+    for (size_t i = 0; i < e.num_satellites; ++i) {
+        const ut_satellite_obs &o = e.sats[i];
+        if (!finite(o.sat_ecef_m[0]) || !finite(o.sat_ecef_m[1]) || !finite(o.sat_ecef_m[2]) ||
+            !finite(o.pseudorange_m) || std::isinf(o.sigma_m) || std::isinf(o.cn0_dbhz))
+            return UT_ERR_NOT_FINITE;
+    }
+    if (e.use_street_override) {
+        const ut_match &m = e.street_override;
+        const double v[] = {m.trench.w_left_m, m.trench.w_right_m, m.trench.h_left_m, m.trench.h_right_m,
+                            m.street_azimuth_deg, m.matched_lat_deg, m.matched_lon_deg};
+        for (double x : v)
+            if (!finite(x)) return UT_ERR_NOT_FINITE;
+    }
+    if (e.rough_lat_deg < -90.0 || e.rough_lat_deg > 90.0) return UT_ERR_LATITUDE_OUT_OF_RANGE;
+    if (std::fabs(e.rough_height_m) > 1e5) return UT_ERR_POSITION_NOT_NEAR_EARTH;
+    if (e.gps_week < 0 || e.tow_s < 0.0 || e.tow_s >= 604800.0) return UT_ERR_TIME_OUT_OF_RANGE;
+    for (size_t i = 0; i < e.num_satellites; ++i) {
+        const int con = static_cast<int>(e.sats[i].constellation);
+        if (con < 0 || con >= UT_NUM_CONSTELLATIONS) return UT_ERR_UNKNOWN_CONSTELLATION;
+    }
+    for (size_t i = 0; i < e.num_satellites; ++i)
+        if (!std::isnan(e.sats[i].sigma_m) && !(e.sats[i].sigma_m > 0.0)) return UT_ERR_SIGMA_NOT_POSITIVE;
+    for (size_t i = 0; i < e.num_satellites; ++i) {
+        const double radius_m = Vec3(e.sats[i].sat_ecef_m[0], e.sats[i].sat_ecef_m[1], e.sats[i].sat_ecef_m[2]).norm();
+        if (radius_m < 1e7 || radius_m > 5e7) return UT_ERR_SATELLITE_NOT_IN_ORBIT;
+    }
+    for (size_t i = 0; i < e.num_satellites; ++i)
+        for (size_t j = i + 1; j < e.num_satellites; ++j)
+            if (e.sats[i].constellation == e.sats[j].constellation && e.sats[i].prn == e.sats[j].prn)
+                return UT_ERR_DUPLICATE_SATELLITE;
+    if (e.use_street_override) {
+        const ut_trench &t = e.street_override.trench;
+        if (!(t.w_left_m > 0.0) || !(t.w_right_m > 0.0)) return UT_ERR_WIDTH_NOT_POSITIVE;
+        if (t.h_left_m < 0.0 || t.h_right_m < 0.0) return UT_ERR_HEIGHT_NEGATIVE;
+        if (e.street_override.matched_lat_deg < -90.0 || e.street_override.matched_lat_deg > 90.0)
+            return UT_ERR_LATITUDE_OUT_OF_RANGE;
+    }
+    if (e.num_satellites < 4) return UT_ERR_TOO_FEW_SATELLITES;
+    (void)c;
+    return UT_OK;
+}
+
+double klobuchar_scale(ut_constellation con) {
+    // The broadcast model is for GPS L1; the delay scales with 1/f^2.
+    switch (con) {
+        case UT_CONSTELLATION_GLONASS: return sqr(1575.42 / 1602.0);
+        case UT_CONSTELLATION_BEIDOU: return sqr(1575.42 / 1561.098);
+        default: return 1.0;
+    }
+}
+
+// Mask, weights and atmosphere at the rough fix. Returns the number above the mask.
+int prepare_satellites(ut_solver &s, const ut_epoch &e) {
+    const ut_solver_config &c = s.cfg;
+    const ut::Geodetic rough{e.rough_lat_deg * ut::kRadPerDeg, e.rough_lon_deg * ut::kRadPerDeg, e.rough_height_m};
+    const Vec3 rough_ecef = ut::geodetic_to_ecef(rough);
+    const double mask_rad = c.elevation_mask_deg * ut::kRadPerDeg;
+    const double sin_floor = std::sin(c.min_weight_elevation_deg * ut::kRadPerDeg);
+    int above = 0;
+    s.num_sats = static_cast<int>(e.num_satellites);
+    for (int i = 0; i < s.num_sats; ++i) {
+        const ut_satellite_obs &o = e.sats[i];
+        SatInput &si = s.sats[i];
+        si.sat_ecef = Vec3(o.sat_ecef_m[0], o.sat_ecef_m[1], o.sat_ecef_m[2]);
+        si.clock_col = 3 + static_cast<int>(o.constellation);
+        const ut::AzEl ae = ut::azimuth_elevation(rough_ecef, rough, si.sat_ecef);
+        si.az_rad = ae.azimuth_rad;
+        si.el_rad = ae.elevation_rad;
+        si.usable = ae.elevation_rad >= mask_rad && ae.elevation_rad > 0.0;
+        if (si.usable) ++above;
+        const double sin_el = std::fmax(std::sin(ae.elevation_rad), sin_floor);
+        double var = 0.0;
+        if (std::isnan(o.sigma_m)) {
+            double penalty_db = std::isnan(o.cn0_dbhz) ? 0.0 : c.cn0_ref_dbhz - o.cn0_dbhz;
+            penalty_db = penalty_db < 0.0 ? 0.0 : (penalty_db > c.cn0_max_penalty_db ? c.cn0_max_penalty_db : penalty_db);
+            var = sqr(c.sigma0_m / sin_el) * std::pow(10.0, penalty_db / 10.0);
+        } else {
+            var = sqr(o.sigma_m);
+        }
+        double range = o.pseudorange_m;
+        if (!o.tropo_corrected) range -= ut::solve::saastamoinen_delay_m(rough.lat_rad, rough.height_m, ae.elevation_rad);
+        if (!o.iono_corrected) {
+            if (c.klobuchar_valid) {
+                range -= klobuchar_scale(o.constellation) *
+                         ut::solve::klobuchar_delay_m(c.klobuchar_alpha, c.klobuchar_beta, rough.lat_rad, rough.lon_rad,
+                                                      ae.azimuth_rad, ae.elevation_rad, e.tow_s);
+            } else {
+                var += sqr(c.iono_sigma_m * ut::solve::iono_obliquity(std::fmax(ae.elevation_rad, 0.0)));
+            }
+        }
+        si.range_m = range;
+        si.noise_var = var;
+    }
+    return above;
+}
+
+Vec start_vector(const ut_epoch &e) {
+    const ut::Geodetic rough{e.rough_lat_deg * ut::kRadPerDeg, e.rough_lon_deg * ut::kRadPerDeg, e.rough_height_m};
+    Vec x = Vec::Zero();
+    x.head<3>() = ut::geodetic_to_ecef(rough);
+    return x;
+}
+
+ut_facade facade_of(const ut_solver &s, const SatGeometry &g, const Vec3 &r, ut_path path) {
+    ut_facade f;
+    f.valid = 0;
+    f.lat_deg = f.lon_deg = f.height_m = f.azimuth_deg = kNaN;
+    if (path != UT_PATH_ONE_REFLECTION && path != UT_PATH_TWO_REFLECTIONS) return f;
+    const Street &st = s.street;
+    // Traced back from the antenna, the last leg arrives along the apparent direction:
+    // the mirrored one for one bounce (opposite facade), the direct one for two (same side).
+    const bool last_on_left = (path == UT_PATH_ONE_REFLECTION) == g.on_right;
+    const Vec3 dir = path == UT_PATH_ONE_REFLECTION ? g.u_one : g.u_two;
+    const double plane = last_on_left ? st.c_left : st.c_right;
+    const double along_normal = st.left_normal.dot(dir);
+    if (along_normal == 0.0) return f;
+    const double t = (plane - st.left_normal.dot(r)) / along_normal;
+    const ut::Geodetic p = ut::ecef_to_geodetic(r + t * dir);
+    f.valid = 1;
+    f.lat_deg = p.lat_rad * ut::kDegPerRad;
+    f.lon_deg = p.lon_rad * ut::kDegPerRad;
+    f.height_m = p.height_m;
+    // The left facade faces the street's right (azimuth + 90), the right one its left.
+    f.azimuth_deg = ut::wrap_360_deg(st.azimuth_rad * ut::kDegPerRad + (last_on_left ? 90.0 : 270.0));
+    return f;
+}
+
+void report_satellites(ut_solver &s, const ut_epoch &e, const Vec3 &r, ut_result *res) {
+    const ut::Geodetic geo = ut::ecef_to_geodetic(r);
+    const double offset = s.has_street ? lateral_offset(s.street, r) : 0.0;
+    for (int i = 0; i < s.num_sats; ++i) {
+        ut_sat_result &sr = res->sats[i];
+        const SatInput &si = s.sats[i];
+        sr.constellation = e.sats[i].constellation;
+        sr.prn = e.sats[i].prn;
+        const ut::AzEl ae = ut::azimuth_elevation(r, geo, si.sat_ecef);
+        sr.azimuth_deg = ut::wrap_360_deg(ae.azimuth_rad * ut::kDegPerRad);
+        sr.elevation_deg = ae.elevation_rad * ut::kDegPerRad;
+        sr.sigma_m = std::sqrt(si.noise_var);
+        sr.classification.path = UT_PATH_LOS;
+        sr.classification.extra_path_m = kNaN;
+        sr.classification.el_los_deg = sr.classification.el_one_reflection_deg = kNaN;
+        sr.classification.reflecting_side = 0;
+        sr.prob_los = sr.prob_one_reflection = sr.prob_two_reflections = sr.prob_blocked = kNaN;
+        sr.expected_extra_path_m = sr.extra_path_sigma_m = kNaN;
+        sr.reflecting_facade = facade_of(s, s.geo[i], r, UT_PATH_LOS);
+        if (!s.has_street) continue;
+        SatGeometry g;
+        evaluate_geometry(s, i, r, &g);
+        SatTrench t;
+        trench_probabilities(s, g, offset, &t);
+        sr.classification.path = t.det.path;
+        sr.classification.extra_path_m = t.det.extra_path_m;
+        sr.classification.el_los_deg = t.det.el_los_rad * ut::kDegPerRad;
+        sr.classification.el_one_reflection_deg = t.det.el_one_reflection_rad * ut::kDegPerRad;
+        sr.classification.reflecting_side = t.det.reflecting_side;
+        sr.prob_los = t.prob[kStateLos];
+        sr.prob_one_reflection = t.prob[kStateOne];
+        sr.prob_two_reflections = t.prob[kStateTwo];
+        sr.prob_blocked = t.prob[kStateBlocked];
+        double means[kNumStates];
+        state_means(s, g, means);
+        double m1 = 0.0, m2 = 0.0;
+        for (int st = 0; st < kNumStates; ++st) m1 += t.prob[st] * means[st], m2 += t.prob[st] * (t.var[st] + sqr(means[st]));
+        sr.expected_extra_path_m = m1;
+        sr.extra_path_sigma_m = std::sqrt(std::fmax(m2 - m1 * m1, 0.0));
+        sr.reflecting_facade = facade_of(s, g, r, t.det.path);
+    }
+}
+
+ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
+    const ut_solver_config &c = s.cfg;
+    res->gps_week = e.gps_week;
+    res->tow_s = e.tow_s;
+    res->has_street = 0;
+    res->street_from_override = 0;
+    std::memset(&res->street, 0, sizeof res->street);
+    res->street_azimuth_sigma_deg = c.street_azimuth_sigma_deg;
+    res->report_mode = UT_MODE_STANDARD;
+    res->num_satellites = 0;
+    res->hypotheses_evaluated = 0;
+    res->probability_mass_dropped = 0.0;
+    for (int m = 0; m < UT_NUM_MODES; ++m) nan_solution(&res->solutions[m], UT_ERR_INVALID_MODE);
+
+    auto fail_all = [&](ut_status st) {
+        for (int m = 0; m < UT_NUM_MODES; ++m)
+            if (c.modes & UT_MODE_BIT(m)) nan_solution(&res->solutions[m], st);
+        return st;
+    };
+    const ut_status input = validate_epoch(c, e);
+    if (input != UT_OK) return fail_all(input);
+    res->num_satellites = e.num_satellites;
+    const int above = prepare_satellites(s, e);
+    for (int i = 0; i < s.num_sats; ++i) {
+        res->sats[i].constellation = e.sats[i].constellation;
+        res->sats[i].prn = e.sats[i].prn;
+        for (int m = 0; m < UT_NUM_MODES; ++m)
+            res->sats[i].use[m] = s.sats[i].usable ? UT_SAT_NOT_SOLVED : UT_SAT_EXCLUDED_BELOW_MASK;
+    }
+    if (above == 0) return fail_all(UT_ERR_ALL_BELOW_HORIZON);
+
+    // The street, for the map-based modes.
+    s.has_street = false;
+    ut_status street_status = UT_OK;
+    const unsigned map_modes =
+        UT_MODE_BIT(UT_MODE_LOS_ONLY) | UT_MODE_BIT(UT_MODE_CORRECTED) | UT_MODE_BIT(UT_MODE_PROBABILISTIC);
+    if (c.modes & map_modes) {
+        if (e.use_street_override) {
+            res->street = e.street_override;
+            res->street_from_override = 1;
+            s.has_street = true;
+        } else if (s.map != nullptr) {
+            ut_match m;
+            const ut_status ms =
+                ut_map_match(s.map, e.rough_lat_deg, e.rough_lon_deg, e.heading_deg, c.match_radius_m, &m);
+            if (ms == UT_OK) {
+                res->street = m;
+                s.has_street = true;
+            } else {
+                street_status = ms == UT_ERR_MAP_NO_ARC_NEAR ? UT_ERR_MAP_MISMATCH : ms;
+            }
+        } else {
+            street_status = UT_ERR_NO_MAP;
+        }
+        if (s.has_street) {
+            s.street = make_street(res->street, e.rough_height_m);
+            res->has_street = 1;
+        }
+    }
+
+    // Standard first: it is the starting point of the others.
+    const bool has_street_ok = s.has_street;
+    s.has_street = false;
+    ModeOutput &std_out = s.out[UT_MODE_STANDARD];
+    std_out.status = gauss_newton(s, Kind::Standard, start_vector(e), &std_out);
+    s.has_street = has_street_ok;
+    const Vec start = std_out.status == UT_OK ? std_out.x : start_vector(e);
+    s.lateral_var_m2 = sqr(c.lateral_sigma_m);
+    if (std_out.status == UT_OK && s.has_street) {
+        const Vec3 n = s.street.left_normal;
+        s.lateral_var_m2 += n.dot(std_out.wls_cov.topLeftCorner<3, 3>() * n);
+    }
+    for (int i = 0; i < s.num_sats; ++i)
+        if (s.sats[i].usable && std_out.status == UT_OK) res->sats[i].use[UT_MODE_STANDARD] = UT_SAT_USED;
+
+    const Kind kinds[UT_NUM_MODES] = {Kind::Standard, Kind::LosOnly, Kind::Corrected, Kind::Probabilistic};
+    s.hypotheses = 0;
+    s.mass_dropped = 0.0;
+    for (int m = 1; m < UT_NUM_MODES; ++m) {
+        ModeOutput &mo = s.out[m];
+        mo.iterations = 0;
+        mo.used = 0;
+        if (!(c.modes & UT_MODE_BIT(m))) continue;
+        if (!s.has_street) {
+            mo.status = street_status;
+            continue;
+        }
+        mo.status = gauss_newton(s, kinds[m], start, &mo);
+        if (mo.status == UT_OK && kinds[m] == Kind::Probabilistic && c.mixture == UT_MIXTURE_ENUMERATION)
+            mo.status = enumerate_from(s, &mo);
+        if (mo.status != UT_OK) continue;
+        for (int i = 0; i < s.num_sats; ++i) {
+            if (!s.sats[i].usable) continue;
+            ut_sat_use use = UT_SAT_USED_MIXTURE;
+            if (kinds[m] != Kind::Probabilistic) {
+                const ut_path p = s.det_state[i].path;
+                if (p == UT_PATH_BLOCKED) use = UT_SAT_EXCLUDED_BLOCKED;
+                else if (p == UT_PATH_LOS) use = UT_SAT_USED;
+                else use = kinds[m] == Kind::LosOnly ? UT_SAT_EXCLUDED_REFLECTED : UT_SAT_USED_IMAGE;
+            }
+            res->sats[i].use[m] = use;
+        }
+    }
+    res->hypotheses_evaluated = s.hypotheses;
+    res->probability_mass_dropped = s.mass_dropped;
+
+    ut_status first_failure = UT_OK;
+    for (int m = 0; m < UT_NUM_MODES; ++m) {
+        if (!(c.modes & UT_MODE_BIT(m))) continue;
+        fill_solution(s, s.out[m], &res->solutions[m]);
+        if (res->solutions[m].status != UT_OK && first_failure == UT_OK) first_failure = res->solutions[m].status;
+    }
+    if (!(c.modes & UT_MODE_BIT(UT_MODE_STANDARD))) {
+        for (int i = 0; i < s.num_sats; ++i)
+            if (res->sats[i].use[UT_MODE_STANDARD] == UT_SAT_USED) res->sats[i].use[UT_MODE_STANDARD] = UT_SAT_NOT_SOLVED;
+    }
+
+    // Per-satellite street quantities at the most informed solution available.
+    const ut_mode order[UT_NUM_MODES] = {UT_MODE_PROBABILISTIC, UT_MODE_CORRECTED, UT_MODE_LOS_ONLY, UT_MODE_STANDARD};
+    Vec3 report = start_vector(e).head<3>();
+    res->report_mode = UT_MODE_STANDARD;
+    for (ut_mode m : order) {
+        if ((c.modes & UT_MODE_BIT(m)) && res->solutions[m].status == UT_OK) {
+            report = s.out[m].x.head<3>();
+            res->report_mode = m;
+            break;
+        }
+    }
+    report_satellites(s, e, report, res);
+    return first_failure;
+}
+
+}  // namespace
+
+extern "C" {
+
+ut_solver_config ut_solver_config_default(void) { return default_config(); }
+
+ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut_solver **solver) {
+    if (solver == nullptr) return UT_ERR_NULL_ARGUMENT;
+    *solver = nullptr;
+    try {
+        const ut_solver_config c = config != nullptr ? *config : default_config();
+        if (!config_valid(c)) return UT_ERR_INVALID_CONFIG;
+        ut_solver *s = new (std::nothrow) ut_solver;
+        if (s == nullptr) return UT_ERR_OUT_OF_MEMORY;
+        s->cfg = c;
+        s->map = map;
+        s->has_street = false;
+        s->num_sats = 0;
+        *solver = s;
+        return UT_OK;
+    } catch (...) {
+        return UT_ERR_INTERNAL;
+    }
+}
+
+void ut_solver_destroy(ut_solver *solver) { delete solver; }
+
+ut_status ut_solve(ut_solver *solver, const ut_epoch *epoch, ut_result *result) {
+    if (solver == nullptr || epoch == nullptr || result == nullptr) return UT_ERR_NULL_ARGUMENT;
+    try {
+        return solve_epoch(*solver, *epoch, result);
+    } catch (...) {
+        return UT_ERR_INTERNAL;
+    }
+}
+
+ut_status ut_result_to_measurement_corrections(const ut_result *result, ut_mode mode,
+                                               ut_gnss_measurement_corrections *out) {
+    if (result == nullptr || out == nullptr) return UT_ERR_NULL_ARGUMENT;
+    const int m = static_cast<int>(mode);
+    if (m < 0 || m >= UT_NUM_MODES) return UT_ERR_INVALID_MODE;
+    const ut_solution &sol = result->solutions[m];
+    if (sol.status != UT_OK) return sol.status;
+    out->latitude_degrees = sol.lat_deg;
+    out->longitude_degrees = sol.lon_deg;
+    out->altitude_meters = sol.height_m;
+    const double ee = sol.cov_enu_m2[0][0], nn = sol.cov_enu_m2[1][1], en = sol.cov_enu_m2[0][1];
+    const double major = 0.5 * (ee + nn) + std::sqrt(0.25 * sqr(ee - nn) + en * en);
+    out->horizontal_position_uncertainty_meters = std::sqrt(std::fmax(major, 0.0));
+    out->vertical_position_uncertainty_meters = std::sqrt(std::fmax(sol.cov_enu_m2[2][2], 0.0));
+    out->toa_gps_nanoseconds_of_week = static_cast<uint64_t>(std::llround(result->tow_s * 1e9));
+    out->has_environment_bearing = result->has_street;
+    out->environment_bearing_degrees = result->has_street ? ut::wrap_360_deg(result->street.street_azimuth_deg) : kNaN;
+    out->environment_bearing_uncertainty_degrees = result->has_street ? result->street_azimuth_sigma_deg : kNaN;
+    out->num_satellites = 0;
+    for (size_t i = 0; i < result->num_satellites && i < UT_MAX_SATELLITES; ++i) {
+        const ut_sat_result &sr = result->sats[i];
+        if (sr.use[UT_MODE_STANDARD] == UT_SAT_EXCLUDED_BELOW_MASK) continue;
+        ut_gnss_single_sat_correction &c = out->sats[out->num_satellites++];
+        c.constellation = sr.constellation;
+        c.svid = sr.prn;
+        c.single_sat_correction_flags = 0;
+        c.prob_sat_is_los = c.excess_path_length_meters = c.excess_path_length_uncertainty_meters = kNaN;
+        c.reflecting_plane.latitude_degrees = c.reflecting_plane.longitude_degrees = kNaN;
+        c.reflecting_plane.altitude_meters = c.reflecting_plane.azimuth_degrees = kNaN;
+        if (!result->has_street) continue;
+        c.prob_sat_is_los = sr.prob_los;
+        c.excess_path_length_meters = sr.expected_extra_path_m;
+        c.excess_path_length_uncertainty_meters = sr.extra_path_sigma_m;
+        c.single_sat_correction_flags = UT_GNSS_HAS_SAT_IS_LOS_PROBABILITY | UT_GNSS_HAS_EXCESS_PATH_LENGTH |
+                                        UT_GNSS_HAS_EXCESS_PATH_LENGTH_UNC;
+        if (sr.reflecting_facade.valid) {
+            c.single_sat_correction_flags |= UT_GNSS_HAS_REFLECTING_PLANE;
+            c.reflecting_plane.latitude_degrees = sr.reflecting_facade.lat_deg;
+            c.reflecting_plane.longitude_degrees = sr.reflecting_facade.lon_deg;
+            c.reflecting_plane.altitude_meters = sr.reflecting_facade.height_m;
+            c.reflecting_plane.azimuth_degrees = sr.reflecting_facade.azimuth_deg;
+        }
+    }
+    return UT_OK;
+}
+
+}  // extern "C"
