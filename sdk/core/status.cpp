@@ -67,6 +67,8 @@ extern "C" const char *ut_status_str(ut_status status) {
             return "this mode needs a map or a trench";
         case UT_ERR_SIGMA_NOT_POSITIVE:
             return "a satellite sigma is not positive";
+        case UT_ERR_TIME_OUT_OF_RANGE:
+            return "GPS week or time of week out of range";
         case UT_ERR_OUT_OF_MEMORY:
             return "out of memory";
         case UT_ERR_INTERNAL:
