@@ -1,0 +1,74 @@
+// In-memory trench map: arcs, vertices and a uniform grid over segments, built once at
+// ut_map_open() and immutable afterwards (so queries are thread-safe and allocation-free).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "urbantrench/ut.h"
+
+namespace ut::map {
+
+struct Arc {
+    int64_t arc_id;
+    int64_t source_id;
+    ut_trench trench;
+    double coverage_left, coverage_right;
+    double w_left_spread_m, w_right_spread_m, h_left_spread_m, h_right_spread_m;
+    uint32_t first_vertex;  // vertices [first_vertex, first_vertex + num_vertices)
+    uint32_t num_vertices;
+    double length_m;  // sum of the segment chords
+};
+
+// A segment copied into one grid cell, in the local frame of the cell's tile.
+struct CellSegment {
+    double ax_m, ay_m;  // first vertex, east/north in the tile frame
+    double dx_m, dy_m;  // second vertex minus first
+    double inv_length_m;
+    double inv_length2_m2;
+    uint32_t arc;     // index into MapData::arcs
+    uint32_t vertex;  // global index of the segment's first vertex
+};
+
+// Tangent plane at the tile's centre: enu = rows * (ecef - origin). Only the east and
+// north rows are kept because distances are horizontal.
+struct TileFrame {
+    double origin_m[3];
+    double east[3];
+    double north[3];
+};
+
+struct Grid {
+    double lat0_deg = 0, lon0_deg = 0;  // south-west corner of cell (0, 0)
+    double cell_lat_deg = 0, cell_lon_deg = 0;
+    int nx = 0, ny = 0;  // cells along longitude / latitude
+    int tile_cells = 1;  // a tile is tile_cells x tile_cells cells sharing one frame
+    int tiles_x = 0, tiles_y = 0;
+    std::vector<uint32_t> cell_start;  // CSR: segments of cell c are [cell_start[c], cell_start[c+1])
+    std::vector<CellSegment> segments;
+    std::vector<TileFrame> tiles;
+};
+
+struct MapData {
+    std::vector<Arc> arcs;
+    std::vector<double> lat_rad, lon_rad;  // per vertex
+    std::vector<double> ecef_m;            // per vertex, x y z on the ellipsoid
+    std::vector<double> along_m;           // per vertex: distance from its arc's first vertex
+    std::vector<double> chord_m;           // per vertex: length of the segment it starts (0 for the last)
+    Grid grid;
+    ut_map_info info{};
+    double lon_centre_deg = 0;
+};
+
+// Reads and checks the file; fills everything but the grid. Allocates (open time only).
+ut_status read_map_file(const char *path, MapData *data);
+
+// Builds vertices' derived arrays and the grid from data->arcs and the vertex coordinates.
+void build_index(MapData *data);
+
+// Best arcs near a point, into caller memory (see ut_map_candidates). No allocation.
+ut_status query_candidates(const MapData &data, double lat_deg, double lon_deg, double heading_deg,
+                           double max_distance_m, ut_match *matches, size_t capacity, size_t *count);
+
+}  // namespace ut::map

@@ -1,0 +1,395 @@
+// The grid index and the queries.
+//
+// Frames: each tile of tile_cells x tile_cells grid cells (about 3 km at the default
+// cell size) has its own tangent plane at its centre; a segment copied into a cell is
+// stored in that cell's tile plane, and the query point is projected into the same
+// plane. Projecting a horizontal vector of length r from a point d away from the tangent
+// point shortens it by about r * (d/R)^2 / 2, so at d = 3 km and r = 100 m the distance
+// error is under 0.02 mm; the street azimuth and the matched point are computed from the
+// vertices' ECEF coordinates in the tangent plane at the matched point, so they carry no
+// frame error at all. Segments are straight in ECEF (chords), which is also what they are
+// in any local tangent plane.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+
+#include "core/angles.hpp"
+#include "core/geodesy.hpp"
+#include "map/map_data.hpp"
+
+namespace ut::map {
+namespace {
+
+constexpr double kCellTarget_m = 100.0;
+constexpr int kTileCells = 32;
+constexpr double kMaxCells = 4.0e6;
+// Lower bounds of the meridian and parallel radii of curvature: converting a metric
+// reach into degrees with them over-covers, never under-covers.
+constexpr double kMinMeridianRadius_m = kWgs84A_m * (1.0 - kWgs84E2);
+constexpr double kMetresPerDegreeLat = kMinMeridianRadius_m * kRadPerDeg;
+
+constexpr double kHeadingPenalty_m = 20.0;
+
+inline double dot3(const double *a, const double *b) {
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+void make_frame(double lat_deg, double lon_deg, TileFrame *frame) {
+    const double lat_rad = lat_deg * kRadPerDeg, lon_rad = lon_deg * kRadPerDeg;
+    const Eigen::Vector3d origin = geodetic_to_ecef({lat_rad, lon_rad, 0.0});
+    const Eigen::Matrix3d r = ecef_to_enu_rotation(lat_rad, lon_rad);
+    for (int i = 0; i < 3; ++i) {
+        frame->origin_m[i] = origin[i];
+        frame->east[i] = r(0, i);
+        frame->north[i] = r(1, i);
+    }
+}
+
+struct CellRange {
+    int ix0, ix1, iy0, iy1;
+    bool empty() const { return ix0 > ix1 || iy0 > iy1; }
+};
+
+// Cells overlapped by a lon/lat box; the box is clamped to the grid.
+CellRange cells_of_box(const Grid &g, double lon_lo, double lon_hi, double lat_lo, double lat_hi) {
+    const double fx0 = std::floor((lon_lo - g.lon0_deg) / g.cell_lon_deg);
+    const double fx1 = std::floor((lon_hi - g.lon0_deg) / g.cell_lon_deg);
+    const double fy0 = std::floor((lat_lo - g.lat0_deg) / g.cell_lat_deg);
+    const double fy1 = std::floor((lat_hi - g.lat0_deg) / g.cell_lat_deg);
+    // Compare in double first: a far query must not overflow the int conversion.
+    if (!(fx1 >= 0 && fy1 >= 0 && fx0 < g.nx && fy0 < g.ny)) return {1, 0, 1, 0};
+    return {static_cast<int>(std::max(fx0, 0.0)), static_cast<int>(std::min(fx1, g.nx - 1.0)),
+            static_cast<int>(std::max(fy0, 0.0)), static_cast<int>(std::min(fy1, g.ny - 1.0))};
+}
+
+// The lon/lat box of a segment, padded for the chord's departure from the straight
+// lon/lat line between its ends (a great circle bulges poleward by about
+// L^2 tan(lat) / 8R) plus half a metre.
+void segment_box(const MapData &d, uint32_t v, double *lon_lo, double *lon_hi, double *lat_lo,
+                 double *lat_hi) {
+    const double lat_a = d.lat_rad[v] * kDegPerRad, lat_b = d.lat_rad[v + 1] * kDegPerRad;
+    const double lon_a = d.lon_rad[v] * kDegPerRad, lon_b = d.lon_rad[v + 1] * kDegPerRad;
+    const double length_m = d.chord_m[v];
+    const double lat_max_rad = std::min(std::max(std::fabs(lat_a), std::fabs(lat_b)), 89.5) * kRadPerDeg;
+    const double pad_m =
+        0.5 + length_m * length_m * (1.0 + std::tan(lat_max_rad)) / (8.0 * kMinMeridianRadius_m);
+    const double pad_lat_deg = pad_m / kMetresPerDegreeLat;
+    const double cos_lat = std::max(std::cos(lat_max_rad + pad_lat_deg * kRadPerDeg), 1e-6);
+    const double pad_lon_deg = pad_m / (kWgs84A_m * cos_lat * kRadPerDeg);
+    *lon_lo = std::min(lon_a, lon_b) - pad_lon_deg;
+    *lon_hi = std::max(lon_a, lon_b) + pad_lon_deg;
+    *lat_lo = std::min(lat_a, lat_b) - pad_lat_deg;
+    *lat_hi = std::max(lat_a, lat_b) + pad_lat_deg;
+}
+
+void build_grid(MapData *d) {
+    Grid &g = d->grid;
+    const ut_map_info &info = d->info;
+    const double mid_lat_rad = 0.5 * (info.min_lat_deg + info.max_lat_deg) * kRadPerDeg;
+    const double cos_mid = std::max(std::cos(mid_lat_rad), 0.01);
+    double cell_m = kCellTarget_m;
+    for (;;) {
+        g.cell_lat_deg = cell_m / kMetresPerDegreeLat;
+        g.cell_lon_deg = g.cell_lat_deg / cos_mid;
+        // One cell of margin on each side for the segment pads.
+        g.lat0_deg = info.min_lat_deg - g.cell_lat_deg;
+        g.lon0_deg = info.min_lon_deg - g.cell_lon_deg;
+        const double nx = std::floor((info.max_lon_deg - g.lon0_deg) / g.cell_lon_deg) + 2.0;
+        const double ny = std::floor((info.max_lat_deg - g.lat0_deg) / g.cell_lat_deg) + 2.0;
+        if (nx * ny <= kMaxCells) {
+            g.nx = static_cast<int>(nx);
+            g.ny = static_cast<int>(ny);
+            break;
+        }
+        // A map too large for the target cell: coarser cells (and so larger tiles).
+        cell_m *= std::sqrt(nx * ny / kMaxCells) * 1.01;
+    }
+    g.tile_cells = kTileCells;
+    g.tiles_x = (g.nx + kTileCells - 1) / kTileCells;
+    g.tiles_y = (g.ny + kTileCells - 1) / kTileCells;
+    g.tiles.resize(static_cast<size_t>(g.tiles_x) * static_cast<size_t>(g.tiles_y));
+    for (int ty = 0; ty < g.tiles_y; ++ty)
+        for (int tx = 0; tx < g.tiles_x; ++tx) {
+            const double lat = std::clamp(g.lat0_deg + (ty + 0.5) * kTileCells * g.cell_lat_deg, -90.0, 90.0);
+            const double lon = g.lon0_deg + (tx + 0.5) * kTileCells * g.cell_lon_deg;
+            make_frame(lat, lon, &g.tiles[static_cast<size_t>(ty) * g.tiles_x + tx]);
+        }
+
+    const size_t num_cells = static_cast<size_t>(g.nx) * static_cast<size_t>(g.ny);
+    std::vector<uint32_t> counts(num_cells + 1, 0);
+    size_t total = 0;
+    // Two passes (count, then fill) so that every cell's segments are contiguous.
+    for (int pass = 0; pass < 2; ++pass) {
+        if (pass == 1) {
+            g.cell_start.assign(num_cells + 1, 0);
+            for (size_t c = 0; c < num_cells; ++c) g.cell_start[c + 1] = g.cell_start[c] + counts[c];
+            g.segments.resize(total);
+            std::fill(counts.begin(), counts.end(), 0);
+        }
+        for (uint32_t a = 0; a < d->arcs.size(); ++a) {
+            const Arc &arc = d->arcs[a];
+            for (uint32_t v = arc.first_vertex; v + 1 < arc.first_vertex + arc.num_vertices; ++v) {
+                double lon_lo, lon_hi, lat_lo, lat_hi;
+                segment_box(*d, v, &lon_lo, &lon_hi, &lat_lo, &lat_hi);
+                const CellRange r = cells_of_box(g, lon_lo, lon_hi, lat_lo, lat_hi);
+                for (int iy = r.iy0; iy <= r.iy1; ++iy)
+                    for (int ix = r.ix0; ix <= r.ix1; ++ix) {
+                        const size_t cell = static_cast<size_t>(iy) * g.nx + ix;
+                        if (pass == 0) {
+                            ++counts[cell];
+                            if (++total >= UINT32_MAX) throw std::bad_alloc();
+                            continue;
+                        }
+                        const TileFrame &f =
+                            g.tiles[static_cast<size_t>(iy / kTileCells) * g.tiles_x + ix / kTileCells];
+                        const double *p0 = &d->ecef_m[3 * static_cast<size_t>(v)];
+                        const double *p1 = p0 + 3;
+                        const double rel0[3] = {p0[0] - f.origin_m[0], p0[1] - f.origin_m[1],
+                                                p0[2] - f.origin_m[2]};
+                        const double rel1[3] = {p1[0] - f.origin_m[0], p1[1] - f.origin_m[1],
+                                                p1[2] - f.origin_m[2]};
+                        CellSegment s{};
+                        s.ax_m = dot3(f.east, rel0);
+                        s.ay_m = dot3(f.north, rel0);
+                        s.dx_m = dot3(f.east, rel1) - s.ax_m;
+                        s.dy_m = dot3(f.north, rel1) - s.ay_m;
+                        const double len2 = s.dx_m * s.dx_m + s.dy_m * s.dy_m;
+                        s.inv_length2_m2 = len2 > 0 ? 1.0 / len2 : 0.0;
+                        s.inv_length_m = len2 > 0 ? 1.0 / std::sqrt(len2) : 0.0;
+                        s.arc = a;
+                        s.vertex = v;
+                        g.segments[g.cell_start[cell] + counts[cell]++] = s;
+                    }
+            }
+        }
+    }
+}
+
+// Strict total order, so that the answer does not depend on the order cells are visited.
+inline bool better(double score_a, int64_t arc_id_a, double vertex_a, const ut_match &b) {
+    if (score_a != b.score) return score_a < b.score;
+    if (arc_id_a != b.arc_id) return arc_id_a < b.arc_id;
+    return vertex_a < b.arc_length_m;
+}
+
+// The best arcs so far, one entry per arc, in the caller's ut_match array. Until finish()
+// overwrites an entry with the answer it holds the search state: source_id = arc index,
+// arc_length_m = first vertex of the segment, along_track_m = t on it, lateral_offset_m =
+// side. Exact with bounded memory because an arc's score is the minimum over its
+// segments: an evicted arc scored no better than the list's worst, which only improves.
+class TopArcs {
+  public:
+    TopArcs(ut_match *slots, size_t capacity) : slots_(slots), capacity_(capacity) {}
+
+    size_t size() const { return size_; }
+    bool full() const { return size_ == capacity_; }
+    double worst_score() const { return slots_[size_ - 1].score; }
+
+    void offer(const MapData &d, uint32_t arc, uint32_t vertex, double t, double distance_m, double side,
+               double score) {
+        const int64_t arc_id = d.arcs[arc].arc_id;
+        const double vertex_key = static_cast<double>(vertex);
+        if (full() && !better(score, arc_id, vertex_key, slots_[size_ - 1])) return;
+        size_t existing = size_;
+        for (size_t i = 0; i < size_; ++i)
+            if (slots_[i].source_id == static_cast<int64_t>(arc)) {
+                existing = i;
+                break;
+            }
+        size_t end;  // entries [pos, end) shift right by one
+        if (existing < size_) {
+            if (!better(score, arc_id, vertex_key, slots_[existing])) return;
+            end = existing;
+        } else {
+            end = full() ? size_ - 1 : size_++;
+        }
+        size_t pos = end;
+        while (pos > 0 && better(score, arc_id, vertex_key, slots_[pos - 1])) --pos;
+        for (size_t i = end; i > pos; --i) slots_[i] = slots_[i - 1];
+        ut_match &m = slots_[pos];
+        m.score = score;
+        m.arc_id = arc_id;
+        m.arc_length_m = vertex_key;
+        m.source_id = static_cast<int64_t>(arc);
+        m.along_track_m = t;
+        m.distance_m = distance_m;
+        m.lateral_offset_m = side;
+    }
+
+  private:
+    ut_match *slots_;
+    size_t capacity_;
+    size_t size_ = 0;
+};
+
+void finish(const MapData &d, bool has_heading, double heading_deg, ut_match *m) {
+    const Arc &arc = d.arcs[static_cast<size_t>(m->source_id)];
+    const uint32_t v = static_cast<uint32_t>(m->arc_length_m);
+    const double t = m->along_track_m;
+    const double side = m->lateral_offset_m;
+    const double score = m->score;
+    const double distance_m = m->distance_m;
+
+    const double *p0 = &d.ecef_m[3 * static_cast<size_t>(v)];
+    const Eigen::Vector3d a(p0[0], p0[1], p0[2]);
+    const Eigen::Vector3d b(p0[3], p0[4], p0[5]);
+    const Geodetic matched = ecef_to_geodetic(a + t * (b - a));
+    const Eigen::Matrix3d r = ecef_to_enu_rotation(matched.lat_rad, matched.lon_rad);
+    const Eigen::Vector3d dir = r * (b - a);
+    const double azimuth_deg = wrap_360_deg(std::atan2(dir.x(), dir.y()) * kDegPerRad);
+
+    ut_match out{};
+    out.arc_id = arc.arc_id;
+    out.source_id = arc.source_id;
+    out.trench = arc.trench;
+    out.street_azimuth_deg = azimuth_deg;
+    out.along_track_m = d.along_m[v] + t * d.chord_m[v];
+    out.arc_length_m = arc.length_m;
+    out.lateral_offset_m = side > 0 ? distance_m : (side < 0 ? -distance_m : 0.0);
+    out.distance_m = distance_m;
+    out.matched_lat_deg = matched.lat_rad * kDegPerRad;
+    out.matched_lon_deg = matched.lon_rad * kDegPerRad;
+    out.heading_difference_deg =
+        has_heading ? std::fabs(std::remainder(heading_deg - azimuth_deg, 180.0)) : std::nan("");
+    out.score = score;
+    out.coverage_left = arc.coverage_left;
+    out.coverage_right = arc.coverage_right;
+    out.w_left_spread_m = arc.w_left_spread_m;
+    out.w_right_spread_m = arc.w_right_spread_m;
+    out.h_left_spread_m = arc.h_left_spread_m;
+    out.h_right_spread_m = arc.h_right_spread_m;
+    *m = out;
+}
+
+}  // namespace
+
+void build_index(MapData *d) {
+    const size_t nv = d->lat_rad.size();
+    d->ecef_m.resize(3 * nv);
+    d->along_m.assign(nv, 0.0);
+    d->chord_m.assign(nv, 0.0);
+    for (size_t i = 0; i < nv; ++i) {
+        const Eigen::Vector3d e = geodetic_to_ecef({d->lat_rad[i], d->lon_rad[i], 0.0});
+        for (int k = 0; k < 3; ++k) d->ecef_m[3 * i + k] = e[k];
+    }
+    ut_map_info &info = d->info;
+    info.num_arcs = static_cast<int64_t>(d->arcs.size());
+    info.min_lat_deg = info.min_lon_deg = HUGE_VAL;
+    info.max_lat_deg = info.max_lon_deg = -HUGE_VAL;
+    for (Arc &arc : d->arcs) {
+        double along = 0.0;
+        const uint32_t end = arc.first_vertex + arc.num_vertices;
+        for (uint32_t v = arc.first_vertex; v < end; ++v) {
+            d->along_m[v] = along;
+            if (v + 1 < end) {
+                const double *p = &d->ecef_m[3 * static_cast<size_t>(v)];
+                d->chord_m[v] = std::sqrt((p[3] - p[0]) * (p[3] - p[0]) + (p[4] - p[1]) * (p[4] - p[1]) +
+                                          (p[5] - p[2]) * (p[5] - p[2]));
+                along += d->chord_m[v];
+            }
+            info.min_lat_deg = std::min(info.min_lat_deg, d->lat_rad[v] * kDegPerRad);
+            info.max_lat_deg = std::max(info.max_lat_deg, d->lat_rad[v] * kDegPerRad);
+            info.min_lon_deg = std::min(info.min_lon_deg, d->lon_rad[v] * kDegPerRad);
+            info.max_lon_deg = std::max(info.max_lon_deg, d->lon_rad[v] * kDegPerRad);
+        }
+        arc.length_m = along;
+    }
+    d->lon_centre_deg = 0.5 * (info.min_lon_deg + info.max_lon_deg);
+    build_grid(d);
+}
+
+ut_status query_candidates(const MapData &d, double lat_deg, double lon_deg, double heading_deg,
+                           double max_distance_m, ut_match *matches, size_t capacity, size_t *count) {
+    if (count == nullptr || (matches == nullptr && capacity > 0)) return UT_ERR_NULL_ARGUMENT;
+    if (!std::isfinite(lat_deg) || !std::isfinite(lon_deg) || !std::isfinite(max_distance_m) ||
+        std::isinf(heading_deg))
+        return UT_ERR_NOT_FINITE;
+    if (lat_deg < -90.0 || lat_deg > 90.0) return UT_ERR_LATITUDE_OUT_OF_RANGE;
+    if (max_distance_m <= 0.0) return UT_ERR_DISTANCE_NOT_POSITIVE;
+
+    const Grid &g = d.grid;
+    // Any finite longitude: bring it next to the map.
+    const double lon_near_deg = d.lon_centre_deg + std::remainder(lon_deg - d.lon_centre_deg, 360.0);
+    const double lat_rad = lat_deg * kRadPerDeg, lon_rad = lon_near_deg * kRadPerDeg;
+    const Eigen::Vector3d q = geodetic_to_ecef({lat_rad, lon_rad, 0.0});
+    const bool has_heading = !std::isnan(heading_deg);
+    double heading_ecef[3] = {0, 0, 0};
+    if (has_heading) {
+        const Eigen::Matrix3d r = ecef_to_enu_rotation(lat_rad, lon_rad);
+        double sin_h, cos_h;
+        sincos_deg(heading_deg, &sin_h, &cos_h);
+        for (int k = 0; k < 3; ++k) heading_ecef[k] = r(0, k) * sin_h + r(1, k) * cos_h;
+    }
+
+    // Search box: the reach converted with the smallest radii of curvature (and a
+    // margin for tangent-plane vs surface distance) covers every point within reach.
+    const double reach_m = max_distance_m * 1.001 + 1.0;
+    const double reach_lat_deg = reach_m / kMetresPerDegreeLat;
+    const double far_lat_rad = std::min(std::fabs(lat_deg) + reach_lat_deg, 90.0) * kRadPerDeg;
+    const double cos_far = std::cos(far_lat_rad);
+    double lon_lo = g.lon0_deg, lon_hi = g.lon0_deg + g.nx * g.cell_lon_deg;
+    if (cos_far > 1e-9) {
+        const double reach_lon_deg = reach_m / (kWgs84A_m * cos_far * kRadPerDeg);
+        if (reach_lon_deg < 180.0) {
+            lon_lo = lon_near_deg - reach_lon_deg;
+            lon_hi = lon_near_deg + reach_lon_deg;
+        }
+    }
+    const CellRange range = cells_of_box(g, lon_lo, lon_hi, lat_deg - reach_lat_deg, lat_deg + reach_lat_deg);
+
+    TopArcs top(matches, capacity);
+    bool found = false;
+    const double max_d2 = max_distance_m * max_distance_m;
+    int current_tile = -1;
+    double qx = 0, qy = 0, hx = 0, hy = 0;
+    for (int iy = range.iy0; iy <= range.iy1 && !range.empty(); ++iy) {
+        for (int ix = range.ix0; ix <= range.ix1; ++ix) {
+            const int tile = (iy / g.tile_cells) * g.tiles_x + ix / g.tile_cells;
+            if (tile != current_tile) {
+                current_tile = tile;
+                const TileFrame &f = g.tiles[static_cast<size_t>(tile)];
+                const double rel[3] = {q.x() - f.origin_m[0], q.y() - f.origin_m[1], q.z() - f.origin_m[2]};
+                qx = dot3(f.east, rel);
+                qy = dot3(f.north, rel);
+                if (has_heading) {
+                    hx = dot3(f.east, heading_ecef);
+                    hy = dot3(f.north, heading_ecef);
+                    const double norm = std::hypot(hx, hy);
+                    hx /= norm;
+                    hy /= norm;
+                }
+            }
+            const size_t cell = static_cast<size_t>(iy) * g.nx + ix;
+            for (uint32_t k = g.cell_start[cell]; k < g.cell_start[cell + 1]; ++k) {
+                const CellSegment &s = g.segments[k];
+                const double wx = qx - s.ax_m, wy = qy - s.ay_m;
+                const double t = std::clamp((wx * s.dx_m + wy * s.dy_m) * s.inv_length2_m2, 0.0, 1.0);
+                const double ex = wx - t * s.dx_m, ey = wy - t * s.dy_m;
+                const double d2 = ex * ex + ey * ey;
+                if (d2 > max_d2) continue;
+                found = true;
+                if (capacity == 0) continue;
+                // The score is at least the distance, so a far segment cannot improve a full list.
+                if (top.full() && d2 > top.worst_score() * top.worst_score()) continue;
+                const double distance_m = std::sqrt(d2);
+                const double penalty_m =
+                    has_heading ? kHeadingPenalty_m * std::fabs(hx * s.dy_m - hy * s.dx_m) * s.inv_length_m
+                                : 0.0;
+                const double side = s.dx_m * wy - s.dy_m * wx;
+                top.offer(d, s.arc, s.vertex, t, distance_m, side, distance_m + penalty_m);
+            }
+        }
+    }
+    if (!found) {
+        *count = 0;
+        return UT_ERR_MAP_NO_ARC_NEAR;
+    }
+    for (size_t i = 0; i < top.size(); ++i) finish(d, has_heading, heading_deg, &matches[i]);
+    *count = top.size();
+    return UT_OK;
+}
+
+}  // namespace ut::map

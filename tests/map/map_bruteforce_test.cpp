@@ -1,0 +1,272 @@
+// ut_map_match / ut_map_candidates against an independent brute force over every
+// segment, in the local East-North-Up tangent plane at each query point (via ECEF),
+// and the same answers from two threads at once.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <thread>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "core/geodesy.hpp"
+#include "map/map_test_util.hpp"
+#include "urbantrench/ut.h"
+
+namespace {
+
+using ut_test::TestArc;
+
+constexpr double kCentreLat = 60.17, kCentreLon = 24.94;
+constexpr double kHalfExtentM = 1500.0;
+constexpr double kMaxDistanceM = 50.0;
+constexpr double kTieM = 1e-3;  // two arcs closer than this in score are a tie
+constexpr double kDistanceTolM = 1e-2;
+constexpr int kNumArcs = 300;
+constexpr int kNumQueries = 10000;
+
+struct BruteArcResult {
+    double distance_m = HUGE_VAL;  // closest point
+    double score = HUGE_VAL;       // best over segments of distance + 20 |sin(heading - segment azimuth)|
+    double along_m = 0;            // along-track of the best-scoring point
+    double lateral_m = 0;
+    double azimuth_deg = 0;
+    bool at_vertex = false;  // the best point is a segment end: its side and azimuth depend on the segment
+    bool on_edge = false;    // a segment lies within a millimetre of the reach: in or out are both right
+};
+
+class BruteForce {
+  public:
+    explicit BruteForce(const std::vector<TestArc> &arcs) : arcs_(arcs) {
+        for (const TestArc &a : arcs) {
+            std::vector<Eigen::Vector3d> e;
+            for (const auto &p : a.points)
+                e.push_back(ut::geodetic_to_ecef(
+                    {p.lat_deg * ut_test::kPi / 180, p.lon_deg * ut_test::kPi / 180, 0}));
+            ecef_.push_back(e);
+        }
+    }
+
+    // One result per arc, in the tangent plane at the query; scores only from points within reach.
+    std::vector<BruteArcResult> evaluate(double lat_deg, double lon_deg, double heading_deg,
+                                         double reach_m) const {
+        const double lat = lat_deg * ut_test::kPi / 180, lon = lon_deg * ut_test::kPi / 180;
+        const Eigen::Vector3d q = ut::geodetic_to_ecef({lat, lon, 0});
+        const Eigen::Matrix3d r = ut::ecef_to_enu_rotation(lat, lon);
+        std::vector<BruteArcResult> out(arcs_.size());
+        for (size_t i = 0; i < arcs_.size(); ++i) {
+            double along_m = 0;
+            for (size_t k = 0; k + 1 < ecef_[i].size(); ++k) {
+                const Eigen::Vector3d a3 = r * (ecef_[i][k] - q), b3 = r * (ecef_[i][k + 1] - q);
+                const Eigen::Vector2d a(a3.x(), a3.y()), b(b3.x(), b3.y());
+                const Eigen::Vector2d ab = b - a;
+                const double len = ab.norm();
+                if (len == 0) continue;
+                const double t = std::clamp(-a.dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+                const Eigen::Vector2d p = a + t * ab;
+                const double dist = p.norm();
+                const double az_deg = std::atan2(ab.x(), ab.y()) * 180 / ut_test::kPi;
+                double penalty = 0;
+                if (!std::isnan(heading_deg))
+                    penalty = 20.0 * std::fabs(std::sin((heading_deg - az_deg) * ut_test::kPi / 180));
+                BruteArcResult &res = out[i];
+                res.distance_m = std::min(res.distance_m, dist);
+                res.on_edge = res.on_edge || std::fabs(dist - reach_m) < 1e-3;
+                if (dist <= reach_m && dist + penalty < res.score) {
+                    res.score = dist + penalty;
+                    res.along_m = along_m + t * len;
+                    const double cross = ab.x() * (-a.y()) - ab.y() * (-a.x());  // ab x (q - a)
+                    res.lateral_m = cross > 0 ? dist : -dist;
+                    res.azimuth_deg = az_deg < 0 ? az_deg + 360 : az_deg;
+                    res.at_vertex = t == 0.0 || t == 1.0;
+                }
+                along_m += len;
+            }
+        }
+        return out;
+    }
+
+  private:
+    const std::vector<TestArc> &arcs_;
+    std::vector<std::vector<Eigen::Vector3d>> ecef_;
+};
+
+struct Query {
+    double lat_deg, lon_deg, heading_deg;
+};
+
+std::vector<Query> random_queries(int n, uint64_t seed, bool with_heading) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> pos(-kHalfExtentM - 100, kHalfExtentM + 100);
+    std::uniform_real_distribution<double> heading(0, 360);
+    std::vector<Query> q;
+    for (int i = 0; i < n; ++i) {
+        const double lat = kCentreLat + ut_test::north_deg(kCentreLat, pos(rng));
+        q.push_back({lat, kCentreLon + ut_test::east_deg(lat, pos(rng)), with_heading ? heading(rng) : NAN});
+    }
+    return q;
+}
+
+class MapBruteForce : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        dir_ = new ut_test::TempDir;
+        arcs_ = new std::vector<TestArc>(
+            ut_test::random_arcs(kNumArcs, 20261214, kCentreLat, kCentreLon, kHalfExtentM));
+        const std::string path = dir_->file("random.gpkg");
+        ASSERT_EQ(ut_test::write_test_map(path, *arcs_), "");
+        ASSERT_EQ(ut_map_open(path.c_str(), &map_), UT_OK);
+        brute_ = new BruteForce(*arcs_);
+    }
+    static void TearDownTestSuite() {
+        ut_map_close(map_);
+        delete brute_;
+        delete arcs_;
+        delete dir_;
+    }
+
+    // Checks one query; returns true when some arc was within reach.
+    static bool check(const Query &q) {
+        const std::vector<BruteArcResult> bf =
+            brute_->evaluate(q.lat_deg, q.lon_deg, q.heading_deg, kMaxDistanceM);
+        size_t best = bf.size();
+        for (size_t i = 0; i < bf.size(); ++i) {
+            if (bf[i].distance_m > kMaxDistanceM) continue;
+            if (best == bf.size() || bf[i].score < bf[best].score) best = i;
+        }
+        for (const auto &r : bf)
+            if (r.on_edge) return false;
+        ut_match m;
+        const ut_status s = ut_map_match(map_, q.lat_deg, q.lon_deg, q.heading_deg, kMaxDistanceM, &m);
+        if (best == bf.size()) {
+            EXPECT_EQ(s, UT_ERR_MAP_NO_ARC_NEAR) << q.lat_deg << " " << q.lon_deg;
+            return false;
+        }
+        EXPECT_EQ(s, UT_OK) << q.lat_deg << " " << q.lon_deg;
+        if (s != UT_OK) return true;
+        size_t got = bf.size();
+        for (size_t i = 0; i < arcs_->size(); ++i)
+            if ((*arcs_)[i].arc_id == m.arc_id) got = i;
+        EXPECT_LT(got, bf.size());
+        if (got == bf.size()) return true;
+        // The same arc, or a different one scoring within a millimetre of the best.
+        EXPECT_NEAR(bf[got].score, bf[best].score, kTieM)
+            << "sdk arc " << m.arc_id << " brute arc " << (*arcs_)[best].arc_id;
+        EXPECT_NEAR(m.score, bf[got].score, kDistanceTolM);
+        EXPECT_NEAR(m.distance_m, std::isnan(q.heading_deg) ? bf[got].distance_m : m.distance_m,
+                    kDistanceTolM);
+        EXPECT_LE(m.distance_m, kMaxDistanceM);
+        if (std::isnan(q.heading_deg)) {
+            EXPECT_NEAR(m.distance_m, bf[best].distance_m, kDistanceTolM);
+            EXPECT_TRUE(std::isnan(m.heading_difference_deg));
+        } else {
+            EXPECT_GE(m.heading_difference_deg, 0.0);
+            EXPECT_LE(m.heading_difference_deg, 90.0);
+        }
+        if (got == best) {
+            EXPECT_NEAR(m.along_track_m, bf[got].along_m, kDistanceTolM);
+            if (!bf[got].at_vertex) {
+                EXPECT_NEAR(m.lateral_offset_m, bf[got].lateral_m, kDistanceTolM);
+                const double daz =
+                    std::fabs(std::remainder(m.street_azimuth_deg - bf[got].azimuth_deg, 360.0));
+                EXPECT_LT(daz, 0.01);
+            }
+        }
+        EXPECT_GE(m.along_track_m, 0.0);
+        EXPECT_LE(m.along_track_m, m.arc_length_m + 1e-9);
+        return true;
+    }
+
+    static ut_test::TempDir *dir_;
+    static std::vector<TestArc> *arcs_;
+    static ut_map *map_;
+    static BruteForce *brute_;
+};
+
+ut_test::TempDir *MapBruteForce::dir_ = nullptr;
+std::vector<TestArc> *MapBruteForce::arcs_ = nullptr;
+ut_map *MapBruteForce::map_ = nullptr;
+BruteForce *MapBruteForce::brute_ = nullptr;
+
+TEST_F(MapBruteForce, NearestArcAgreesWithBruteForce) {
+    int matched = 0;
+    for (const Query &q : random_queries(kNumQueries, 1, false)) matched += check(q) ? 1 : 0;
+    // The map must be dense enough for the comparison to mean something, sparse enough for misses.
+    EXPECT_GT(matched, kNumQueries / 4);
+    EXPECT_LT(matched, kNumQueries);
+}
+
+TEST_F(MapBruteForce, BestScoreWithHeadingAgreesWithBruteForce) {
+    int matched = 0;
+    for (const Query &q : random_queries(kNumQueries, 2, true)) matched += check(q) ? 1 : 0;
+    EXPECT_GT(matched, kNumQueries / 4);
+}
+
+TEST_F(MapBruteForce, CandidatesAreTheBestArcsInOrder) {
+    constexpr size_t kCapacity = 6;
+    const double reach_m = 150.0;
+    for (const Query &q : random_queries(500, 3, true)) {
+        const std::vector<BruteArcResult> bf = brute_->evaluate(q.lat_deg, q.lon_deg, q.heading_deg, reach_m);
+        std::vector<double> scores;
+        bool edge = false;
+        for (const auto &r : bf) {
+            edge = edge || r.on_edge;
+            if (r.distance_m <= reach_m) scores.push_back(r.score);
+        }
+        if (edge) continue;
+        std::sort(scores.begin(), scores.end());
+        ut_match c[kCapacity];
+        size_t n = 99;
+        const ut_status s =
+            ut_map_candidates(map_, q.lat_deg, q.lon_deg, q.heading_deg, reach_m, c, kCapacity, &n);
+        if (scores.empty()) {
+            EXPECT_EQ(s, UT_ERR_MAP_NO_ARC_NEAR);
+            EXPECT_EQ(n, 0u);
+            continue;
+        }
+        ASSERT_EQ(s, UT_OK);
+        ASSERT_EQ(n, std::min(kCapacity, scores.size()));
+        for (size_t i = 0; i < n; ++i) {
+            EXPECT_NEAR(c[i].score, scores[i], kDistanceTolM) << i;
+            if (i > 0) {
+                EXPECT_LE(c[i - 1].score, c[i].score);
+            }
+            for (size_t j = 0; j < i; ++j) EXPECT_NE(c[i].arc_id, c[j].arc_id);
+        }
+        // The first candidate is what ut_map_match answers.
+        ut_match m;
+        ASSERT_EQ(ut_map_match(map_, q.lat_deg, q.lon_deg, q.heading_deg, reach_m, &m), UT_OK);
+        EXPECT_EQ(std::memcmp(&m, &c[0], sizeof m), 0);
+    }
+}
+
+TEST_F(MapBruteForce, TwoThreadsGetIdenticalAnswers) {
+    std::vector<Query> queries = random_queries(kNumQueries, 4, false);
+    const std::vector<Query> with_heading = random_queries(kNumQueries, 5, true);
+    queries.insert(queries.end(), with_heading.begin(), with_heading.end());
+    struct Answer {
+        ut_status status;
+        ut_match match;
+    };
+    auto run = [&](std::vector<Answer> *out) {
+        out->resize(queries.size());
+        for (size_t i = 0; i < queries.size(); ++i) {
+            std::memset(&(*out)[i].match, 0, sizeof(ut_match));
+            (*out)[i].status = ut_map_match(map_, queries[i].lat_deg, queries[i].lon_deg,
+                                            queries[i].heading_deg, kMaxDistanceM, &(*out)[i].match);
+        }
+    };
+    std::vector<Answer> reference, a, b;
+    run(&reference);
+    std::thread ta(run, &a), tb(run, &b);
+    ta.join();
+    tb.join();
+    for (size_t i = 0; i < queries.size(); ++i) {
+        ASSERT_EQ(a[i].status, reference[i].status) << i;
+        ASSERT_EQ(b[i].status, reference[i].status) << i;
+        ASSERT_EQ(std::memcmp(&a[i].match, &reference[i].match, sizeof(ut_match)), 0) << i;
+        ASSERT_EQ(std::memcmp(&b[i].match, &reference[i].match, sizeof(ut_match)), 0) << i;
+    }
+}
+
+}  // namespace

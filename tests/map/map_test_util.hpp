@@ -1,0 +1,89 @@
+// Shared by the map tests: a per-test temporary folder and a few hand-placed arcs.
+#pragma once
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "map/gpkg_test_writer.hpp"
+
+namespace ut_test {
+
+inline constexpr double kPi = 3.14159265358979323846;
+inline constexpr double kA_m = 6378137.0;
+inline constexpr double kE2 = 6.69437999014e-3;
+
+// Radii of curvature written out here rather than taken from the SDK.
+inline double meridian_radius_m(double lat_deg) {
+    const double s = std::sin(lat_deg * kPi / 180.0);
+    return kA_m * (1.0 - kE2) / std::pow(1.0 - kE2 * s * s, 1.5);
+}
+inline double normal_radius_m(double lat_deg) {
+    const double s = std::sin(lat_deg * kPi / 180.0);
+    return kA_m / std::sqrt(1.0 - kE2 * s * s);
+}
+// Longitude step for an eastward distance along the parallel at lat_deg.
+inline double east_deg(double lat_deg, double metres) {
+    return metres / (normal_radius_m(lat_deg) * std::cos(lat_deg * kPi / 180.0)) * 180.0 / kPi;
+}
+inline double north_deg(double lat_deg, double metres) {
+    return metres / meridian_radius_m(lat_deg) * 180.0 / kPi;
+}
+
+class TempDir {
+  public:
+    TempDir() {
+        std::random_device rd;
+        path_ = std::filesystem::temp_directory_path() /
+                ("ut_map_test_" + std::to_string(::getpid()) + "_" + std::to_string(rd()));
+        std::filesystem::create_directories(path_);
+    }
+    ~TempDir() {
+        std::error_code ec;
+        std::filesystem::remove_all(path_, ec);
+    }
+    std::string file(const std::string &name) const { return (path_ / name).string(); }
+
+  private:
+    std::filesystem::path path_;
+};
+
+// A map of random polylines around Helsinki: the geometry is arbitrary, only the
+// answers computed from it matter.
+inline std::vector<TestArc> random_arcs(int count, uint64_t seed, double centre_lat_deg,
+                                        double centre_lon_deg, double half_extent_m) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> pos(-half_extent_m, half_extent_m);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::vector<TestArc> arcs;
+    for (int i = 0; i < count; ++i) {
+        TestArc a;
+        a.arc_id = 1000 + 7 * i;
+        a.source_id = 500000 + i;
+        double x = pos(rng), y = pos(rng);
+        double heading = unit(rng) * 2 * kPi;
+        const int n = 2 + static_cast<int>(unit(rng) * 5);
+        for (int k = 0; k < n; ++k) {
+            a.points.push_back({centre_lon_deg + east_deg(centre_lat_deg, x),
+                                centre_lat_deg + north_deg(centre_lat_deg, y)});
+            const double step = 20.0 + 130.0 * unit(rng);
+            heading += (unit(rng) - 0.5) * 1.4;
+            x += step * std::sin(heading);
+            y += step * std::cos(heading);
+        }
+        a.w_left_m = 3.0 + unit(rng) * 20.0;
+        a.w_right_m = 3.0 + unit(rng) * 20.0;
+        a.h_left_m = unit(rng) * 40.0;
+        a.h_right_m = unit(rng) * 40.0;
+        arcs.push_back(a);
+    }
+    return arcs;
+}
+
+}  // namespace ut_test
