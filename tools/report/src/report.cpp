@@ -395,7 +395,9 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
             so.pl_label = pl_title(w.pl);
             so.credit = opt.credit;
             so.alert_limit_m = w.al;
-            so.axis_max_m = opt.stanford_range_m;
+            // 60 m shows a 40 m AL well; a larger AL keeps the same share of room past it.
+            so.axis_max_m =
+                opt.stanford_range_set ? opt.stanford_range_m : std::max(60.0, nice_ceiling(1.5 * w.al));
             so.bin_m = opt.bin_m;
             so.no_solution_epochs = sel.no_solution;
             const std::string file = "stanford_" + s.mode + "_" + w.suffix;

@@ -21,6 +21,8 @@ struct ReportOptions {
     double al_h_m = 40.0;
     double al_v_m = 50.0;
     double al_3d_m = 50.0;
+    // Stanford axis end; unless set, 60 m or 1.5 AL (rounded up), whichever is larger.
+    bool stanford_range_set = false;
     double stanford_range_m = 60.0;  // <= 0: automatic
     double bin_m = 0.5;
 };

@@ -17,7 +17,8 @@ const char *const kUsage =
     "  --sim     utrench-sim output folder (sat_truth.csv): adds the trench confusion matrix\n"
     "  --credit  data credit line printed under every figure and at the end of report.md\n"
     "  --al-*    alert limits in m (default 40 horizontal, 50 vertical, 50 3D)\n"
-    "  --range   Stanford axis end in m (default 60) or 'auto'; --bin histogram bin (default 0.5 m)\n"
+    "  --range   Stanford axis end in m (default max(60, 1.5 AL)) or 'auto'; --bin histogram bin (default "
+    "0.5 m)\n"
     "Writes OUTDIR/report.md, summary.csv, summary.json, cdf_*.png/svg, stanford_*.png/svg/_regions.*,\n"
     "confusion.csv (with --sim).\n";
 
@@ -57,6 +58,7 @@ int run(int argc, char **argv) {
         else if (a == "--al-3d")
             number(&opt.al_3d_m);
         else if (a == "--range") {
+            opt.stanford_range_set = true;
             if (v == "auto")
                 opt.stanford_range_m = 0.0;
             else

@@ -187,7 +187,7 @@ void draw_stanford(cairo_t *cr, const Histogram &hist, const RegionCounts &count
     draw_text(cr, sub.str(), w / 2.0, 42, 12.5, HAlign::kCenter, VAlign::kTop);
 
     // Grid under the data.
-    const std::vector<double> ticks = nice_ticks(0.0, axis_max_m, 6);
+    const std::vector<double> ticks = nice_ticks(0.0, axis_max_m, 8);
     cairo_set_line_width(cr, 0.6);
     cairo_set_source_rgb(cr, 0.88, 0.88, 0.88);
     for (const double t : ticks) {
@@ -254,7 +254,8 @@ void draw_stanford(cairo_t *cr, const Histogram &hist, const RegionCounts &count
     draw_text(cr, "AL", f.left + side - 4, f.py(al) - 3, 11, HAlign::kRight, VAlign::kBottom, true);
     {
         cairo_save(cr);
-        const double t = 0.93 * m;
+        // Halfway up the available part of the diagonal: clear of the small unavailable-MI corner.
+        const double t = 0.75 * al;
         cairo_translate(cr, f.px(t), f.py(t));
         cairo_rotate(cr, -M_PI / 4.0);
         draw_text(cr, "PL = PE", -6, -4, 11, HAlign::kRight, VAlign::kBottom, true);
@@ -319,6 +320,9 @@ void draw_stanford(cairo_t *cr, const Histogram &hist, const RegionCounts &count
         cairo_stroke(cr);
         draw_text(cr, std::to_string(v), bar_x + bar_w + 8, y, 11.5, HAlign::kLeft, VAlign::kMiddle);
     }
+    if (bar_ticks.back() != max_count)
+        draw_text(cr, "max " + std::to_string(max_count), bar_x + bar_w / 2.0, bar_top - 4, 10.5,
+                  HAlign::kCenter, VAlign::kBottom);
     draw_text_vertical(cr, "Epochs per bin (log scale)", bar_x + bar_w + 62, bar_top + bar_h / 2.0, 13);
 
     if (!opt.credit.empty()) {

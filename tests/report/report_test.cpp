@@ -1,0 +1,258 @@
+// The report on a tiny hand-made replay folder: availability, percentiles and integrity
+// rates worked out by hand; the confusion matrix on a hand-made join.
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "report.hpp"
+#include "test_files.hpp"
+
+namespace {
+
+constexpr double kTolM = 1e-3;  // the CSV carries millimetres
+
+const char *const kEpochsHeader =
+    "gps_week,tow_s,mode,status,lat_deg,lon_deg,height_m,num_used,hpl_m,vpl_m,utpl_3d_m,utpl_h_m,utpl_v_m,"
+    "arc_id,"
+    "err_e_m,err_n_m,err_u_m,err_h_m,err_3d_m\n";
+
+// standard: six epochs, one without a solution. Horizontal / up / 3D errors are
+// Pythagorean triples so a swapped column would show: (h, u, 3d) =
+// (1,0,1) (3,4,5) (5,12,13) (6,8,10) (8,15,17).
+// probabilistic: two epochs with UTPL, errors h = 2 and 50 (u = 0).
+std::string tiny_epochs_csv() {
+    std::string s = kEpochsHeader;
+    s += "2300,1000.000,standard,ok,48.8,2.3,40,8,5.0,9,,,,7,1,0,0,1,1\n";
+    s += "2300,1000.000,probabilistic,ok,48.8,2.3,40,8,5.0,9,12.0,10.0,9.0,7,2,0,0,2,2\n";
+    s += "2300,1001.000,standard,ok,48.8,2.3,40,8,3.0,9,,,,7,3,0,4,3,5\n";
+    s += "2300,1001.000,probabilistic,ok,48.8,2.3,40,8,60.0,9,60.0,30.0,9.0,7,50,0,0,50,50\n";
+    s += "2300,1002.000,standard,ok,48.8,2.3,40,8,45.0,9,,,,7,5,0,-12,5,13\n";
+    s += "2300,1003.000,standard,ok,48.8,2.3,40,8,2.0,9,,,,7,6,0,8,6,10\n";
+    s += "2300,1004.000,standard,UT_ERR_SOLVE_TOO_FEW_SATELLITES,,,,,,,,,,,,,,,\n";
+    s += "2300,1005.000,standard,ok,48.8,2.3,40,8,39.0,9,,,,7,8,0,15,8,17\n";
+    return s;
+}
+
+// Splits summary.csv into header -> value for the row of one mode (parsed here, not
+// with the report's reader).
+std::vector<std::pair<std::string, std::string>> summary_row(const std::string &csv,
+                                                             const std::string &mode) {
+    std::istringstream in(csv);
+    std::string header_line, line;
+    std::getline(in, header_line);
+    const auto split = [](const std::string &l) {
+        std::vector<std::string> f;
+        std::string cur;
+        for (const char c : l) {
+            if (c == ',') {
+                f.push_back(cur);
+                cur.clear();
+            } else {
+                cur += c;
+            }
+        }
+        f.push_back(cur);
+        return f;
+    };
+    const std::vector<std::string> header = split(header_line);
+    while (std::getline(in, line)) {
+        const std::vector<std::string> f = split(line);
+        if (f.empty() || f[0] != mode) continue;
+        std::vector<std::pair<std::string, std::string>> row;
+        for (std::size_t i = 0; i < header.size() && i < f.size(); ++i) row.push_back({header[i], f[i]});
+        return row;
+    }
+    return {};
+}
+
+double field(const std::vector<std::pair<std::string, std::string>> &row, const std::string &name) {
+    for (const auto &kv : row)
+        if (kv.first == name) return kv.second.empty() ? std::nan("") : std::stod(kv.second);
+    ADD_FAILURE() << "no column " << name;
+    return std::nan("");
+}
+
+TEST(Report, TinyReplayGivesTheHandComputedNumbers) {
+    const std::string replay = ut_report_test::make_temp_dir("replay");
+    const std::string out = ut_report_test::make_temp_dir("out") + "/nested/report";
+    ut_report_test::write_text(replay + "/epochs.csv", tiny_epochs_csv());
+    ut_report::ReportOptions opt;
+    opt.replay_dir = replay;
+    opt.out_dir = out;
+    opt.credit = "Map data (c) OpenStreetMap contributors, ODbL";
+    std::ostringstream log;
+    ut_report::run_report(opt, log);
+
+    const std::string csv = ut_report_test::read_text(out + "/summary.csv");
+    const auto std_row = summary_row(csv, "standard");
+    ASSERT_FALSE(std_row.empty()) << csv;
+    EXPECT_EQ(field(std_row, "epochs"), 6);
+    EXPECT_EQ(field(std_row, "solved"), 5);
+    EXPECT_NEAR(field(std_row, "availability"), 5.0 / 6.0, 1e-6);
+    // Sorted h = 1 3 5 6 8, rank p/100 * 4: 50% -> 5; 68% -> 5 + 0.72 * (6 - 5) = 5.72;
+    // 95% -> 6 + 0.8 * (8 - 6) = 7.6; max 8.
+    EXPECT_NEAR(field(std_row, "h50_m"), 5.0, kTolM);
+    EXPECT_NEAR(field(std_row, "h68_m"), 5.72, kTolM);
+    EXPECT_NEAR(field(std_row, "h95_m"), 7.6, kTolM);
+    EXPECT_NEAR(field(std_row, "hmax_m"), 8.0, kTolM);
+    // Sorted 3D = 1 5 10 13 17: 10; 10 + 0.72 * 3 = 12.16; 13 + 0.8 * 4 = 16.2; 17.
+    EXPECT_NEAR(field(std_row, "e3d50_m"), 10.0, kTolM);
+    EXPECT_NEAR(field(std_row, "e3d68_m"), 12.16, kTolM);
+    EXPECT_NEAR(field(std_row, "e3d95_m"), 16.2, kTolM);
+    EXPECT_NEAR(field(std_row, "e3dmax_m"), 17.0, kTolM);
+    // HPL against h, AL 40: (1,5) nominal, (3,3) MI, (5,45) unavailable, (6,2) MI,
+    // (8,39) nominal. Bound failed in 2 of 5, no HMI, PL < AL in 4 of 5.
+    EXPECT_EQ(field(std_row, "hpl_epochs"), 5);
+    EXPECT_NEAR(field(std_row, "hpl_mi_rate"), 0.4, 1e-6);
+    EXPECT_NEAR(field(std_row, "hpl_hmi_rate"), 0.0, 1e-6);
+    EXPECT_NEAR(field(std_row, "hpl_available"), 0.8, 1e-6);
+    EXPECT_EQ(field(std_row, "utpl_h_epochs"), 0);  // standard mode carries no UTPL
+    EXPECT_TRUE(std::isnan(field(std_row, "utpl_h_mi_rate")));
+
+    const auto prob = summary_row(csv, "probabilistic");
+    ASSERT_FALSE(prob.empty());
+    // h = 2, 50: 50% -> 26, 95% -> 2 + 0.95 * 48 = 47.6.
+    EXPECT_NEAR(field(prob, "h50_m"), 26.0, kTolM);
+    EXPECT_NEAR(field(prob, "h95_m"), 47.6, kTolM);
+    // UTPL H: (2,10) nominal, (50,30) HMI. UTPL 3D (AL 50): (2,12) nominal, (50,60) unavailable.
+    EXPECT_NEAR(field(prob, "utpl_h_mi_rate"), 0.5, 1e-6);
+    EXPECT_NEAR(field(prob, "utpl_h_hmi_rate"), 0.5, 1e-6);
+    EXPECT_NEAR(field(prob, "utpl_3d_mi_rate"), 0.0, 1e-6);
+    EXPECT_NEAR(field(prob, "utpl_3d_available"), 0.5, 1e-6);
+
+    // The figures the report links exist, and the Markdown shows the same numbers.
+    for (const char *f :
+         {"report.md", "summary.json", "cdf_h.png", "cdf_h.svg", "stanford_standard_hpl_h.png",
+          "stanford_standard_hpl_h.svg", "stanford_probabilistic_utpl_h_h.png",
+          "stanford_probabilistic_utpl_3d_3d.png", "stanford_probabilistic_utpl_3d_3d_regions.csv"})
+        EXPECT_TRUE(ut_report_test::file_exists(out + "/" + f)) << f;
+    EXPECT_FALSE(ut_report_test::file_exists(out + "/stanford_standard_utpl_h_h.png"));
+    const std::string md = ut_report_test::read_text(out + "/report.md");
+    EXPECT_NE(md.find(" 5.72 |"), std::string::npos) << md;
+    EXPECT_NE(md.find(" 83.3% |"), std::string::npos);
+    EXPECT_NE(md.find("](stanford_standard_hpl_h.png)"), std::string::npos);
+    EXPECT_NE(md.find("Map data (c) OpenStreetMap contributors, ODbL"), std::string::npos);
+    EXPECT_EQ(md.find(replay + "/"), std::string::npos) << "images must be linked relatively";
+
+    // Aligned pipes: every line of a table block has the same length.
+    std::istringstream lines(md);
+    std::string line;
+    std::size_t width = 0;
+    int table_lines = 0;
+    while (std::getline(lines, line)) {
+        if (line.empty() || line[0] != '|') {
+            width = 0;
+            continue;
+        }
+        ++table_lines;
+        if (width == 0) width = line.size();
+        EXPECT_EQ(line.size(), width) << line;
+    }
+    EXPECT_GE(table_lines, 6);
+}
+
+TEST(Report, MissingEpochsFileIsAClearError) {
+    ut_report::ReportOptions opt;
+    opt.replay_dir = ut_report_test::make_temp_dir("empty");
+    opt.out_dir = ut_report_test::make_temp_dir("out");
+    std::ostringstream log;
+    try {
+        ut_report::run_report(opt, log);
+        FAIL() << "expected an error";
+    } catch (const std::runtime_error &e) {
+        EXPECT_NE(std::string(e.what()).find("epochs.csv"), std::string::npos) << e.what();
+    }
+}
+
+// The join, by hand: key (tow_s to the millisecond, sat).
+//   100.000 G01 los     / 100.0004 G01 los          -> (los, los)         same millisecond
+//   100.000 G02 one     / 100.000 G02 two           -> (one, two)
+//   100.000 G03 los     / 100.000 G03 multi         -> (los, multi)       LOS said, truth NLOS
+//   101.000 G01 blocked / 101.000 G01 diffracted    -> (blocked, diffracted)
+//   101.000 G02 none    / 101.000 G02 los           -> (none, los)
+//   101.000 G03 two     / 101.000 G03 two           -> (two, two)
+//   101.000 G04 one     / 101.000 G04 los           -> (one, los)         NLOS said, truth LOS
+//   102.000 G01 los     / (none)                    -> replay only
+//   (none)              / 102.000 G05 blocked, untracked -> not counted
+//   (none)              / 102.000 G06 los, tracked  -> truth only
+const char *const kSatellites =
+    "gps_week,tow_s,sat,az_deg,el_deg,cn0_dbhz,trench_path,p_los,p_one,p_two,extra_path_m,used_standard\n"
+    "2300,100.000,G01,10,40,45,los,1,0,0,0,1\n"
+    "2300,100.000,G02,10,40,45,one,0,1,0,3.1,1\n"
+    "2300,100.000,G03,10,40,45,los,1,0,0,0,1\n"
+    "2300,101.000,G01,10,40,45,blocked,0,0,0,,0\n"
+    "2300,101.000,G02,10,40,45,none,,,,,1\n"
+    "2300,101.000,G03,10,40,45,two,0,0,1,7.5,1\n"
+    "2300,101.000,G04,10,40,45,one,0,1,0,2.0,1\n"
+    "2300,102.000,G01,10,40,45,los,1,0,0,0,1\n";
+const char *const kSatTruth =
+    "gps_week,tow_s,sat,az_deg,el_deg,truth_path,extra_path_m,cn0_dbhz,tracked\n"
+    "2300,100.0004,G01,10,40,los,0,45,1\n"
+    "2300,100.000,G02,10,40,two,6.0,40,1\n"
+    "2300,100.000,G03,10,40,multi,9.0,35,1\n"
+    "2300,101.000,G01,10,40,diffracted,1.0,30,1\n"
+    "2300,101.000,G02,10,40,los,0,45,1\n"
+    "2300,101.000,G03,10,40,two,7.5,38,1\n"
+    "2300,101.000,G04,10,40,los,0,45,1\n"
+    "2300,102.000,G05,10,40,blocked,,,0\n"
+    "2300,102.000,G06,10,40,los,0,45,1\n";
+
+TEST(Confusion, HandMadeJoin) {
+    const ut_report::ConfusionMatrix m =
+        ut_report::confusion_matrix(ut_report::CsvTable::parse(kSatellites, "satellites.csv"),
+                                    ut_report::CsvTable::parse(kSatTruth, "sat_truth.csv"));
+    // Rows los one two blocked none; columns los one two multi diffracted blocked.
+    const std::array<std::array<long long, 6>, 5> expected = {
+        {{1, 0, 0, 1, 0, 0}, {1, 0, 1, 0, 0, 0}, {0, 0, 1, 0, 0, 0}, {0, 0, 0, 0, 1, 0}, {1, 0, 0, 0, 0, 0}}};
+    EXPECT_EQ(m.count, expected);
+    EXPECT_EQ(m.matched, 7);
+    EXPECT_EQ(m.replay_only, 1);
+    EXPECT_EQ(m.truth_only_tracked, 1);
+    EXPECT_EQ(m.unknown_label, 0);
+    // Six rows with a trench answer; (los, los) and (two, two) agree.
+    EXPECT_NEAR(m.agreement(), 2.0 / 6.0, 1e-12);
+    EXPECT_EQ(m.los_but_truth_nlos(), 1);
+    EXPECT_EQ(m.nlos_but_truth_los(), 1);
+}
+
+TEST(Confusion, ReportWritesTheMatrixWithSimTruth) {
+    const std::string replay = ut_report_test::make_temp_dir("replay_sim");
+    const std::string sim = ut_report_test::make_temp_dir("sim");
+    const std::string out = ut_report_test::make_temp_dir("out_sim");
+    ut_report_test::write_text(replay + "/epochs.csv", tiny_epochs_csv());
+    ut_report_test::write_text(replay + "/satellites.csv", kSatellites);
+    ut_report_test::write_text(sim + "/sat_truth.csv", kSatTruth);
+    ut_report::ReportOptions opt;
+    opt.replay_dir = replay;
+    opt.sim_dir = sim;
+    opt.out_dir = out;
+    std::ostringstream log;
+    ut_report::run_report(opt, log);
+    const std::string csv = ut_report_test::read_text(out + "/confusion.csv");
+    EXPECT_EQ(csv,
+              "trench_path,truth_los,truth_one,truth_two,truth_multi,truth_diffracted,truth_blocked\n"
+              "los,1,0,0,1,0,0\n"
+              "one,1,0,1,0,0,0\n"
+              "two,0,0,1,0,0,0\n"
+              "blocked,0,0,0,0,1,0\n"
+              "none,1,0,0,0,0,0\n");
+    const std::string md = ut_report_test::read_text(out + "/report.md");
+    EXPECT_NE(md.find("| trench los     |   1 |   0 |   0 |     1 |          0 |       0 |     2 |"),
+              std::string::npos)
+        << md;
+}
+
+TEST(MarkdownTable, PadsEveryColumnToOneWidth) {
+    const std::string t =
+        ut_report::markdown_table({"a", "value"}, {{"long name", "1"}, {"x", "12345678"}}, {false, true});
+    EXPECT_EQ(t,
+              "| a         |    value |\n"
+              "| --------- | -------: |\n"
+              "| long name |        1 |\n"
+              "| x         | 12345678 |\n");
+}
+
+}  // namespace
