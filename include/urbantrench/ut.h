@@ -163,17 +163,43 @@ typedef struct ut_map ut_map;
 
 /**
  * Opens a trench map read-only, checks its layout version and tables, and loads
- * the arcs into memory, so that every later query is served from memory.
+ * the arcs into memory, so that every later query is served from memory (repeated
+ * queries in the same neighbourhood never touch the file again; the file is closed
+ * before this function returns).
  *
- *  path  file path, UTF-8, not NULL.
+ *  path  file path, UTF-8, not NULL. The file is opened read-only and never created.
  *  map   receives the handle (NULL on failure); close it with ut_map_close().
  *
- * Returns UT_OK, or UT_ERR_NULL_ARGUMENT, UT_ERR_MAP_NOT_FOUND, UT_ERR_MAP_NOT_GEOPACKAGE,
- * UT_ERR_MAP_VERSION, UT_ERR_MAP_CORRUPT, UT_ERR_MAP_EMPTY, UT_ERR_OUT_OF_MEMORY.
+ * Checks, in this order, each with its own status:
+ *   UT_ERR_NULL_ARGUMENT       path or map is NULL.
+ *   UT_ERR_MAP_NOT_FOUND       the file does not exist or cannot be opened for reading
+ *                              (a directory, no permission).
+ *   UT_ERR_MAP_NOT_GEOPACKAGE  not an SQLite file, or an SQLite file that is not a
+ *                              GeoPackage (neither a GeoPackage application_id nor a
+ *                              gpkg_contents table).
+ *   UT_ERR_MAP_VERSION         ut_metadata.layout_version_major is not the major of
+ *                              schema/trench_map.sql this SDK was built with (1). Any
+ *                              minor of that major is accepted (minors only add).
+ *   UT_ERR_MAP_CORRUPT         a table or column of schema/trench_map.sql is missing
+ *                              (extra ones are fine), a layout version key is missing or
+ *                              not an integer, an arc attribute is NULL, not a number or
+ *                              outside the schema's range (widths > 0, heights and spreads
+ *                              >= 0, coverage in [0, 1]), or a geometry is not a GeoPackage
+ *                              binary LineString in EPSG:4326 with two distinct points
+ *                              (2D, Z, M and ZM, either byte order, any envelope accepted).
+ *   UT_ERR_MAP_EMPTY           the map holds no arcs.
+ *   UT_ERR_OUT_OF_MEMORY       the arcs and their index do not fit in memory.
  *
+ * Memory: about 24 bytes per vertex plus 56 bytes per (segment, 100 m grid cell) pair,
+ * all allocated here; queries allocate nothing.
  * Threads: once open, a map handle is immutable. Any number of threads may call
- * ut_map_match()/ut_map_candidates()/ut_map_info() on it at once; only ut_map_close()
+ * ut_map_match()/ut_map_candidates()/ut_map_info_get() on it at once; only ut_map_close()
  * must not run concurrently with them.
+ *
+ * Example:
+ *     ut_map *map = NULL;
+ *     ut_status s = ut_map_open("helsinki.gpkg", &map);
+ *     if (s != UT_OK) fprintf(stderr, "map: %s\n", ut_status_str(s));
  */
 ut_status ut_map_open(const char *path, ut_map **map);
 
@@ -185,23 +211,34 @@ typedef struct ut_map_info {
     int64_t num_arcs;
     int layout_version_major;
     int layout_version_minor;
-    double min_lat_deg, min_lon_deg, max_lat_deg, max_lon_deg; /* bounding box of the arcs */
+    double min_lat_deg, min_lon_deg, max_lat_deg, max_lon_deg; /* bounding box of the arcs' vertices */
 } ut_map_info;
 
-/** Fills *info. Returns UT_OK or UT_ERR_NULL_ARGUMENT. */
+/** Fills *info. Returns UT_OK or UT_ERR_NULL_ARGUMENT (map or info NULL). */
 ut_status ut_map_info_get(const ut_map *map, ut_map_info *info);
 
-/** One arc matched to a position. */
+/**
+ * One arc matched to a position. Geometry: each segment between two vertices is the
+ * straight chord between them (as in any local tangent plane); distances are horizontal,
+ * in the tangent plane at the query point. Accuracy against that definition: better than
+ * 0.1 mm for distances up to a few hundred metres (the SDK works in one tangent plane
+ * per tile of about 3 km, whose distortion is (d/R)^2/2 ~ 1e-7 at d = 2 km).
+ */
 typedef struct ut_match {
     int64_t arc_id;            /* the arc's id in the map */
     int64_t source_id;         /* the source feature id (e.g. the OSM way id), 0 if unknown */
     ut_trench trench;          /* the arc's trench, left/right relative to the digitised direction */
-    double street_azimuth_deg; /* bearing of the arc at the matched point, digitised direction, [0, 360) */
-    double along_track_m;      /* distance from the arc's first vertex to the matched point, along it */
-    double arc_length_m;       /* the arc's whole length */
-    double lateral_offset_m;   /* signed distance from the arc to the query point, positive to the left */
-    double distance_m;         /* unsigned horizontal distance from the query point to the arc */
-    double matched_lat_deg;    /* the closest point on the arc */
+    double street_azimuth_deg; /* bearing of the matched segment at the matched point, digitised
+                                  direction, [0, 360) */
+    double along_track_m;      /* distance from the arc's first vertex to the matched point, along it,
+                                  [0, arc_length_m] */
+    double arc_length_m;       /* the arc's whole length: the sum of its segment chords (the map's
+                                  length_m column, measured by the extractor, is not used) */
+    double lateral_offset_m;   /* signed distance from the arc to the query point, positive to the left of the
+                                  matched segment's digitised direction; |lateral_offset_m| == distance_m */
+    double distance_m;         /* unsigned horizontal distance from the query point to the matched point,
+                                  <= max_distance_m */
+    double matched_lat_deg;    /* the matched point on the arc (on the ellipsoid) */
     double matched_lon_deg;
     double heading_difference_deg; /* |heading - street axis| folded to [0, 90]; NaN without a heading */
     double score;              /* lower is better: distance plus the heading penalty (metres) */
@@ -216,25 +253,49 @@ typedef struct ut_match {
 /**
  * Finds the arc under a rough fix.
  *
- *  lat_deg, lon_deg  the fix, [-90, 90] and any finite longitude.
- *  heading_deg       the direction of travel, clockwise from north; NaN when unknown.
+ *  lat_deg, lon_deg  the fix, [-90, 90] and any finite longitude (taken modulo 360).
+ *  heading_deg       the direction of travel, clockwise from north, finite; NaN when unknown.
  *                    With a heading, arcs whose axis (either direction) is aligned with it
- *                    are preferred: score = distance_m + 20 m * sin(heading difference).
+ *                    are preferred: score = distance_m + 20 m * sin(heading difference),
+ *                    so a street along the heading wins over a crossing one up to 20 m
+ *                    nearer (about a street width plus the fix's error in a city).
  *                    Without one, score = distance_m.
- *  max_distance_m    search radius, > 0.
+ *  max_distance_m    search radius, > 0 and finite. Only points of arcs within it count.
  *  match             the best-scoring arc; written only on UT_OK.
  *
- * Returns UT_OK, or UT_ERR_NULL_ARGUMENT, UT_ERR_NOT_FINITE, UT_ERR_LATITUDE_OUT_OF_RANGE,
- * UT_ERR_DISTANCE_NOT_POSITIVE, UT_ERR_MAP_NO_ARC_NEAR. Allocates nothing.
+ * Each segment within max_distance_m is scored at its closest point; an arc scores as
+ * its best segment, and that segment's closest point is the one reported (without a
+ * heading: the arc's closest point; with one, on a bent arc, the closest point of the
+ * segment best aligned with the heading, so a car that has turned a corner is matched
+ * to the leg it drives on). Ties are broken by the lower arc_id, so answers do not
+ * depend on the index layout.
+ *
+ * Returns UT_OK, or UT_ERR_NULL_ARGUMENT (map or match NULL), UT_ERR_NOT_FINITE (lat, lon
+ * or max_distance_m NaN/infinite, heading infinite), UT_ERR_LATITUDE_OUT_OF_RANGE,
+ * UT_ERR_DISTANCE_NOT_POSITIVE, UT_ERR_MAP_NO_ARC_NEAR (no arc within max_distance_m).
+ * Served from memory: allocates nothing, no I/O, no locks; thread-safe on one handle.
+ * Cost: proportional to the segments in the 100 m grid cells the search disc overlaps.
+ *
+ * Example:
+ *     ut_match m;
+ *     if (ut_map_match(map, 60.1699, 24.9384, heading_deg, 30.0, &m) == UT_OK)
+ *         ut_classify(&m.trench, m.street_azimuth_deg, 1.5, m.lateral_offset_m, az, el, &c);
  */
 ut_status ut_map_match(const ut_map *map, double lat_deg, double lon_deg, double heading_deg,
                        double max_distance_m, ut_match *match);
 
 /**
- * Like ut_map_match(), but returns up to capacity arcs within max_distance_m, best score
- * first, for callers that weigh candidate arcs themselves. *count receives the number
- * written (0 with UT_ERR_MAP_NO_ARC_NEAR). capacity 0 is allowed (only *count is set).
- * Allocates nothing.
+ * Like ut_map_match(), but writes up to capacity arcs within max_distance_m into
+ * matches[0 .. *count), one entry per arc (scored and reported as in ut_map_match()),
+ * best score first, for callers that weigh candidate arcs themselves; matches[0] is what
+ * ut_map_match() returns. *count receives the number written: min(capacity, arcs within
+ * reach), 0 with UT_ERR_MAP_NO_ARC_NEAR. capacity 0 is allowed (only *count is set, and
+ * the status still tells whether any arc is within reach); matches may then be NULL.
+ * Entries past *count are left untouched.
+ *
+ * Returns the statuses of ut_map_match(); UT_ERR_NULL_ARGUMENT also when count is NULL, or
+ * matches is NULL with capacity > 0. Allocates nothing: the caller's array is the only
+ * working memory (cost grows with capacity times the segments within reach).
  */
 ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, double heading_deg,
                             double max_distance_m, ut_match *matches, size_t capacity, size_t *count);
