@@ -1,0 +1,820 @@
+#include "replay.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "core/angles.hpp"
+#include "core/geodesy.hpp"
+#include "outputs.hpp"
+#include "stats.hpp"
+#include "urbantrench/ut.h"
+#include "ut/gnss/corrections.hpp"
+#include "ut/gnss/ephemeris.hpp"
+#include "ut/gnss/rinex_nav.hpp"
+#include "ut/gnss/truth.hpp"
+
+namespace ut::replay {
+
+namespace {
+
+using ut::gnss::GpsTime;
+using ut::gnss::SatId;
+using ut::gnss::System;
+
+const char *const kModeNames[UT_NUM_MODES] = {"standard", "los-only", "corrected", "probabilistic"};
+
+// A CSV-safe token per status ("ok", "too_few_satellites", ...): the enum name without
+// its UT_ERR_ prefix, lower case. The long sentence of ut_status_str() is for people.
+const char *status_token(ut_status s) {
+    switch (s) {
+#define UT_TOKEN(name, token) \
+    case name:                \
+        return token;
+        UT_TOKEN(UT_OK, "ok")
+        UT_TOKEN(UT_ERR_NULL_ARGUMENT, "null_argument")
+        UT_TOKEN(UT_ERR_NOT_FINITE, "not_finite")
+        UT_TOKEN(UT_ERR_WIDTH_NOT_POSITIVE, "width_not_positive")
+        UT_TOKEN(UT_ERR_HEIGHT_NEGATIVE, "height_negative")
+        UT_TOKEN(UT_ERR_ELEVATION_OUT_OF_RANGE, "elevation_out_of_range")
+        UT_TOKEN(UT_ERR_ANTENNA_OUTSIDE_TRENCH, "antenna_outside_trench")
+        UT_TOKEN(UT_ERR_INVALID_CONFIG, "invalid_config")
+        UT_TOKEN(UT_ERR_LATITUDE_OUT_OF_RANGE, "latitude_out_of_range")
+        UT_TOKEN(UT_ERR_DISTANCE_NOT_POSITIVE, "distance_not_positive")
+        UT_TOKEN(UT_ERR_UNKNOWN_CONSTELLATION, "unknown_constellation")
+        UT_TOKEN(UT_ERR_INVALID_MODE, "invalid_mode")
+        UT_TOKEN(UT_ERR_MAP_NOT_FOUND, "map_not_found")
+        UT_TOKEN(UT_ERR_MAP_NOT_GEOPACKAGE, "map_not_geopackage")
+        UT_TOKEN(UT_ERR_MAP_VERSION, "map_version")
+        UT_TOKEN(UT_ERR_MAP_CORRUPT, "map_corrupt")
+        UT_TOKEN(UT_ERR_MAP_EMPTY, "map_empty")
+        UT_TOKEN(UT_ERR_MAP_NO_ARC_NEAR, "map_no_arc_near")
+        UT_TOKEN(UT_ERR_TOO_FEW_SATELLITES, "too_few_satellites")
+        UT_TOKEN(UT_ERR_TOO_MANY_SATELLITES, "too_many_satellites")
+        UT_TOKEN(UT_ERR_DUPLICATE_SATELLITE, "duplicate_satellite")
+        UT_TOKEN(UT_ERR_POSITION_NOT_NEAR_EARTH, "position_not_near_earth")
+        UT_TOKEN(UT_ERR_SATELLITE_NOT_IN_ORBIT, "satellite_not_in_orbit")
+        UT_TOKEN(UT_ERR_ALL_BELOW_HORIZON, "all_below_horizon")
+        UT_TOKEN(UT_ERR_MAP_MISMATCH, "map_mismatch")
+        UT_TOKEN(UT_ERR_SINGULAR_GEOMETRY, "singular_geometry")
+        UT_TOKEN(UT_ERR_NOT_CONVERGED, "not_converged")
+        UT_TOKEN(UT_ERR_NO_MAP, "no_map")
+        UT_TOKEN(UT_ERR_SIGMA_NOT_POSITIVE, "sigma_not_positive")
+        UT_TOKEN(UT_ERR_TIME_OUT_OF_RANGE, "time_out_of_range")
+        UT_TOKEN(UT_ERR_OUT_OF_MEMORY, "out_of_memory")
+        UT_TOKEN(UT_ERR_INTERNAL, "internal")
+#undef UT_TOKEN
+    }
+    return "unknown_status";
+}
+
+bool constellation_of(System s, ut_constellation *c) {
+    switch (s) {
+        case System::Gps:
+            *c = UT_CONSTELLATION_GPS;
+            return true;
+        case System::Glonass:
+            *c = UT_CONSTELLATION_GLONASS;
+            return true;
+        case System::Galileo:
+            *c = UT_CONSTELLATION_GALILEO;
+            return true;
+        case System::Beidou:
+            *c = UT_CONSTELLATION_BEIDOU;
+            return true;
+        case System::Qzss:
+            *c = UT_CONSTELLATION_QZSS;
+            return true;
+        default:
+            return false;
+    }
+}
+
+const char *path_token(ut_path p) {
+    switch (p) {
+        case UT_PATH_LOS:
+            return "los";
+        case UT_PATH_ONE_REFLECTION:
+            return "one";
+        case UT_PATH_TWO_REFLECTIONS:
+            return "two";
+        case UT_PATH_BLOCKED:
+            return "blocked";
+    }
+    return "none";
+}
+
+bool parse_double(const std::string &s, double *v) {
+    if (s.empty()) return false;
+    char *end = nullptr;
+    errno = 0;
+    *v = std::strtod(s.c_str(), &end);
+    return end == s.c_str() + s.size() && errno == 0 && std::isfinite(*v);
+}
+
+// RTKLIB's URA table (IS-GPS-200 20.3.3.3.1.3), to turn a broadcast accuracy in metres
+// back into the variance RTKLIB assigns to it.
+double ura_variance_m2(double accuracy_m) {
+    static const double kUra[] = {2.4,  3.4,   4.85,  6.85,  9.65,   13.65,  24.0,  48.0,
+                                  96.0, 192.0, 384.0, 768.0, 1536.0, 3072.0, 6144.0};
+    for (double u : kUra)
+        if (accuracy_m <= u) return u * u;
+    return 6144.0 * 6144.0;
+}
+
+// Geodetic point under the mean direction of the satellites: a starting point a few
+// thousand kilometres from the receiver at worst, from which Gauss-Newton converges.
+Eigen::Vector3d centroid_start(const ut_epoch &e) {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < e.num_satellites; ++i) {
+        const Eigen::Vector3d s(e.sats[i].sat_ecef_m[0], e.sats[i].sat_ecef_m[1], e.sats[i].sat_ecef_m[2]);
+        m += s.normalized();
+    }
+    return m.norm() > 0 ? Eigen::Vector3d(m.normalized() * kWgs84A_m) : Eigen::Vector3d(kWgs84A_m, 0, 0);
+}
+
+void set_rough(ut_epoch *e, const Eigen::Vector3d &ecef) {
+    const Geodetic g = ecef_to_geodetic(ecef);
+    e->rough_lat_deg = g.lat_rad * kDegPerRad;
+    e->rough_lon_deg = g.lon_rad * kDegPerRad;
+    e->rough_height_m = std::clamp(g.height_m, -5000.0, 50000.0);
+}
+
+struct TrackPoint {
+    GpsTime t;
+    double lat_deg, lon_deg, height_m;
+    int num_used;
+    double hpl_m, utpl_h_m, err_h_m;
+};
+
+void progress_bar(std::size_t done, std::size_t total) {
+    const int width = 40;
+    const double f = total ? static_cast<double>(done) / static_cast<double>(total) : 1.0;
+    const int filled = static_cast<int>(f * width);
+    std::fprintf(stderr, "\r[%.*s%*s] %3d%% %zu/%zu epochs", filled,
+                 "########################################", width - filled, "", static_cast<int>(f * 100.0),
+                 done, total);
+    if (done == total) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+}
+
+}  // namespace
+
+std::string usage() {
+    return "usage: utrench-replay --obs FILE --nav FILE [--nav FILE...] [--map MAP.gpkg] [--truth FILE]\n"
+           "                      [--truth-start WEEK,TOW] [--mode "
+           "standard|los-only|corrected|probabilistic|all]\n"
+           "                      [--elevation-mask-deg 10] [--weights sdk|rtklib] [--systems GRECJ]\n"
+           "                      [--codes G:C1C,C1W;E:C1X] [--no-progress] [--quiet] -o OUTDIR\n"
+           "\n"
+           "Replays a recorded drive through the UrbanTrench solver, epoch by epoch.\n"
+           "  --obs FILE            RINEX 2.11 / 3.0x observation file\n"
+           "  --nav FILE            RINEX 2 GPS (.n) / GLONASS (.g) or RINEX 3 navigation file; repeatable\n"
+           "  --map MAP.gpkg        trench map (utrench-extract); without it only 'standard' runs\n"
+           "  --truth FILE          reference trajectory: smartLoc point3 text, truth.csv (lat/lon/height)\n"
+           "                        or gps_week,tow_s,x_m,y_m,z_m CSV\n"
+           "  --truth-start W,TOW   GPS week and TOW of point3 t = 0 (default: the first observation epoch)\n"
+           "  --mode M              one mode, a comma list, or 'all' (default all)\n"
+           "  --elevation-mask-deg  satellites below it are not used (default 10)\n"
+           "  --weights sdk|rtklib  the SDK's elevation + C/N0 model (default) or RTKLIB's pntpos defaults\n"
+           "  --systems LETTERS     systems to use, RINEX letters (default GRECJ)\n"
+           "  --codes SPEC          pseudorange code priority per system, e.g. 'G:C1C,C1W;C:C2I'\n"
+           "  -o OUTDIR             output folder (created if missing): epochs.csv, satellites.csv,\n"
+           "                        summary.json, summary.csv, track_<mode>.geojson, tracks.kml\n"
+           "Exit status: 0 done, 1 unusable input, 2 outputs not writable, 64 bad command line.\n";
+}
+
+std::optional<Options> parse_command_line(int argc, char **argv, std::ostream &out, std::ostream &err,
+                                          bool *exit_now) {
+    Options o;
+    o.modes = {UT_MODE_STANDARD, UT_MODE_LOS_ONLY, UT_MODE_CORRECTED, UT_MODE_PROBABILISTIC};
+    *exit_now = false;
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        auto value = [&](std::string *v) {
+            if (i + 1 >= argc) {
+                err << "utrench-replay: " << a << " needs a value\n";
+                return false;
+            }
+            *v = argv[++i];
+            return true;
+        };
+        std::string v;
+        if (a == "-h" || a == "--help") {
+            out << usage();
+            *exit_now = true;
+            return std::nullopt;
+        } else if (a == "--obs") {
+            if (!value(&o.obs_path)) return std::nullopt;
+        } else if (a == "--nav") {
+            if (!value(&v)) return std::nullopt;
+            o.nav_paths.push_back(v);
+        } else if (a == "--map") {
+            if (!value(&o.map_path)) return std::nullopt;
+        } else if (a == "--truth") {
+            if (!value(&o.truth_path)) return std::nullopt;
+        } else if (a == "-o" || a == "--out") {
+            if (!value(&o.out_dir)) return std::nullopt;
+        } else if (a == "--truth-start") {
+            if (!value(&v)) return std::nullopt;
+            const auto comma = v.find(',');
+            double w = 0, tow = 0;
+            if (comma == std::string::npos || !parse_double(v.substr(0, comma), &w) ||
+                !parse_double(v.substr(comma + 1), &tow) || w < 0 || tow < 0 ||
+                tow >= gnss::kSecondsPerWeek) {
+                err << "utrench-replay: --truth-start wants WEEK,TOW (e.g. 1900,126641.7), got '" << v
+                    << "'\n";
+                return std::nullopt;
+            }
+            o.truth_start = GpsTime{static_cast<int>(w), tow};
+        } else if (a == "--mode") {
+            if (!value(&v)) return std::nullopt;
+            o.modes.clear();
+            std::stringstream ss(v);
+            std::string m;
+            while (std::getline(ss, m, ',')) {
+                if (m == "all") {
+                    o.modes = {UT_MODE_STANDARD, UT_MODE_LOS_ONLY, UT_MODE_CORRECTED, UT_MODE_PROBABILISTIC};
+                    continue;
+                }
+                int found = -1;
+                for (int k = 0; k < UT_NUM_MODES; ++k)
+                    if (m == kModeNames[k]) found = k;
+                if (found < 0) {
+                    err << "utrench-replay: unknown mode '" << m
+                        << "' (standard, los-only, corrected, probabilistic, all)\n";
+                    return std::nullopt;
+                }
+                bool dup = false;
+                for (int k : o.modes) dup = dup || k == found;
+                if (!dup) o.modes.push_back(found);
+            }
+            if (o.modes.empty()) {
+                err << "utrench-replay: --mode is empty\n";
+                return std::nullopt;
+            }
+        } else if (a == "--elevation-mask-deg") {
+            if (!value(&v)) return std::nullopt;
+            if (!parse_double(v, &o.elevation_mask_deg) || o.elevation_mask_deg < 0 ||
+                o.elevation_mask_deg >= 90) {
+                err << "utrench-replay: --elevation-mask-deg wants a number in [0, 90), got '" << v << "'\n";
+                return std::nullopt;
+            }
+        } else if (a == "--weights") {
+            if (!value(&v)) return std::nullopt;
+            if (v == "sdk") {
+                o.weights = WeightModel::Sdk;
+            } else if (v == "rtklib") {
+                o.weights = WeightModel::Rtklib;
+            } else {
+                err << "utrench-replay: --weights is sdk or rtklib, got '" << v << "'\n";
+                return std::nullopt;
+            }
+        } else if (a == "--systems") {
+            if (!value(&o.systems)) return std::nullopt;
+            for (char c : o.systems) {
+                if (std::string("GRECJ").find(c) == std::string::npos) {
+                    err << "utrench-replay: --systems takes letters of G R E C J, got '" << c << "'\n";
+                    return std::nullopt;
+                }
+            }
+        } else if (a == "--codes") {
+            if (!value(&v)) return std::nullopt;
+            std::stringstream ss(v);
+            std::string part;
+            while (std::getline(ss, part, ';')) {
+                const auto colon = part.find(':');
+                const auto sys =
+                    part.size() > 2 && colon == 1 ? gnss::system_from_letter(part[0]) : std::nullopt;
+                if (!sys) {
+                    err << "utrench-replay: --codes wants SYS:CODE,CODE;... e.g. G:C1C,C1W, got '" << part
+                        << "'\n";
+                    return std::nullopt;
+                }
+                std::vector<std::string> codes;
+                std::stringstream cs(part.substr(2));
+                std::string c;
+                while (std::getline(cs, c, ','))
+                    if (c.size() == 3) codes.push_back(c);
+                o.priority.pseudorange_codes[*sys] = codes;
+            }
+        } else if (a == "--no-progress") {
+            o.progress = false;
+        } else if (a == "--quiet") {
+            o.quiet = true;
+        } else {
+            err << "utrench-replay: unknown argument '" << a << "'\n" << usage();
+            return std::nullopt;
+        }
+    }
+    if (o.obs_path.empty() || o.nav_paths.empty() || o.out_dir.empty()) {
+        err << "utrench-replay: --obs, --nav and -o are required\n" << usage();
+        return std::nullopt;
+    }
+    return o;
+}
+
+int run(const Options &opt, std::ostream &out, std::ostream &err) {
+    // ---- inputs ----
+    gnss::Diagnostics obs_diag;
+    gnss::ObsFile obs;
+    gnss::ObsReadOptions read_opt;
+    read_opt.priority = opt.priority;
+    try {
+        obs = gnss::read_rinex_obs(opt.obs_path, read_opt, &obs_diag);
+    } catch (const std::exception &ex) {
+        err << "utrench-replay: " << opt.obs_path << ": " << ex.what() << "\n";
+        return 1;
+    }
+    if (obs_diag.warning_count && !opt.quiet)
+        err << "utrench-replay: " << obs_diag.warning_count << " warnings in " << opt.obs_path << ":\n"
+            << obs_diag.summary(10);
+    if (obs.epochs.empty()) {
+        err << "utrench-replay: " << opt.obs_path << " holds no usable observation epoch\n";
+        return 1;
+    }
+    gnss::EphemerisStore store;
+    std::size_t nav_warnings = 0;
+    for (const std::string &p : opt.nav_paths) {
+        gnss::Diagnostics d;
+        try {
+            store.add(gnss::read_rinex_nav(p, &d));
+        } catch (const std::exception &ex) {
+            err << "utrench-replay: " << p << ": " << ex.what() << "\n";
+            return 1;
+        }
+        nav_warnings += d.warning_count;
+        if (d.warning_count && !opt.quiet)
+            err << "utrench-replay: " << d.warning_count << " warnings in " << p << ":\n" << d.summary(10);
+    }
+    if (store.size() == 0) {
+        err << "utrench-replay: the navigation files hold no usable ephemeris\n";
+        return 1;
+    }
+    gnss::Truth truth;
+    std::size_t truth_warnings = 0;
+    if (!opt.truth_path.empty()) {
+        gnss::Diagnostics d;
+        gnss::TruthReadOptions topt;
+        topt.point3_start = opt.truth_start ? *opt.truth_start : obs.epochs.front().time;
+        try {
+            truth = gnss::read_truth(opt.truth_path, topt, &d);
+        } catch (const std::exception &ex) {
+            err << "utrench-replay: " << opt.truth_path << ": " << ex.what() << "\n";
+            return 1;
+        }
+        truth_warnings = d.warning_count;
+        if (d.warning_count && !opt.quiet)
+            err << "utrench-replay: " << d.warning_count << " warnings in " << opt.truth_path << ":\n"
+                << d.summary(10);
+        if (truth.samples.empty()) {
+            err << "utrench-replay: " << opt.truth_path << " holds no usable truth position\n";
+            return 1;
+        }
+    }
+
+    // ---- solver ----
+    ut_map *map = nullptr;
+    if (!opt.map_path.empty()) {
+        const ut_status st = ut_map_open(opt.map_path.c_str(), &map);
+        if (st != UT_OK) {
+            err << "utrench-replay: cannot open map " << opt.map_path << ": " << ut_status_str(st) << "\n";
+            return 1;
+        }
+    }
+    std::unique_ptr<ut_map, void (*)(ut_map *)> map_guard(map, ut_map_close);
+    bool want[UT_NUM_MODES] = {true, false, false, false};  // standard is the rough fix of the next epoch
+    bool requested[UT_NUM_MODES] = {false, false, false, false};
+    for (int m : opt.modes) requested[m] = want[m] = true;
+    bool map_modes_refused = false;
+    if (!map) {
+        for (int m = 1; m < UT_NUM_MODES; ++m) {
+            if (want[m]) map_modes_refused = true;
+            want[m] = false;
+        }
+        if (map_modes_refused)
+            err << "utrench-replay: no --map given: only the standard mode runs; los-only, corrected and "
+                   "probabilistic are reported with status no_map\n";
+    }
+    ut_solver_config cfg = ut_solver_config_default();
+    cfg.modes = 0;
+    for (int m = 0; m < UT_NUM_MODES; ++m)
+        if (want[m]) cfg.modes |= UT_MODE_BIT(m);
+    cfg.elevation_mask_deg = opt.elevation_mask_deg;
+    const gnss::KlobucharParams &klob = store.klobuchar();
+    cfg.klobuchar_valid = klob.valid ? 1 : 0;
+    for (int i = 0; i < 4; ++i) {
+        cfg.klobuchar_alpha[i] = klob.alpha[i];
+        cfg.klobuchar_beta[i] = klob.beta[i];
+    }
+    if (!klob.valid && !opt.quiet)
+        err << "utrench-replay: no Klobuchar coefficients in the navigation headers: ionosphere not "
+               "corrected, "
+               "its variance is added instead\n";
+    ut_solver *solver = nullptr;
+    ut_status st = ut_solver_create(&cfg, map, &solver);
+    if (st != UT_OK) {
+        err << "utrench-replay: solver: " << ut_status_str(st) << "\n";
+        return 1;
+    }
+    std::unique_ptr<ut_solver, void (*)(ut_solver *)> solver_guard(solver, ut_solver_destroy);
+    ut_solver_config boot_cfg = cfg;
+    boot_cfg.modes = UT_MODE_BIT(UT_MODE_STANDARD);
+    boot_cfg.elevation_mask_deg = 0.0;  // the rough fix may still be far away: do not mask on it
+    ut_solver *boot = nullptr;
+    st = ut_solver_create(&boot_cfg, nullptr, &boot);
+    if (st != UT_OK) {
+        err << "utrench-replay: solver: " << ut_status_str(st) << "\n";
+        return 1;
+    }
+    std::unique_ptr<ut_solver, void (*)(ut_solver *)> boot_guard(boot, ut_solver_destroy);
+
+    // ---- outputs ----
+    if (mkdir(opt.out_dir.c_str(), 0777) != 0 && errno != EEXIST) {
+        err << "utrench-replay: cannot create " << opt.out_dir << ": " << std::strerror(errno) << "\n";
+        return 2;
+    }
+    const std::string dir = opt.out_dir + "/";
+    AtomicFile epochs_csv(dir + "epochs.csv");
+    AtomicFile sats_csv(dir + "satellites.csv");
+    if (!epochs_csv.ok() || !sats_csv.ok()) {
+        err << "utrench-replay: cannot write into " << opt.out_dir << ": " << std::strerror(errno) << "\n";
+        return 2;
+    }
+    std::ostream &ecsv = epochs_csv.stream();
+    std::ostream &scsv = sats_csv.stream();
+    ecsv << "gps_week,tow_s,mode,status,lat_deg,lon_deg,height_m,num_used,hpl_m,vpl_m,utpl_3d_m,utpl_h_m,"
+            "utpl_v_m,"
+            "arc_id,err_e_m,err_n_m,err_u_m,err_h_m,err_3d_m\n";
+    scsv << "gps_week,tow_s,sat,az_deg,el_deg,cn0_dbhz,trench_path,p_los,p_one,p_two,extra_path_m,used_"
+            "standard\n";
+
+    // ---- the epochs ----
+    auto epoch = std::make_unique<ut_epoch>();
+    auto result = std::make_unique<ut_result>();
+    ModeStats stats[UT_NUM_MODES];
+    std::vector<TrackPoint> tracks[UT_NUM_MODES];
+    std::map<std::string, long> excluded;  // reason -> satellite-epochs not given to the solver
+    std::optional<Eigen::Vector3d> last_fix;
+    GpsTime last_fix_time;
+    std::deque<std::pair<GpsTime, Eigen::Vector3d>> history;  // recent standard fixes, for the heading
+    long bootstraps = 0, truth_epochs = 0;
+    const bool show_progress = opt.progress && !opt.quiet && isatty(STDERR_FILENO);
+    int last_percent = -1;
+    const std::size_t total = obs.epochs.size();
+    std::vector<std::string> sat_names;
+
+    for (std::size_t ei = 0; ei < total; ++ei) {
+        const gnss::ObsEpoch &oe = obs.epochs[ei];
+        ut_epoch &e = *epoch;
+        std::memset(&e, 0, sizeof e);
+        e.gps_week = oe.time.week;
+        e.tow_s = oe.time.tow_s;
+        e.heading_deg = std::numeric_limits<double>::quiet_NaN();
+        e.num_satellites = 0;
+        sat_names.clear();
+        std::vector<double> accuracy_var;  // per satellite, for the RTKLIB weights
+        for (const gnss::SatObservation &so : oe.sats) {
+            ut_constellation c;
+            if (!constellation_of(so.sat.system, &c)) {
+                ++excluded["system_not_supported"];
+                continue;
+            }
+            if (opt.systems.find(gnss::system_letter(so.sat.system)) == std::string::npos) {
+                ++excluded["system_not_selected"];
+                continue;
+            }
+            gnss::SatState s;
+            double flight_s = 0.0;
+            const gnss::EphemerisStatus es =
+                gnss::state_at_transmission(store, so.sat, oe.time, so.pseudorange_m, &s, &flight_s);
+            if (es != gnss::EphemerisStatus::Ok) {
+                ++excluded[gnss::ephemeris_status_str(es)];
+                continue;
+            }
+            if (e.num_satellites >= UT_MAX_SATELLITES) {
+                ++excluded["more_than_max_satellites"];
+                continue;
+            }
+            ut_satellite_obs &u = e.sats[e.num_satellites++];
+            u.constellation = c;
+            u.prn = so.sat.prn;
+            // ut.h: position at transmission in the ECEF frame of that instant; the solver
+            // applies the Earth rotation during the flight itself.
+            for (int k = 0; k < 3; ++k) u.sat_ecef_m[k] = s.pos_ecef_m(k);
+            u.pseudorange_m = so.pseudorange_m + kSpeedOfLight_m_s * (s.clock_bias_s - s.group_delay_s);
+            u.sigma_m = std::numeric_limits<double>::quiet_NaN();
+            u.cn0_dbhz = so.cn0_dbhz;
+            u.iono_corrected = 0;  // the solver applies Klobuchar and Saastamoinen at the rough fix
+            u.tropo_corrected = 0;
+            sat_names.push_back(so.sat.str());
+            double var_eph = 0.0;
+            if (so.sat.system == System::Glonass) {
+                var_eph = 25.0;  // RTKLIB ERREPH_GLO = 5 m
+            } else {
+                const gnss::KeplerEphemeris *k = nullptr;
+                store.select(so.sat, oe.time, &k, nullptr);
+                var_eph = k ? (so.sat.system == System::Galileo ? k->accuracy_m * k->accuracy_m
+                                                                : ura_variance_m2(k->accuracy_m))
+                            : 0.0;
+            }
+            accuracy_var.push_back(var_eph);
+        }
+
+        // Rough fix: the previous standard solution if recent, else a bootstrap.
+        const bool recent = last_fix && std::fabs(oe.time - last_fix_time) <= 10.0;
+        if (recent) {
+            set_rough(&e, *last_fix);
+        } else if (e.num_satellites >= 4) {
+            ++bootstraps;
+            Eigen::Vector3d x = centroid_start(e);
+            const double approx_norm =
+                Eigen::Vector3d(obs.header.approx_position_ecef_m[0], obs.header.approx_position_ecef_m[1],
+                                obs.header.approx_position_ecef_m[2])
+                    .norm();
+            if (approx_norm > 6.0e6 && approx_norm < 7.0e6)
+                x = Eigen::Vector3d(obs.header.approx_position_ecef_m[0],
+                                    obs.header.approx_position_ecef_m[1],
+                                    obs.header.approx_position_ecef_m[2]);
+            for (int it = 0; it < 6; ++it) {
+                set_rough(&e, x);
+                ut_solve(boot, &e, result.get());
+                const ut_solution &sol = result->solutions[UT_MODE_STANDARD];
+                if (sol.status != UT_OK) break;
+                const Eigen::Vector3d nx(sol.ecef_m[0], sol.ecef_m[1], sol.ecef_m[2]);
+                const double step = (nx - x).norm();
+                x = nx;
+                if (step < 1.0) break;
+            }
+            set_rough(&e, x);
+        } else {
+            set_rough(&e, centroid_start(e));
+        }
+        // Heading from standard fixes at least 1 s apart that moved more than 3 m.
+        while (!history.empty() && oe.time - history.front().first > 3.0) history.pop_front();
+        if (history.size() >= 2) {
+            const auto &a = history.front();
+            const auto &b = history.back();
+            if (b.first - a.first >= 1.0) {
+                const Geodetic g = ecef_to_geodetic(a.second);
+                const Eigen::Vector3d d = ecef_to_enu_rotation(g.lat_rad, g.lon_rad) * (b.second - a.second);
+                if (std::hypot(d(0), d(1)) > 3.0)
+                    e.heading_deg = wrap_360_deg(std::atan2(d(0), d(1)) * kDegPerRad);
+            }
+        }
+        if (opt.weights == WeightModel::Rtklib) {
+            const Eigen::Vector3d rough = geodetic_to_ecef(
+                Geodetic{e.rough_lat_deg * kRadPerDeg, e.rough_lon_deg * kRadPerDeg, e.rough_height_m});
+            const Geodetic rg{e.rough_lat_deg * kRadPerDeg, e.rough_lon_deg * kRadPerDeg, e.rough_height_m};
+            for (std::size_t i = 0; i < e.num_satellites; ++i) {
+                ut_satellite_obs &u = e.sats[i];
+                const AzEl ae = azimuth_elevation(
+                    rough, rg, Eigen::Vector3d(u.sat_ecef_m[0], u.sat_ecef_m[1], u.sat_ecef_m[2]));
+                const double sin_el = std::max(std::sin(ae.elevation_rad), 0.01);
+                const double fact = u.constellation == UT_CONSTELLATION_GLONASS ? 1.5 : 1.0;
+                // pntpos varerr(): 100^2 * (0.003^2 + 0.003^2 / sin el) (sic: sin, not sin^2).
+                const double var_code = fact * fact * 1e4 * (9e-6 + 9e-6 / sin_el);
+                double iono = klob.valid ? gnss::klobuchar_delay_m(klob, oe.time, rg.lat_rad, rg.lon_rad,
+                                                                   ae.azimuth_rad, ae.elevation_rad)
+                                         : 0.0;
+                if (u.constellation == UT_CONSTELLATION_GLONASS ||
+                    u.constellation == UT_CONSTELLATION_BEIDOU) {
+                    const double f = gnss::reference_frequency_hz(
+                        u.constellation == UT_CONSTELLATION_GLONASS ? System::Glonass : System::Beidou);
+                    iono *= (1575.42e6 / f) * (1575.42e6 / f);
+                }
+                const double var_iono = (0.5 * iono) * (0.5 * iono);
+                const double var_tropo = (0.3 / (sin_el + 0.1)) * (0.3 / (sin_el + 0.1));
+                u.sigma_m = std::sqrt(var_code + accuracy_var[i] + 0.09 + var_iono + var_tropo);
+            }
+        }
+
+        std::memset(result.get(), 0, sizeof(ut_result));
+        ut_solve(solver, &e, result.get());
+        const ut_result &r = *result;
+        const ut_solution &std_sol = r.solutions[UT_MODE_STANDARD];
+        if (std_sol.status == UT_OK) {
+            last_fix = Eigen::Vector3d(std_sol.ecef_m[0], std_sol.ecef_m[1], std_sol.ecef_m[2]);
+            last_fix_time = oe.time;
+            history.emplace_back(oe.time, *last_fix);
+        }
+        const std::optional<Eigen::Vector3d> truth_pos =
+            truth.samples.empty() ? std::nullopt : truth.position_at(oe.time);
+        if (truth_pos) ++truth_epochs;
+        const std::string week_s = std::to_string(oe.time.week);
+        const std::string tow_s = fmt(oe.time.tow_s, 3);
+        for (int m = 0; m < UT_NUM_MODES; ++m) {
+            if (!requested[m]) continue;
+            ModeStats &ms = stats[m];
+            ++ms.epochs;
+            const ut_solution &sol = r.solutions[m];
+            const ut_status mst = want[m] ? sol.status : UT_ERR_NO_MAP;
+            ecsv << week_s << ',' << tow_s << ',' << kModeNames[m] << ',' << status_token(mst);
+            if (mst != UT_OK) {
+                ecsv << ",,,,,,,,,,,,,,,\n";
+                continue;
+            }
+            ++ms.solved;
+            double err_enu[3] = {NAN, NAN, NAN}, err_h = NAN, err_3d = NAN;
+            if (truth_pos) {
+                const Geodetic tg = ecef_to_geodetic(*truth_pos);
+                const Eigen::Vector3d d =
+                    ecef_to_enu_rotation(tg.lat_rad, tg.lon_rad) *
+                    (Eigen::Vector3d(sol.ecef_m[0], sol.ecef_m[1], sol.ecef_m[2]) - *truth_pos);
+                for (int k = 0; k < 3; ++k) err_enu[k] = d(k);
+                err_h = std::hypot(d(0), d(1));
+                err_3d = d.norm();
+                ms.err_h_m.push_back(err_h);
+                ms.err_3d_m.push_back(err_3d);
+                const double pls[5] = {sol.hpl_m, sol.vpl_m, sol.utpl_h_m, sol.utpl_v_m, sol.utpl_3d_m};
+                ms.add_bounds(pls, err_h, err_enu[2], err_3d);
+            }
+            const bool street = m != UT_MODE_STANDARD && r.has_street;
+            ecsv << ',' << fmt(sol.lat_deg, 9) << ',' << fmt(sol.lon_deg, 9) << ',' << fmt(sol.height_m, 3)
+                 << ',' << sol.num_used << ',' << fmt(sol.hpl_m, 3) << ',' << fmt(sol.vpl_m, 3) << ','
+                 << fmt(sol.utpl_3d_m, 3) << ',' << fmt(sol.utpl_h_m, 3) << ',' << fmt(sol.utpl_v_m, 3) << ','
+                 << (street ? std::to_string(r.street.arc_id) : std::string()) << ',' << fmt(err_enu[0], 3)
+                 << ',' << fmt(err_enu[1], 3) << ',' << fmt(err_enu[2], 3) << ',' << fmt(err_h, 3) << ','
+                 << fmt(err_3d, 3) << '\n';
+            tracks[m].push_back(TrackPoint{oe.time, sol.lat_deg, sol.lon_deg, sol.height_m, sol.num_used,
+                                           sol.hpl_m, sol.utpl_h_m, err_h});
+        }
+        const bool filled = r.num_satellites == e.num_satellites;
+        for (std::size_t i = 0; i < e.num_satellites; ++i) {
+            const ut_sat_result *sr = filled ? &r.sats[i] : nullptr;
+            scsv << week_s << ',' << tow_s << ',' << sat_names[i] << ',';
+            if (sr)
+                scsv << fmt(sr->azimuth_deg, 2) << ',' << fmt(sr->elevation_deg, 2);
+            else
+                scsv << ',';
+            scsv << ',' << fmt(e.sats[i].cn0_dbhz, 1) << ',';
+            if (sr && r.has_street) {
+                scsv << path_token(sr->classification.path) << ',' << fmt(sr->prob_los, 4) << ','
+                     << fmt(sr->prob_one_reflection, 4) << ',' << fmt(sr->prob_two_reflections, 4) << ','
+                     << fmt(sr->expected_extra_path_m, 3);
+            } else {
+                scsv << "none,,,,";
+            }
+            scsv << ',' << (sr && std_sol.status == UT_OK && sr->use[UT_MODE_STANDARD] == UT_SAT_USED ? 1 : 0)
+                 << '\n';
+        }
+        if (show_progress) {
+            const int pc = static_cast<int>(100 * (ei + 1) / total);
+            if (pc != last_percent || ei + 1 == total) progress_bar(ei + 1, total);
+            last_percent = pc;
+        }
+    }
+
+    if (!epochs_csv.commit() || !sats_csv.commit()) {
+        err << "utrench-replay: writing " << opt.out_dir << " failed: " << std::strerror(errno) << "\n";
+        return 2;
+    }
+
+    // ---- summary ----
+    AtomicFile sj(dir + "summary.json");
+    AtomicFile sc(dir + "summary.csv");
+    std::ostream &js = sj.stream();
+    std::ostream &cs = sc.stream();
+    cs << "mode,epochs,solved,availability,h50_m,h68_m,h95_m,hmax_m,e3d50_m,e3d68_m,e3d95_m,e3dmax_m,"
+          "hpl_fail,vpl_fail,utpl_h_fail,utpl_v_fail,utpl_3d_fail\n";
+    js << "{\n  \"obs\": \"" << opt.obs_path << "\",\n  \"epochs\": " << total
+       << ",\n  \"epochs_with_truth\": " << truth_epochs << ",\n  \"rough_fix_bootstraps\": " << bootstraps
+       << ",\n  \"elevation_mask_deg\": " << opt.elevation_mask_deg << ",\n  \"weights\": \""
+       << (opt.weights == WeightModel::Rtklib ? "rtklib" : "sdk")
+       << "\",\n  \"klobuchar\": " << (klob.valid ? "true" : "false")
+       << ",\n  \"warnings\": {\"obs\": " << obs_diag.warning_count << ", \"nav\": " << nav_warnings
+       << ", \"truth\": " << truth_warnings << "},\n  \"satellite_epochs_not_used\": {";
+    bool first = true;
+    for (const auto &kv : excluded) {
+        js << (first ? "" : ", ") << "\"" << kv.first << "\": " << kv.second;
+        first = false;
+    }
+    js << "},\n  \"modes\": {";
+    first = true;
+    if (!opt.quiet)
+        out << "mode            epochs  solved  avail   h50    h68    h95    hmax  (m, against truth)\n";
+    for (int m = 0; m < UT_NUM_MODES; ++m) {
+        if (!requested[m]) continue;
+        const ModeStats &ms = stats[m];
+        const double avail =
+            ms.epochs ? static_cast<double>(ms.solved) / static_cast<double>(ms.epochs) : NAN;
+        const double h[4] = {percentile(ms.err_h_m, 50), percentile(ms.err_h_m, 68),
+                             percentile(ms.err_h_m, 95), percentile(ms.err_h_m, 100)};
+        const double e3[4] = {percentile(ms.err_3d_m, 50), percentile(ms.err_3d_m, 68),
+                              percentile(ms.err_3d_m, 95), percentile(ms.err_3d_m, 100)};
+        double fail[5];
+        for (int k = 0; k < 5; ++k)
+            fail[k] = ms.bounded_checks[k] ? static_cast<double>(ms.bound_failures[k]) /
+                                                 static_cast<double>(ms.bounded_checks[k])
+                                           : NAN;
+        cs << kModeNames[m] << ',' << ms.epochs << ',' << ms.solved << ',' << fmt(avail, 4);
+        for (double v : h) cs << ',' << fmt(v, 3);
+        for (double v : e3) cs << ',' << fmt(v, 3);
+        for (double v : fail) cs << ',' << fmt(v, 4);
+        cs << '\n';
+        js << (first ? "\n" : ",\n") << "    \"" << kModeNames[m] << "\": {\"epochs\": " << ms.epochs
+           << ", \"solved\": " << ms.solved << ", \"availability\": " << json_num(avail, 4)
+           << ", \"status_note\": \"" << (want[m] ? "" : "no map: mode not run") << "\""
+           << ", \"h50_m\": " << json_num(h[0], 3) << ", \"h68_m\": " << json_num(h[1], 3)
+           << ", \"h95_m\": " << json_num(h[2], 3) << ", \"hmax_m\": " << json_num(h[3], 3)
+           << ", \"e3d50_m\": " << json_num(e3[0], 3) << ", \"e3d68_m\": " << json_num(e3[1], 3)
+           << ", \"e3d95_m\": " << json_num(e3[2], 3) << ", \"e3dmax_m\": " << json_num(e3[3], 3)
+           << ", \"pl_failure_share\": {\"hpl\": " << json_num(fail[0], 4)
+           << ", \"vpl\": " << json_num(fail[1], 4) << ", \"utpl_h\": " << json_num(fail[2], 4)
+           << ", \"utpl_v\": " << json_num(fail[3], 4) << ", \"utpl_3d\": " << json_num(fail[4], 4) << "}}";
+        first = false;
+        if (!opt.quiet) {
+            char line[200];
+            std::snprintf(line, sizeof line, "%-15s %6ld  %6ld  %5.1f%% %6s %6s %6s %6s%s\n", kModeNames[m],
+                          ms.epochs, ms.solved, 100.0 * (std::isfinite(avail) ? avail : 0.0),
+                          fmt(h[0], 1).c_str(), fmt(h[1], 1).c_str(), fmt(h[2], 1).c_str(),
+                          fmt(h[3], 1).c_str(), want[m] ? "" : "  (no map)");
+            out << line;
+        }
+    }
+    js << "\n  }\n}\n";
+
+    // ---- tracks ----
+    bool ok = sj.commit() && sc.commit();
+    for (int m = 0; m < UT_NUM_MODES && ok; ++m) {
+        if (!requested[m]) continue;
+        AtomicFile g(dir + "track_" + kModeNames[m] + ".geojson");
+        std::ostream &gs = g.stream();
+        gs << "{\"type\": \"FeatureCollection\", \"features\": [\n";
+        gs << "{\"type\": \"Feature\", \"properties\": {\"mode\": \"" << kModeNames[m]
+           << "\", \"kind\": \"track\"}, \"geometry\": {\"type\": \"LineString\", \"coordinates\": [";
+        for (std::size_t i = 0; i < tracks[m].size(); ++i) {
+            const TrackPoint &p = tracks[m][i];
+            gs << (i ? "," : "") << "[" << fmt(p.lon_deg, 9) << "," << fmt(p.lat_deg, 9) << ","
+               << fmt(p.height_m, 2) << "]";
+        }
+        gs << "]}}";
+        for (const TrackPoint &p : tracks[m]) {
+            gs << ",\n{\"type\": \"Feature\", \"properties\": {\"gps_week\": " << p.t.week
+               << ", \"tow_s\": " << fmt(p.t.tow_s, 3) << ", \"num_used\": " << p.num_used
+               << ", \"hpl_m\": " << json_num(p.hpl_m, 2) << ", \"utpl_h_m\": " << json_num(p.utpl_h_m, 2)
+               << ", \"err_h_m\": " << json_num(p.err_h_m, 2) << "}, \"geometry\": {\"type\": \"Point\", "
+               << "\"coordinates\": [" << fmt(p.lon_deg, 9) << "," << fmt(p.lat_deg, 9) << ","
+               << fmt(p.height_m, 2) << "]}}";
+        }
+        gs << "\n]}\n";
+        ok = g.commit();
+    }
+    if (ok) {
+        AtomicFile k(dir + "tracks.kml");
+        std::ostream &ks = k.stream();
+        const char *colours[UT_NUM_MODES] = {"ff0000ff", "ff00ffff", "ffff00ff", "ffff0000"};
+        ks << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n"
+              "<Document><name>utrench-replay</name>\n";
+        for (int m = 0; m < UT_NUM_MODES; ++m) {
+            if (!requested[m]) continue;
+            ks << "<Style id=\"" << kModeNames[m] << "\"><LineStyle><color>" << colours[m]
+               << "</color><width>2</width></LineStyle></Style>\n";
+        }
+        ks << "<Style id=\"truth\"><LineStyle><color>ff00ff00</color><width>3</width></LineStyle></Style>\n";
+        auto line = [&](const std::string &name, const std::string &style,
+                        const std::vector<TrackPoint> &pts) {
+            ks << "<Placemark><name>" << name << "</name><styleUrl>#" << style
+               << "</styleUrl><LineString><tessellate>1</tessellate><coordinates>\n";
+            for (const TrackPoint &p : pts)
+                ks << fmt(p.lon_deg, 9) << "," << fmt(p.lat_deg, 9) << "," << fmt(p.height_m, 2) << "\n";
+            ks << "</coordinates></LineString></Placemark>\n";
+        };
+        for (int m = 0; m < UT_NUM_MODES; ++m)
+            if (requested[m]) line(kModeNames[m], kModeNames[m], tracks[m]);
+        if (!truth.samples.empty()) {
+            std::vector<TrackPoint> tp;
+            const GpsTime t0 = obs.epochs.front().time, t1 = obs.epochs.back().time;
+            for (const auto &s : truth.samples) {
+                if (s.time - t0 < -1.0 || s.time - t1 > 1.0) continue;
+                const Geodetic g = ecef_to_geodetic(s.ecef_m);
+                tp.push_back(TrackPoint{s.time, g.lat_rad * kDegPerRad, g.lon_rad * kDegPerRad, g.height_m, 0,
+                                        NAN, NAN, NAN});
+            }
+            line("truth", "truth", tp);
+        }
+        ks << "</Document>\n</kml>\n";
+        ok = k.commit();
+    }
+    if (!ok) {
+        err << "utrench-replay: writing " << opt.out_dir << " failed: " << std::strerror(errno) << "\n";
+        return 2;
+    }
+    long solved_any = 0;
+    for (int m = 0; m < UT_NUM_MODES; ++m) solved_any += stats[m].solved;
+    if (solved_any == 0) {
+        err << "utrench-replay: no epoch was solved in any mode\n";
+        return 1;
+    }
+    return 0;
+}
+
+}  // namespace ut::replay

@@ -1,0 +1,48 @@
+// The replay of a recorded drive: RINEX observations + broadcast navigation ->
+// ut_epoch per observation epoch -> ut_solve() in the requested modes -> outputs.
+#pragma once
+
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ut/gnss/rinex_obs.hpp"
+#include "ut/gnss/types.hpp"
+
+namespace ut::replay {
+
+// How each pseudorange is weighted.
+enum class WeightModel {
+    Sdk,     // the SDK's own model (elevation + C/N0, ut.h "Weights")
+    Rtklib,  // RTKLIB 2.4.3 pntpos defaults (elevation only, plus ephemeris, code bias,
+             // iono and tropo model variances), for like-for-like comparisons with rnx2rtkp
+};
+
+struct Options {
+    std::string obs_path;
+    std::vector<std::string> nav_paths;
+    std::string map_path;                          // empty: no map
+    std::string truth_path;                        // empty: no truth
+    std::optional<ut::gnss::GpsTime> truth_start;  // point3 t = 0; default: the first epoch
+    std::string out_dir;
+    std::vector<int> modes;  // ut_mode values requested (standard is always computed)
+    double elevation_mask_deg = 10.0;
+    WeightModel weights = WeightModel::Sdk;
+    std::string systems = "GRECJ";  // RINEX letters of the systems to use
+    ut::gnss::ObsCodePriority priority = ut::gnss::ObsCodePriority::defaults();
+    bool progress = true;  // a progress bar when stderr is a terminal
+    bool quiet = false;
+};
+
+// Parses the command line; returns nullopt and writes the reason to err on a bad one.
+// *exit_now is set for --help (usage printed to out).
+std::optional<Options> parse_command_line(int argc, char **argv, std::ostream &out, std::ostream &err,
+                                          bool *exit_now);
+std::string usage();
+
+// Runs the whole replay. Returns the process exit code: 0 done, 1 inputs unusable
+// (file missing, not RINEX, no epoch solved at all), 2 outputs not writable.
+int run(const Options &options, std::ostream &out, std::ostream &err);
+
+}  // namespace ut::replay
