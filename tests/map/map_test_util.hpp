@@ -9,8 +9,6 @@
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 #include "map/gpkg_test_writer.hpp"
 
 namespace ut_test {
