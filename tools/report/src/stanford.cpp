@@ -103,33 +103,6 @@ struct Frame {
     double py(double y_m) const { return top + side - std::clamp(y_m, 0.0, axis_max_m) / axis_max_m * side; }
 };
 
-// A two-line label on a translucent white box so it stays legible over dense bins; the
-// font shrinks until the box fits `max_width_px` (narrow regions when AL is near the axis end).
-void draw_region_label(cairo_t *cr, const std::string &name, const std::string &value, double anchor_x,
-                       double anchor_y, HAlign align, double max_width_px, const Rgb &colour) {
-    double size = 14.0;
-    double width = 0.0;
-    for (; size > 8.0; size -= 0.5) {
-        width = std::max(text_width(cr, name, size, true), text_width(cr, value, size)) + 10.0;
-        if (width <= max_width_px) break;
-    }
-    const double line = size * 1.25;
-    const double height = 2.0 * line + 6.0;
-    double x0 = anchor_x;
-    if (align == HAlign::kCenter) x0 = anchor_x - width / 2.0;
-    if (align == HAlign::kRight) x0 = anchor_x - width;
-    const double y0 = anchor_y - height / 2.0;
-    cairo_set_source_rgba(cr, 1.0, 1.0, 1.0, 0.82);
-    cairo_rectangle(cr, x0, y0, width, height);
-    cairo_fill_preserve(cr);
-    cairo_set_source_rgba(cr, 0.3, 0.3, 0.3, 0.9);
-    cairo_set_line_width(cr, 0.8);
-    cairo_stroke(cr);
-    cairo_set_source_rgb(cr, colour.r, colour.g, colour.b);
-    draw_text(cr, name, x0 + width / 2.0, y0 + 3.0, size, HAlign::kCenter, VAlign::kTop, true);
-    draw_text(cr, value, x0 + width / 2.0, y0 + 3.0 + line, size, HAlign::kCenter, VAlign::kTop);
-}
-
 struct Histogram {
     int bins = 0;
     std::vector<long long> cells;  // [y * bins + x]
@@ -159,6 +132,104 @@ Histogram bin_pairs(const std::vector<ErrorPlPair> &pairs, double axis_max_m, do
 double colour_position(long long count, long long max_count) {
     if (max_count <= 1) return 0.0;
     return std::log10(static_cast<double>(count)) / std::log10(static_cast<double>(max_count));
+}
+
+struct LabelBox {
+    double x0 = 0, y0 = 0, w = 0, h = 0, size = 14;
+};
+
+LabelBox measure_label(cairo_t *cr, const std::string &name, const std::string &value, double size) {
+    LabelBox box;
+    box.size = size;
+    box.w = std::max(text_width(cr, name, size, true), text_width(cr, value, size)) + 10.0;
+    box.h = 2.0 * size * 1.25 + 6.0;
+    return box;
+}
+
+// A two-line label on a translucent white box, so it stays legible over bins.
+void paint_label(cairo_t *cr, const std::string &name, const std::string &value, const LabelBox &box,
+                 const Rgb &colour) {
+    cairo_set_source_rgba(cr, 1.0, 1.0, 1.0, 0.85);
+    cairo_rectangle(cr, box.x0, box.y0, box.w, box.h);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgba(cr, 0.3, 0.3, 0.3, 0.9);
+    cairo_set_line_width(cr, 0.8);
+    cairo_stroke(cr);
+    cairo_set_source_rgb(cr, colour.r, colour.g, colour.b);
+    draw_text(cr, name, box.x0 + box.w / 2.0, box.y0 + 3.0, box.size, HAlign::kCenter, VAlign::kTop, true);
+    draw_text(cr, value, box.x0 + box.w / 2.0, box.y0 + 3.0 + box.size * 1.25, box.size, HAlign::kCenter,
+              VAlign::kTop);
+}
+
+// Epochs per bin summed over rectangles in O(1): labels are placed where they hide least.
+class SummedCounts {
+  public:
+    explicit SummedCounts(const Histogram &h) : n_(h.bins), sum_((h.bins + 1) * (h.bins + 1), 0) {
+        for (int y = 0; y < n_; ++y)
+            for (int x = 0; x < n_; ++x)
+                at(x + 1, y + 1) = h.cells[static_cast<std::size_t>(y) * static_cast<std::size_t>(n_) +
+                                           static_cast<std::size_t>(x)] +
+                                   at(x, y + 1) + at(x + 1, y) - at(x, y);
+    }
+    // Epochs in bins x0..x1, y0..y1 inclusive (clamped to the grid).
+    long long sum(int x0, int y0, int x1, int y1) const {
+        x0 = std::clamp(x0, 0, n_ - 1), x1 = std::clamp(x1, 0, n_ - 1);
+        y0 = std::clamp(y0, 0, n_ - 1), y1 = std::clamp(y1, 0, n_ - 1);
+        return get(x1 + 1, y1 + 1) - get(x0, y1 + 1) - get(x1 + 1, y0) + get(x0, y0);
+    }
+
+  private:
+    long long &at(int x, int y) {
+        return sum_[static_cast<std::size_t>(y) * static_cast<std::size_t>(n_ + 1) +
+                    static_cast<std::size_t>(x)];
+    }
+    long long get(int x, int y) const {
+        return sum_[static_cast<std::size_t>(y) * static_cast<std::size_t>(n_ + 1) +
+                    static_cast<std::size_t>(x)];
+    }
+    int n_;
+    std::vector<long long> sum_;
+};
+
+// Where a region's label goes: the whole box inside the region (the regions are convex,
+// so four corners inside suffice), hiding as few epochs as possible, then as close to
+// the usual spot as possible. The font shrinks when the region is too small for it.
+LabelBox place_label(cairo_t *cr, const Frame &f, const SummedCounts &counts, double bin_m, double al,
+                     Region region, const std::string &name, const std::string &value, double pref_x,
+                     double pref_y) {
+    const auto to_m_x = [&](double px) { return (px - f.left) / f.side * f.axis_max_m; };
+    const auto to_m_y = [&](double py) { return (f.top + f.side - py) / f.side * f.axis_max_m; };
+    const double pad = 4.0, step = 5.0;
+    for (double size = 14.0; size >= 8.0; size -= 1.0) {
+        LabelBox box = measure_label(cr, name, value, size);
+        bool found = false;
+        long long best_cost = 0;
+        double best_dist = 0.0;
+        for (double y0 = f.top + pad; y0 + box.h + pad <= f.top + f.side; y0 += step) {
+            for (double x0 = f.left + pad; x0 + box.w + pad <= f.left + f.side; x0 += step) {
+                const double xa = to_m_x(x0 - pad), xb = to_m_x(x0 + box.w + pad);
+                const double ya = to_m_y(y0 + box.h + pad), yb = to_m_y(y0 - pad);
+                if (classify_region(xa, ya, al) != region || classify_region(xa, yb, al) != region ||
+                    classify_region(xb, ya, al) != region || classify_region(xb, yb, al) != region)
+                    continue;
+                const long long cost = counts.sum(static_cast<int>(xa / bin_m), static_cast<int>(ya / bin_m),
+                                                  static_cast<int>(xb / bin_m), static_cast<int>(yb / bin_m));
+                const double dist = std::hypot(x0 + box.w / 2.0 - pref_x, y0 + box.h / 2.0 - pref_y);
+                if (!found || cost < best_cost || (cost == best_cost && dist < best_dist)) {
+                    found = true;
+                    best_cost = cost;
+                    best_dist = dist;
+                    box.x0 = x0;
+                    box.y0 = y0;
+                }
+            }
+        }
+        if (found) return box;
+    }
+    LabelBox box = measure_label(cr, name, value, 8.0);
+    box.x0 = pref_x - box.w / 2.0;
+    box.y0 = pref_y - box.h / 2.0;
+    return box;
 }
 
 void draw_stanford(cairo_t *cr, const Histogram &hist, const RegionCounts &counts, const StanfordOptions &opt,
@@ -228,25 +299,26 @@ void draw_stanford(cairo_t *cr, const Histogram &hist, const RegionCounts &count
     cairo_line_to(cr, f.px(axis_max_m), f.py(al));
     cairo_stroke(cr);
 
-    // Region labels.
+    // Region labels, each where it hides the fewest epochs.
     const double m = axis_max_m;
-    const double al_px = f.px(al) - f.left;
-    const double beyond_px = f.left + side - f.px(al);
+    const SummedCounts summed(hist);
     const Rgb black{0, 0, 0}, dark_red{0.65, 0, 0}, dark_orange{0.6, 0.3, 0};
-    const auto value = [&](Region r) {
-        return std::to_string(counts.of(r)) + " (" + percent_text(counts.of(r), counts.total()) + ")";
-    };
-    draw_region_label(cr, region_label(Region::kNominal), value(Region::kNominal), f.px(0) + 8,
-                      f.py(0.88 * al), HAlign::kLeft, 0.72 * al_px, black);
-    draw_region_label(cr, region_label(Region::kMisleading), value(Region::kMisleading), f.px(0.64 * al),
-                      f.py(0) - 30, HAlign::kCenter, 0.6 * al_px, dark_orange);
-    draw_region_label(cr, region_label(Region::kHazardous), value(Region::kHazardous), f.px((al + m) / 2.0),
-                      f.py(al / 2.0), HAlign::kCenter, beyond_px - 8, dark_red);
-    draw_region_label(cr, region_label(Region::kUnavailable), value(Region::kUnavailable), f.px(0) + 8,
-                      f.py((al + m) / 2.0), HAlign::kLeft, 0.95 * al_px, black);
-    draw_region_label(cr, region_label(Region::kUnavailableMisleading), value(Region::kUnavailableMisleading),
-                      f.px((al + 2.0 * m) / 3.0), f.py((2.0 * al + m) / 3.0), HAlign::kCenter,
-                      (f.px(m) - f.px((2.0 * al + m) / 3.0)) * 1.7, dark_orange);
+    const struct {
+        Region region;
+        double pref_x_m, pref_y_m;
+        Rgb colour;
+    } labels[] = {{Region::kNominal, 0.2 * al, 0.85 * al, black},
+                  {Region::kMisleading, 0.65 * al, 0.1 * al, dark_orange},
+                  {Region::kHazardous, (al + m) / 2.0, al / 2.0, dark_red},
+                  {Region::kUnavailable, 0.3 * al, (al + m) / 2.0, black},
+                  {Region::kUnavailableMisleading, (al + 2.0 * m) / 3.0, (2.0 * al + m) / 3.0, dark_orange}};
+    for (const auto &l : labels) {
+        const std::string value = std::to_string(counts.of(l.region)) + " (" +
+                                  percent_text(counts.of(l.region), counts.total()) + ")";
+        const LabelBox box = place_label(cr, f, summed, opt.bin_m, al, l.region, region_label(l.region),
+                                         value, f.px(l.pref_x_m), f.py(l.pref_y_m));
+        paint_label(cr, region_label(l.region), value, box, l.colour);
+    }
 
     // Small line labels.
     cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
@@ -375,9 +447,13 @@ StanfordResult write_stanford(const std::vector<ErrorPlPair> &pairs, const Stanf
     result.counts = count_regions(pairs, options.alert_limit_m);
     double axis = options.axis_max_m;
     if (!(axis > 0.0)) {
-        double largest = 0.0;
-        for (const ErrorPlPair &p : pairs) largest = std::max({largest, p.error_m, p.pl_m});
-        axis = nice_ceiling(std::max(largest, 1.25 * options.alert_limit_m));
+        // The 99.9th percentile, not the maximum: one wild epoch would otherwise squeeze the
+        // rest into a corner. The few beyond are drawn on the edge and still counted.
+        std::vector<double> larger;
+        larger.reserve(pairs.size());
+        for (const ErrorPlPair &p : pairs) larger.push_back(std::max(p.error_m, p.pl_m));
+        const double robust_max = larger.empty() ? 0.0 : percentile(larger, 99.9);
+        axis = nice_ceiling(std::max(robust_max * 1.05, 1.25 * options.alert_limit_m));
     }
     // Regions past AL must stay visible, or their counts would have nowhere to be drawn.
     if (axis < 1.2 * options.alert_limit_m) {

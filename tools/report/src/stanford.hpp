@@ -49,7 +49,7 @@ struct StanfordOptions {
     std::string pl_label = "Protection level";   // " [m]" is appended
     std::string credit;                          // printed at the bottom when not empty
     double alert_limit_m = 40.0;
-    double axis_max_m = 60.0;  // <= 0: automatic (the largest value, rounded up)
+    double axis_max_m = 60.0;  // <= 0: automatic (99.9th percentile of max(PE, PL), rounded up)
     double bin_m = 0.5;
     int width_px = 900;
     int height_px = 800;
