@@ -12,8 +12,7 @@ if(TARGET urbantrench_gnss AND TARGET urbantrench_extract AND EXISTS "${CMAKE_CU
   if(NOT GDAL_FOUND)
     find_package(GDAL REQUIRED)
   endif()
-  add_library(urbantrench_sim STATIC simulate.cpp route.cpp citygen.cpp almanac.cpp rinex_obs_writer.cpp
-              receiver.cpp output.cpp)
+  add_library(urbantrench_sim STATIC simulate.cpp route.cpp citygen.cpp output.cpp)
   target_include_directories(urbantrench_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/sdk)
   target_link_libraries(urbantrench_sim PUBLIC urbantrench_sim_geom urbantrench_gnss urbantrench_extract
                         urbantrench_sdk Threads::Threads PRIVATE GDAL::GDAL)

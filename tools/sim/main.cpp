@@ -1,0 +1,353 @@
+// utrench-sim: simulated urban pseudoranges with a ray-traced truth. See tools/README.md.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "citygen.hpp"
+#include "output.hpp"
+#include "route.hpp"
+#include "simulate.hpp"
+#include "urbantrench/extract/layers.hpp"
+#include "ut/gnss/rinex_nav.hpp"
+
+namespace {
+
+const char *kUsage =
+    "usage: utrench-sim -o DIR --nav FILE [--nav FILE...] CITY [ROUTE] [options]\n"
+    "       utrench-sim --generate-city DIR [--seed N] [--blocks N] [--origin LAT,LON]\n"
+    "       utrench-sim --generate-nav FILE --start \"YYYY-MM-DD HH:MM:SS\" [--seed N]\n"
+    "CITY (as utrench-extract reads it):\n"
+    "  --osm FILE.pbf | --buildings FILE [--buildings-layer L] --roads FILE [--roads-layer L]\n"
+    "  --city DIR (DIR/buildings.geojson + DIR/roads.geojson from --generate-city)\n"
+    "  --height-field F --levels-field F --storey-height-m X --default-height-m X\n"
+    "  --no-buildings (roads only: open sky, for checking the pipeline)\n"
+    "ROUTE: --route FILE [--route-layer L] (a line), else an automatic seeded drive\n"
+    "TIME:  --start \"YYYY-MM-DD HH:MM:SS\" (GPST) | --start-week W --start-tow-s S\n"
+    "       (default: first ephemeris + 1 h), --duration-s S (600), --rate-hz R (5)\n"
+    "RECEIVER: --receiver high-sensitivity|geodetic, --tracking-threshold-dbhz X,\n"
+    "       --bounce-loss-db X, --elevation-mask-deg X, --antenna-height-m X (1.5),\n"
+    "       --ground-height-m X (30, ellipsoidal), --systems GREC, --max-bounces N (3)\n"
+    "OTHER: --seed N (1), --threads N (all cores), --quiet\n";
+
+[[noreturn]] void usage_error(const std::string &msg) {
+    std::fprintf(stderr, "utrench-sim: %s\n%s", msg.c_str(), kUsage);
+    std::exit(2);
+}
+
+double to_double(const std::string &opt, const std::string &v) {
+    char *end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (v.empty() || *end != '\0' || !std::isfinite(x)) usage_error(opt + " needs a number, got '" + v + "'");
+    return x;
+}
+
+bool parse_start(const std::string &text, ut::gnss::GpsTime *out) {
+    int y, mo, d, h, mi;
+    double s;
+    if (std::sscanf(text.c_str(), "%d-%d-%d %d:%d:%lf", &y, &mo, &d, &h, &mi, &s) != 6) return false;
+    if (y < 1980 || mo < 1 || mo > 12 || d < 1 || d > 31 || h < 0 || h > 23 || mi < 0 || mi > 59 || s < 0 ||
+        s >= 61)
+        return false;
+    *out = ut::gnss::GpsTime::from_calendar(y, mo, d, h, mi, s).normalised();
+    return true;
+}
+
+std::string json_escape(const std::string &s) {
+    std::string o;
+    for (char c : s) {
+        if (c == '"' || c == '\\') o += '\\';
+        if (static_cast<unsigned char>(c) >= 0x20) o += c;
+    }
+    return o;
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    try {
+        ut::extract::LayerOptions layers;
+        ut::sim::SimConfig cfg;
+        ut::sim::DriveOptions drive;
+        std::string out_dir, route_path, route_layer, gen_city, gen_nav, city_dir;
+        bool no_buildings = false, quiet = false, have_week = false, have_tow = false;
+        int start_week = 0, max_bounces = 3;
+        double start_tow = 0, antenna_h = 1.5;
+        double threshold = NAN, bounce_loss = NAN, mask = NAN;
+        std::string receiver = "high-sensitivity", systems;
+        ut::sim::CityOptions city;
+        for (int i = 1; i < argc; ++i) {
+            const std::string a = argv[i];
+            auto val = [&]() -> std::string {
+                if (i + 1 >= argc) usage_error(a + " needs a value");
+                return argv[++i];
+            };
+            if (a == "-h" || a == "--help") {
+                std::printf("%s", kUsage);
+                return 0;
+            } else if (a == "-o")
+                out_dir = val();
+            else if (a == "--osm")
+                layers.osm_path = val();
+            else if (a == "--buildings")
+                layers.buildings_path = val();
+            else if (a == "--buildings-layer")
+                layers.buildings_layer = val();
+            else if (a == "--roads")
+                layers.roads_path = val();
+            else if (a == "--roads-layer")
+                layers.roads_layer = val();
+            else if (a == "--height-field")
+                layers.height_field = val();
+            else if (a == "--levels-field")
+                layers.levels_field = val();
+            else if (a == "--storey-height-m")
+                layers.storey_height_m = to_double(a, val());
+            else if (a == "--default-height-m")
+                layers.default_height_m = to_double(a, val());
+            else if (a == "--city")
+                city_dir = val();
+            else if (a == "--no-buildings")
+                no_buildings = true;
+            else if (a == "--route")
+                route_path = val();
+            else if (a == "--route-layer")
+                route_layer = val();
+            else if (a == "--nav")
+                cfg.nav_paths.push_back(val());
+            else if (a == "--start") {
+                const std::string v = val();
+                if (!parse_start(v, &cfg.start))
+                    usage_error("--start wants \"YYYY-MM-DD HH:MM:SS\", got '" + v + "'");
+                cfg.start_set = true;
+            } else if (a == "--start-week") {
+                start_week = static_cast<int>(to_double(a, val()));
+                have_week = true;
+            } else if (a == "--start-tow-s") {
+                start_tow = to_double(a, val());
+                have_tow = true;
+            } else if (a == "--duration-s")
+                cfg.duration_s = to_double(a, val());
+            else if (a == "--rate-hz")
+                cfg.rate_hz = to_double(a, val());
+            else if (a == "--receiver")
+                receiver = val();
+            else if (a == "--tracking-threshold-dbhz")
+                threshold = to_double(a, val());
+            else if (a == "--bounce-loss-db")
+                bounce_loss = to_double(a, val());
+            else if (a == "--elevation-mask-deg")
+                mask = to_double(a, val());
+            else if (a == "--antenna-height-m")
+                antenna_h = to_double(a, val());
+            else if (a == "--ground-height-m")
+                cfg.ground_height_m = to_double(a, val());
+            else if (a == "--systems")
+                systems = val();
+            else if (a == "--max-bounces")
+                max_bounces = static_cast<int>(to_double(a, val()));
+            else if (a == "--seed")
+                cfg.seed = static_cast<std::uint64_t>(to_double(a, val()));
+            else if (a == "--threads")
+                cfg.threads = static_cast<int>(to_double(a, val()));
+            else if (a == "--quiet")
+                quiet = true;
+            else if (a == "--generate-city")
+                gen_city = val();
+            else if (a == "--generate-nav")
+                gen_nav = val();
+            else if (a == "--blocks")
+                city.blocks_x = city.blocks_y = static_cast<int>(to_double(a, val()));
+            else if (a == "--origin") {
+                const std::string v = val();
+                if (std::sscanf(v.c_str(), "%lf,%lf", &city.origin_lat_deg, &city.origin_lon_deg) != 2)
+                    usage_error("--origin wants LAT,LON");
+            } else
+                usage_error("unknown option '" + a + "'");
+        }
+        if (have_week != have_tow) usage_error("--start-week and --start-tow-s go together");
+        if (have_week) {
+            cfg.start = ut::gnss::GpsTime{start_week, start_tow}.normalised();
+            cfg.start_set = true;
+        }
+
+        if (!gen_city.empty()) {
+            city.seed = cfg.seed;
+            if (city.blocks_x < 1 || city.blocks_x > 60) usage_error("--blocks must be 1..60");
+            ::mkdir(gen_city.c_str(), 0777);
+            std::printf("%s -> %s/buildings.geojson, %s/roads.geojson\n",
+                        ut::sim::generate_city(gen_city, city).c_str(), gen_city.c_str(), gen_city.c_str());
+            if (gen_nav.empty()) return 0;
+        }
+        if (!gen_nav.empty()) {
+            if (!cfg.start_set) usage_error("--generate-nav needs --start (the day to cover)");
+            ut::sim::generate_nav(gen_nav, cfg.start, cfg.seed);
+            std::printf("synthetic GPS + Galileo navigation file -> %s\n", gen_nav.c_str());
+            return 0;
+        }
+
+        if (out_dir.empty()) usage_error("-o DIR is required");
+        if (cfg.nav_paths.empty()) usage_error("--nav FILE is required (or --generate-nav to make one)");
+        if (!(cfg.rate_hz > 0 && cfg.rate_hz <= 100)) usage_error("--rate-hz must be in (0, 100]");
+        if (!(cfg.duration_s > 0 && cfg.duration_s <= 86400))
+            usage_error("--duration-s must be in (0, 86400]");
+        if (!(antenna_h > 0 && antenna_h < 10)) usage_error("--antenna-height-m must be in (0, 10)");
+        if (max_bounces < 0 || max_bounces > 4) usage_error("--max-bounces must be 0..4");
+        if (receiver == "high-sensitivity")
+            cfg.receiver = ut::sim::ReceiverModel::high_sensitivity();
+        else if (receiver == "geodetic")
+            cfg.receiver = ut::sim::ReceiverModel::geodetic();
+        else
+            usage_error("--receiver is high-sensitivity or geodetic");
+        if (std::isfinite(threshold)) cfg.receiver.tracking_threshold_dbhz = threshold;
+        if (std::isfinite(bounce_loss)) cfg.receiver.bounce_loss_db = bounce_loss;
+        if (std::isfinite(mask)) cfg.receiver.elevation_mask_deg = mask;
+        cfg.trace.max_bounces = max_bounces;
+        if (!systems.empty()) {
+            cfg.systems.clear();
+            for (char c : systems) {
+                const auto s = ut::gnss::system_from_letter(c);
+                if (!s || c == ' ') usage_error(std::string("--systems: unknown system letter '") + c + "'");
+                cfg.systems.push_back(*s);
+            }
+        }
+        if (!city_dir.empty()) {
+            layers.buildings_path = city_dir + "/buildings.geojson";
+            layers.roads_path = city_dir + "/roads.geojson";
+        }
+        if (layers.osm_path.empty() && layers.roads_path.empty())
+            usage_error("a city is required: --osm, --buildings/--roads or --city");
+        if (layers.osm_path.empty() && layers.buildings_path.empty())
+            layers.buildings_path = layers.roads_path;
+        ::mkdir(out_dir.c_str(), 0777);
+        struct stat sb;
+        if (::stat(out_dir.c_str(), &sb) != 0 || !S_ISDIR(sb.st_mode))
+            throw std::runtime_error("cannot create output folder '" + out_dir + "'");
+
+        const auto wall0 = std::chrono::steady_clock::now();
+        // Navigation.
+        std::vector<ut::gnss::NavData> navs;
+        ut::gnss::EphemerisStore store;
+        long nav_warnings = 0;
+        for (const auto &p : cfg.nav_paths) {
+            ut::gnss::Diagnostics diag;
+            navs.push_back(ut::gnss::read_rinex_nav(p, &diag));
+            nav_warnings += static_cast<long>(diag.warning_count);
+            store.add(navs.back());
+        }
+        if (store.size() == 0) throw std::runtime_error("no usable ephemeris in the navigation file(s)");
+        if (!cfg.start_set) {
+            if (!ut::sim::first_ephemeris_time(navs, &cfg.start))
+                throw std::runtime_error("no ephemeris time in the navigation file(s)");
+            cfg.start = cfg.start.plus_seconds(3600.0).normalised();
+            cfg.start.tow_s = std::round(cfg.start.tow_s);
+        }
+
+        // City.
+        ut::extract::LayerData data = ut::extract::read_layers(layers);
+        std::vector<ut::sim::Building> buildings;
+        if (!no_buildings)
+            for (const auto &b : data.buildings) {
+                ut::sim::Building sb2;
+                std::vector<Eigen::Vector2d> ring;
+                for (const auto &p : b.outer) ring.emplace_back(p.x_m, p.y_m);
+                sb2.rings.push_back(ring);
+                for (const auto &hole : b.holes) {
+                    std::vector<Eigen::Vector2d> hr;
+                    for (const auto &p : hole) hr.emplace_back(p.x_m, p.y_m);
+                    sb2.rings.push_back(hr);
+                }
+                sb2.height_m = b.height_m;
+                buildings.push_back(std::move(sb2));
+            }
+        ut::sim::World world;
+        world.scene = ut::sim::Scene(std::move(buildings));
+        world.antenna_height_m = antenna_h;
+        const ut::extract::MetricFrame frame = data.frame;
+        world.to_lonlat = [frame](double x, double y, double *lon, double *lat) {
+            frame.to_lonlat(ut::extract::XY{x, y}, *lon, *lat);
+        };
+        world.from_lonlat = [frame](double lon, double lat, double *x, double *y) {
+            const ut::extract::XY p = frame.from_lonlat(lon, lat);
+            *x = p.x_m;
+            *y = p.y_m;
+        };
+        drive.duration_s = cfg.duration_s;
+        drive.rate_hz = cfg.rate_hz;
+        drive.seed = cfg.seed;
+        std::string route_desc;
+        if (!route_path.empty()) {
+            const ut::sim::RoadLine line =
+                ut::sim::read_route_line(route_path, route_layer, world.from_lonlat);
+            world.route = ut::sim::drive_line(line, drive);
+            route_desc = "route from " + route_path;
+        } else {
+            std::vector<ut::sim::RoadLine> roads;
+            for (const auto &r : data.roads) {
+                ut::sim::RoadLine rl;
+                rl.id = r.source_id;
+                for (const auto &p : r.points) rl.points.emplace_back(p.x_m, p.y_m);
+                roads.push_back(std::move(rl));
+            }
+            world.route = ut::sim::auto_drive(roads, world.scene, drive, &route_desc);
+        }
+        long inside = 0;
+        for (const auto &v : world.route) inside += world.scene.inside_building(v.pos_m);
+        if (!quiet)
+            std::fprintf(
+                stderr,
+                "utrench-sim: %zu buildings, %zu facades, %zu roads; %s; %zu epochs from week %d tow %.1f\n",
+                world.scene.buildings().size(), world.scene.facades().size(), data.roads.size(),
+                route_desc.c_str(), world.route.size(), cfg.start.week, cfg.start.tow_s);
+
+        const bool tty = !quiet && ::isatty(STDERR_FILENO);
+        ut::sim::SimResult res =
+            ut::sim::simulate(world, store, cfg, [&](std::size_t done, std::size_t total) {
+                if (tty)
+                    std::fprintf(stderr, "\rutrench-sim: epoch %zu/%zu (%.0f%%)   ", done, total,
+                                 100.0 * done / total);
+            });
+        if (tty) std::fprintf(stderr, "\n");
+        for (const auto &w : data.warnings) res.warnings["city: " + w.first] += w.second;
+        if (nav_warnings) res.warnings["navigation: skipped or doubtful lines"] += nav_warnings;
+        if (inside) res.warnings["route: epochs with the antenna inside a building footprint"] += inside;
+
+        const ut::sim::SimStats stats = ut::sim::compute_stats(res);
+        std::string inputs =
+            "{\"city\": \"" + json_escape(layers.osm_path.empty() ? layers.buildings_path : layers.osm_path) +
+            "\", \"buildings\": " + std::to_string(no_buildings ? 0 : data.buildings.size()) +
+            ", \"default_height_m\": " + std::to_string(data.default_height_m) + ", \"route\": \"" +
+            json_escape(route_desc) + "\", \"nav\": [";
+        for (size_t i = 0; i < cfg.nav_paths.size(); ++i)
+            inputs += (i ? ", \"" : "\"") + json_escape(cfg.nav_paths[i]) + "\"";
+        inputs += "]}";
+        ut::sim::write_file_atomic(out_dir + "/obs.rnx", ut::sim::rinex_obs_text(res, cfg));
+        ut::sim::write_file_atomic(out_dir + "/truth.csv", ut::sim::truth_csv_text(res));
+        ut::sim::write_file_atomic(out_dir + "/sat_truth.csv", ut::sim::sat_truth_csv_text(res));
+        ut::sim::write_file_atomic(out_dir + "/summary.json",
+                                   ut::sim::summary_json_text(res, cfg, stats, inputs));
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+        if (!quiet) {
+            std::fprintf(
+                stderr,
+                "utrench-sim: %ld epochs, %.1f satellites tracked per epoch; observations LOS %.0f%%, "
+                "NLOS %.0f%%, diffracted %.0f%%, blocked %.0f%%; tracked errors >10 m %.0f%%, >30 m %.0f%%, "
+                ">100 m %.1f%%; %.1f s (ray tracing %.1f s)\n",
+                stats.epochs, stats.tracked_per_epoch_mean, 100 * stats.share_los, 100 * stats.share_nlos,
+                100 * stats.share_diffracted, 100 * stats.share_blocked, 100 * stats.share_over_10,
+                100 * stats.share_over_30, 100 * stats.share_over_100, wall, res.ray_time_s);
+            for (const auto &w : res.warnings)
+                std::fprintf(stderr, "utrench-sim: warning: %s (%ld)\n", w.first.c_str(), w.second);
+        }
+        return 0;
+    } catch (const std::exception &e) {
+        std::fprintf(stderr, "utrench-sim: error: %s\n", e.what());
+        return 1;
+    }
+}

@@ -1,0 +1,362 @@
+#include "simulate.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "core/geodesy.hpp"
+#include "rng.hpp"
+#include "ut/gnss/corrections.hpp"
+
+namespace ut::sim {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kChipM = 293.0522;  // C/A chip length; used for every system (1.023 Mcps class codes)
+constexpr double kL1Hz = 1575.42e6;
+
+// What the ray tracer found for one satellite at one epoch (no randomness).
+struct GeoSat {
+    ut::gnss::SatId sat;
+    double az_deg = 0, el_deg = 0;
+    double range_m = 0, sat_clock_m = 0, iono_m = 0, tropo_m = 0;
+    double range_rate_m_s = 0;
+    int glonass_channel = 0;
+    double wavelength_m = 0.19;
+    bool direct = false;
+    std::vector<SignalPath> paths;  // diffraction and reflections
+};
+
+struct GeoEpoch {
+    std::vector<GeoSat> sats;
+    double lat_deg = 0, lon_deg = 0, height_m = 0, grid_north_deg = 0;
+};
+
+double cn0_open_sky_dbhz(double el_deg, const ReceiverModel &rx) {
+    const double s = std::sin(std::max(el_deg, 0.0) * kPi / 180.0);
+    return rx.cn0_zenith_dbhz - rx.cn0_rolloff_db * (1.0 - s) * (1.0 - s);
+}
+
+}  // namespace
+
+ReceiverModel ReceiverModel::high_sensitivity() {
+    return ReceiverModel{};
+}
+
+ReceiverModel ReceiverModel::geodetic() {
+    ReceiverModel r;
+    r.name = "geodetic";
+    r.tracking_threshold_dbhz = 32.0;
+    r.acquisition_margin_db = 3.0;
+    r.cn0_zenith_dbhz = 50.0;
+    r.cn0_rolloff_db = 12.0;
+    r.bounce_loss_db = 9.0;  // better rejection of the left-hand polarised bounces
+    r.dll_bandwidth_hz = 0.5;
+    r.correlator_spacing_chips = 0.1;
+    r.clock_bias_s = 1.0e-6;
+    r.clock_drift_s_s = 1.0e-9;
+    r.clock_drift_walk_s_s_per_sqrt_s = 5.0e-11;
+    return r;
+}
+
+const char *truth_path_name(TruthPath p) {
+    switch (p) {
+        case TruthPath::los:
+            return "los";
+        case TruthPath::one:
+            return "one";
+        case TruthPath::two:
+            return "two";
+        case TruthPath::multi:
+            return "multi";
+        case TruthPath::diffracted:
+            return "diffracted";
+        case TruthPath::blocked:
+            return "blocked";
+    }
+    return "blocked";
+}
+
+double dll_noise_sigma_m(double cn0_dbhz, const ReceiverModel &rx) {
+    const double c = std::pow(10.0, cn0_dbhz / 10.0);
+    const double d = rx.correlator_spacing_chips;
+    const double var =
+        rx.dll_bandwidth_hz * d / (2.0 * c) * (1.0 + 2.0 / (rx.coherent_integration_s * c * (2.0 - d)));
+    return kChipM * std::sqrt(var);
+}
+
+double multipath_error_m(double delay_m, double alpha, double spacing_chips) {
+    alpha = std::clamp(alpha, -0.9, 0.9);
+    const double tau = std::abs(delay_m) / kChipM;
+    const double half = spacing_chips / 2.0;
+    const double sign = delay_m < 0 ? -1.0 : 1.0;
+    const double plateau_m = alpha * half * kChipM / (1.0 + alpha);
+    double e;
+    if (tau <= half)
+        e = alpha * tau * kChipM / (1.0 + alpha);
+    else if (tau <= 1.0 - half)
+        e = plateau_m;
+    else if (tau <= 1.0 + half)
+        e = plateau_m * (1.0 + half - tau) / spacing_chips;
+    else
+        e = 0.0;
+    return sign * e;
+}
+
+bool first_ephemeris_time(const std::vector<ut::gnss::NavData> &navs, ut::gnss::GpsTime *out) {
+    // A daily file often starts with a few stale records from the day before; the 5th
+    // percentile of the reference times is where the file really begins.
+    std::vector<ut::gnss::GpsTime> toes;
+    for (const auto &nav : navs) {
+        for (const auto &e : nav.kepler) toes.push_back(e.toe);
+        for (const auto &e : nav.glonass) toes.push_back(e.toe);
+    }
+    if (toes.empty()) return false;
+    std::sort(toes.begin(), toes.end());
+    *out = toes[toes.size() / 20];
+    return true;
+}
+
+SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, const SimConfig &cfg,
+                   const std::function<void(std::size_t, std::size_t)> &progress) {
+    SimResult result;
+    const ReceiverModel &rx = cfg.receiver;
+    const std::size_t n = world.route.size();
+    const double dt = 1.0 / cfg.rate_hz;
+
+    // Receiver clock first: it shifts the true instant of each time tag.
+    std::vector<double> clock_s(n), clock_drift(n);
+    {
+        Rng rng(cfg.seed * 1000003u + 1u);
+        double bias = rx.clock_bias_s * (rng.uniform() < 0.5 ? -1.0 : 1.0) * rng.uniform(0.5, 1.0);
+        double drift = rx.clock_drift_s_s * rng.normal();
+        for (std::size_t k = 0; k < n; ++k) {
+            clock_s[k] = bias;
+            clock_drift[k] = drift;
+            drift += rx.clock_drift_walk_s_s_per_sqrt_s * std::sqrt(dt) * rng.normal();
+            bias += drift * dt;
+        }
+    }
+
+    std::vector<ut::gnss::SatId> sats;
+    for (const auto &s : store.satellites())
+        if (std::find(cfg.systems.begin(), cfg.systems.end(), s.system) != cfg.systems.end())
+            sats.push_back(s);
+    for (const auto &s : sats)
+        if (s.system == ut::gnss::System::Glonass) {
+            int k = 0;
+            if (store.glonass_channel(s.prn, &k)) result.glonass_channels[s.prn] = k;
+        }
+
+    // Geometry and rays, in parallel over epochs; no randomness so the split is free.
+    std::vector<GeoEpoch> geo(n);
+    const auto klob = store.klobuchar();
+    std::atomic<std::size_t> next{0}, done{0};
+    std::atomic<long> no_iono{0};
+    auto worker = [&]() {
+        std::vector<int> visible;
+        SatelliteRays rays;
+        for (;;) {
+            const std::size_t k = next.fetch_add(1);
+            if (k >= n) return;
+            const VehicleState &v = world.route[k];
+            GeoEpoch &ge = geo[k];
+            const ut::gnss::GpsTime t_tag = cfg.start.plus_seconds(static_cast<double>(k) * dt);
+            const ut::gnss::GpsTime t_rx = t_tag.plus_seconds(-clock_s[k]);
+            double lon = 0, lat = 0;
+            world.to_lonlat(v.pos_m.x(), v.pos_m.y(), &lon, &lat);
+            const double h = cfg.ground_height_m + world.antenna_height_m;
+            ut::Geodetic g{lat * kPi / 180.0, lon * kPi / 180.0, h};
+            const Eigen::Vector3d r = ut::geodetic_to_ecef(g);
+            ge.lat_deg = lat;
+            ge.lon_deg = lon;
+            ge.height_m = h;
+            // Grid azimuth of true north: UTM grid north is off true north by the
+            // meridian convergence, up to a few degrees.
+            double xn = 0, yn = 0;
+            world.from_lonlat(lon, lat + 1e-4, &xn, &yn);
+            const double grid_north_rad = std::atan2(xn - v.pos_m.x(), yn - v.pos_m.y());
+            ge.grid_north_deg = grid_north_rad * 180.0 / kPi;
+            const Eigen::Vector3d antenna(v.pos_m.x(), v.pos_m.y(), world.antenna_height_m);
+            visible_facades(world.scene, antenna, cfg.trace, &visible);
+            for (const auto &sat : sats) {
+                ut::gnss::SatState st;
+                double tau = 0.075;
+                Eigen::Vector3d pos;
+                bool ok = true;
+                for (int it = 0; it < 3 && ok; ++it) {
+                    ok = store.satellite_state(sat, t_rx.plus_seconds(-tau), &st) ==
+                         ut::gnss::EphemerisStatus::Ok;
+                    if (!ok) break;
+                    pos = ut::gnss::rotate_to_reception_frame(st.pos_ecef_m, tau);
+                    tau = (pos - r).norm() / ut::kSpeedOfLight_m_s;
+                }
+                if (!ok) continue;
+                const ut::AzEl ae = ut::azimuth_elevation(r, g, pos);
+                const double el_deg = ae.elevation_rad * 180.0 / kPi;
+                if (el_deg < rx.elevation_mask_deg) continue;
+                GeoSat gs;
+                gs.sat = sat;
+                gs.az_deg = ae.azimuth_rad * 180.0 / kPi;
+                gs.el_deg = el_deg;
+                gs.range_m = (pos - r).norm();
+                gs.range_rate_m_s = st.vel_ecef_m_s.dot((pos - r) / gs.range_m);
+                gs.sat_clock_m = ut::kSpeedOfLight_m_s * (st.clock_bias_s - st.group_delay_s);
+                gs.glonass_channel = st.glonass_channel;
+                const double f_hz = ut::gnss::reference_frequency_hz(sat.system, st.glonass_channel);
+                gs.wavelength_m = ut::kSpeedOfLight_m_s / f_hz;
+                const double iono = ut::gnss::klobuchar_delay_m(klob, t_rx, g.lat_rad, g.lon_rad,
+                                                                ae.azimuth_rad, ae.elevation_rad);
+                if (std::isfinite(iono)) {
+                    gs.iono_m = iono * (kL1Hz / f_hz) * (kL1Hz / f_hz);
+                } else {
+                    no_iono.fetch_add(1);
+                }
+                gs.tropo_m = ut::gnss::saastamoinen_delay_m(g.lat_rad, h, ae.elevation_rad);
+                const double az_grid = ae.azimuth_rad + grid_north_rad;
+                const Eigen::Vector3d u(std::cos(ae.elevation_rad) * std::sin(az_grid),
+                                        std::cos(ae.elevation_rad) * std::cos(az_grid),
+                                        std::sin(ae.elevation_rad));
+                TraceOptions opt = cfg.trace;
+                opt.wavelength_m = gs.wavelength_m;
+                trace_satellite(world.scene, antenna, visible, u, opt, &rays);
+                gs.direct = rays.direct_visible;
+                if (rays.has_diffraction) gs.paths.push_back(rays.diffraction);
+                gs.paths.insert(gs.paths.end(), rays.reflections.begin(), rays.reflections.end());
+                ge.sats.push_back(std::move(gs));
+            }
+            done.fetch_add(1);
+        }
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    int threads =
+        cfg.threads > 0 ? cfg.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    threads = std::max(1, std::min(threads, 16));
+    std::vector<std::thread> pool;
+    for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
+    // The calling thread works too, reporting progress between its own epochs.
+    {
+        std::thread last(worker);
+        while (done.load() < n) {
+            if (progress) progress(done.load(), n);
+            std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        }
+        last.join();
+    }
+    for (auto &t : pool) t.join();
+    if (progress) progress(n, n);
+    result.ray_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (no_iono.load() > 0)
+        result.warnings["no Klobuchar coefficients in the navigation file: ionosphere 0"] = no_iono.load();
+
+    // Receiver: sequential and seeded, so the files depend only on the seed.
+    Rng rng(cfg.seed * 1000003u + 2u);
+    std::map<ut::gnss::SatId, bool> was_tracked;
+    std::map<ut::gnss::SatId, double> fade_db;
+    const double fade_a = std::exp(-dt / 2.0);  // 2 s correlation of the slow fading
+    result.epochs.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        EpochResult &er = result.epochs[k];
+        er.time = cfg.start.plus_seconds(static_cast<double>(k) * dt);
+        er.vehicle = world.route[k];
+        er.lat_deg = geo[k].lat_deg;
+        er.lon_deg = geo[k].lon_deg;
+        er.height_m = geo[k].height_m;
+        er.receiver_clock_s = clock_s[k];
+        er.grid_north_deg = geo[k].grid_north_deg;
+        std::map<ut::gnss::SatId, bool> tracked_now;
+        for (const GeoSat &gs : geo[k].sats) {
+            double &fade = fade_db[gs.sat];
+            fade = fade_a * fade + rx.fading_sigma_db * std::sqrt(1.0 - fade_a * fade_a) * rng.normal();
+            const double open = cn0_open_sky_dbhz(gs.el_deg, rx);
+            // Every candidate: (cn0, extra, bounces, kind).
+            struct Cand {
+                double cn0, extra;
+                int bounces;
+                PathKind kind;
+            };
+            std::vector<Cand> cands;
+            if (gs.direct) cands.push_back({open + 0.25 * fade, 0.0, 0, PathKind::direct});
+            for (const auto &p : gs.paths) {
+                const double loss =
+                    p.kind == PathKind::diffracted ? p.loss_db : rx.bounce_loss_db * p.bounces;
+                cands.push_back({open - loss + fade, p.extra_m, p.bounces, p.kind});
+            }
+            SatEpoch se;
+            se.sat = gs.sat;
+            se.az_deg = gs.az_deg;
+            se.el_deg = gs.el_deg;
+            se.geometric_range_m = gs.range_m;
+            se.sat_clock_m = gs.sat_clock_m;
+            se.iono_m = gs.iono_m;
+            se.tropo_m = gs.tropo_m;
+            se.glonass_channel = gs.glonass_channel;
+            const double noise_draw = rng.normal();
+            if (cands.empty()) {
+                se.path = TruthPath::blocked;
+                se.cn0_dbhz = std::numeric_limits<double>::quiet_NaN();
+                er.sats.push_back(se);
+                continue;
+            }
+            // The receiver locks on the direct signal when there is one, else the strongest.
+            size_t best = 0;
+            if (!gs.direct)
+                for (size_t i = 1; i < cands.size(); ++i)
+                    if (cands[i].cn0 > cands[best].cn0 + 1e-9 ||
+                        (std::abs(cands[i].cn0 - cands[best].cn0) <= 1e-9 &&
+                         cands[i].extra < cands[best].extra))
+                        best = i;
+            const Cand &c = cands[best];
+            se.cn0_dbhz = std::round(c.cn0 * 10.0) / 10.0;
+            se.extra_path_m = c.extra;
+            if (c.kind == PathKind::direct)
+                se.path = TruthPath::los;
+            else if (c.kind == PathKind::diffracted)
+                se.path = TruthPath::diffracted;
+            else
+                se.path = c.bounces == 1   ? TruthPath::one
+                          : c.bounces == 2 ? TruthPath::two
+                                           : TruthPath::multi;
+            const double threshold =
+                rx.tracking_threshold_dbhz + (was_tracked[gs.sat] ? 0.0 : rx.acquisition_margin_db);
+            se.tracked = c.cn0 >= threshold;
+            if (se.tracked) {
+                // Multipath from the strongest other path, averaged over the carrier-phase
+                // rotation that the car's motion sweeps within the loop's time constant.
+                double mp = 0.0;
+                size_t other = cands.size();
+                for (size_t i = 0; i < cands.size(); ++i)
+                    if (i != best && (other == cands.size() || cands[i].cn0 > cands[other].cn0)) other = i;
+                if (other < cands.size()) {
+                    const double alpha = std::pow(10.0, (cands[other].cn0 - c.cn0) / 20.0);
+                    const double delay = cands[other].extra - c.extra;
+                    const double phase0 = 2.0 * kPi * delay / gs.wavelength_m + kPi * cands[other].bounces;
+                    const double sweep =
+                        std::min(2.0 * kPi, 2.0 * kPi * 2.0 * er.vehicle.speed_m_s / gs.wavelength_m /
+                                                (4.0 * rx.dll_bandwidth_hz));
+                    const int samples = 16;
+                    for (int s = 0; s < samples; ++s) {
+                        const double ph = phase0 + sweep * ((s + 0.5) / samples - 0.5);
+                        mp += multipath_error_m(delay, alpha * std::cos(ph), rx.correlator_spacing_chips);
+                    }
+                    mp /= samples;
+                }
+                const double noise = dll_noise_sigma_m(c.cn0, rx) * noise_draw;
+                se.error_m = c.extra + mp + noise;
+                se.pseudorange_m = gs.range_m + ut::kSpeedOfLight_m_s * clock_s[k] - gs.sat_clock_m +
+                                   gs.iono_m + gs.tropo_m + se.error_m;
+                tracked_now[gs.sat] = true;
+            }
+            er.sats.push_back(se);
+        }
+        for (auto &w : was_tracked) w.second = false;
+        for (const auto &t : tracked_now) was_tracked[t.first] = true;
+    }
+    return result;
+}
+
+}  // namespace ut::sim

@@ -1,0 +1,118 @@
+// utrench-sim core: a vehicle driven through a city of prism buildings, a broadcast
+// constellation, and the pseudoranges a receiver would measure there, with the truth
+// of every path from the ray tracer (raytrace.hpp; never the SDK's trench model).
+//
+// Pipeline: route (route.hpp) -> per epoch and satellite, geometry and ray paths
+// (parallel over epochs, no randomness) -> receiver model (sequential, seeded):
+// C/N0, tracking with hysteresis, code noise, multipath, clock -> outputs (output.hpp).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "raytrace.hpp"
+#include "route.hpp"
+#include "ut/gnss/ephemeris.hpp"
+#include "ut/gnss/types.hpp"
+
+namespace ut::sim {
+
+struct ReceiverModel {
+    std::string name = "high-sensitivity";
+    double tracking_threshold_dbhz = 20.0;  // keeps tracking down to this
+    double acquisition_margin_db = 6.0;     // a lost signal must come back this much stronger
+    double cn0_zenith_dbhz = 47.0;          // open-sky C/N0 at zenith
+    double cn0_rolloff_db = 13.0;           // antenna gain loss at the horizon, (1 - sin el)^2 shape
+    double bounce_loss_db = 6.0;            // per specular reflection (material + polarisation)
+    double fading_sigma_db = 1.0;           // slow C/N0 fluctuation of a reflected/diffracted path
+    double dll_bandwidth_hz = 1.0;
+    double correlator_spacing_chips = 0.5;
+    double coherent_integration_s = 0.02;
+    double elevation_mask_deg = 5.0;
+    // Receiver clock: initial bias and drift, random walk on the drift.
+    double clock_bias_s = 2.0e-5;
+    double clock_drift_s_s = 5.0e-9;
+    double clock_drift_walk_s_s_per_sqrt_s = 2.0e-10;
+
+    static ReceiverModel high_sensitivity();
+    static ReceiverModel geodetic();
+};
+
+struct SimConfig {
+    std::vector<std::string> nav_paths;
+    ut::gnss::GpsTime start;
+    bool start_set = false;  // false: first ephemeris toe + 1 h
+    double rate_hz = 5.0;
+    double duration_s = 600.0;
+    double ground_height_m = 30.0;  // ellipsoidal height of the (flat) ground
+    ReceiverModel receiver;
+    TraceOptions trace;
+    std::vector<ut::gnss::System> systems = {ut::gnss::System::Gps, ut::gnss::System::Glonass,
+                                             ut::gnss::System::Galileo, ut::gnss::System::Beidou};
+    std::uint64_t seed = 1;
+    int threads = 0;  // 0: hardware concurrency (at most 2 used by default builds of the demo)
+};
+
+enum class TruthPath { los, one, two, multi, diffracted, blocked };
+const char *truth_path_name(TruthPath p);
+
+struct SatEpoch {
+    ut::gnss::SatId sat;
+    double az_deg = 0.0, el_deg = 0.0;
+    TruthPath path = TruthPath::blocked;
+    double extra_path_m = 0.0;  // of the tracked (or strongest available) path
+    double cn0_dbhz = 0.0;      // of that path
+    bool tracked = false;
+    double pseudorange_m = 0.0;  // valid when tracked
+    double error_m = 0.0;        // pseudorange minus (range + clocks + atmosphere): extra + multipath + noise
+    double geometric_range_m = 0.0;  // receiver (reception frame) to satellite at transmission
+    double sat_clock_m = 0.0;        // c (clock_bias - group_delay)
+    double iono_m = 0.0, tropo_m = 0.0;
+    int glonass_channel = 0;
+};
+
+struct EpochResult {
+    ut::gnss::GpsTime time;  // receiver time tag (GPST + receiver clock)
+    VehicleState vehicle;
+    double lat_deg = 0.0, lon_deg = 0.0, height_m = 0.0;
+    double receiver_clock_s = 0.0;
+    double grid_north_deg = 0.0;  // grid azimuth of true north (heading_true = heading_grid - this)
+    std::vector<SatEpoch> sats;
+};
+
+struct SimResult {
+    std::vector<EpochResult> epochs;
+    std::map<std::string, long> warnings;
+    std::map<int, int> glonass_channels;  // slot -> k
+    std::string city_description;
+    double ray_time_s = 0.0;
+};
+
+// The city and route in the extractor's metric frame, plus the conversion to WGS84.
+struct World {
+    Scene scene;
+    std::vector<VehicleState> route;  // one per epoch
+    double antenna_height_m = 1.5;    // above the ground
+    std::function<void(double x_m, double y_m, double *lon_deg, double *lat_deg)> to_lonlat;
+    std::function<void(double lon_deg, double lat_deg, double *x_m, double *y_m)> from_lonlat;
+};
+
+// Runs the simulation; progress(done, total) is called from the calling thread.
+SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, const SimConfig &cfg,
+                   const std::function<void(std::size_t, std::size_t)> &progress = {});
+
+// Where the navigation files begin (5th percentile of the ephemeris reference times,
+// ignoring stale leftovers), for the default start; false when there is none.
+bool first_ephemeris_time(const std::vector<ut::gnss::NavData> &navs, ut::gnss::GpsTime *out);
+
+// DLL thermal-noise standard deviation (m) of a coherent early-minus-late loop.
+double dll_noise_sigma_m(double cn0_dbhz, const ReceiverModel &rx);
+
+// Code-tracking error (m) from one extra path delayed by delay_m with relative amplitude
+// alpha (in phase when > 0), for the receiver's correlator spacing.
+double multipath_error_m(double delay_m, double alpha, double spacing_chips);
+
+}  // namespace ut::sim
