@@ -930,8 +930,10 @@ LayerData read_layers(const LayerOptions &opt) {
         if (f.source == HeightSource::default_height) f.height_m = out.default_height_m;
         std::vector<const OGRPolygon *> polys;
         collect_polygons(f.geom.get(), polys);
+        size_t added = 0;
         for (const OGRPolygon *p : polys) {
             if (p->get_Area() < kMinFootprintAreaM2) continue;
+            ++added;
             Building b;
             b.source_id = f.id;
             b.outer = ring_from(p->getExteriorRing());
@@ -949,6 +951,8 @@ LayerData read_layers(const LayerOptions &opt) {
             b.pieces = f.pieces;
             out.buildings.push_back(std::move(b));
         }
+        if (added == 0)
+            rd.warn(f.is_part ? "building part: no area (skipped)" : "building: no area (skipped)");
     }
     return out;
 }

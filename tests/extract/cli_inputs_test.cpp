@@ -1,0 +1,144 @@
+// utrench-extract on broken inputs: a clear message, a non-zero exit when nothing
+// sensible can be written, counted warnings otherwise; never a partial or overwritten map.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "scene.hpp"
+
+using namespace ut_test;
+
+namespace {
+
+class ExtractCli : public ::testing::Test {
+  protected:
+    TempDir dir;
+    std::string roads, buildings, out, good_bytes;
+
+    void SetUp() override {
+        roads = dir.file("roads.gpkg");
+        buildings = dir.file("buildings.gpkg");
+        out = dir.file("map.gpkg");
+        write_roads(roads, {SceneRoad{{{0, 0}, {100, 0}}}});
+        write_buildings(buildings, {box(-20, 8, 120, 30, "21"), box(-20, -40, 120, -11, "15")});
+        std::string log;
+        ASSERT_EQ(run_cli("--roads '" + roads + "' --buildings '" + buildings + "' -o '" + out + "'", &log),
+                  0)
+            << log;
+        good_bytes = file_bytes(out);
+        ASSERT_FALSE(good_bytes.empty());
+    }
+
+    // A fatal run: non-zero exit, the message names the problem, the good map is
+    // untouched and no temp file is left beside it.
+    void expect_fatal(const std::string &args, const std::string &message_part) {
+        std::string log;
+        const int rc = run_cli(args + " -o '" + out + "'", &log);
+        EXPECT_NE(rc, 0) << log;
+        EXPECT_NE(log.find(message_part), std::string::npos) << "message was: " << log;
+        EXPECT_EQ(file_bytes(out), good_bytes) << "the existing map was modified";
+        for (const std::string &name : dir.list())
+            EXPECT_TRUE(name.find(".tmp") == std::string::npos) << "left behind: " << name;
+    }
+};
+
+}  // namespace
+
+TEST_F(ExtractCli, GoodRunWritesAMapGdalOpens) {
+    const auto rows = read_arcs(out);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_NEAR(rows[0].w_left_m, 8.0, 1e-6);
+}
+
+TEST_F(ExtractCli, MissingFile) {
+    expect_fatal("--roads '" + dir.file("nope.gpkg") + "' --buildings '" + buildings + "'", "no such file");
+}
+
+TEST_F(ExtractCli, MissingLayer) {
+    expect_fatal("--roads '" + roads + ":streets' --buildings '" + buildings + "'", "has no layer 'streets'");
+}
+
+TEST_F(ExtractCli, MissingField) {
+    expect_fatal("--roads '" + roads + "' --buildings '" + buildings + "' --height-field hoehe",
+                 "no height field 'hoehe'");
+    expect_fatal("--roads '" + roads + "' --buildings '" + buildings + "' --road-class-field typ",
+                 "no road class field 'typ'");
+}
+
+TEST_F(ExtractCli, UnreadableCrs) {
+    // A Shapefile without .prj has no CRS at all.
+    const std::string shp = dir.file("nocrs.shp");
+    write_roads(shp, {SceneRoad{{{0, 0}, {100, 0}}}}, "ESRI Shapefile", 0);
+    ASSERT_TRUE(exists(shp));
+    expect_fatal("--roads '" + shp + "' --buildings '" + buildings + "'", "no coordinate reference system");
+}
+
+TEST_F(ExtractCli, NotAVectorFile) {
+    const std::string junk = dir.file("junk.geojson");
+    {
+        std::ofstream f(junk);
+        f << "this is not geojson {";
+    }
+    expect_fatal("--roads '" + junk + "' --buildings '" + buildings + "'", "GDAL cannot read it");
+}
+
+TEST_F(ExtractCli, RoadLayerWithoutLines) {
+    expect_fatal("--roads '" + buildings + "' --buildings '" + buildings + "'", "no line geometries");
+}
+
+TEST_F(ExtractCli, NoRoadOfTheWantedClasses) {
+    expect_fatal("--roads '" + roads + "' --buildings '" + buildings + "' --road-classes motorway",
+                 "no road lines");
+}
+
+TEST_F(ExtractCli, OutputFolderMissing) {
+    std::string log;
+    const int rc = run_cli("--roads '" + roads + "' --buildings '" + buildings + "' -o '" +
+                               dir.file("no/such/folder/map.gpkg") + "'",
+                           &log);
+    EXPECT_NE(rc, 0);
+    EXPECT_NE(log.find("cannot create"), std::string::npos) << log;
+}
+
+TEST_F(ExtractCli, BadCommandLine) {
+    std::string log;
+    EXPECT_EQ(run_cli("--roads '" + roads + "' --buildings '" + buildings + "'", &log), 2);  // no -o
+    EXPECT_NE(log.find("no output"), std::string::npos) << log;
+    EXPECT_EQ(run_cli("--osm x.pbf --threads zero -o '" + out + "'", &log), 2);
+    EXPECT_EQ(run_cli("--frobnicate -o '" + out + "'", &log), 2);
+    EXPECT_EQ(file_bytes(out), good_bytes);
+}
+
+TEST_F(ExtractCli, UnparsableHeightIsCountedNotGuessed) {
+    write_buildings(buildings, {box(-20, 8, 120, 30, "tall"), box(-20, -40, 120, -11, "15")});
+    std::string log;
+    ASSERT_EQ(run_cli("--roads '" + roads + "' --buildings '" + buildings + "' -o '" + out + "'", &log), 0)
+        << log;
+    EXPECT_NE(log.find("1  building: unparsable height"), std::string::npos) << log;
+    const auto rows = read_arcs(out);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_EQ(rows[0].h_left_source, "default");
+    EXPECT_NEAR(rows[0].h_left_m, 15.0, 1e-9);  // the median of the known heights: just 15
+}
+
+TEST_F(ExtractCli, InvalidGeometryIsCountedInTheSummary) {
+    write_buildings(buildings, {SceneBuilding{{{-20, 8}, {120, 8}, {-20, 28}, {120, 28}}, "21", ""},
+                                box(-20, -40, 120, -11, "15")});
+    std::string log;
+    ASSERT_EQ(run_cli("--roads '" + roads + "' --buildings '" + buildings + "' -o '" + out + "'", &log), 0)
+        << log;
+    EXPECT_NE(log.find("1  building: invalid geometry (repaired)"), std::string::npos) << log;
+}
+
+TEST_F(ExtractCli, GeoJsonAndFlatGeobufInputs) {
+    const std::string rj = dir.file("roads.geojson"), bf = dir.file("buildings.fgb");
+    write_roads(rj, {SceneRoad{{{0, 0}, {100, 0}}}}, "GeoJSON");
+    write_buildings(bf, {box(-20, 8, 120, 30, "21"), box(-20, -40, 120, -11, "15")}, "FlatGeobuf");
+    std::string log;
+    ASSERT_EQ(run_cli("--roads '" + rj + "' --buildings '" + bf + "' -o '" + out + "' -q", &log), 0) << log;
+    EXPECT_TRUE(log.empty()) << "quiet run printed: " << log;
+    const auto rows = read_arcs(out);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_NEAR(rows[0].w_right_m, 11.0, 1e-6);
+    EXPECT_NEAR(rows[0].h_right_m, 15.0, 1e-9);
+}

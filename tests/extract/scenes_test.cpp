@@ -1,0 +1,307 @@
+// Extraction on hand-built scenes whose answers are written out by hand.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "urbantrench/extract/extract.hpp"
+#include "scene.hpp"
+
+using namespace ut_test;
+namespace ux = ut::extract;
+
+namespace {
+
+constexpr double kTolWidthM = 1e-6;  // exact geometry: the casts are analytic
+constexpr double kTolHeightM = 1e-9;
+
+struct Scene {
+    std::vector<SceneRoad> roads;
+    std::vector<SceneBuilding> buildings;
+};
+
+std::vector<ArcRow> extract(const Scene &scene, ux::ExtractOptions opt = {}, ux::Summary *summary = nullptr) {
+    TempDir dir;
+    write_roads(dir.file("roads.gpkg"), scene.roads);
+    write_buildings(dir.file("buildings.gpkg"), scene.buildings);
+    opt.layers.roads_path = dir.file("roads.gpkg");
+    opt.layers.buildings_path = dir.file("buildings.gpkg");
+    opt.output_path = dir.file("map.gpkg");
+    const ux::Summary s = ux::run_extraction(opt);
+    if (summary) *summary = s;
+    return read_arcs(opt.output_path);
+}
+
+// A straight 100 m street eastwards: left (north) facade 8 m from the centreline,
+// 21 m high; right (south) facade 11 m away, 15 m high.
+Scene straight_street() {
+    Scene s;
+    s.roads.push_back(SceneRoad{{{0, 0}, {100, 0}}});
+    s.buildings.push_back(box(-20, 8, 120, 30, "21"));
+    s.buildings.push_back(box(-20, -40, 120, -11, "15"));
+    return s;
+}
+
+}  // namespace
+
+TEST(ExtractScene, StraightStreetKnownWidthsAndHeights) {
+    const auto rows = extract(straight_street());
+    ASSERT_EQ(rows.size(), 1u);
+    const ArcRow &a = rows[0];
+    EXPECT_NEAR(a.length_m, 100.0, 1e-6);
+    EXPECT_NEAR(a.w_left_m, 8.0, kTolWidthM);
+    EXPECT_NEAR(a.h_left_m, 21.0, kTolHeightM);
+    EXPECT_NEAR(a.w_right_m, 11.0, kTolWidthM);
+    EXPECT_NEAR(a.h_right_m, 15.0, kTolHeightM);
+    EXPECT_EQ(a.coverage_left, 1.0);
+    EXPECT_EQ(a.coverage_right, 1.0);
+    EXPECT_EQ(a.stations, 20);  // 100 m / 5 m
+    EXPECT_EQ(a.stations_left, 20);
+    EXPECT_EQ(a.h_left_source, "measured");
+    EXPECT_EQ(a.h_right_source, "measured");
+    EXPECT_EQ(a.name, "Test street");
+    EXPECT_EQ(a.road_class, "residential");
+    EXPECT_EQ(a.source_id, 1);
+}
+
+TEST(ExtractScene, ReversedStreetSwapsSides) {
+    Scene s = straight_street();
+    s.roads[0].pts = {{100, 0}, {0, 0}};  // westwards: left is now south
+    const auto rows = extract(s);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_NEAR(rows[0].w_left_m, 11.0, kTolWidthM);
+    EXPECT_NEAR(rows[0].h_left_m, 15.0, kTolHeightM);
+    EXPECT_NEAR(rows[0].w_right_m, 8.0, kTolWidthM);
+    EXPECT_NEAR(rows[0].h_right_m, 21.0, kTolHeightM);
+}
+
+TEST(ExtractScene, LTurnKeepsSidesAroundTheCorner) {
+    // East 100 m, then north 100 m. Inner corner (left): a block 10 m from both legs,
+    // 12 m high. Outer side (right): 12 m from both legs, 18 m high.
+    Scene s;
+    s.roads.push_back(SceneRoad{{{0, 0}, {100, 0}, {100, 100}}});
+    s.buildings.push_back(box(-50, 10, 90, 150, "12"));
+    s.buildings.push_back(box(-50, -150, 250, -12, "18"));
+    s.buildings.push_back(box(112, -12, 250, 150, "18"));
+    const auto rows = extract(s);
+    ASSERT_EQ(rows.size(), 1u);
+    const ArcRow &a = rows[0];
+    EXPECT_NEAR(a.length_m, 200.0, 1e-6);
+    EXPECT_NEAR(a.w_left_m, 10.0, kTolWidthM);
+    EXPECT_NEAR(a.h_left_m, 12.0, kTolHeightM);
+    EXPECT_NEAR(a.w_right_m, 12.0, kTolWidthM);
+    EXPECT_NEAR(a.h_right_m, 18.0, kTolHeightM);
+    // Left casts from the last 10 m before the corner pass beside the inner block's
+    // corner (x in 90..100) and from the first 10 m after it too: 4 of 40 miss.
+    EXPECT_EQ(a.stations, 40);
+    EXPECT_EQ(a.stations_left, 36);
+    EXPECT_EQ(a.stations_right, 40);
+}
+
+TEST(ExtractScene, GapOnOneSideGivesCoverageAndOpenSide) {
+    // Left: two buildings with a 20 m gap (x 40..60): stations at 42.5..57.5 miss.
+    // Right: nothing within 50 m.
+    Scene s;
+    s.roads.push_back(SceneRoad{{{0, 0}, {100, 0}}});
+    s.buildings.push_back(box(-20, 8, 40, 30, "21"));
+    s.buildings.push_back(box(60, 8, 120, 30, "21"));
+    s.buildings.push_back(box(-20, -100, 120, -60, "30"));  // beyond the 50 m cast
+    const auto rows = extract(s);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_DOUBLE_EQ(rows[0].coverage_left, 16.0 / 20.0);
+    EXPECT_NEAR(rows[0].w_left_m, 8.0, kTolWidthM);
+    EXPECT_EQ(rows[0].coverage_right, 0.0);
+    EXPECT_EQ(rows[0].w_right_m, 50.0);
+    EXPECT_EQ(rows[0].h_right_m, 0.0);
+    EXPECT_EQ(rows[0].h_right_source, "none");
+    EXPECT_EQ(rows[0].stations_right, 0);
+}
+
+TEST(ExtractScene, BuildingWithoutHeightGetsTheAreaMedian) {
+    // Known heights in the area: 21 (hit on the left) and 25 (a building far away);
+    // the right building has none, so it gets the median, 23 m, marked "default".
+    Scene s;
+    s.roads.push_back(SceneRoad{{{0, 0}, {100, 0}}});
+    s.buildings.push_back(box(-20, 8, 120, 30, "21"));
+    s.buildings.push_back(box(-20, -40, 120, -11));
+    s.buildings.push_back(box(500, 500, 520, 520, "25"));
+    auto rows = extract(s);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_NEAR(rows[0].h_right_m, 23.0, kTolHeightM);
+    EXPECT_EQ(rows[0].h_right_source, "default");
+    EXPECT_EQ(rows[0].h_left_source, "measured");
+
+    ux::ExtractOptions opt;
+    opt.layers.default_height_m = 7.0;
+    rows = extract(s, opt);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_NEAR(rows[0].h_right_m, 7.0, kTolHeightM);
+}
+
+TEST(ExtractScene, NoKnownHeightFallsBackToTenMetres) {
+    Scene s;
+    s.roads.push_back(SceneRoad{{{0, 0}, {100, 0}}});
+    s.buildings.push_back(box(-20, 8, 120, 30));
+    const auto rows = extract(s);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_NEAR(rows[0].h_left_m, 10.0, kTolHeightM);
+    EXPECT_EQ(rows[0].h_left_source, "default");
+}
+
+TEST(ExtractScene, LevelsTimesStoreyHeight) {
+    Scene s;
+    s.roads.push_back(SceneRoad{{{0, 0}, {100, 0}}});
+    s.buildings.push_back(box(-20, 8, 120, 30, "", "5"));
+    s.buildings.push_back(box(-20, -40, 120, -11, "12,5 m", "9"));  // a height beats levels
+    auto rows = extract(s);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_NEAR(rows[0].h_left_m, 15.0, kTolHeightM);
+    EXPECT_EQ(rows[0].h_left_source, "levels");
+    EXPECT_NEAR(rows[0].h_right_m, 12.5, kTolHeightM);
+    EXPECT_EQ(rows[0].h_right_source, "measured");
+
+    ux::ExtractOptions opt;
+    opt.layers.storey_height_m = 3.5;
+    rows = extract(s, opt);
+    EXPECT_NEAR(rows[0].h_left_m, 17.5, kTolHeightM);
+}
+
+TEST(ExtractScene, FeetHeightsAreConverted) {
+    Scene s;
+    s.roads.push_back(SceneRoad{{{0, 0}, {100, 0}}});
+    s.buildings.push_back(box(-20, 8, 120, 30, "40'"));
+    const auto rows = extract(s);
+    EXPECT_NEAR(rows[0].h_left_m, 40 * 0.3048, kTolHeightM);
+}
+
+TEST(ExtractScene, InvalidPolygonIsRepairedAndCounted) {
+    // A bow-tie (self-intersecting) footprint on the left: bottom edge y = 8, top edge
+    // y = 28, joined by the two diagonals. GEOS makes it valid (two triangles meeting at
+    // (50, 18)); the edge facing the road stays at y = 8 over its whole length.
+    Scene s;
+    s.roads.push_back(SceneRoad{{{0, 0}, {100, 0}}});
+    s.buildings.push_back(SceneBuilding{{{-20, 8}, {120, 8}, {-20, 28}, {120, 28}}, "21", ""});
+    s.buildings.push_back(box(-20, -40, 120, -11, "15"));
+    ux::Summary sum;
+    const auto rows = extract(s, {}, &sum);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_EQ(sum.warnings["building: invalid geometry (repaired)"], 1);
+    EXPECT_NEAR(rows[0].w_left_m, 8.0, kTolWidthM);
+    EXPECT_NEAR(rows[0].w_right_m, 11.0, kTolWidthM);
+}
+
+TEST(ExtractScene, DegeneratePolygonIsSkippedAndCounted) {
+    Scene s = straight_street();
+    s.buildings.push_back(SceneBuilding{{{30, 20}, {40, 20}, {30, 20}}, "5", ""});  // zero area
+    ux::Summary sum;
+    const auto rows = extract(s, {}, &sum);
+    ASSERT_EQ(rows.size(), 1u);
+    long skipped = 0;
+    for (const auto &kv : sum.warnings)
+        if (kv.first.find("building") == 0) skipped += kv.second;
+    EXPECT_GE(skipped, 1);
+    EXPECT_EQ(sum.buildings, 2u);
+    EXPECT_NEAR(rows[0].w_left_m, 8.0, kTolWidthM);
+}
+
+TEST(ExtractScene, BuildingStraddlingTheRoadIsSkippedNotZeroWidth) {
+    // A passage: a building over the road at x 40..60 holds 4 stations (42.5..57.5).
+    Scene s = straight_street();
+    s.buildings.push_back(box(40, -5, 60, 5, "20"));
+    ux::Summary sum;
+    const auto rows = extract(s, {}, &sum);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_EQ(rows[0].stations_inside, 4);
+    EXPECT_EQ(sum.cast.stations_inside, 4);
+    EXPECT_NEAR(rows[0].w_left_m, 8.0, kTolWidthM);
+    EXPECT_NEAR(rows[0].w_right_m, 11.0, kTolWidthM);
+    EXPECT_EQ(rows[0].stations_left, 16);
+    EXPECT_DOUBLE_EQ(rows[0].coverage_left, 1.0);  // of the stations that were cast
+}
+
+TEST(ExtractScene, IntersectionSplitsIntoArcs) {
+    // A cross: the east-west street and the north-south street share the vertex (50, 0).
+    // A T: a third street ends on the north-south one at (50, 30), an interior vertex.
+    Scene s;
+    s.roads.push_back(SceneRoad{{{0, 0}, {50, 0}, {100, 0}}, "residential", "A", 10});
+    s.roads.push_back(SceneRoad{{{50, -50}, {50, 0}, {50, 30}, {50, 60}}, "residential", "B", 20});
+    s.roads.push_back(SceneRoad{{{50, 30}, {90, 30}}, "residential", "C", 30});
+    s.buildings.push_back(box(60, 5, 80, 25, "10"));
+    const auto rows = extract(s);
+    ASSERT_EQ(rows.size(), 6u);  // A: 2, B: 3, C: 1
+    std::vector<double> lengths;
+    for (const auto &r : rows) lengths.push_back(r.length_m);
+    // Arc ids follow source id, then position along the source.
+    EXPECT_EQ(rows[0].name, "A");
+    EXPECT_NEAR(lengths[0], 50, 1e-6);
+    EXPECT_NEAR(lengths[1], 50, 1e-6);
+    EXPECT_EQ(rows[2].name, "B");
+    EXPECT_NEAR(lengths[2], 50, 1e-6);
+    EXPECT_NEAR(lengths[3], 30, 1e-6);
+    EXPECT_NEAR(lengths[4], 30, 1e-6);
+    EXPECT_EQ(rows[5].name, "C");
+    for (size_t i = 0; i < rows.size(); ++i) EXPECT_EQ(rows[i].arc_id, static_cast<long long>(i + 1));
+}
+
+TEST(ExtractScene, RoadClassFilterKeepsOnlyListedClasses) {
+    Scene s = straight_street();
+    s.roads.push_back(SceneRoad{{{0, 50}, {100, 50}}, "footway", "Path", 2});
+    auto rows = extract(s);
+    ASSERT_EQ(rows.size(), 1u);
+    ux::ExtractOptions opt;
+    opt.layers.road_classes = {"footway"};
+    rows = extract(s, opt);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_EQ(rows[0].name, "Path");
+}
+
+TEST(ExtractScene, SplitOnProfileCutsWhereTheWidthChanges) {
+    // Left facade 8 m away for x < 50, 20 m away for x > 50; right side constant.
+    Scene s;
+    s.roads.push_back(SceneRoad{{{0, 0}, {100, 0}}});
+    s.buildings.push_back(box(-20, 8, 50, 30, "21"));
+    s.buildings.push_back(box(50, 20, 120, 40, "21"));
+    s.buildings.push_back(box(-20, -40, 120, -11, "15"));
+    auto rows = extract(s);
+    ASSERT_EQ(rows.size(), 1u);
+    ux::ExtractOptions opt;
+    opt.cast.split_on_profile = true;
+    rows = extract(s, opt);
+    ASSERT_EQ(rows.size(), 2u);
+    EXPECT_NEAR(rows[0].length_m, 50.0, 1e-6);
+    EXPECT_NEAR(rows[1].length_m, 50.0, 1e-6);
+    EXPECT_NEAR(rows[0].w_left_m, 8.0, kTolWidthM);
+    EXPECT_NEAR(rows[1].w_left_m, 20.0, kTolWidthM);
+    EXPECT_NEAR(rows[1].w_right_m, 11.0, kTolWidthM);
+    EXPECT_EQ(rows[0].arc_id, 1);
+    EXPECT_EQ(rows[1].arc_id, 2);
+}
+
+TEST(ExtractScene, SameOutputForOneAndTwoThreads) {
+    // A 6 x 6 grid of streets (40 m blocks, sharing a vertex at every crossing) with buildings of varying
+    // size and height.
+    Scene s;
+    long long id = 1;
+    for (int i = 0; i < 6; ++i) {
+        SceneRoad ew{{}, "residential", "EW", id++}, ns{{}, "tertiary", "NS", id++};
+        for (int k = 0; k < 6; ++k) {
+            ew.pts.push_back({40.0 * k, 40.0 * i});
+            ns.pts.push_back({40.0 * i, 40.0 * k});
+        }
+        s.roads.push_back(ew);
+        s.roads.push_back(ns);
+    }
+    for (int i = 0; i < 5; ++i)
+        for (int j = 0; j < 5; ++j) {
+            const double m = 4.0 + (i * 3 + j) % 5;
+            s.buildings.push_back(box(40.0 * i + m, 40.0 * j + m, 40.0 * (i + 1) - m - 1, 40.0 * (j + 1) - m,
+                                      std::to_string(10 + 3 * ((i + 2 * j) % 7))));
+        }
+    ux::ExtractOptions one, two;
+    one.cast.threads = 1;
+    two.cast.threads = 2;
+    const auto a = extract(s, one), b = extract(s, two);
+    ASSERT_GT(a.size(), 50u);
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].all_fields, b[i].all_fields) << "arc " << i;
+}
