@@ -1,0 +1,2 @@
+ut_add_gtest(gnss_readers_test readers_test.cpp LIBS urbantrench_gnss)
+ut_add_gtest(gnss_orbits_test orbits_test.cpp LIBS urbantrench_gnss)
