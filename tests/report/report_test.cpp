@@ -154,6 +154,27 @@ TEST(Report, TinyReplayGivesTheHandComputedNumbers) {
     EXPECT_GE(table_lines, 6);
 }
 
+TEST(Report, DisagreementWithTheReplaySummaryIsReported) {
+    const std::string replay = ut_report_test::make_temp_dir("replay_cross");
+    const std::string out = ut_report_test::make_temp_dir("out_cross");
+    ut_report_test::write_text(replay + "/epochs.csv", tiny_epochs_csv());
+    // standard: availability 5/6 and hmax 8 agree; probabilistic hmax is 50, not 49.
+    ut_report_test::write_text(replay + "/summary.csv",
+                               "mode,epochs,solved,availability,hmax_m,e3dmax_m\n"
+                               "standard,6,5,0.8333,8.000,17.000\n"
+                               "probabilistic,2,2,1.0000,49.000,50.000\n");
+    ut_report::ReportOptions opt;
+    opt.replay_dir = replay;
+    opt.out_dir = out;
+    std::ostringstream log;
+    EXPECT_EQ(ut_report::run_report(opt, log), 1) << log.str();
+    const std::string md = ut_report_test::read_text(out + "/report.md");
+    EXPECT_NE(md.find("mode probabilistic: replay summary hmax_m = 49.0000, recomputed 50.0000"),
+              std::string::npos)
+        << md;
+    EXPECT_EQ(md.find("mode standard: replay summary"), std::string::npos);
+}
+
 TEST(Report, MissingEpochsFileIsAClearError) {
     ut_report::ReportOptions opt;
     opt.replay_dir = ut_report_test::make_temp_dir("empty");

@@ -109,6 +109,8 @@ void write_png_and_svg(const std::string &png_path, const std::string &svg_path,
     {
         const std::string temp = temp_path_beside(svg_path);
         cairo_surface_t *surface = cairo_svg_surface_create(temp.c_str(), width_px, height_px);
+        // Pixels, not Cairo's default points, so the SVG opens at the PNG's size.
+        cairo_svg_surface_set_document_unit(surface, CAIRO_SVG_UNIT_PX);
         cairo_t *cr = cairo_create(surface);
         draw(cr);
         cairo_status_t status = cairo_status(cr);

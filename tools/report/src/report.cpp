@@ -323,8 +323,8 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
                             double mine;
                             double tol;
                         } checks[] = {{"availability", s.availability, 1e-3},
-                                      {"hmax", s.hmax, 0.01},
-                                      {"e3dmax", s.e3dmax, 0.01}};
+                                      {"hmax_m", s.hmax, 0.01},
+                                      {"e3dmax_m", s.e3dmax, 0.01}};
                         for (const auto &c : checks) {
                             if (!t.has_column(c.col)) continue;
                             const double theirs = t.number(r, t.column(c.col));
