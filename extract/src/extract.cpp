@@ -35,6 +35,8 @@ std::string join(const std::vector<std::string> &v) {
 Summary run_extraction(const ExtractOptions &opt) {
     if (opt.output_path.empty()) throw Error("no output path given (-o FILE.gpkg)");
     Summary sum;
+    const bool bar = opt.progress && ::isatty(::fileno(stderr));
+    if (bar) std::fprintf(stderr, "reading inputs...\n");
     auto t0 = std::chrono::steady_clock::now();
     LayerData data = read_layers(opt.layers);
     sum.seconds_read = seconds_since(t0);
@@ -50,7 +52,6 @@ Summary run_extraction(const ExtractOptions &opt) {
     t0 = std::chrono::steady_clock::now();
     const std::vector<Arc> arcs = split_roads(data.roads);
     std::function<void(size_t, size_t)> progress;
-    const bool bar = opt.progress && ::isatty(::fileno(stderr));
     size_t last_drawn = 0;
     if (bar) {
         progress = [&last_drawn](size_t done, size_t total) {
