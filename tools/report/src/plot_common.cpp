@@ -78,6 +78,31 @@ double draw_text(cairo_t *cr, const std::string &text, double x, double y, doubl
     return ext.x_advance;
 }
 
+void draw_text_on_box(cairo_t *cr, const std::string &text, double x, double y, double size_px, HAlign h,
+                      VAlign v, bool bold) {
+    set_font(cr, size_px, bold);
+    cairo_font_extents_t fext;
+    cairo_font_extents(cr, &fext);
+    const double w = text_width(cr, text, size_px, bold);
+    double x0 = x;
+    if (h == HAlign::kCenter) x0 = x - w / 2.0;
+    if (h == HAlign::kRight) x0 = x - w;
+    double top = y;
+    if (v == VAlign::kMiddle) top = y - (fext.ascent + fext.descent) / 2.0;
+    if (v == VAlign::kBottom) top = y - fext.ascent - fext.descent;
+    double r, g, b, a;
+    cairo_pattern_t *source = cairo_get_source(cr);
+    const bool solid = cairo_pattern_get_rgba(source, &r, &g, &b, &a) == CAIRO_STATUS_SUCCESS;
+    cairo_set_source_rgba(cr, 1, 1, 1, 0.8);
+    cairo_rectangle(cr, x0 - 2, top - 1, w + 4, fext.ascent + fext.descent + 2);
+    cairo_fill(cr);
+    if (solid)
+        cairo_set_source_rgba(cr, r, g, b, a);
+    else
+        cairo_set_source_rgb(cr, 0, 0, 0);
+    draw_text(cr, text, x, y, size_px, h, v, bold);
+}
+
 void draw_text_vertical(cairo_t *cr, const std::string &text, double x, double y, double size_px) {
     cairo_save(cr);
     cairo_translate(cr, x, y);

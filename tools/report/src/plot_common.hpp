@@ -30,6 +30,9 @@ enum class VAlign { kTop, kMiddle, kBottom };
 // sans face). Returns the drawn width in user units.
 double draw_text(cairo_t *cr, const std::string &text, double x, double y, double size_px, HAlign h, VAlign v,
                  bool bold = false);
+// The same on a translucent white box: small labels that sit on top of data bins.
+void draw_text_on_box(cairo_t *cr, const std::string &text, double x, double y, double size_px, HAlign h,
+                      VAlign v, bool bold = false);
 double text_width(cairo_t *cr, const std::string &text, double size_px, bool bold = false);
 // Text turned 90 degrees counter-clockwise, centred on (x, y): the y-axis label.
 void draw_text_vertical(cairo_t *cr, const std::string &text, double x, double y, double size_px);

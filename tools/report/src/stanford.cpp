@@ -322,15 +322,15 @@ void draw_stanford(cairo_t *cr, const Histogram &hist, const RegionCounts &count
 
     // Small line labels.
     cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-    draw_text(cr, "AL", f.px(al) + 4, f.top + 4, 11, HAlign::kLeft, VAlign::kTop, true);
-    draw_text(cr, "AL", f.left + side - 4, f.py(al) - 3, 11, HAlign::kRight, VAlign::kBottom, true);
+    draw_text_on_box(cr, "AL", f.px(al) + 4, f.top + 5, 11, HAlign::kLeft, VAlign::kTop, true);
+    draw_text_on_box(cr, "AL", f.left + side - 5, f.py(al) - 4, 11, HAlign::kRight, VAlign::kBottom, true);
     {
         cairo_save(cr);
         // Halfway up the available part of the diagonal: clear of the small unavailable-MI corner.
         const double t = 0.75 * al;
         cairo_translate(cr, f.px(t), f.py(t));
         cairo_rotate(cr, -M_PI / 4.0);
-        draw_text(cr, "PL = PE", -6, -4, 11, HAlign::kRight, VAlign::kBottom, true);
+        draw_text_on_box(cr, "PL = PE", -6, -5, 11, HAlign::kRight, VAlign::kBottom, true);
         cairo_restore(cr);
     }
 
