@@ -311,7 +311,7 @@ int main(int argc, char **argv) {
             ut::sim::simulate(world, store, cfg, [&](std::size_t done, std::size_t total) {
                 if (tty)
                     std::fprintf(stderr, "\rutrench-sim: epoch %zu/%zu (%.0f%%)   ", done, total,
-                                 100.0 * done / total);
+                                 100.0 * static_cast<double>(done) / static_cast<double>(total));
             });
         if (tty) std::fprintf(stderr, "\n");
         for (const auto &w : data.warnings) res.warnings["city: " + w.first] += w.second;

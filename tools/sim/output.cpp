@@ -82,7 +82,7 @@ void gps_to_calendar(const ut::gnss::GpsTime &t0, int *year, int *month, int *da
     long days = t.week * 7L + static_cast<long>(std::floor(tow / 86400.0));
     double sod = tow - std::floor(tow / 86400.0) * 86400.0;
     // Days from 1980-01-06 to a civil date (Howard Hinnant's algorithm from 1970-01-01).
-    long z = days + 3658 + 719468;  // 1970-01-01 -> 1980-01-06 is 3658 days
+    long z = days + 3657 + 719468;  // 1970-01-01 -> 1980-01-06 is 3657 days
     const long era = (z >= 0 ? z : z - 146096) / 146097;
     const long doe = z - era * 146097;
     const long yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
@@ -253,23 +253,23 @@ SimStats compute_stats(const SimResult &r) {
         per_epoch.push_back(tracked);
         over10_epoch.push_back(over10);
     }
-    const double obs = std::max<long>(1, st.observations);
-    st.share_los = los / obs;
-    st.share_nlos = nlos / obs;
-    st.share_diffracted = diff / obs;
-    st.share_blocked = blocked / obs;
+    const double obs = static_cast<double>(std::max<long>(1, st.observations));
+    st.share_los = static_cast<double>(los) / obs;
+    st.share_nlos = static_cast<double>(nlos) / obs;
+    st.share_diffracted = static_cast<double>(diff) / obs;
+    st.share_blocked = static_cast<double>(blocked) / obs;
     st.tracked = static_cast<long>(abs_err.size());
-    const double tr = std::max<long>(1, st.tracked);
-    st.tracked_share_los = t_los / tr;
-    st.tracked_share_nlos = t_nlos / tr;
-    st.tracked_share_diffracted = t_diff / tr;
-    st.share_over_10 = o10 / tr;
-    st.share_over_30 = o30 / tr;
-    st.share_over_100 = o100 / tr;
+    const double tr = static_cast<double>(std::max<long>(1, st.tracked));
+    st.tracked_share_los = static_cast<double>(t_los) / tr;
+    st.tracked_share_nlos = static_cast<double>(t_nlos) / tr;
+    st.tracked_share_diffracted = static_cast<double>(t_diff) / tr;
+    st.share_over_10 = static_cast<double>(o10) / tr;
+    st.share_over_30 = static_cast<double>(o30) / tr;
+    st.share_over_100 = static_cast<double>(o100) / tr;
     st.median_abs_m = median(abs_err);
     double sum = 0;
     for (double x : per_epoch) sum += x;
-    st.tracked_per_epoch_mean = per_epoch.empty() ? 0 : sum / per_epoch.size();
+    st.tracked_per_epoch_mean = per_epoch.empty() ? 0 : sum / static_cast<double>(per_epoch.size());
     st.tracked_per_epoch_median = median(per_epoch);
     st.over10_per_epoch_median = median(over10_epoch);
     for (size_t b = 0; b < st.bands.size(); ++b) {
@@ -277,7 +277,8 @@ SimStats compute_stats(const SimResult &r) {
         st.bands[b].median_abs_m = median(band_err[b]);
         long c = 0;
         for (double x : band_err[b]) c += x > 10;
-        st.bands[b].share_over_10 = band_err[b].empty() ? 0 : static_cast<double>(c) / band_err[b].size();
+        st.bands[b].share_over_10 =
+            band_err[b].empty() ? 0 : static_cast<double>(c) / static_cast<double>(band_err[b].size());
     }
     return st;
 }

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <thread>
 
 #include "core/geodesy.hpp"
@@ -108,16 +109,32 @@ double multipath_error_m(double delay_m, double alpha, double spacing_chips) {
 }
 
 bool first_ephemeris_time(const std::vector<ut::gnss::NavData> &navs, ut::gnss::GpsTime *out) {
-    // A daily file often starts with a few stale records from the day before; the 5th
-    // percentile of the reference times is where the file really begins.
-    std::vector<ut::gnss::GpsTime> toes;
+    // A daily file often starts with stale records from the day before. Count records in
+    // 2-hour bins; the file really begins at the first bin holding at least
+    // records as three quarters of a typical (median) bin.
+    std::map<long, long> bins;
+    std::map<long, ut::gnss::GpsTime> first_in_bin;
+    auto add = [&](const ut::gnss::GpsTime &t) {
+        const long b = static_cast<long>(std::floor(t.seconds() / 7200.0));
+        ++bins[b];
+        auto it = first_in_bin.find(b);
+        if (it == first_in_bin.end() || t < it->second) first_in_bin[b] = t;
+    };
     for (const auto &nav : navs) {
-        for (const auto &e : nav.kepler) toes.push_back(e.toe);
-        for (const auto &e : nav.glonass) toes.push_back(e.toe);
+        for (const auto &e : nav.kepler) add(e.toe);
+        for (const auto &e : nav.glonass) add(e.toe);
     }
-    if (toes.empty()) return false;
-    std::sort(toes.begin(), toes.end());
-    *out = toes[toes.size() / 20];
+    if (bins.empty()) return false;
+    std::vector<long> counts;
+    for (const auto &b : bins) counts.push_back(b.second);
+    std::sort(counts.begin(), counts.end());
+    const long typical = counts[counts.size() / 2];
+    for (const auto &b : bins)
+        if (4 * b.second >= 3 * typical) {
+            *out = first_in_bin[b.first];
+            return true;
+        }
+    *out = first_in_bin.begin()->second;
     return true;
 }
 
