@@ -66,6 +66,7 @@ struct SatTrench {
     ut::trench::Geometry det;
     double prob[kNumStates];
     double var[kNumStates];
+    double weight;  // of the probabilistic row, 1/m^2
 };
 
 struct ModeOutput {
@@ -402,7 +403,10 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, ModeOutput *out) {
                     e2 += p * (t.var[st] + s.mean[n][st] * s.mean[n][st]);
                 }
                 u = mean_u;
-                if (c.prob_deweight) w = 1.0 / (si.noise_var + std::fmax(e2 - e * e, 0.0));
+                // The weight is frozen with the probabilities: weights that move with the
+                // estimate would turn Gauss-Newton into a slowly contracting reweighting.
+                if (follow) t.weight = c.prob_deweight ? 1.0 / (si.noise_var + std::fmax(e2 - e * e, 0.0)) : w;
+                w = t.weight;
             }
             s.row_sat[n] = i;
             s.rows[n] = make_row(u, si.clock_col);
@@ -456,21 +460,18 @@ ut_status enumerate_from(ut_solver &s, ModeOutput *out) {
     const ut_solver_config &c = s.cfg;
     const Vec x = out->x;
     const Vec3 r = x.head<3>();
-    const double offset = lateral_offset(s.street, r);
     int n = 0;
     for (int i = 0; i < s.num_sats; ++i) {
         const SatInput &si = s.sats[i];
         if (!si.usable) continue;
         SatGeometry &g = s.geo[i];
         evaluate_geometry(s, i, r, &g);
-        SatTrench &t = s.trench[i];
-        trench_probabilities(s, g, offset, &t);
+        // The probabilities and weights the closed form froze, so that the two methods
+        // differ only by the rows.
+        const SatTrench &t = s.trench[i];
         double means[kNumStates];
         state_means(s, g, means);
-        double e = 0.0, e2 = 0.0;
-        for (int st = 0; st < kNumStates; ++st)
-            e += t.prob[st] * means[st], e2 += t.prob[st] * (t.var[st] + means[st] * means[st]);
-        const double w = c.prob_deweight ? 1.0 / (si.noise_var + std::fmax(e2 - e * e, 0.0)) : 1.0 / si.noise_var;
+        const double w = t.weight;
         const Vec3 *dirs[kNumStates] = {&g.u_los, &g.u_one, &g.u_two, &g.u_los};
         const double base = si.range_m - g.range_los - x(si.clock_col);
         for (int st = 0; st < kNumStates; ++st) {
@@ -798,7 +799,11 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
     const Kind kinds[UT_NUM_MODES] = {Kind::Standard, Kind::LosOnly, Kind::Corrected, Kind::Probabilistic};
     s.hypotheses = 0;
     s.mass_dropped = 0.0;
-    for (int m = 1; m < UT_NUM_MODES; ++m) {
+    // Corrected first among the trench modes: its image model needs no probabilities, and
+    // its solution is a better place than the biased standard one to classify from.
+    const int trench_order[3] = {UT_MODE_CORRECTED, UT_MODE_LOS_ONLY, UT_MODE_PROBABILISTIC};
+    Vec trench_start = start;
+    for (int m : trench_order) {
         ModeOutput &mo = s.out[m];
         mo.iterations = 0;
         mo.used = 0;
@@ -807,7 +812,8 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
             mo.status = street_status;
             continue;
         }
-        mo.status = gauss_newton(s, kinds[m], start, &mo);
+        mo.status = gauss_newton(s, kinds[m], trench_start, &mo);
+        if (m == UT_MODE_CORRECTED && mo.status == UT_OK) trench_start = mo.x;
         if (mo.status == UT_OK && kinds[m] == Kind::Probabilistic && c.mixture == UT_MIXTURE_ENUMERATION)
             mo.status = enumerate_from(s, &mo);
         if (mo.status != UT_OK) continue;

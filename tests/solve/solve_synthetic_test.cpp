@@ -1,0 +1,243 @@
+// The solver on noise-free synthetic epochs: a known position, a known trench, extra paths
+// from the independent wall ray trace (tests/common/wall_raytrace.hpp).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "solve/synthetic.hpp"
+#include "urbantrench/ut.h"
+
+namespace {
+
+using ut_test::Scene;
+using ut_test::SynthSat;
+
+constexpr double kTolCorrectedM = 0.01;
+
+struct SolverDeleter {
+    void operator()(ut_solver *s) const { ut_solver_destroy(s); }
+};
+using SolverPtr = std::unique_ptr<ut_solver, SolverDeleter>;
+
+SolverPtr make_solver(const ut_solver_config &c) {
+    ut_solver *s = nullptr;
+    EXPECT_EQ(ut_solver_create(&c, nullptr, &s), UT_OK);
+    return SolverPtr(s);
+}
+
+double error_m(const ut_solution &sol, const Eigen::Vector3d &truth) {
+    return (Eigen::Vector3d(sol.ecef_m[0], sol.ecef_m[1], sol.ecef_m[2]) - truth).norm();
+}
+
+Eigen::Vector3d position(const ut_solution &sol) { return {sol.ecef_m[0], sol.ecef_m[1], sol.ecef_m[2]}; }
+
+// The standard solution's bias predicted by the test's own linear WLS at the truth: the
+// extra paths mapped through K = (H^T W H)^-1 H^T W (one clock column per constellation).
+Eigen::Vector3d predicted_standard_bias(const ut_test::SynthTruth &t, const std::vector<SynthSat> &sky,
+                                        const std::vector<double> &range_error_m) {
+    const int n = static_cast<int>(sky.size());
+    Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n, 3 + UT_NUM_CONSTELLATIONS);
+    Eigen::VectorXd w(n), d(n);
+    for (int i = 0; i < n; ++i) {
+        h.block(i, 0, 1, 3) = -t.u[i].transpose();
+        h(i, 3 + sky[i].constellation) = 1.0;
+        w(i) = 1.0 / (t.sigma_m[i] * t.sigma_m[i]);
+        d(i) = range_error_m[i];
+    }
+    // Drop the clock columns nobody uses.
+    std::vector<int> cols;
+    for (int c = 0; c < h.cols(); ++c)
+        if (h.col(c).cwiseAbs().sum() > 0) cols.push_back(c);
+    Eigen::MatrixXd hh(n, static_cast<int>(cols.size()));
+    for (size_t k = 0; k < cols.size(); ++k) hh.col(static_cast<int>(k)) = h.col(cols[k]);
+    const Eigen::MatrixXd n_mat = hh.transpose() * w.asDiagonal() * hh;
+    const Eigen::VectorXd dx = n_mat.ldlt().solve(hh.transpose() * w.asDiagonal() * d);
+    return dx.head<3>();
+}
+
+void expect_reflected_mix(const ut_test::SynthTruth &t, int min_one, int min_two) {
+    int one = 0, two = 0;
+    for (int s : t.state) one += s == 1, two += s == 2;
+    ASSERT_GE(one, min_one) << "the synthetic sky lacks one-reflection satellites";
+    ASSERT_GE(two, min_two) << "the synthetic sky lacks two-reflection satellites";
+}
+
+class Synthetic : public ::testing::TestWithParam<double> {};
+
+TEST_P(Synthetic, CorrectedRecoversPositionAndStandardIsBiasedAsPredicted) {
+    Scene sc;
+    sc.lateral_offset_m = GetParam();
+    const std::vector<SynthSat> sky = ut_test::robust_sky(sc, 7, 3, 2, 2, true);
+    ut_epoch e;
+    const ut_test::SynthTruth t = ut_test::make_epoch(sc, sky, &e);
+    expect_reflected_mix(t, 3, 2);
+    ut_solver_config c = ut_solver_config_default();
+    c.antenna_height_m = sc.antenna_height_m;
+    // Without the probabilistic mode the per-satellite report is at the corrected solution.
+    c.modes = UT_MODE_BIT(UT_MODE_STANDARD) | UT_MODE_BIT(UT_MODE_LOS_ONLY) | UT_MODE_BIT(UT_MODE_CORRECTED);
+    SolverPtr s = make_solver(c);
+    ut_result r;
+    ASSERT_EQ(ut_solve(s.get(), &e, &r), UT_OK);
+
+    const ut_solution &corr = r.solutions[UT_MODE_CORRECTED];
+    ASSERT_EQ(corr.status, UT_OK);
+    EXPECT_LT(error_m(corr, t.ecef), kTolCorrectedM);
+    EXPECT_NEAR(corr.clock_m[UT_CONSTELLATION_GPS], sc.clock_m[UT_CONSTELLATION_GPS], kTolCorrectedM);
+    EXPECT_NEAR(corr.clock_m[UT_CONSTELLATION_GALILEO], sc.clock_m[UT_CONSTELLATION_GALILEO], kTolCorrectedM);
+    EXPECT_TRUE(std::isnan(corr.clock_m[UT_CONSTELLATION_BEIDOU]));
+
+    // Every satellite's use follows the ray-traced state.
+    for (size_t i = 0; i < sky.size(); ++i) {
+        const int st = t.state[i];
+        EXPECT_EQ(r.sats[i].classification.path, static_cast<ut_path>(st)) << "satellite " << i;
+        EXPECT_EQ(r.sats[i].use[UT_MODE_CORRECTED],
+                  st == 0 ? UT_SAT_USED : (st == 3 ? UT_SAT_EXCLUDED_BLOCKED : UT_SAT_USED_IMAGE));
+        EXPECT_EQ(r.sats[i].use[UT_MODE_LOS_ONLY],
+                  st == 0 ? UT_SAT_USED : (st == 3 ? UT_SAT_EXCLUDED_BLOCKED : UT_SAT_EXCLUDED_REFLECTED));
+        if (st == 1 || st == 2) {
+            EXPECT_NEAR(r.sats[i].classification.extra_path_m, t.extra_m[i], 1e-3);
+            EXPECT_TRUE(r.sats[i].reflecting_facade.valid);
+        }
+    }
+
+    // LOS-only: noise-free LOS satellites only, so exact too.
+    ASSERT_EQ(r.solutions[UT_MODE_LOS_ONLY].status, UT_OK);
+    EXPECT_LT(error_m(r.solutions[UT_MODE_LOS_ONLY], t.ecef), kTolCorrectedM);
+
+    // Standard: biased by the extra paths (and the blocked satellites' error), as the
+    // test's own WLS predicts to first order.
+    std::vector<double> errors(sky.size());
+    for (size_t i = 0; i < sky.size(); ++i) errors[i] = t.state[i] == 3 ? 37.0 : t.extra_m[i];
+    const Eigen::Vector3d predicted = predicted_standard_bias(t, sky, errors);
+    const ut_solution &std_sol = r.solutions[UT_MODE_STANDARD];
+    ASSERT_EQ(std_sol.status, UT_OK);
+    const Eigen::Vector3d bias = position(std_sol) - t.ecef;
+    EXPECT_GT(bias.norm(), 2.0);
+    EXPECT_LT((bias - predicted).norm(), 0.01) << "bias " << bias.transpose() << " predicted " << predicted.transpose();
+}
+
+INSTANTIATE_TEST_SUITE_P(LateralOffsets, Synthetic, ::testing::Values(0.0, 2.5, -3.0, 5.0));
+
+TEST(Synthetic, SharpProbabilisticEqualsCorrected) {
+    for (double offset : {0.0, -2.0, 3.5}) {
+        Scene sc;
+        sc.lateral_offset_m = offset;
+        const std::vector<SynthSat> sky = ut_test::robust_sky(sc, 7, 3, 2, 0, false);
+        ut_epoch e;
+        const ut_test::SynthTruth t = ut_test::make_epoch(sc, sky, &e);
+        expect_reflected_mix(t, 3, 2);
+        ut_solver_config c = ut_solver_config_default();
+        c.ramp_width_los_deg = 1e-6;
+        c.ramp_width_reflection_deg = 1e-6;
+        c.lateral_sigma_m = 0.0;
+        for (ut_mixture_method method : {UT_MIXTURE_CLOSED_FORM, UT_MIXTURE_ENUMERATION}) {
+            c.mixture = method;
+            SolverPtr s = make_solver(c);
+            ut_result r;
+            ASSERT_EQ(ut_solve(s.get(), &e, &r), UT_OK);
+            const ut_solution &p = r.solutions[UT_MODE_PROBABILISTIC];
+            const ut_solution &k = r.solutions[UT_MODE_CORRECTED];
+            EXPECT_LT((position(p) - position(k)).norm(), 1e-3) << "offset " << offset << " method " << method;
+            EXPECT_LT(error_m(p, t.ecef), kTolCorrectedM);
+            for (size_t i = 0; i < sky.size(); ++i) {
+                const double p_state[3] = {r.sats[i].prob_los, r.sats[i].prob_one_reflection,
+                                           r.sats[i].prob_two_reflections};
+                EXPECT_DOUBLE_EQ(p_state[t.state[i]], 1.0) << "satellite " << i;
+            }
+            // Sharp states: the covariance still carries the extra paths' sensitivity to the
+            // lateral position (the standard solution's), so it is at least the corrected one.
+            EXPECT_GE(p.utpl_3d_m, k.utpl_3d_m - 1e-9);
+            EXPECT_LT(p.utpl_3d_m, 1.5 * k.utpl_3d_m);
+            if (method == UT_MIXTURE_ENUMERATION) {
+                EXPECT_EQ(r.hypotheses_evaluated, 1u);
+            }
+        }
+    }
+}
+
+TEST(Synthetic, UncertainStatesWidenTheProtectionLevel) {
+    Scene sc;
+    const std::vector<SynthSat> sky = ut_test::robust_sky(sc, 7, 3, 2, 1, false);
+    ut_epoch e;
+    ut_test::make_epoch(sc, sky, &e);
+    ut_solver_config sharp = ut_solver_config_default();
+    sharp.ramp_width_los_deg = sharp.ramp_width_reflection_deg = 1e-6;
+    ut_solver_config wide = ut_solver_config_default();
+    wide.ramp_width_los_deg = wide.ramp_width_reflection_deg = 30.0;
+    SolverPtr s1 = make_solver(sharp), s2 = make_solver(wide);
+    ut_result r1, r2;
+    ASSERT_EQ(ut_solve(s1.get(), &e, &r1), UT_OK);
+    ASSERT_EQ(ut_solve(s2.get(), &e, &r2), UT_OK);
+    EXPECT_GT(r2.solutions[UT_MODE_PROBABILISTIC].utpl_3d_m, r1.solutions[UT_MODE_PROBABILISTIC].utpl_3d_m);
+    // The standard PL knows nothing of the trench.
+    EXPECT_NEAR(r1.solutions[UT_MODE_STANDARD].hpl_m, r2.solutions[UT_MODE_STANDARD].hpl_m, 1e-9);
+}
+
+TEST(Synthetic, EnumerationAgreesWithClosedFormOnSmoothProbabilities) {
+    // Image rows differ from the mean rows only in the cross-street direction, by a few
+    // percent: the two methods agree to centimetres on the mean, not to the micrometre.
+    Scene sc;
+    sc.lateral_offset_m = 1.0;
+    const std::vector<SynthSat> sky = ut_test::robust_sky(sc, 5, 3, 2, 0, false);
+    ut_epoch e;
+    ut_test::make_epoch(sc, sky, &e);
+    ut_solver_config c = ut_solver_config_default();
+    c.ramp_width_los_deg = c.ramp_width_reflection_deg = 8.0;
+    c.modes = UT_MODE_BIT(UT_MODE_PROBABILISTIC);
+    SolverPtr closed = make_solver(c);
+    c.mixture = UT_MIXTURE_ENUMERATION;
+    c.prune_weight = 0.0;
+    SolverPtr enumer = make_solver(c);
+    ut_result a, b;
+    ASSERT_EQ(ut_solve(closed.get(), &e, &a), UT_OK);
+    ASSERT_EQ(ut_solve(enumer.get(), &e, &b), UT_OK);
+    EXPECT_GT(b.hypotheses_evaluated, 10u);
+    EXPECT_EQ(b.probability_mass_dropped, 0.0);
+    const ut_solution &pa = a.solutions[UT_MODE_PROBABILISTIC], &pb = b.solutions[UT_MODE_PROBABILISTIC];
+    std::printf("closed vs enumeration: %.3f m apart, UTPL-3D %.3f / %.3f m, %llu hypotheses\n",
+                (position(pa) - position(pb)).norm(), pa.utpl_3d_m, pb.utpl_3d_m,
+                static_cast<unsigned long long>(b.hypotheses_evaluated));
+    EXPECT_LT((position(pa) - position(pb)).norm(), 0.2);
+    EXPECT_NEAR(pa.utpl_3d_m, pb.utpl_3d_m, 0.1 * pa.utpl_3d_m);
+}
+
+TEST(Synthetic, AndroidViewMirrorsThePerSatelliteResults) {
+    Scene sc;
+    const std::vector<SynthSat> sky = ut_test::robust_sky(sc, 7, 3, 2, 1, false);
+    ut_epoch e;
+    const ut_test::SynthTruth t = ut_test::make_epoch(sc, sky, &e);
+    SolverPtr s = make_solver(ut_solver_config_default());
+    ut_result r;
+    ASSERT_EQ(ut_solve(s.get(), &e, &r), UT_OK);
+    static ut_gnss_measurement_corrections mc;
+    ASSERT_EQ(ut_result_to_measurement_corrections(&r, UT_MODE_PROBABILISTIC, &mc), UT_OK);
+    EXPECT_EQ(mc.num_satellites, sky.size());
+    EXPECT_EQ(mc.toa_gps_nanoseconds_of_week, 345600000000000ull);
+    EXPECT_TRUE(mc.has_environment_bearing);
+    EXPECT_DOUBLE_EQ(mc.environment_bearing_degrees, sc.street_azimuth_deg);
+    EXPECT_DOUBLE_EQ(mc.latitude_degrees, r.solutions[UT_MODE_PROBABILISTIC].lat_deg);
+    EXPECT_NEAR(mc.latitude_degrees, sc.lat_deg, 1e-4);
+    for (size_t i = 0; i < sky.size(); ++i) {
+        EXPECT_DOUBLE_EQ(mc.sats[i].prob_sat_is_los, r.sats[i].prob_los);
+        EXPECT_DOUBLE_EQ(mc.sats[i].excess_path_length_meters, r.sats[i].expected_extra_path_m);
+        const bool reflected = t.state[i] == 1 || t.state[i] == 2;
+        EXPECT_EQ((mc.sats[i].single_sat_correction_flags & UT_GNSS_HAS_REFLECTING_PLANE) != 0, reflected);
+        if (reflected) {
+            // The last bounce is on a facade: w_left to the left of the axis (or w_right to the
+            // right), the facade facing into the street.
+            const ut_facade &f = r.sats[i].reflecting_facade;
+            const Eigen::Vector3d p = ut_test::llh_to_ecef(f.lat_deg, f.lon_deg, f.height_m);
+            const Eigen::Vector3d ref =
+                ut_test::llh_to_ecef(e.street_override.matched_lat_deg, e.street_override.matched_lon_deg, 0.0);
+            const Eigen::Matrix3d enu = ut_test::enu_basis(sc.lat_deg, sc.lon_deg);
+            const double left_m = ut_test::street_left_normal_enu(sc.street_azimuth_deg).dot(enu * (p - ref));
+            const bool on_left = std::fabs(std::remainder(f.azimuth_deg - (sc.street_azimuth_deg + 90.0), 360.0)) < 1e-6;
+            EXPECT_NEAR(left_m, on_left ? sc.walls.w_left_m : -sc.walls.w_right_m, 0.05);
+            EXPECT_GT(f.height_m, sc.height_m);  // the bounce is above the antenna
+        }
+    }
+}
+
+}  // namespace
