@@ -1,6 +1,8 @@
 #include "test_files.hpp"
 
 #include <atomic>
+#include <filesystem>
+#include <mutex>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -12,6 +14,37 @@
 
 namespace ut_report_test {
 
+namespace {
+
+// Removes the folders the tests made once the whole program is done, so a failing test's
+// files stay readable while it runs and /tmp does not fill up across runs.
+class TempDirCleanup : public ::testing::Environment {
+  public:
+    void add(const std::string &dir) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        dirs_.push_back(dir);
+    }
+    void TearDown() override {
+        if (::testing::UnitTest::GetInstance()->failed_test_count() > 0) return;  // keep evidence
+        for (const std::string &d : dirs_) {
+            std::error_code ec;
+            std::filesystem::remove_all(d, ec);
+        }
+    }
+
+  private:
+    std::mutex mutex_;
+    std::vector<std::string> dirs_;
+};
+
+TempDirCleanup *cleanup() {
+    static TempDirCleanup *env =
+        static_cast<TempDirCleanup *>(::testing::AddGlobalTestEnvironment(new TempDirCleanup));
+    return env;
+}
+
+}  // namespace
+
 std::string make_temp_dir(const std::string &tag) {
     static std::atomic<int> counter{0};
     std::string base = ::testing::TempDir();
@@ -19,6 +52,7 @@ std::string make_temp_dir(const std::string &tag) {
     const std::string dir = base + "ut_report_" + tag + "_" + std::to_string(static_cast<long>(::getpid())) +
                             "_" + std::to_string(counter++);
     ::mkdir(dir.c_str(), 0775);
+    cleanup()->add(dir);
     return dir;
 }
 
