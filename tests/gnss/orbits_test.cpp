@@ -36,7 +36,9 @@ std::string data_dir() {
     return d + "/gnss/berlin-potsdamer-2016/";
 }
 
-bool exists(const std::string &p) { return std::ifstream(p).good(); }
+bool exists(const std::string &p) {
+    return std::ifstream(p).good();
+}
 
 }  // namespace
 
@@ -70,7 +72,8 @@ TEST(KeplerOrbit, RelativisticTermEqualsMinusTwoRDotVOverC2) {
     for (double tk : {0.0, 1800.0, 5000.0}) {
         SatState s;
         ASSERT_EQ(kepler_state(e, e.toe.plus_seconds(tk), &s), EphemerisStatus::Ok);
-        const double expected = -2.0 * s.pos_ecef_m.dot(s.vel_ecef_m_s) / (ut::kSpeedOfLight_m_s * ut::kSpeedOfLight_m_s);
+        const double expected =
+            -2.0 * s.pos_ecef_m.dot(s.vel_ecef_m_s) / (ut::kSpeedOfLight_m_s * ut::kSpeedOfLight_m_s);
         EXPECT_NEAR(s.relativistic_s, expected, 1e-12);
         EXPECT_GT(std::fabs(s.relativistic_s), 1e-9);  // e = 0.02 gives ~ 20 ns
     }
@@ -92,7 +95,8 @@ TEST(KeplerOrbit, ClockPolynomialAndGroupDelay) {
 TEST(EphemerisSelection, ReasonsAndClosestToe) {
     EphemerisStore store;
     SatState s;
-    EXPECT_EQ(store.satellite_state(SatId{System::Gps, 1}, GpsTime{1900, 0.0}, &s), EphemerisStatus::NoEphemeris);
+    EXPECT_EQ(store.satellite_state(SatId{System::Gps, 1}, GpsTime{1900, 0.0}, &s),
+              EphemerisStatus::NoEphemeris);
     EXPECT_EQ(store.satellite_state(SatId{System::Sbas, 20}, GpsTime{1900, 0.0}, &s),
               EphemerisStatus::UnsupportedSystem);
     KeplerEphemeris a = circular_equatorial(5153.6, 0.0, 0.0);
@@ -114,7 +118,8 @@ TEST(EphemerisSelection, ReasonsAndClosestToe) {
     ASSERT_EQ(store.select(a.sat, GpsTime{1900, 11000.0}, &k, nullptr), EphemerisStatus::Ok);
     EXPECT_EQ(k->iode, 2);
     EXPECT_EQ(store.select(a.sat, GpsTime{1900, 36000.0}, &k, nullptr), EphemerisStatus::Unhealthy);
-    EXPECT_EQ(store.select(a.sat, GpsTime{1900, 14400.0 + 7201.0}, &k, nullptr), EphemerisStatus::OutsideFitInterval);
+    EXPECT_EQ(store.select(a.sat, GpsTime{1900, 14400.0 + 7201.0}, &k, nullptr),
+              EphemerisStatus::OutsideFitInterval);
     EXPECT_EQ(store.select(a.sat, GpsTime{1899, 14400.0}, &k, nullptr), EphemerisStatus::OutsideFitInterval);
 }
 
@@ -160,7 +165,7 @@ TEST(Saastamoinen, ZenithSeaLevelHandValue) {
 
 // The real day: broadcast against the IGS/GFZ precise orbit, an independent product.
 class PreciseOrbit : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         dir_ = data_dir();
         if (!exists(dir_ + "gbm19001.sp3") || !exists(dir_ + "brdc1580.16n"))
@@ -191,7 +196,8 @@ TEST_F(PreciseOrbit, GpsWithinAFewMetres) {
             const double d = (s.pos_ecef_m - r.pos_ecef_m).norm();
             EXPECT_LT(d, 5.0) << kv.first.str() << " at " << r.time.tow_s;
             worst = std::max(worst, d);
-            if (r.has_clock) clock_diff_m.push_back((s.clock_bias_s - s.relativistic_s - r.clock_s) * 299792458.0);
+            if (r.has_clock)
+                clock_diff_m.push_back((s.clock_bias_s - s.relativistic_s - r.clock_s) * 299792458.0);
             ++checked;
         }
     }

@@ -81,7 +81,8 @@ TEST(RinexObsV2, MoreThanTwelveSatellitesAndContinuationLines) {
     std::vector<std::string> types = {"C1", "L1", "S1", "D1", "C2", "P2"};  // 6 types: 2 lines per satellite
     std::string f = ut_test::v2_obs_header(types, 'G');
     f += ut_test::v2_epoch(16, 6, 6, 11, 10, 41.7, 0, sats);
-    for (int i = 1; i <= 14; ++i) f += obs_values({2.0e7 + i, 1.0e8, 45.0, 100.0, 2.0e7 + i + 5, 2.0e7 + i + 6}, 5);
+    for (int i = 1; i <= 14; ++i)
+        f += obs_values({2.0e7 + i, 1.0e8, 45.0, 100.0, 2.0e7 + i + 5, 2.0e7 + i + 6}, 5);
     Diagnostics d;
     const ObsFile o = parse_rinex_obs_text(f, {}, &d);
     EXPECT_EQ(d.warning_count, 0u) << d.summary();
@@ -108,15 +109,15 @@ TEST(RinexObsV2, EventEpochsAreSkippedAndPowerFailureKept) {
 }
 
 TEST(RinexObsV2, BrokenFileGivesCountedWarningsWithLineNumbers) {
-    std::string f = ut_test::v2_obs_header({"C1", "S1"});  // 4 header lines
+    std::string f = ut_test::v2_obs_header({"C1", "S1"});                      // 4 header lines
     f += ut_test::v2_epoch(16, 6, 6, 11, 10, 41.0, 0, {"G01", "X02", "G03"});  // line 5: unknown system X
-    f += obs_values({2.1e7, 40.0}, 5);                                          // 6
-    f += obs_values({2.2e7, 41.0}, 5);                                          // 7 (X02, skipped)
-    f += "  2.3e7 garbage in the column\n";                                     // 8 wrong column
-    f += ut_test::v2_epoch(16, 6, 6, 11, 10, 42.0, 0, {"G01", "G02", "G03"});   // 9: header lie (3, only 1)
-    f += obs_values({2.1e7 + 1, 40.0}, 5);                                      // 10
-    f += ut_test::v2_epoch(16, 6, 6, 11, 10, 43.0, 0, {"G01"});                 // 11
-    f += "  21000002.0";                                                        // 12 truncated last line
+    f += obs_values({2.1e7, 40.0}, 5);                                         // 6
+    f += obs_values({2.2e7, 41.0}, 5);                                         // 7 (X02, skipped)
+    f += "  2.3e7 garbage in the column\n";                                    // 8 wrong column
+    f += ut_test::v2_epoch(16, 6, 6, 11, 10, 42.0, 0, {"G01", "G02", "G03"});  // 9: header lie (3, only 1)
+    f += obs_values({2.1e7 + 1, 40.0}, 5);                                     // 10
+    f += ut_test::v2_epoch(16, 6, 6, 11, 10, 43.0, 0, {"G01"});                // 11
+    f += "  2100000";                                                          // 12 truncated last line
     Diagnostics d;
     const ObsFile o = parse_rinex_obs_text(f, {}, &d);
     ASSERT_GE(d.warning_count, 3u) << d.summary();
@@ -128,21 +129,22 @@ TEST(RinexObsV2, BrokenFileGivesCountedWarningsWithLineNumbers) {
     EXPECT_TRUE(has(5, "unknown satellite system")) << d.summary();
     EXPECT_TRUE(has(8, "malformed")) << d.summary();
     EXPECT_TRUE(has(11, "fewer satellites")) << d.summary();
-    // What survived: epoch 1 with G01 only, epoch 2 with G01, epoch 3 with the truncated G01 value.
+    EXPECT_TRUE(has(12, "malformed")) << d.summary();
+    // What survived: epoch 1 with G01 only, epoch 2 with G01, epoch 3 without its cut value.
     ASSERT_EQ(o.epochs.size(), 3u);
     ASSERT_EQ(o.epochs[0].sats.size(), 1u);
     EXPECT_EQ(o.epochs[0].sats[0].sat.str(), "G01");
     ASSERT_EQ(o.epochs[1].sats.size(), 1u);
-    ASSERT_EQ(o.epochs[2].sats.size(), 1u);
-    EXPECT_NEAR(o.epochs[2].sats[0].pseudorange_m, 21000002.0, kTolM);
+    EXPECT_EQ(o.epochs[2].sats.size(), 0u);
 }
 
 TEST(RinexObs, NotRinexIsAnError) {
     EXPECT_THROW(parse_rinex_obs_text("hello\n"), std::runtime_error);
     EXPECT_THROW(parse_rinex_obs_text(""), std::runtime_error);
     // A navigation file handed as observations.
-    EXPECT_THROW(parse_rinex_obs_text(header_line("     2              NAVIGATION DATA", "RINEX VERSION / TYPE")),
-                 std::runtime_error);
+    EXPECT_THROW(
+        parse_rinex_obs_text(header_line("     2              NAVIGATION DATA", "RINEX VERSION / TYPE")),
+        std::runtime_error);
 }
 
 namespace {
@@ -164,7 +166,7 @@ std::string v3_file() {
     f += obs_values({25000000.0, 30.0}, 0, "J01");  // QZSS not declared in the header
     f += ut_test::v3_epoch(2018, 3, 1, 0, 0, 1.0, 0, 3);
     f += obs_values({22000100.0, std::nullopt, std::nullopt, 44.0}, 0, "G07");
-    f += "Y05  1234.5\n";  // unknown system
+    f += "Y05  1234.5\n";                                 // unknown system
     f += ut_test::v3_epoch(2018, 3, 1, 0, 0, 2.0, 0, 1);  // the previous epoch was one satellite short
     f += obs_values({22000200.0, std::nullopt, std::nullopt, 44.0}, 0, "G07");
     return f;
@@ -253,31 +255,31 @@ std::string v2_gps_nav(const std::vector<GpsRecord> &recs, bool with_iono = true
 GpsRecord typical_record() {
     GpsRecord r;
     double *o = r.orbit;
-    o[0] = 24;          // IODE
-    o[1] = 2.125;       // Crs
-    o[2] = 4.4e-9;      // delta n
-    o[3] = 2.37;        // M0
-    o[4] = 9.1e-8;      // Cuc
-    o[5] = 5.5e-3;      // e
-    o[6] = 1.08e-5;     // Cus
-    o[7] = 5153.648;    // sqrt A
-    o[8] = 93600.0;     // toe (Monday 02:00)
-    o[9] = -1.75e-7;    // Cic
-    o[10] = -2.4;       // Omega0
-    o[11] = -8.0e-8;    // Cis
-    o[12] = 0.9645;     // i0
-    o[13] = 173.8;      // Crc
-    o[14] = 0.466;      // omega
-    o[15] = -7.77e-9;   // Omega dot
-    o[16] = 6.2e-10;    // IDOT
-    o[17] = 1;          // codes on L2
-    o[18] = 1900;       // week
-    o[20] = 2.0;        // accuracy
-    o[21] = 0;          // health
-    o[22] = 5.12e-9;    // TGD
-    o[23] = 24;         // IODC
-    o[24] = 86400;      // transmission time
-    o[25] = 4;          // fit interval
+    o[0] = 24;         // IODE
+    o[1] = 2.125;      // Crs
+    o[2] = 4.4e-9;     // delta n
+    o[3] = 2.37;       // M0
+    o[4] = 9.1e-8;     // Cuc
+    o[5] = 5.5e-3;     // e
+    o[6] = 1.08e-5;    // Cus
+    o[7] = 5153.648;   // sqrt A
+    o[8] = 93600.0;    // toe (Monday 02:00)
+    o[9] = -1.75e-7;   // Cic
+    o[10] = -2.4;      // Omega0
+    o[11] = -8.0e-8;   // Cis
+    o[12] = 0.9645;    // i0
+    o[13] = 173.8;     // Crc
+    o[14] = 0.466;     // omega
+    o[15] = -7.77e-9;  // Omega dot
+    o[16] = 6.2e-10;   // IDOT
+    o[17] = 1;         // codes on L2
+    o[18] = 1900;      // week
+    o[20] = 2.0;       // accuracy
+    o[21] = 0;         // health
+    o[22] = 5.12e-9;   // TGD
+    o[23] = 24;        // IODC
+    o[24] = 86400;     // transmission time
+    o[25] = 4;         // fit interval
     return r;
 }
 
@@ -366,11 +368,11 @@ TEST(RinexNavV3, MixedWithBeidouTimeAndUnknownSystem) {
         return r;
     };
     GpsRecord c = typical_record();
-    c.orbit[7] = 6493.4;   // BeiDou MEO-ish sqrt(A)
-    c.orbit[8] = 7186.0;   // toe in BDT seconds of week (Monday 02:00 BDT would be 93600)
-    c.orbit[18] = 544;     // BDT week = GPS week 1900
-    c.orbit[22] = 2.0e-9;  // TGD1
-    c.orbit[23] = -3.0e-9; // TGD2
+    c.orbit[7] = 6493.4;    // BeiDou MEO-ish sqrt(A)
+    c.orbit[8] = 7186.0;    // toe in BDT seconds of week (Monday 02:00 BDT would be 93600)
+    c.orbit[18] = 544;      // BDT week = GPS week 1900
+    c.orbit[22] = 2.0e-9;   // TGD1
+    c.orbit[23] = -3.0e-9;  // TGD2
     f += record("C11 2016 06 05 02 00 00", c.orbit);  // Sunday 02:00 BDT
     f += record("X01 2016 06 05 02 00 00", c.orbit);
     GpsRecord e = typical_record();

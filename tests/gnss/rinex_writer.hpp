@@ -23,7 +23,8 @@ inline std::string fmt(const char *f, double v) {
 
 // RINEX 2.11 observation header with the given types (max 9 here).
 inline std::string v2_obs_header(const std::vector<std::string> &types, char sys = 'M') {
-    std::string h = header_line(std::string("     2.11           OBSERVATION DATA    ") + sys, "RINEX VERSION / TYPE");
+    std::string h =
+        header_line(std::string("     2.11           OBSERVATION DATA    ") + sys, "RINEX VERSION / TYPE");
     char b[16];
     std::snprintf(b, sizeof b, "%6zu", types.size());
     std::string t = b;
@@ -37,7 +38,8 @@ inline std::string v2_obs_header(const std::vector<std::string> &types, char sys
 inline std::string v2_epoch(int yy, int mo, int d, int h, int mi, double s, int flag,
                             const std::vector<std::string> &sats, const std::string &clock = "") {
     char b[64];
-    std::snprintf(b, sizeof b, " %02d %2d %2d %2d %2d%11.7f  %1d%3zu", yy, mo, d, h, mi, s, flag, sats.size());
+    std::snprintf(b, sizeof b, " %02d %2d %2d %2d %2d%11.7f  %1d%3zu", yy, mo, d, h, mi, s, flag,
+                  sats.size());
     std::string line = b;
     for (std::size_t i = 0; i < sats.size(); ++i) {
         if (i > 0 && i % 12 == 0) line += "\n" + std::string(32, ' ');
@@ -55,7 +57,8 @@ inline std::string v2_epoch(int yy, int mo, int d, int h, int mi, double s, int 
 }
 
 // Observation values, 5 per line (RINEX 2) or all on one line after the id (RINEX 3).
-inline std::string obs_values(const std::vector<std::optional<double>> &v, int per_line, const std::string &id = "") {
+inline std::string obs_values(const std::vector<std::optional<double>> &v, int per_line,
+                              const std::string &id = "") {
     std::string out = id;
     for (std::size_t i = 0; i < v.size(); ++i) {
         if (per_line > 0 && i > 0 && i % static_cast<std::size_t>(per_line) == 0) out += "\n";

@@ -212,7 +212,11 @@ struct NavReader {
             const int count = li == 0 ? 3 : 4;
             for (int k = 0; k < count; ++k) {
                 double x = 0.0;
-                const Field fl = detail::double_at(l, start + 19 * static_cast<std::size_t>(k), 19, &x);
+                const std::size_t col = start + 19 * static_cast<std::size_t>(k);
+                Field fl = detail::double_at(l, col, 19, &x);
+                // Numbers are right-aligned in 19 columns: one that stops short was cut.
+                const std::string_view window = columns(l, col, 19);
+                if (fl == Field::Ok && (window.size() < 19 || window.back() == ' ')) fl = Field::Bad;
                 if (fl == Field::Bad) {
                     diag.warn(r.first_line + li, sat->str() + ": malformed number; record skipped");
                     return false;

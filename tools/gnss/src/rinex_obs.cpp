@@ -307,7 +307,10 @@ struct Reader {
             Value v;
             const std::size_t c = first + 16 * i;
             double x = 0.0;
-            const Field f = detail::double_at(line, c, 14, &x);
+            Field f = detail::double_at(line, c, 14, &x);
+            // Values are right-aligned in their 14 columns: one that stops short was cut.
+            const std::string_view window = columns(line, c, 14);
+            if (f == Field::Ok && (window.size() < 14 || window.back() == ' ')) f = Field::Bad;
             if (f == Field::Ok) {
                 v.v = x;
                 v.ok = true;

@@ -173,7 +173,8 @@ std::string usage() {
            "                      [--truth-start WEEK,TOW] [--mode "
            "standard|los-only|corrected|probabilistic|all]\n"
            "                      [--elevation-mask-deg 10] [--weights sdk|rtklib] [--systems GRECJ]\n"
-           "                      [--codes G:C1C,C1W;E:C1X] [--no-progress] [--quiet] -o OUTDIR\n"
+           "                      [--codes G:C1C,C1W;E:C1X] [--no-klobuchar] [--no-progress] [--quiet]\n"
+           "                      -o OUTDIR\n"
            "\n"
            "Replays a recorded drive through the UrbanTrench solver, epoch by epoch.\n"
            "  --obs FILE            RINEX 2.11 / 3.0x observation file\n"
@@ -187,6 +188,7 @@ std::string usage() {
            "  --weights sdk|rtklib  the SDK's elevation + C/N0 model (default) or RTKLIB's pntpos defaults\n"
            "  --systems LETTERS     systems to use, RINEX letters (default GRECJ)\n"
            "  --codes SPEC          pseudorange code priority per system, e.g. 'G:C1C,C1W;C:C2I'\n"
+           "  --no-klobuchar        ignore the broadcast ionosphere coefficients (no iono correction)\n"
            "  -o OUTDIR             output folder (created if missing): epochs.csv, satellites.csv,\n"
            "                        summary.json, summary.csv, track_<mode>.geojson, tracks.kml\n"
            "Exit status: 0 done, 1 unusable input, 2 outputs not writable, 64 bad command line.\n";
@@ -306,6 +308,8 @@ std::optional<Options> parse_command_line(int argc, char **argv, std::ostream &o
                     if (c.size() == 3) codes.push_back(c);
                 o.priority.pseudorange_codes[*sys] = codes;
             }
+        } else if (a == "--no-klobuchar") {
+            o.use_klobuchar = false;
         } else if (a == "--no-progress") {
             o.progress = false;
         } else if (a == "--quiet") {
@@ -409,16 +413,18 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
     for (int m = 0; m < UT_NUM_MODES; ++m)
         if (want[m]) cfg.modes |= UT_MODE_BIT(m);
     cfg.elevation_mask_deg = opt.elevation_mask_deg;
-    const gnss::KlobucharParams &klob = store.klobuchar();
+    const gnss::KlobucharParams klob = opt.use_klobuchar ? store.klobuchar() : gnss::KlobucharParams{};
     cfg.klobuchar_valid = klob.valid ? 1 : 0;
     for (int i = 0; i < 4; ++i) {
         cfg.klobuchar_alpha[i] = klob.alpha[i];
         cfg.klobuchar_beta[i] = klob.beta[i];
     }
-    if (!klob.valid && !opt.quiet)
+    if (!klob.valid && opt.use_klobuchar && !opt.quiet)
         err << "utrench-replay: no Klobuchar coefficients in the navigation headers: ionosphere not "
                "corrected, "
                "its variance is added instead\n";
+    // With RTKLIB weights the iono variance is already inside each sigma_m.
+    if (opt.weights == WeightModel::Rtklib) cfg.iono_sigma_m = 0.0;
     ut_solver *solver = nullptr;
     ut_status st = ut_solver_create(&cfg, map, &solver);
     if (st != UT_OK) {
@@ -591,7 +597,8 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
                         u.constellation == UT_CONSTELLATION_GLONASS ? System::Glonass : System::Beidou);
                     iono *= (1575.42e6 / f) * (1575.42e6 / f);
                 }
-                const double var_iono = (0.5 * iono) * (0.5 * iono);
+                // RTKLIB: (0.5 * Klobuchar)^2 when corrected, ERR_ION^2 = (5 m)^2 when not.
+                const double var_iono = klob.valid ? (0.5 * iono) * (0.5 * iono) : 25.0;
                 const double var_tropo = (0.3 / (sin_el + 0.1)) * (0.3 / (sin_el + 0.1));
                 u.sigma_m = std::sqrt(var_code + accuracy_var[i] + 0.09 + var_iono + var_tropo);
             }

@@ -31,7 +31,8 @@ struct Options {
     WeightModel weights = WeightModel::Sdk;
     std::string systems = "GRECJ";  // RINEX letters of the systems to use
     ut::gnss::ObsCodePriority priority = ut::gnss::ObsCodePriority::defaults();
-    bool progress = true;  // a progress bar when stderr is a terminal
+    bool use_klobuchar = true;  // false: ignore the navigation headers' coefficients
+    bool progress = true;       // a progress bar when stderr is a terminal
     bool quiet = false;
 };
 

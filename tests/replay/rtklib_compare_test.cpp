@@ -1,0 +1,202 @@
+// utrench-replay's standard mode against RTKLIB's rnx2rtkp single point positioning on
+// the same files with matching settings: L1 code, broadcast orbits, Klobuchar (or none),
+// Saastamoinen, the same elevation mask and systems, RTKLIB's default variance model
+// (replay --weights rtklib) and RAIM off, so that both solve the same equations.
+// Epochs are compared where both produced a solution.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <iostream>
+
+#include "replay_test_util.hpp"
+
+using namespace ut_test;
+
+namespace {
+
+constexpr double kMaxMedian3dM = 0.5;
+
+struct Comparison {
+    std::size_t rtklib_epochs = 0, replay_epochs = 0, common = 0;
+    double median_3d_m = NAN, p95_3d_m = NAN, max_3d_m = NAN;
+};
+
+int navsys_bits(const std::string &systems) {
+    int bits = 0;
+    for (char c : systems) {
+        if (c == 'G') bits |= 1;
+        if (c == 'R') bits |= 4;
+        if (c == 'E') bits |= 8;
+        if (c == 'J') bits |= 16;
+        if (c == 'C') bits |= 32;
+    }
+    return bits;
+}
+
+// Runs both tools; fails the test (and returns false) when either cannot run.
+bool compare(const std::string &obs, const std::vector<std::string> &navs, const std::string &systems,
+             bool iono, double mask_deg, Comparison *c) {
+    const std::string dir = make_temp_dir("rtkcmp");
+    if (dir.empty()) {
+        ADD_FAILURE() << "cannot make a temp dir";
+        return false;
+    }
+    {
+        std::ofstream conf(dir + "/rnx2rtkp.conf");
+        conf << "pos1-posmode       =single\n"
+                "pos1-frequency     =l1\n"
+                "pos1-soltype       =forward\n"
+             << "pos1-elmask        =" << mask_deg << "\n"
+             << "pos1-snrmask_r     =off\n"
+                "pos1-dynamics      =off\n"
+                "pos1-tidecorr      =off\n"
+             << "pos1-ionoopt       =" << (iono ? "brdc" : "off") << "\n"
+             << "pos1-tropopt       =saas\n"
+                "pos1-sateph        =brdc\n"
+                "pos1-posopt5       =off\n"  // RAIM FDE off: the same satellites on both sides
+             << "pos1-navsys        =" << navsys_bits(systems) << "\n"
+             << "out-solformat      =xyz\n"
+                "out-outhead        =on\n"
+                "out-timesys        =gpst\n"
+                "out-timeform       =tow\n"
+                "out-timendec       =3\n";
+    }
+    std::string nav_args_rtk, nav_args_replay;
+    for (const auto &n : navs) {
+        nav_args_rtk += " '" + n + "'";
+        nav_args_replay += " --nav '" + n + "'";
+    }
+    const std::string rtk_cmd = std::string("'") + UT_RNX2RTKP + "' -k '" + dir + "/rnx2rtkp.conf' -o '" +
+                                dir + "/rtklib.pos' '" + obs + "'" + nav_args_rtk + " 2>/dev/null";
+    if (run_command(rtk_cmd) != 0) {
+        ADD_FAILURE() << "rnx2rtkp failed: " << rtk_cmd;
+        return false;
+    }
+    char mask[32];
+    std::snprintf(mask, sizeof mask, "%g", mask_deg);
+    const std::string replay_cmd = std::string("'") + UT_REPLAY_EXE + "' --obs '" + obs + "'" +
+                                   nav_args_replay +
+                                   " --mode standard --weights rtklib --quiet --no-progress --systems " +
+                                   systems + " --elevation-mask-deg " + mask + " -o '" + dir + "/replay'";
+    // RTKLIB has no Klobuchar switch per file: without it, give replay no coefficients either.
+    if (run_command(replay_cmd + (iono ? "" : " --no-klobuchar")) != 0) {
+        ADD_FAILURE() << "utrench-replay failed: " << replay_cmd;
+        return false;
+    }
+    if (iono && read_text(dir + "/replay/summary.json").find("\"klobuchar\": false") != std::string::npos) {
+        // RTKLIB would use its built-in coefficients here, replay none: compare without.
+        std::cout << "no Klobuchar coefficients in the navigation files: comparing with the ionosphere off\n";
+        run_command("rm -rf '" + dir + "'");
+        return compare(obs, navs, systems, false, mask_deg, c);
+    }
+    std::map<long long, std::array<double, 3>> rtk;  // key: tow in ms
+    {
+        std::ifstream in(dir + "/rtklib.pos");
+        std::string line;
+        while (std::getline(in, line)) {
+            if (line.empty() || line[0] == '%') continue;
+            std::istringstream ss(line);
+            double week = 0, tow = 0, x = 0, y = 0, z = 0;
+            int q = 0;
+            if (!(ss >> week >> tow >> x >> y >> z >> q)) continue;
+            rtk[std::llround(tow * 1000.0)] = {x, y, z};
+        }
+    }
+    c->rtklib_epochs = rtk.size();
+    std::vector<double> d3;
+    for (const auto &r : read_csv(dir + "/replay/epochs.csv")) {
+        if (r.at("mode") != "standard" || r.at("status") != "ok") continue;
+        ++c->replay_epochs;
+        // RTKLIB tags its solution with the receiver time corrected by the estimated
+        // receiver clock (up to a millisecond here): match the nearest within 10 ms.
+        const long long key = std::llround(std::stod(r.at("tow_s")) * 1000.0);
+        auto it = rtk.lower_bound(key - 10);
+        if (it == rtk.end() || it->first > key + 10) continue;
+        double p[3];
+        geodetic_to_ecef_test(std::stod(r.at("lat_deg")), std::stod(r.at("lon_deg")),
+                              std::stod(r.at("height_m")), p);
+        d3.push_back(std::sqrt((p[0] - it->second[0]) * (p[0] - it->second[0]) +
+                               (p[1] - it->second[1]) * (p[1] - it->second[1]) +
+                               (p[2] - it->second[2]) * (p[2] - it->second[2])));
+    }
+    c->common = d3.size();
+    if (!d3.empty()) {
+        std::sort(d3.begin(), d3.end());
+        c->median_3d_m = d3[d3.size() / 2];
+        c->p95_3d_m = d3[static_cast<std::size_t>(0.95 * static_cast<double>(d3.size() - 1))];
+        c->max_3d_m = d3.back();
+    }
+    run_command("rm -rf '" + dir + "'");
+    return true;
+}
+
+void report(const char *name, const Comparison &c) {
+    std::cout << name << ": rnx2rtkp solved " << c.rtklib_epochs << " epochs, utrench-replay "
+              << c.replay_epochs << ", common " << c.common << "; 3D difference median " << c.median_3d_m
+              << " m, 95% " << c.p95_3d_m << " m, max " << c.max_3d_m << " m\n";
+    ::testing::Test::RecordProperty("rtklib_epochs", static_cast<int>(c.rtklib_epochs));
+    ::testing::Test::RecordProperty("replay_epochs", static_cast<int>(c.replay_epochs));
+    ::testing::Test::RecordProperty("common_epochs", static_cast<int>(c.common));
+    ::testing::Test::RecordProperty("median_3d_m", std::to_string(c.median_3d_m));
+}
+
+bool have_rtklib() {
+    return std::string(UT_RNX2RTKP).size() > 0 && file_exists(UT_RNX2RTKP);
+}
+
+}  // namespace
+
+TEST(RtklibCompare, BerlinRinex2NavGpsGlonassKlobuchar) {
+    if (!have_rtklib()) GTEST_SKIP() << "rnx2rtkp not found (Debian package rtklib): comparison skipped";
+    const std::string d = berlin_dir();
+    if (!file_exists(d + "Berlin_Potsdamer_Platz.obs"))
+        GTEST_SKIP() << "Berlin data not found under UT_DATA_DIR";
+    Comparison c;
+    ASSERT_TRUE(compare(d + "Berlin_Potsdamer_Platz.obs", {d + "brdc1580.16n", d + "brdc1580.16g"}, "GR",
+                        true, 10.0, &c));
+    report("Berlin .n+.g", c);
+    // RTKLIB's chi-square test rejects most epochs of this drive; it still solves some.
+    ASSERT_GE(c.common, 10u);
+    EXPECT_EQ(c.replay_epochs, 1375u);
+    EXPECT_LE(c.median_3d_m, kMaxMedian3dM);
+}
+
+TEST(RtklibCompare, BerlinRinex3MixedNavWithoutIonosphere) {
+    if (!have_rtklib()) GTEST_SKIP() << "rnx2rtkp not found (Debian package rtklib): comparison skipped";
+    const std::string d = berlin_dir();
+    if (!file_exists(d + "BRDC00WRD_U_20161580000_01D_MN.rnx")) GTEST_SKIP() << "Berlin data not found";
+    Comparison c;
+    // The mixed file carries no IONOSPHERIC CORR lines, and RTKLIB would then fall back on
+    // built-in coefficients: compare with the ionosphere off on both sides.
+    ASSERT_TRUE(compare(d + "Berlin_Potsdamer_Platz.obs", {d + "BRDC00WRD_U_20161580000_01D_MN.rnx"}, "GR",
+                        false, 10.0, &c));
+    report("Berlin mixed RINEX 3 nav", c);
+    ASSERT_GE(c.common, 10u);
+    EXPECT_LE(c.median_3d_m, kMaxMedian3dM);
+}
+
+// Any other drive: UT_RTKLIB_OBS=file UT_RTKLIB_NAV="nav1;nav2" [UT_RTKLIB_SYSTEMS=GRECJ]
+// [UT_RTKLIB_IONO=brdc|off] [UT_RTKLIB_MASK_DEG=10].
+TEST(RtklibCompare, DriveFromEnvironment) {
+    if (!have_rtklib()) GTEST_SKIP() << "rnx2rtkp not found (Debian package rtklib): comparison skipped";
+    const char *obs = std::getenv("UT_RTKLIB_OBS");
+    const char *nav = std::getenv("UT_RTKLIB_NAV");
+    if (!obs || !nav || !*obs || !*nav)
+        GTEST_SKIP() << "set UT_RTKLIB_OBS and UT_RTKLIB_NAV to compare another drive";
+    std::vector<std::string> navs;
+    std::stringstream ss(nav);
+    std::string n;
+    while (std::getline(ss, n, ';'))
+        if (!n.empty()) navs.push_back(n);
+    const char *sys = std::getenv("UT_RTKLIB_SYSTEMS");
+    const char *iono = std::getenv("UT_RTKLIB_IONO");
+    const char *mask = std::getenv("UT_RTKLIB_MASK_DEG");
+    Comparison c;
+    ASSERT_TRUE(compare(obs, navs, sys && *sys ? sys : "GRECJ", !(iono && std::string(iono) == "off"),
+                        mask && *mask ? std::atof(mask) : 10.0, &c));
+    report(obs, c);
+    ASSERT_GE(c.common, 1u);
+    EXPECT_LE(c.median_3d_m, kMaxMedian3dM);
+}
