@@ -474,10 +474,17 @@ struct Reader {
         const int tags_idx = defn->GetFieldIndex("other_tags");
         const int id_idx = defn->GetFieldIndex("osm_id"), way_idx = defn->GetFieldIndex("osm_way_id");
         const int bld_idx = defn->GetFieldIndex("building");
+        long polygons_seen = 0, features_seen = 0;
         layer->ResetReading();
         for (;;) {
             std::unique_ptr<OGRFeature> f(layer->GetNextFeature());
             if (!f) break;
+            ++features_seen;
+            if (const OGRGeometry *g = f->GetGeometryRef()) {
+                const auto t = wkbFlatten(g->getGeometryType());
+                if (t == wkbPolygon || t == wkbMultiPolygon || t == wkbCurvePolygon || t == wkbMultiSurface)
+                    ++polygons_seen;
+            }
             RawBuilding b;
             b.id = feature_id(f.get(), id_idx, way_idx);
             const OsmTags tags(field_string(f.get(), tags_idx));
@@ -497,6 +504,9 @@ struct Reader {
             read_height(b, h, l, mh);
             add_building_geometry(std::move(b), f->GetGeometryRef());
         }
+        if (polygons_seen == 0)
+            throw Error(desc + " has no polygon geometries (" + std::to_string(features_seen) +
+                        " features): not a buildings layer");
     }
 
     void read_roads(const std::string &path, const std::string &layer_name, const OGRSpatialReference *&srs) {
@@ -954,6 +964,7 @@ LayerData read_layers(const LayerOptions &opt) {
         if (added == 0)
             rd.warn(f.is_part ? "building part: no area (skipped)" : "building: no area (skipped)");
     }
+    if (out.buildings.empty()) throw Error("no usable building footprints in the input");
     return out;
 }
 

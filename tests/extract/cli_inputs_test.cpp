@@ -15,18 +15,35 @@ class ExtractCli : public ::testing::Test {
     TempDir dir;
     std::string roads, buildings, out, good_bytes;
 
+    // One good map for the whole suite: each test starts from a copy of it.
+    static std::string &good_map() {
+        static std::string bytes;
+        return bytes;
+    }
+
+    static void SetUpTestSuite() {
+        TempDir d;
+        write_roads(d.file("roads.gpkg"), {SceneRoad{{{0, 0}, {100, 0}}}});
+        write_buildings(d.file("buildings.gpkg"),
+                        {box(-20, 8, 120, 30, "21"), box(-20, -40, 120, -11, "15")});
+        std::string log;
+        if (run_cli("--roads '" + d.file("roads.gpkg") + "' --buildings '" + d.file("buildings.gpkg") +
+                        "' -o '" + d.file("map.gpkg") + "'",
+                    &log) == 0)
+            good_map() = file_bytes(d.file("map.gpkg"));
+        else
+            std::fprintf(stderr, "good run failed: %s\n", log.c_str());
+    }
+
     void SetUp() override {
         roads = dir.file("roads.gpkg");
         buildings = dir.file("buildings.gpkg");
         out = dir.file("map.gpkg");
         write_roads(roads, {SceneRoad{{{0, 0}, {100, 0}}}});
         write_buildings(buildings, {box(-20, 8, 120, 30, "21"), box(-20, -40, 120, -11, "15")});
-        std::string log;
-        ASSERT_EQ(run_cli("--roads '" + roads + "' --buildings '" + buildings + "' -o '" + out + "'", &log),
-                  0)
-            << log;
-        good_bytes = file_bytes(out);
-        ASSERT_FALSE(good_bytes.empty());
+        good_bytes = good_map();
+        ASSERT_FALSE(good_bytes.empty()) << "the suite's good run failed";
+        std::ofstream(out, std::ios::binary) << good_bytes;
     }
 
     // A fatal run: non-zero exit, the message names the problem, the good map is
@@ -84,6 +101,16 @@ TEST_F(ExtractCli, NotAVectorFile) {
 
 TEST_F(ExtractCli, RoadLayerWithoutLines) {
     expect_fatal("--roads '" + buildings + "' --buildings '" + buildings + "'", "no line geometries");
+}
+
+TEST_F(ExtractCli, BuildingLayerWithoutPolygons) {
+    expect_fatal("--roads '" + roads + "' --buildings '" + roads + "'", "no polygon geometries");
+}
+
+TEST_F(ExtractCli, NoUsableBuilding) {
+    const std::string tiny = dir.file("tiny.gpkg");
+    write_buildings(tiny, {SceneBuilding{{{30, 20}, {40, 20}, {30, 20}}, "5", ""}});  // zero area
+    expect_fatal("--roads '" + roads + "' --buildings '" + tiny + "'", "no usable building footprints");
 }
 
 TEST_F(ExtractCli, NoRoadOfTheWantedClasses) {
