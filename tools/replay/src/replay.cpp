@@ -513,6 +513,13 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
             ut_satellite_obs &u = e.sats[e.num_satellites++];
             u.constellation = c;
             u.prn = so.sat.prn;
+            if (c == UT_CONSTELLATION_QZSS) {
+                // QZSS system time is kept aligned to GPST and its L1 C/A shares the GPS
+                // receiver clock (RTKLIB does the same), so it is no constellation of its
+                // own for the solver: QZSS PRN 193 + (n - 1) as a GPS satellite.
+                u.constellation = UT_CONSTELLATION_GPS;
+                u.prn = 192 + so.sat.prn;
+            }
             // ut.h: position at transmission in the ECEF frame of that instant; the solver
             // applies the Earth rotation during the flight itself.
             for (int k = 0; k < 3; ++k) u.sat_ecef_m[k] = s.pos_ecef_m(k);
