@@ -172,8 +172,8 @@ typedef struct ut_map ut_map;
  *
  * Checks, in this order, each with its own status:
  *   UT_ERR_NULL_ARGUMENT       path or map is NULL.
- *   UT_ERR_MAP_NOT_FOUND       the file does not exist or cannot be opened for reading
- *                              (a directory, no permission).
+ *   UT_ERR_MAP_NOT_FOUND       the file does not exist or cannot be read (a directory, no
+ *                              permission, an I/O error, locked by a writer for over 2 s).
  *   UT_ERR_MAP_NOT_GEOPACKAGE  not an SQLite file, or an SQLite file that is not a
  *                              GeoPackage (neither a GeoPackage application_id nor a
  *                              gpkg_contents table).

@@ -57,6 +57,10 @@ ut_status status_from_sqlite(int rc) {
         case SQLITE_NOTADB:
             return UT_ERR_MAP_NOT_GEOPACKAGE;
         case SQLITE_CANTOPEN:
+        case SQLITE_PERM:
+        case SQLITE_IOERR:
+        case SQLITE_BUSY:  // still locked by a writer after the busy timeout
+        case SQLITE_LOCKED:
             return UT_ERR_MAP_NOT_FOUND;
         case SQLITE_NOMEM:
             return UT_ERR_OUT_OF_MEMORY;
@@ -245,6 +249,8 @@ ut_status read_map_file(const char *path, MapData *data) {
     // Read-only never creates a missing file; NOMUTEX because the handle stays on this thread.
     const int open_rc = sqlite3_open_v2(path, db.out(), SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
     if (open_rc != SQLITE_OK) return open_rc == SQLITE_NOMEM ? UT_ERR_OUT_OF_MEMORY : UT_ERR_MAP_NOT_FOUND;
+    // A writer holding a lock briefly is waited for (utrench-extract itself renames a finished file).
+    sqlite3_busy_timeout(db.get(), 2000);
     ut_status s = check_geopackage(db.get());
     if (s != UT_OK) return s;
     if ((s = check_version(db.get(), data)) != UT_OK) return s;

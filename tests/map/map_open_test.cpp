@@ -79,6 +79,18 @@ TEST_F(MapOpen, DirectoryIsNotFound) {
     EXPECT_EQ(open_path(dir_.file("")), UT_ERR_MAP_NOT_FOUND);
 }
 
+TEST_F(MapOpen, MapLockedByAWriterIsNotFound) {
+    const std::string path = dir_.file("map.gpkg");
+    ASSERT_EQ(ut_test::write_test_map(path, one_arc(), {}), "");
+    sqlite3 *writer = nullptr;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &writer), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(writer, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+    EXPECT_EQ(open_path(path), UT_ERR_MAP_NOT_FOUND);  // after the 2 s busy timeout
+    sqlite3_exec(writer, "ROLLBACK", nullptr, nullptr, nullptr);
+    sqlite3_close(writer);
+    EXPECT_EQ(open_path(path), UT_OK);
+}
+
 TEST_F(MapOpen, TextFileIsNotGeoPackage) {
     const std::string path = dir_.file("notes.gpkg");
     std::ofstream(path) << "This is not a database, just a few lines of text that are long enough\n"
