@@ -26,6 +26,9 @@ using BSegment = bg::model::segment<BPoint>;
 using EdgeValue = std::pair<BSegment, std::uint32_t>;  // facade edge, building index
 using BoxValue = std::pair<BBox, std::uint32_t>;
 
+// Walls closer than this along a cast are the same wall (coordinate noise of shared edges).
+constexpr double kCoincidentM = 0.05;
+
 double median_of(std::vector<double> v) {
     if (v.empty()) return 0.0;
     const size_t mid = v.size() / 2;
@@ -101,14 +104,14 @@ struct Index {
 
     // Distance to the first facade along p + t*d, t in (0, max]; -1 if none.
     double cast(const XY &p, const XY &d, double max_m, std::uint32_t &hit_building,
-                std::vector<EdgeValue> &scratch) const {
+                std::vector<EdgeValue> &scratch, std::vector<std::pair<double, std::uint32_t>> &hits) const {
         const XY end{p.x_m + d.x_m * max_m, p.y_m + d.y_m * max_m};
         const BSegment ray(BPoint(p.x_m, p.y_m), BPoint(end.x_m, end.y_m));
         BBox box(BPoint(std::min(p.x_m, end.x_m), std::min(p.y_m, end.y_m)),
                  BPoint(std::max(p.x_m, end.x_m), std::max(p.y_m, end.y_m)));
         scratch.clear();
+        hits.clear();
         edges.query(bgi::intersects(box), std::back_inserter(scratch));
-        double best = -1.0;
         for (const EdgeValue &v : scratch) {
             const double ax = bg::get<0, 0>(v.first), ay = bg::get<0, 1>(v.first);
             const double ex = bg::get<1, 0>(v.first) - ax, ey = bg::get<1, 1>(v.first) - ay;
@@ -118,9 +121,21 @@ struct Index {
             const double t = (wx * ey - wy * ex) / denom;
             const double u = (wx * d.y_m - wy * d.x_m) / denom;
             if (t <= 1e-6 || t > max_m || u < 0.0 || u > 1.0) continue;
-            if (best < 0.0 || t < best || (t == best && v.second < hit_building)) {
-                best = t;
-                hit_building = v.second;
+            hits.emplace_back(t, v.second);
+        }
+        if (hits.empty()) return -1.0;
+        double best = hits[0].first;
+        for (const auto &h : hits) best = std::min(best, h.first);
+        // Facades that coincide (an outline and a part on the same wall line, party walls)
+        // count as one wall as tall as the tallest of them; index order breaks exact ties.
+        bool first = true;
+        for (const auto &h : hits) {
+            if (h.first > best + kCoincidentM) continue;
+            const double hh = buildings[h.second].height_m;
+            if (first || hh > buildings[hit_building].height_m ||
+                (hh == buildings[hit_building].height_m && h.second < hit_building)) {
+                hit_building = h.second;
+                first = false;
             }
         }
         return best;
@@ -221,6 +236,7 @@ std::vector<ArcProfile> cast_one(const Arc &arc, const Index &index, const CastO
     std::vector<Station> st(static_cast<size_t>(n));
     std::vector<EdgeValue> edge_scratch;
     std::vector<BoxValue> box_scratch;
+    std::vector<std::pair<double, std::uint32_t>> hit_scratch;
     for (int k = 0; k < n; ++k) {
         Station &s = st[static_cast<size_t>(k)];
         s.s_m = (k + 0.5) * arc.length_m / n;
@@ -236,7 +252,8 @@ std::vector<ArcProfile> cast_one(const Arc &arc, const Index &index, const CastO
         for (int side = 0; side < 2; ++side) {
             std::uint32_t b = 0;
             ++stats.casts;
-            const double dist = index.cast(p, normals[side], opt.max_distance_m, b, edge_scratch);
+            const double dist =
+                index.cast(p, normals[side], opt.max_distance_m, b, edge_scratch, hit_scratch);
             if (dist < 0.0) continue;
             ++stats.hits;
             s.hit[side] = true;

@@ -63,18 +63,22 @@ double brute_cast(const std::vector<BruteBuilding> &bs, double x, double y, doub
     OGREnvelope re;
     ray.getEnvelope(&re);
     OGRPoint origin(x, y);
-    double best = -1;
+    std::vector<std::pair<double, double>> hits;  // distance, height
     for (const BruteBuilding &b : bs) {
         if (!b.env.Intersects(re)) continue;
         std::unique_ptr<OGRGeometry> boundary(b.poly->Boundary());
         std::unique_ptr<OGRGeometry> hit(ray.Intersection(boundary.get()));
         if (!hit || hit->IsEmpty()) continue;
         const double d = origin.Distance(hit.get());
-        if (d > 1e-6 && (best < 0 || d < best)) {
-            best = d;
-            height_m = b.height_m;
-        }
+        if (d > 1e-6) hits.emplace_back(d, b.height_m);
     }
+    if (hits.empty()) return -1;
+    double best = hits[0].first;
+    for (const auto &h : hits) best = std::min(best, h.first);
+    // Walls within 5 cm along the ray are one wall, as tall as the tallest of them.
+    height_m = 0;
+    for (const auto &h : hits)
+        if (h.first <= best + 0.05) height_m = std::max(height_m, h.second);
     return best;
 }
 

@@ -305,3 +305,14 @@ TEST(ExtractScene, SameOutputForOneAndTwoThreads) {
     ASSERT_EQ(a.size(), b.size());
     for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].all_fields, b[i].all_fields) << "arc " << i;
 }
+
+TEST(ExtractScene, CoincidentWallsCountAsOneWallAsTallAsTheTallest) {
+    // An outline 10 m high and a 30 m tower standing on the same street wall (y = 8).
+    Scene s = straight_street();
+    s.buildings[0] = box(-20, 8, 120, 30, "10");
+    s.buildings.push_back(box(-20, 8, 120, 20, "30"));
+    const auto rows = extract(s);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_NEAR(rows[0].w_left_m, 8.0, kTolWidthM);
+    EXPECT_NEAR(rows[0].h_left_m, 30.0, kTolHeightM);
+}
