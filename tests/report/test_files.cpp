@@ -1,5 +1,7 @@
 #include "test_files.hpp"
 
+#include "plot_common.hpp"
+
 #include <atomic>
 #include <filesystem>
 #include <mutex>
@@ -25,6 +27,7 @@ class TempDirCleanup : public ::testing::Environment {
         dirs_.push_back(dir);
     }
     void TearDown() override {
+        ut_report::release_font_caches();  // after the last drawing; LeakSanitizer flags the caches otherwise
         if (::testing::UnitTest::GetInstance()->failed_test_count() > 0) return;  // keep evidence
         for (const std::string &d : dirs_) {
             std::error_code ec;

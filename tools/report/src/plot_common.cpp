@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include <cairo-svg.h>
+#include <fontconfig/fontconfig.h>
 
 #include "table_io.hpp"
 
@@ -149,6 +150,11 @@ void write_png_and_svg(const std::string &png_path, const std::string &svg_path,
         }
         commit_temp_file(temp, svg_path);
     }
+}
+
+void release_font_caches() {
+    cairo_debug_reset_static_data();
+    FcFini();
 }
 
 std::string tick_label(double value) {

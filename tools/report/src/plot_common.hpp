@@ -42,6 +42,10 @@ void draw_text_vertical(cairo_t *cr, const std::string &text, double x, double y
 void write_png_and_svg(const std::string &png_path, const std::string &svg_path, int width_px, int height_px,
                        const std::function<void(cairo_t *)> &draw);
 
+// Frees Cairo's and Fontconfig's process-wide font caches. Call once at the end of a
+// program, after every Cairo object is destroyed; no drawing is possible afterwards.
+void release_font_caches();
+
 // "12.5" for 12.5, "60" for 60.0: tick labels without trailing zeros.
 std::string tick_label(double value);
 

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <string>
 
+#include "plot_common.hpp"
 #include "report.hpp"
 
 namespace {
@@ -79,7 +80,9 @@ int run(int argc, char **argv) {
 
 int main(int argc, char **argv) {
     try {
-        return run(argc, argv);
+        const int rc = run(argc, argv);
+        ut_report::release_font_caches();
+        return rc;
     } catch (const Fatal &f) {
         std::cerr << "utrench-report: " << f.message << "\n" << kUsage;
         return 2;

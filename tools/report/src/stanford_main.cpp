@@ -8,6 +8,7 @@
 #include <string>
 #include <sys/stat.h>
 
+#include "plot_common.hpp"
 #include "replay_data.hpp"
 #include "stanford.hpp"
 #include "table_io.hpp"
@@ -179,7 +180,9 @@ int run(int argc, char **argv) {
 
 int main(int argc, char **argv) {
     try {
-        return run(argc, argv);
+        const int rc = run(argc, argv);
+        ut_report::release_font_caches();
+        return rc;
     } catch (const Fatal &f) {
         std::cerr << "utrench-stanford: " << f.message << "\n" << kUsage;
         return 2;
