@@ -437,13 +437,14 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, ModeOutput *out) {
             in.var = s.var;
         }
         ut::solve::MixtureResult mix;
-        // The covariance is only needed where the iteration stops; computing it on the
-        // iterations that turn out to be the last costs one sandwich product each.
-        if (!ut::solve::mixture_closed_form(in, true, &mix)) return UT_ERR_SINGULAR_GEOMETRY;
-        x += mix.dx;
+        if (!ut::solve::mixture_closed_form(in, false, &mix)) return UT_ERR_SINGULAR_GEOMETRY;
         out->iterations = it + 1;
-        if (!x.allFinite()) return UT_ERR_NOT_CONVERGED;
-        if (mix.dx.head<3>().norm() < c.convergence_m) {
+        if (!mix.dx.allFinite()) return UT_ERR_NOT_CONVERGED;
+        const bool converged = mix.dx.head<3>().norm() < c.convergence_m;
+        // The covariance only where the iteration stops, at the same linearisation.
+        if (converged && !ut::solve::mixture_closed_form(in, true, &mix)) return UT_ERR_SINGULAR_GEOMETRY;
+        x += mix.dx;
+        if (converged) {
             out->x = x;
             out->wls_cov = mix.wls_cov;
             out->total_cov = mix.cov;
@@ -654,7 +655,36 @@ Vec start_vector(const ut_epoch &e) {
     return x;
 }
 
-ut_facade facade_of(const ut_solver &s, const SatGeometry &g, const Vec3 &r, ut_path path) {
+// Geodetic coordinates of a point tens of metres from a known one, through the local
+// frame: millimetre-accurate at street scale and far cheaper than a full inversion.
+struct LocalFrame {
+    ut::Geodetic origin;
+    Vec3 origin_ecef;
+    Eigen::Matrix3d enu;
+    double meridian_radius_m, normal_radius_m;
+};
+
+LocalFrame local_frame(const Vec3 &r) {
+    LocalFrame f;
+    f.origin = ut::ecef_to_geodetic(r);
+    f.origin_ecef = r;
+    f.enu = ut::ecef_to_enu_rotation(f.origin.lat_rad, f.origin.lon_rad);
+    const double sl = std::sin(f.origin.lat_rad);
+    const double w = std::sqrt(1.0 - ut::kWgs84E2 * sl * sl);
+    f.normal_radius_m = ut::kWgs84A_m / w;
+    f.meridian_radius_m = ut::kWgs84A_m * (1.0 - ut::kWgs84E2) / (w * w * w);
+    return f;
+}
+
+ut::Geodetic nearby_geodetic(const LocalFrame &f, const Vec3 &p) {
+    const Vec3 d = f.enu * (p - f.origin_ecef);
+    const double h = f.origin.height_m;
+    return {f.origin.lat_rad + d.y() / (f.meridian_radius_m + h),
+            f.origin.lon_rad + d.x() / ((f.normal_radius_m + h) * std::cos(f.origin.lat_rad)),
+            h + d.z() + (d.x() * d.x() + d.y() * d.y()) / (2.0 * f.normal_radius_m)};
+}
+
+ut_facade facade_of(const ut_solver &s, const SatGeometry &g, const Vec3 &r, const LocalFrame &frame, ut_path path) {
     ut_facade f;
     f.valid = 0;
     f.lat_deg = f.lon_deg = f.height_m = f.azimuth_deg = kNaN;
@@ -668,7 +698,7 @@ ut_facade facade_of(const ut_solver &s, const SatGeometry &g, const Vec3 &r, ut_
     const double along_normal = st.left_normal.dot(dir);
     if (along_normal == 0.0) return f;
     const double t = (plane - st.left_normal.dot(r)) / along_normal;
-    const ut::Geodetic p = ut::ecef_to_geodetic(r + t * dir);
+    const ut::Geodetic p = nearby_geodetic(frame, r + t * dir);
     f.valid = 1;
     f.lat_deg = p.lat_rad * ut::kDegPerRad;
     f.lon_deg = p.lon_rad * ut::kDegPerRad;
@@ -678,17 +708,19 @@ ut_facade facade_of(const ut_solver &s, const SatGeometry &g, const Vec3 &r, ut_
     return f;
 }
 
-void report_satellites(ut_solver &s, const ut_epoch &e, const Vec3 &r, ut_result *res) {
-    const ut::Geodetic geo = ut::ecef_to_geodetic(r);
+// reuse_probabilistic: the probabilistic mode converged at r, so its last per-satellite
+// geometry and trench state are those of r (to within the convergence step).
+void report_satellites(ut_solver &s, const ut_epoch &e, const Vec3 &r, bool reuse_probabilistic, ut_result *res) {
+    const LocalFrame frame = local_frame(r);
     const double offset = s.has_street ? lateral_offset(s.street, r) : 0.0;
     for (int i = 0; i < s.num_sats; ++i) {
         ut_sat_result &sr = res->sats[i];
         const SatInput &si = s.sats[i];
         sr.constellation = e.sats[i].constellation;
         sr.prn = e.sats[i].prn;
-        const ut::AzEl ae = ut::azimuth_elevation(r, geo, si.sat_ecef);
-        sr.azimuth_deg = ut::wrap_360_deg(ae.azimuth_rad * ut::kDegPerRad);
-        sr.elevation_deg = ae.elevation_rad * ut::kDegPerRad;
+        const Vec3 u_enu = frame.enu * (si.sat_ecef - r).normalized();
+        sr.azimuth_deg = ut::wrap_360_deg(std::atan2(u_enu.x(), u_enu.y()) * ut::kDegPerRad);
+        sr.elevation_deg = std::asin(u_enu.z() > 1.0 ? 1.0 : u_enu.z()) * ut::kDegPerRad;
         sr.sigma_m = std::sqrt(si.noise_var);
         sr.classification.path = UT_PATH_LOS;
         sr.classification.extra_path_m = kNaN;
@@ -696,12 +728,17 @@ void report_satellites(ut_solver &s, const ut_epoch &e, const Vec3 &r, ut_result
         sr.classification.reflecting_side = 0;
         sr.prob_los = sr.prob_one_reflection = sr.prob_two_reflections = sr.prob_blocked = kNaN;
         sr.expected_extra_path_m = sr.extra_path_sigma_m = kNaN;
-        sr.reflecting_facade = facade_of(s, s.geo[i], r, UT_PATH_LOS);
+        sr.reflecting_facade = facade_of(s, s.geo[i], r, frame, UT_PATH_LOS);
         if (!s.has_street) continue;
         SatGeometry g;
-        evaluate_geometry(s, i, r, &g);
         SatTrench t;
-        trench_probabilities(s, g, offset, &t);
+        if (reuse_probabilistic && si.usable) {
+            g = s.geo[i];
+            t = s.trench[i];
+        } else {
+            evaluate_geometry(s, i, r, &g);
+            trench_probabilities(s, g, offset, &t);
+        }
         sr.classification.path = t.det.path;
         sr.classification.extra_path_m = t.det.extra_path_m;
         sr.classification.el_los_deg = t.det.el_los_rad * ut::kDegPerRad;
@@ -717,7 +754,7 @@ void report_satellites(ut_solver &s, const ut_epoch &e, const Vec3 &r, ut_result
         for (int st = 0; st < kNumStates; ++st) m1 += t.prob[st] * means[st], m2 += t.prob[st] * (t.var[st] + sqr(means[st]));
         sr.expected_extra_path_m = m1;
         sr.extra_path_sigma_m = std::sqrt(std::fmax(m2 - m1 * m1, 0.0));
-        sr.reflecting_facade = facade_of(s, g, r, t.det.path);
+        sr.reflecting_facade = facade_of(s, g, r, frame, t.det.path);
     }
 }
 
@@ -854,7 +891,8 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
             break;
         }
     }
-    report_satellites(s, e, report, res);
+    const bool reuse = res->report_mode == UT_MODE_PROBABILISTIC && c.mixture == UT_MIXTURE_CLOSED_FORM;
+    report_satellites(s, e, report, reuse, res);
     return first_failure;
 }
 

@@ -1,0 +1,169 @@
+// Cost of each mode per epoch against one standard WLS solve of the same epoch, measured in
+// the same run: the "ratio_to_standard" counter of every benchmark is its time divided by
+// the standard benchmark's time at the same satellite count (the standard one runs first).
+// Enumeration at n = 8, 10, 12 uncertain satellites against the closed form.
+#include <benchmark/benchmark.h>
+
+#include <ctime>
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "solve/mixture.hpp"
+#include "solve/synthetic.hpp"
+#include "urbantrench/ut.h"
+
+namespace {
+
+// A sky of n satellites over a street, GPS + Galileo, noise added so the iterations do real work.
+void make_sky_epoch(int n, ut_epoch *e) {
+    ut_test::Scene sc;
+    sc.lateral_offset_m = 1.0;
+    std::vector<ut_test::SynthSat> sky;
+    std::mt19937_64 rng(static_cast<uint64_t>(n));
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    for (int i = 0; i < n; ++i) {
+        const double az = std::fmod(137.5 * i, 360.0), el = 10.0 + 75.0 * uni(rng);
+        sky.push_back({i % 2 ? UT_CONSTELLATION_GALILEO : UT_CONSTELLATION_GPS, i / 2 + 1, az, el});
+    }
+    ut_test::make_epoch(sc, sky, e);
+    std::normal_distribution<double> noise(0.0, 2.0);
+    for (int i = 0; i < n; ++i) e->sats[i].pseudorange_m += noise(rng);
+}
+
+std::map<int, double> g_standard_ns;  // per satellite count
+
+// Process CPU time: the machine is shared, so wall time would put others' load in the ratios.
+double cpu_ns() {
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return 1e9 * static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec);
+}
+
+double time_solve(benchmark::State &state, unsigned modes, ut_mixture_method method) {
+    const int n = static_cast<int>(state.range(0));
+    static ut_epoch e;
+    static ut_result r;
+    make_sky_epoch(n, &e);
+    ut_solver_config c = ut_solver_config_default();
+    c.modes = modes;
+    c.mixture = method;
+    ut_solver *s = nullptr;
+    if (ut_solver_create(&c, nullptr, &s) != UT_OK) {
+        state.SkipWithError("create failed");
+        return 0;
+    }
+    long count = 0;
+    const double t0 = cpu_ns();
+    for (auto _ : state) {
+        const ut_status st = ut_solve(s, &e, &r);
+        benchmark::DoNotOptimize(st);
+        benchmark::DoNotOptimize(r.solutions[0].ecef_m[0]);
+        ++count;
+    }
+    const double ns = (cpu_ns() - t0) / static_cast<double>(count ? count : 1);
+    for (int m = 0; m < UT_NUM_MODES; ++m)
+        if (modes & UT_MODE_BIT(m)) state.counters["gn_iterations"] = r.solutions[m].iterations;
+    ut_solver_destroy(s);
+    return ns;
+}
+
+void BM_Standard(benchmark::State &state) {
+    const double ns = time_solve(state, UT_MODE_BIT(UT_MODE_STANDARD), UT_MIXTURE_CLOSED_FORM);
+    g_standard_ns[static_cast<int>(state.range(0))] = ns;
+    state.counters["ratio_to_standard"] = 1.0;
+}
+
+void ratio(benchmark::State &state, unsigned modes, ut_mixture_method method) {
+    const double ns = time_solve(state, modes, method);
+    const auto it = g_standard_ns.find(static_cast<int>(state.range(0)));
+    state.counters["ratio_to_standard"] = it != g_standard_ns.end() && it->second > 0 ? ns / it->second : NAN;
+}
+
+void BM_LosOnly(benchmark::State &s) { ratio(s, UT_MODE_BIT(UT_MODE_LOS_ONLY), UT_MIXTURE_CLOSED_FORM); }
+void BM_Corrected(benchmark::State &s) { ratio(s, UT_MODE_BIT(UT_MODE_CORRECTED), UT_MIXTURE_CLOSED_FORM); }
+void BM_ProbabilisticUtpl(benchmark::State &s) { ratio(s, UT_MODE_BIT(UT_MODE_PROBABILISTIC), UT_MIXTURE_CLOSED_FORM); }
+void BM_AllModes(benchmark::State &s) { ratio(s, UT_MODES_ALL, UT_MIXTURE_CLOSED_FORM); }
+
+BENCHMARK(BM_Standard)->Arg(8)->Arg(16)->Arg(32);
+BENCHMARK(BM_LosOnly)->Arg(8)->Arg(16)->Arg(32);
+BENCHMARK(BM_Corrected)->Arg(8)->Arg(16)->Arg(32);
+BENCHMARK(BM_ProbabilisticUtpl)->Arg(8)->Arg(16)->Arg(32);
+BENCHMARK(BM_AllModes)->Arg(8)->Arg(16)->Arg(32);
+
+// The mixture alone: n satellites each with three possible states.
+namespace us = ut::solve;
+struct MixtureProblem {
+    us::Vec rows[us::kMaxSatellites];
+    double w[us::kMaxSatellites], noise[us::kMaxSatellites], y[us::kMaxSatellites];
+    double p[us::kMaxSatellites][us::kNumStates], mu[us::kMaxSatellites][us::kNumStates],
+        v[us::kMaxSatellites][us::kNumStates];
+    us::StateRow states[us::kMaxSatellites][us::kNumStates];
+};
+
+MixtureProblem &mixture_problem(int n) {
+    static MixtureProblem pr;
+    std::mt19937_64 rng(42);
+    std::uniform_real_distribution<double> uni(0.0, 1.0);
+    for (int i = 0; i < n; ++i) {
+        const double az = 2 * M_PI * uni(rng), el = (10 + 80 * uni(rng)) * M_PI / 180;
+        pr.rows[i] = us::Vec::Zero();
+        pr.rows[i] << -std::cos(el) * std::sin(az), -std::cos(el) * std::cos(az), -std::sin(el), 1, 0, 0, 0, 0;
+        pr.noise[i] = 4;
+        pr.w[i] = 0.25;
+        pr.y[i] = 10 * (uni(rng) - 0.5);
+        const double a = 0.2 + uni(rng), b = 0.2 + uni(rng), c = 0.2 + uni(rng);
+        pr.p[i][0] = a / (a + b + c), pr.p[i][1] = b / (a + b + c), pr.p[i][2] = c / (a + b + c), pr.p[i][3] = 0;
+        pr.mu[i][0] = 0, pr.mu[i][1] = 10 * uni(rng), pr.mu[i][2] = 20 * uni(rng), pr.mu[i][3] = 0;
+        for (int s = 0; s < us::kNumStates; ++s) {
+            pr.v[i][s] = 1;
+            pr.states[i][s] = {pr.rows[i], pr.w[i], pr.y[i] - pr.mu[i][s], pr.v[i][s], pr.p[i][s]};
+        }
+    }
+    return pr;
+}
+
+std::map<int, double> g_closed_ns;
+
+void BM_MixtureClosedForm(benchmark::State &state) {
+    const int n = static_cast<int>(state.range(0));
+    MixtureProblem &pr = mixture_problem(n);
+    us::SharedMixtureInput in;
+    in.num_sats = n, in.rows = pr.rows, in.weight = pr.w, in.noise_var = pr.noise, in.prefit = pr.y;
+    in.prob = pr.p, in.mean = pr.mu, in.var = pr.v;
+    us::MixtureResult out;
+    long count = 0;
+    const double t0 = cpu_ns();
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(us::mixture_closed_form(in, true, &out));
+        ++count;
+    }
+    g_closed_ns[n] = (cpu_ns() - t0) / static_cast<double>(count);
+}
+
+void BM_MixtureEnumeration(benchmark::State &state) {
+    const int n = static_cast<int>(state.range(0));
+    MixtureProblem &pr = mixture_problem(n);
+    us::EnumerationInput in;
+    in.num_sats = n, in.states = pr.states, in.noise_var = pr.noise;
+    in.prune_weight = 0.0;
+    in.max_hypotheses = 1ull << 40;
+    us::MixtureResult out;
+    long count = 0;
+    const double t0 = cpu_ns();
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(us::mixture_enumerate(in, &out));
+        ++count;
+    }
+    const double ns = (cpu_ns() - t0) / static_cast<double>(count);
+    state.counters["hypotheses"] = static_cast<double>(out.hypotheses);
+    const auto it = g_closed_ns.find(n);
+    state.counters["ratio_to_closed_form"] = it != g_closed_ns.end() ? ns / it->second : NAN;
+}
+
+BENCHMARK(BM_MixtureClosedForm)->Arg(8)->Arg(10)->Arg(12);
+BENCHMARK(BM_MixtureEnumeration)->Arg(8)->Arg(10)->Arg(12)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
