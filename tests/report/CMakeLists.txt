@@ -1,6 +1,6 @@
 # Tests of tools/report: Stanford regions and figures, the report's numbers, the confusion matrix.
 if(TARGET utrench_report)
-  ut_add_gtest(report_test SOURCES stanford_test.cpp report_test.cpp test_files.cpp LIBS utrench_report)
+  ut_add_gtest(report_test SOURCES stanford_test.cpp report_test.cpp cdf_test.cpp test_files.cpp LIBS utrench_report)
 
   # The CLIs must refuse bad input with a message and a non-zero exit, never crash.
   add_test(NAME report_cli_stanford_missing_input

@@ -19,7 +19,7 @@ const char *const kEpochsHeader =
     "arc_id,"
     "err_e_m,err_n_m,err_u_m,err_h_m,err_3d_m\n";
 
-// standard: six epochs, one without a solution. Horizontal / up / 3D errors are
+// standard: seven epochs, one without a solution, one solved without truth. Horizontal / up / 3D errors are
 // Pythagorean triples so a swapped column would show: (h, u, 3d) =
 // (1,0,1) (3,4,5) (5,12,13) (6,8,10) (8,15,17).
 // probabilistic: two epochs with UTPL, errors h = 2 and 50 (u = 0).
@@ -33,6 +33,7 @@ std::string tiny_epochs_csv() {
     s += "2300,1003.000,standard,ok,48.8,2.3,40,8,2.0,9,,,,7,6,0,8,6,10\n";
     s += "2300,1004.000,standard,UT_ERR_SOLVE_TOO_FEW_SATELLITES,,,,,,,,,,,,,,,\n";
     s += "2300,1005.000,standard,ok,48.8,2.3,40,8,39.0,9,,,,7,8,0,15,8,17\n";
+    s += "2300,1006.000,standard,ok,48.8,2.3,40,8,10.0,9,,,,7,,,,,\n";  // solved, no truth
     return s;
 }
 
@@ -89,9 +90,10 @@ TEST(Report, TinyReplayGivesTheHandComputedNumbers) {
     const std::string csv = ut_report_test::read_text(out + "/summary.csv");
     const auto std_row = summary_row(csv, "standard");
     ASSERT_FALSE(std_row.empty()) << csv;
-    EXPECT_EQ(field(std_row, "epochs"), 6);
-    EXPECT_EQ(field(std_row, "solved"), 5);
-    EXPECT_NEAR(field(std_row, "availability"), 5.0 / 6.0, 1e-6);
+    EXPECT_EQ(field(std_row, "epochs"), 7);
+    EXPECT_EQ(field(std_row, "solved"), 6);
+    EXPECT_EQ(field(std_row, "with_truth"), 5);
+    EXPECT_NEAR(field(std_row, "availability"), 6.0 / 7.0, 1e-6);
     // Sorted h = 1 3 5 6 8, rank p/100 * 4: 50% -> 5; 68% -> 5 + 0.72 * (6 - 5) = 5.72;
     // 95% -> 6 + 0.8 * (8 - 6) = 7.6; max 8.
     EXPECT_NEAR(field(std_row, "h50_m"), 5.0, kTolM);
@@ -109,6 +111,12 @@ TEST(Report, TinyReplayGivesTheHandComputedNumbers) {
     EXPECT_NEAR(field(std_row, "hpl_mi_rate"), 0.4, 1e-6);
     EXPECT_NEAR(field(std_row, "hpl_hmi_rate"), 0.0, 1e-6);
     EXPECT_NEAR(field(std_row, "hpl_available"), 0.8, 1e-6);
+    // HPL alone needs no truth: sorted 2 3 5 10 39 45, rank p/100 * 5: 50% -> 5 + 0.5 * 5 = 7.5;
+    // 95% -> 39 + 0.75 * 6 = 43.5; below 40 m: 5 of 6.
+    EXPECT_EQ(field(std_row, "hpl_pl_epochs"), 6);
+    EXPECT_NEAR(field(std_row, "hpl_pl50_m"), 7.5, kTolM);
+    EXPECT_NEAR(field(std_row, "hpl_pl95_m"), 43.5, kTolM);
+    EXPECT_NEAR(field(std_row, "hpl_pl_below_al"), 5.0 / 6.0, 1e-6);
     EXPECT_EQ(field(std_row, "utpl_h_epochs"), 0);  // standard mode carries no UTPL
     EXPECT_TRUE(std::isnan(field(std_row, "utpl_h_mi_rate")));
 
@@ -132,7 +140,7 @@ TEST(Report, TinyReplayGivesTheHandComputedNumbers) {
     EXPECT_FALSE(ut_report_test::file_exists(out + "/stanford_standard_utpl_h_h.png"));
     const std::string md = ut_report_test::read_text(out + "/report.md");
     EXPECT_NE(md.find(" 5.72 |"), std::string::npos) << md;
-    EXPECT_NE(md.find(" 83.3% |"), std::string::npos);
+    EXPECT_NE(md.find(" 85.7% |"), std::string::npos);
     EXPECT_NE(md.find("](stanford_standard_hpl_h.png)"), std::string::npos);
     EXPECT_NE(md.find("Map data (c) OpenStreetMap contributors, ODbL"), std::string::npos);
     EXPECT_EQ(md.find(replay + "/"), std::string::npos) << "images must be linked relatively";
@@ -158,10 +166,10 @@ TEST(Report, DisagreementWithTheReplaySummaryIsReported) {
     const std::string replay = ut_report_test::make_temp_dir("replay_cross");
     const std::string out = ut_report_test::make_temp_dir("out_cross");
     ut_report_test::write_text(replay + "/epochs.csv", tiny_epochs_csv());
-    // standard: availability 5/6 and hmax 8 agree; probabilistic hmax is 50, not 49.
+    // standard: availability 6/7 and hmax 8 agree; probabilistic hmax is 50, not 49.
     ut_report_test::write_text(replay + "/summary.csv",
                                "mode,epochs,solved,availability,hmax_m,e3dmax_m\n"
-                               "standard,6,5,0.8333,8.000,17.000\n"
+                               "standard,7,6,0.8571,8.000,17.000\n"
                                "probabilistic,2,2,1.0000,49.000,50.000\n");
     ut_report::ReportOptions opt;
     opt.replay_dir = replay;

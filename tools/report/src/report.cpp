@@ -165,6 +165,18 @@ ModeStats compute_mode_stats(const std::vector<EpochRecord> &epochs, const std::
         const PairSelection sel = select_pairs(epochs, mode, p.comp, p.pl);
         c.epochs = static_cast<long long>(sel.pairs.size());
         c.regions = count_regions(sel.pairs, p.al);
+        std::vector<double> pl_values;
+        long long below = 0;
+        for (const EpochRecord &e : epochs) {
+            const double v = pl_value_m(e, p.pl);
+            if (e.mode != mode || !e.solved() || !std::isfinite(v)) continue;
+            pl_values.push_back(v);
+            if (v < p.al) ++below;
+        }
+        c.pl_epochs = static_cast<long long>(pl_values.size());
+        c.pl50_m = percentile(pl_values, 50);
+        c.pl95_m = percentile(pl_values, 95);
+        c.pl_below_al = share_or_nan(below, c.pl_epochs);
         s.checks.push_back(c);
     }
     return s;
@@ -452,7 +464,8 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
                "e3dmax_m";
         for (const PlKind k : kPls) {
             const std::string p = pl_word(k);
-            csv << "," << p << "_epochs," << p << "_available," << p << "_mi_rate," << p << "_hmi_rate";
+            csv << "," << p << "_epochs," << p << "_available," << p << "_mi_rate," << p << "_hmi_rate," << p
+                << "_pl_epochs," << p << "_pl50_m," << p << "_pl95_m," << p << "_pl_below_al";
         }
         csv << "\n";
         for (const ModeStats &s : stats) {
@@ -463,7 +476,9 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
             for (const PlKind k : kPls) {
                 const PlCheck *c = s.check(k);
                 csv << ',' << c->epochs << ',' << csv_number(c->available_rate(), 6) << ','
-                    << csv_number(c->mi_rate(), 6) << ',' << csv_number(c->hmi_rate(), 6);
+                    << csv_number(c->mi_rate(), 6) << ',' << csv_number(c->hmi_rate(), 6) << ','
+                    << c->pl_epochs << ',' << csv_number(c->pl50_m, 3) << ',' << csv_number(c->pl95_m, 3)
+                    << ',' << csv_number(c->pl_below_al, 6);
             }
             csv << "\n";
         }
@@ -495,7 +510,10 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
                     js << ", " << json_string(region_key(static_cast<Region>(r))) << ": "
                        << c.regions.count[static_cast<std::size_t>(r)];
                 js << ", \"mi_rate\": " << json_number(c.mi_rate(), 9)
-                   << ", \"hmi_rate\": " << json_number(c.hmi_rate(), 9) << "}";
+                   << ", \"hmi_rate\": " << json_number(c.hmi_rate(), 9) << ", \"pl_epochs\": " << c.pl_epochs
+                   << ", \"pl50_m\": " << json_number(c.pl50_m, 3)
+                   << ", \"pl95_m\": " << json_number(c.pl95_m, 3)
+                   << ", \"pl_below_al\": " << json_number(c.pl_below_al, 6) << "}";
             }
             js << "}}" << (i + 1 < stats.size() ? "," : "") << "\n";
         }
@@ -552,6 +570,25 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
         md << "3D error CDF: [cdf_3d.png](cdf_3d.png) ([SVG](cdf_3d.svg)); vector version of the horizontal "
               "plot: "
               "[cdf_h.svg](cdf_h.svg).\n";
+    }
+
+    md << "\n## Protection levels\n\n";
+    md << "Size of each protection level over the solved epochs that have it (no truth needed), and the "
+          "share "
+          "below the alert limit (integrity availability).\n\n";
+    {
+        std::vector<std::vector<std::string>> rows;
+        for (const ModeStats &s : stats)
+            for (const PlCheck &c : s.checks)
+                if (c.pl_epochs > 0)
+                    rows.push_back({s.mode, pl_title(c.pl), tick_label(c.alert_limit_m),
+                                    std::to_string(c.pl_epochs), metres(c.pl50_m), metres(c.pl95_m),
+                                    pct(c.pl_below_al)});
+        if (rows.empty())
+            md << "No epoch carries a protection level.\n";
+        else
+            md << markdown_table({"mode", "PL", "AL m", "epochs", "PL 50", "PL 95", "PL < AL"}, rows,
+                                 {false, false, true, true, true, true, true});
     }
 
     md << "\n## Integrity\n\n";

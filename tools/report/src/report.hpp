@@ -35,10 +35,15 @@ struct PlCheck {
     long long epochs = 0;  // solved epochs with both values
     RegionCounts regions;
     // Shares of `epochs`; NaN when epochs == 0.
-    double mi_rate()
-        const;  // bound failed (PE >= PL below AL, or PE > PL at/above AL): MI + HMI + unavailable MI
+    // Bound failed (PE >= PL below AL, or PE > PL at/above AL): MI + HMI + unavailable MI.
+    double mi_rate() const;
     double hmi_rate() const;        // HMI only
     double available_rate() const;  // PL < AL
+    // The PL alone, over every solved epoch that has it (no truth needed): a replay of
+    // real data without a reference still shows how large the bounds are.
+    long long pl_epochs = 0;
+    double pl50_m = 0.0, pl95_m = 0.0;
+    double pl_below_al = 0.0;  // share of pl_epochs with PL < AL; NaN when pl_epochs == 0
 };
 
 struct ModeStats {
