@@ -76,6 +76,7 @@ struct Scene {
     std::unique_ptr<BareSegments> bare;
     ut_map *map = nullptr;
     std::vector<Query> queries;
+    double brute_s_per_query = 0;  // measured once, on first use
 
     explicit Scene(int num_arcs) {
         const double half_extent_m = 1500.0 * std::sqrt(num_arcs / 300.0);
@@ -108,7 +109,7 @@ double thread_cpu_s() {
 }
 
 double brute_seconds_per_query(const Scene &s) {
-    const size_t n = std::max<size_t>(256, 20000000 / s.bare->ax.size());
+    const size_t n = std::max<size_t>(256, 10000000 / s.bare->ax.size());
     long sink = 0;
     const double t0 = thread_cpu_s();
     for (size_t i = 0; i < n; ++i) sink += s.bare->nearest(s.queries[i % s.queries.size()]);
@@ -146,7 +147,8 @@ void run(benchmark::State &state, Kind kind) {
     state.SetItemsProcessed(static_cast<int64_t>(i));
     state.counters["segments"] = static_cast<double>(s.bare->ax.size());
     state.counters["found_share"] = static_cast<double>(found) / static_cast<double>(i);
-    state.counters["speedup_vs_brute"] = brute_seconds_per_query(s) / sdk_s;
+    if (s.brute_s_per_query == 0) s.brute_s_per_query = brute_seconds_per_query(s);
+    state.counters["speedup_vs_brute"] = s.brute_s_per_query / sdk_s;
 }
 
 void BM_BruteForceNearest(benchmark::State &state) {

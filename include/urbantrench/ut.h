@@ -228,8 +228,9 @@ typedef struct ut_match {
     int64_t arc_id;            /* the arc's id in the map */
     int64_t source_id;         /* the source feature id (e.g. the OSM way id), 0 if unknown */
     ut_trench trench;          /* the arc's trench, left/right relative to the digitised direction */
-    double street_azimuth_deg; /* bearing of the matched segment at the matched point, digitised
-                                  direction, [0, 360) */
+    double street_azimuth_deg; /* bearing of the matched segment, digitised direction, [0, 360),
+                                  in the local frame at the query point (as satellite azimuths
+                                  and the heading are) */
     double along_track_m;      /* distance from the arc's first vertex to the matched point, along it,
                                   [0, arc_length_m] */
     double arc_length_m;       /* the arc's whole length: the sum of its segment chords (the map's

@@ -225,7 +225,11 @@ class TopArcs {
     size_t size_ = 0;
 };
 
-void finish(const MapData &d, bool has_heading, double heading_deg, ut_match *m) {
+// The street azimuth is taken in the tangent plane at the query point, where the receiver
+// and its satellites' azimuths are (and where the heading is given), not at the matched
+// point: the two differ by the meridian convergence, about 1e-3 deg over 50 m at 60 deg N.
+void finish(const MapData &d, const Eigen::Matrix3d &query_enu, bool has_heading, double heading_deg,
+            ut_match *m) {
     const Arc &arc = d.arcs[static_cast<size_t>(m->source_id)];
     const uint32_t v = static_cast<uint32_t>(m->arc_length_m);
     const double t = m->along_track_m;
@@ -237,8 +241,7 @@ void finish(const MapData &d, bool has_heading, double heading_deg, ut_match *m)
     const Eigen::Vector3d a(p0[0], p0[1], p0[2]);
     const Eigen::Vector3d b(p0[3], p0[4], p0[5]);
     const Geodetic matched = ecef_to_geodetic(a + t * (b - a));
-    const Eigen::Matrix3d r = ecef_to_enu_rotation(matched.lat_rad, matched.lon_rad);
-    const Eigen::Vector3d dir = r * (b - a);
+    const Eigen::Vector3d dir = query_enu * (b - a);
     const double azimuth_deg = wrap_360_deg(std::atan2(dir.x(), dir.y()) * kDegPerRad);
 
     ut_match out{};
@@ -387,7 +390,8 @@ ut_status query_candidates(const MapData &d, double lat_deg, double lon_deg, dou
         *count = 0;
         return UT_ERR_MAP_NO_ARC_NEAR;
     }
-    for (size_t i = 0; i < top.size(); ++i) finish(d, has_heading, heading_deg, &matches[i]);
+    const Eigen::Matrix3d query_enu = ecef_to_enu_rotation(lat_rad, lon_rad);
+    for (size_t i = 0; i < top.size(); ++i) finish(d, query_enu, has_heading, heading_deg, &matches[i]);
     *count = top.size();
     return UT_OK;
 }

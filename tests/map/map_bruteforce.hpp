@@ -16,6 +16,7 @@ namespace ut_test {
 struct BruteArcResult {
     double distance_m = HUGE_VAL;  // closest point
     double score = HUGE_VAL;       // best over segments of distance + 20 |sin(heading - segment azimuth)|
+    double scored_distance_m = 0;  // distance of the best-scoring point
     double along_m = 0;            // along-track of the best-scoring point
     double lateral_m = 0;
     double azimuth_deg = 0;
@@ -62,6 +63,7 @@ class BruteForce {
                 res.on_edge = res.on_edge || std::fabs(dist - reach_m) < 1e-3;
                 if (dist <= reach_m && dist + penalty < res.score) {
                     res.score = dist + penalty;
+                    res.scored_distance_m = dist;
                     res.along_m = along_m + t * len;
                     const double cross = ab.x() * (-a.y()) - ab.y() * (-a.x());  // ab x (q - a)
                     res.lateral_m = cross > 0 ? dist : -dist;

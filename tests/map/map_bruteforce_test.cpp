@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <thread>
 
 #include <Eigen/Dense>
@@ -32,49 +33,65 @@ struct Query {
     double lat_deg, lon_deg, heading_deg;
 };
 
-std::vector<Query> random_queries(int n, uint64_t seed, bool with_heading) {
-    std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> pos(-kHalfExtentM - 100, kHalfExtentM + 100);
-    std::uniform_real_distribution<double> heading(0, 360);
-    std::vector<Query> q;
-    for (int i = 0; i < n; ++i) {
-        const double lat = kCentreLat + ut_test::north_deg(kCentreLat, pos(rng));
-        q.push_back({lat, kCentreLon + ut_test::east_deg(lat, pos(rng)), with_heading ? heading(rng) : NAN});
-    }
-    return q;
-}
+// A random map, opened by the SDK and known to the brute force.
+struct Scene {
+    ut_test::TempDir dir;
+    std::vector<TestArc> arcs;
+    ut_map *map = nullptr;
+    std::unique_ptr<BruteForce> brute;
+    double centre_lat_deg, centre_lon_deg, half_extent_m;
 
-class MapBruteForce : public ::testing::Test {
-  protected:
-    static void SetUpTestSuite() {
-        dir_ = new ut_test::TempDir;
-        arcs_ = new std::vector<TestArc>(
-            ut_test::random_arcs(kNumArcs, 20261214, kCentreLat, kCentreLon, kHalfExtentM));
-        const std::string path = dir_->file("random.gpkg");
-        ASSERT_EQ(ut_test::write_test_map(path, *arcs_), "");
-        ASSERT_EQ(ut_map_open(path.c_str(), &map_), UT_OK);
-        brute_ = new BruteForce(*arcs_);
+    Scene(int num_arcs, uint64_t seed, double lat_deg, double lon_deg, double half_m)
+        : centre_lat_deg(lat_deg), centre_lon_deg(lon_deg), half_extent_m(half_m) {
+        arcs = ut_test::random_arcs(num_arcs, seed, lat_deg, lon_deg, half_m);
+        const std::string path = dir.file("random.gpkg");
+        EXPECT_EQ(ut_test::write_test_map(path, arcs), "");
+        EXPECT_EQ(ut_map_open(path.c_str(), &map), UT_OK);
+        brute = std::make_unique<BruteForce>(arcs);
     }
-    static void TearDownTestSuite() {
-        ut_map_close(map_);
-        delete brute_;
-        delete arcs_;
-        delete dir_;
+    ~Scene() { ut_map_close(map); }
+
+    // Uniform over the map's square plus a margin.
+    std::vector<Query> uniform_queries(int n, uint64_t seed, bool with_heading) const {
+        std::mt19937_64 rng(seed);
+        std::uniform_real_distribution<double> pos(-half_extent_m - 100, half_extent_m + 100);
+        std::uniform_real_distribution<double> heading(0, 360);
+        std::vector<Query> q;
+        for (int i = 0; i < n; ++i) {
+            const double lat = centre_lat_deg + ut_test::north_deg(centre_lat_deg, pos(rng));
+            q.push_back(
+                {lat, centre_lon_deg + ut_test::east_deg(lat, pos(rng)), with_heading ? heading(rng) : NAN});
+        }
+        return q;
+    }
+
+    // Within 60 m of a random vertex: for sparse maps, where uniform points would miss.
+    std::vector<Query> queries_near_vertices(int n, uint64_t seed) const {
+        std::mt19937_64 rng(seed);
+        std::uniform_real_distribution<double> off(-60, 60), heading(0, 360);
+        std::uniform_int_distribution<size_t> pick(0, arcs.size() - 1);
+        std::vector<Query> q;
+        for (int i = 0; i < n; ++i) {
+            const TestArc &a = arcs[pick(rng)];
+            const auto &p = a.points[pick(rng) % a.points.size()];
+            const double lat = p.lat_deg + ut_test::north_deg(p.lat_deg, off(rng));
+            q.push_back({lat, p.lon_deg + ut_test::east_deg(lat, off(rng)), i % 2 ? heading(rng) : NAN});
+        }
+        return q;
     }
 
     // Checks one query; returns true when some arc was within reach.
-    static bool check(const Query &q) {
-        const std::vector<BruteArcResult> bf =
-            brute_->evaluate(q.lat_deg, q.lon_deg, q.heading_deg, kMaxDistanceM);
+    bool check(const Query &q, double reach_m = kMaxDistanceM) const {
+        const std::vector<BruteArcResult> bf = brute->evaluate(q.lat_deg, q.lon_deg, q.heading_deg, reach_m);
         size_t best = bf.size();
         for (size_t i = 0; i < bf.size(); ++i) {
-            if (bf[i].distance_m > kMaxDistanceM) continue;
+            if (bf[i].distance_m > reach_m) continue;
             if (best == bf.size() || bf[i].score < bf[best].score) best = i;
         }
         for (const auto &r : bf)
             if (r.on_edge) return false;
         ut_match m;
-        const ut_status s = ut_map_match(map_, q.lat_deg, q.lon_deg, q.heading_deg, kMaxDistanceM, &m);
+        const ut_status s = ut_map_match(map, q.lat_deg, q.lon_deg, q.heading_deg, reach_m, &m);
         if (best == bf.size()) {
             EXPECT_EQ(s, UT_ERR_MAP_NO_ARC_NEAR) << q.lat_deg << " " << q.lon_deg;
             return false;
@@ -82,23 +99,25 @@ class MapBruteForce : public ::testing::Test {
         EXPECT_EQ(s, UT_OK) << q.lat_deg << " " << q.lon_deg;
         if (s != UT_OK) return true;
         size_t got = bf.size();
-        for (size_t i = 0; i < arcs_->size(); ++i)
-            if ((*arcs_)[i].arc_id == m.arc_id) got = i;
+        for (size_t i = 0; i < arcs.size(); ++i)
+            if (arcs[i].arc_id == m.arc_id) got = i;
         EXPECT_LT(got, bf.size());
         if (got == bf.size()) return true;
         // The same arc, or a different one scoring within a millimetre of the best.
         EXPECT_NEAR(bf[got].score, bf[best].score, kTieM)
-            << "sdk arc " << m.arc_id << " brute arc " << (*arcs_)[best].arc_id;
+            << "sdk arc " << m.arc_id << " brute arc " << arcs[best].arc_id;
         EXPECT_NEAR(m.score, bf[got].score, kDistanceTolM);
-        EXPECT_NEAR(m.distance_m, std::isnan(q.heading_deg) ? bf[got].distance_m : m.distance_m,
-                    kDistanceTolM);
-        EXPECT_LE(m.distance_m, kMaxDistanceM);
+        EXPECT_NEAR(m.distance_m, bf[got].scored_distance_m, kDistanceTolM);
+        EXPECT_LE(m.distance_m, reach_m);
+        EXPECT_EQ(std::fabs(m.lateral_offset_m), m.distance_m);
         if (std::isnan(q.heading_deg)) {
             EXPECT_NEAR(m.distance_m, bf[best].distance_m, kDistanceTolM);
             EXPECT_TRUE(std::isnan(m.heading_difference_deg));
         } else {
             EXPECT_GE(m.heading_difference_deg, 0.0);
             EXPECT_LE(m.heading_difference_deg, 90.0);
+            EXPECT_NEAR(m.score,
+                        m.distance_m + 20.0 * std::sin(m.heading_difference_deg * ut_test::kPi / 180), 1e-6);
         }
         if (got == best) {
             EXPECT_NEAR(m.along_track_m, bf[got].along_m, kDistanceTolM);
@@ -111,19 +130,36 @@ class MapBruteForce : public ::testing::Test {
         }
         EXPECT_GE(m.along_track_m, 0.0);
         EXPECT_LE(m.along_track_m, m.arc_length_m + 1e-9);
+        EXPECT_GE(m.street_azimuth_deg, 0.0);
+        EXPECT_LT(m.street_azimuth_deg, 360.0);
         return true;
     }
-
-    static ut_test::TempDir *dir_;
-    static std::vector<TestArc> *arcs_;
-    static ut_map *map_;
-    static BruteForce *brute_;
 };
 
-ut_test::TempDir *MapBruteForce::dir_ = nullptr;
-std::vector<TestArc> *MapBruteForce::arcs_ = nullptr;
+class MapBruteForce : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        scene_ = new Scene(kNumArcs, 20261214, kCentreLat, kCentreLon, kHalfExtentM);
+        map_ = scene_->map;
+        arcs_ = &scene_->arcs;
+        brute_ = scene_->brute.get();
+    }
+    static void TearDownTestSuite() { delete scene_; }
+    static bool check(const Query &q) { return scene_->check(q); }
+    static std::vector<Query> random_queries(int n, uint64_t seed, bool with_heading) {
+        return scene_->uniform_queries(n, seed, with_heading);
+    }
+
+    static Scene *scene_;
+    static const std::vector<TestArc> *arcs_;
+    static ut_map *map_;
+    static const BruteForce *brute_;
+};
+
+Scene *MapBruteForce::scene_ = nullptr;
+const std::vector<TestArc> *MapBruteForce::arcs_ = nullptr;
 ut_map *MapBruteForce::map_ = nullptr;
-BruteForce *MapBruteForce::brute_ = nullptr;
+const BruteForce *MapBruteForce::brute_ = nullptr;
 
 TEST_F(MapBruteForce, NearestArcAgreesWithBruteForce) {
     int matched = 0;
@@ -203,6 +239,24 @@ TEST_F(MapBruteForce, TwoThreadsGetIdenticalAnswers) {
         ASSERT_EQ(b[i].status, reference[i].status) << i;
         ASSERT_EQ(std::memcmp(&a[i].match, &reference[i].match, sizeof(ut_match)), 0) << i;
         ASSERT_EQ(std::memcmp(&b[i].match, &reference[i].match, sizeof(ut_match)), 0) << i;
+    }
+}
+
+// Over a 40 km square the tiles' frames are far from the map's centre: still millimetres.
+TEST(MapBruteForceWide, CityOfFortyKilometres) {
+    const Scene scene(400, 77, 60.2, 24.9, 20000.0);
+    int matched = 0;
+    for (const Query &q : scene.queries_near_vertices(3000, 8)) matched += scene.check(q) ? 1 : 0;
+    EXPECT_GT(matched, 2000);
+}
+
+TEST(MapBruteForceWide, SouthernHemisphereAndHighLatitude) {
+    for (const auto &[lat, lon] :
+         {std::pair{-33.87, 151.21}, std::pair{69.65, 18.96}, std::pair{-0.01, -78.5}}) {
+        const Scene scene(150, 31, lat, lon, 1000.0);
+        int matched = 0;
+        for (const Query &q : scene.queries_near_vertices(1500, 9)) matched += scene.check(q) ? 1 : 0;
+        EXPECT_GT(matched, 1000) << lat;
     }
 }
 

@@ -15,11 +15,12 @@ using ut_test::north_deg;
 using ut_test::TestArc;
 
 constexpr double kTolM = 1e-3;  // 1 mm
-constexpr double kTolAzimuthDeg = 1e-6;
+constexpr double kTolAzimuthDeg = 1e-8;
 constexpr double kLat = 60.17, kLon = 24.94;
 
-double angle_to_zero_deg(double az) {
-    return std::min(az, 360.0 - az);
+// Bearing change between meridians east_m apart at lat_deg.
+double convergence_deg(double lat_deg, double east_m) {
+    return east_deg(lat_deg, east_m) * std::sin(lat_deg * ut_test::kPi / 180.0);
 }
 
 class MapFixture : public ::testing::Test {
@@ -70,7 +71,9 @@ TEST_F(MapFixture, PointThreeMetresEastOfNorthwardStreet) {
     EXPECT_EQ(m.source_id, 123456789);
     EXPECT_NEAR(m.lateral_offset_m, -3.0, kTolM);  // east of a northward street is its right
     EXPECT_NEAR(m.distance_m, 3.0, kTolM);
-    EXPECT_NEAR(angle_to_zero_deg(m.street_azimuth_deg), 0.0, kTolAzimuthDeg);
+    // The azimuth is seen from the query point: a meridian 3 m to the west converges toward
+    // it northward by the meridian convergence, delta_lon * sin(lat) = 4.69e-5 deg.
+    EXPECT_NEAR(m.street_azimuth_deg, convergence_deg(q_lat, 3.0), kTolAzimuthDeg);
     EXPECT_GE(m.street_azimuth_deg, 0.0);
     EXPECT_LT(m.street_azimuth_deg, 360.0);
     // 0.005 deg of latitude at 60.1725 N: M = 6,383,5xx m, so about 557.1 m.
@@ -98,7 +101,7 @@ TEST_F(MapFixture, PointThreeMetresEastOfSouthwardStreet) {
     ut_match m;
     ASSERT_EQ(ut_map_match(map_, q_lat, kLon + east_deg(q_lat, 3.0), NAN, 50.0, &m), UT_OK);
     EXPECT_NEAR(m.lateral_offset_m, 3.0, kTolM);  // east of a southward street is its left
-    EXPECT_NEAR(m.street_azimuth_deg, 180.0, kTolAzimuthDeg);
+    EXPECT_NEAR(m.street_azimuth_deg, 180.0 + convergence_deg(q_lat, 3.0), kTolAzimuthDeg);
     EXPECT_NEAR(m.along_track_m, meridian_arc_m(q_lat, kLat + 0.01), kTolM);
 }
 
