@@ -190,8 +190,10 @@ typedef struct ut_map ut_map;
  *   UT_ERR_MAP_EMPTY           the map holds no arcs.
  *   UT_ERR_OUT_OF_MEMORY       the arcs and their index do not fit in memory.
  *
- * Memory: about 24 bytes per vertex plus 56 bytes per (segment, 100 m grid cell) pair,
- * all allocated here; queries allocate nothing.
+ * Memory, all allocated here (queries allocate nothing): about 120 bytes per arc, 56 per
+ * vertex, 56 per (segment, 100 m grid cell it overlaps) pair and 4 per grid cell of the
+ * map's bounding box; a city of 10,000 arcs takes a few megabytes. A map crossing the
+ * antimeridian works but its grid spans every longitude.
  * Threads: once open, a map handle is immutable. Any number of threads may call
  * ut_map_match()/ut_map_candidates()/ut_map_info_get() on it at once; only ut_map_close()
  * must not run concurrently with them.
