@@ -5,7 +5,7 @@ if(NOT UT_RNX2RTKP_EXE)
   set(UT_RNX2RTKP_EXE "")
 endif()
 
-ut_add_gtest(replay_rtklib_test rtklib_compare_test.cpp)
+ut_add_gtest(replay_rtklib_test rtklib_compare_test.cpp LIBS urbantrench_gnss)
 target_compile_definitions(replay_rtklib_test PRIVATE
   UT_REPLAY_EXE="$<TARGET_FILE:utrench-replay>" UT_RNX2RTKP="${UT_RNX2RTKP_EXE}")
 add_dependencies(replay_rtklib_test utrench-replay)

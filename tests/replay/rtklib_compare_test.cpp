@@ -11,6 +11,7 @@
 #include <iostream>
 
 #include "replay_test_util.hpp"
+#include "ut/gnss/rinex_obs.hpp"
 
 using namespace ut_test;
 
@@ -199,4 +200,104 @@ TEST(RtklibCompare, DriveFromEnvironment) {
     report(obs, c);
     ASSERT_GE(c.common, 1u);
     EXPECT_LE(c.median_3d_m, kMaxMedian3dM);
+}
+
+namespace {
+
+// Civil date of a GPS time, written here (not taken from the library under test).
+void gps_to_calendar(int week, double tow, int *y, int *mo, int *d, int *h, int *mi, double *s) {
+    long long days =
+        3657LL + week * 7LL + static_cast<long long>(std::floor(tow / 86400.0));  // from 1970-01-01
+    double sod = tow - std::floor(tow / 86400.0) * 86400.0;
+    days += 719468;
+    const long long era = days / 146097;
+    const long long doe = days - era * 146097;
+    const long long yoe = (doe - doe / 1460 + doe / 36524 - doe / 146096) / 365;
+    const long long doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    const long long mp = (5 * doy + 2) / 153;
+    *d = static_cast<int>(doy - (153 * mp + 2) / 5 + 1);
+    *mo = static_cast<int>(mp < 10 ? mp + 3 : mp - 9);
+    *y = static_cast<int>(yoe + era * 400 + (*mo <= 2));
+    *h = static_cast<int>(sod / 3600.0);
+    sod -= *h * 3600.0;
+    *mi = static_cast<int>(sod / 60.0);
+    *s = sod - *mi * 60.0;
+}
+
+std::string hdr(const std::string &content, const std::string &label) {
+    std::string s = content;
+    s.resize(60, ' ');
+    return s + label + "\n";
+}
+
+std::string value(double v) {
+    if (!std::isfinite(v)) return std::string(16, ' ');
+    char b[32];
+    std::snprintf(b, sizeof b, "%14.3f  ", v);
+    return b;
+}
+
+}  // namespace
+
+// The Berlin drive transcribed to RINEX 3.03 (GPS and GLONASS, C1C L1C S1C D1C): the
+// RINEX 3 reader must give back the same observations, and RTKLIB must agree with
+// replay on the RINEX 3 file as on the RINEX 2 one.
+TEST(RtklibCompare, BerlinTranscribedToRinex3) {
+    const std::string d = berlin_dir();
+    if (!file_exists(d + "Berlin_Potsdamer_Platz.obs"))
+        GTEST_SKIP() << "Berlin data not found under UT_DATA_DIR";
+    const ut::gnss::ObsFile v2 = ut::gnss::read_rinex_obs(d + "Berlin_Potsdamer_Platz.obs");
+    const std::string dir = make_temp_dir("rnx3");
+    const std::string path = dir + "/berlin303.rnx";
+    {
+        std::ofstream out(path);
+        out << hdr("     3.03           OBSERVATION DATA    M", "RINEX VERSION / TYPE");
+        out << hdr("G    4 C1C L1C S1C D1C", "SYS / # / OBS TYPES");
+        out << hdr("R    4 C1C L1C S1C D1C", "SYS / # / OBS TYPES");
+        out << hdr("  2016     6     6    11    10   41.7000000     GPS", "TIME OF FIRST OBS");
+        out << hdr("", "END OF HEADER");
+        for (const auto &e : v2.epochs) {
+            int y, mo, da, h, mi;
+            double s;
+            gps_to_calendar(e.time.week, e.time.tow_s, &y, &mo, &da, &h, &mi, &s);
+            std::vector<const ut::gnss::SatObservation *> keep;
+            for (const auto &o : e.sats)
+                if (o.sat.system == ut::gnss::System::Gps || o.sat.system == ut::gnss::System::Glonass)
+                    keep.push_back(&o);
+            char line[80];
+            std::snprintf(line, sizeof line, "> %4d %02d %02d %02d %02d%11.7f  0%3zu", y, mo, da, h, mi, s,
+                          keep.size());
+            out << line << "\n";
+            for (const auto *o : keep)
+                out << o->sat.str() << value(o->pseudorange_m) << value(o->carrier_phase_cycles)
+                    << value(o->cn0_dbhz) << value(o->doppler_hz) << "\n";
+        }
+    }
+    ut::gnss::Diagnostics diag;
+    const ut::gnss::ObsFile v3 = ut::gnss::read_rinex_obs(path, {}, &diag);
+    EXPECT_EQ(diag.warning_count, 0u) << diag.summary();
+    ASSERT_EQ(v3.epochs.size(), v2.epochs.size());
+    std::size_t compared = 0;
+    for (std::size_t i = 0; i < v2.epochs.size(); ++i) {
+        EXPECT_NEAR(v3.epochs[i].time - v2.epochs[i].time, 0.0, 1e-6);
+        std::size_t k = 0;
+        for (const auto &o : v2.epochs[i].sats) {
+            if (o.sat.system != ut::gnss::System::Gps && o.sat.system != ut::gnss::System::Glonass) continue;
+            ASSERT_LT(k, v3.epochs[i].sats.size());
+            const auto &p = v3.epochs[i].sats[k++];
+            EXPECT_EQ(p.sat, o.sat);
+            EXPECT_NEAR(p.pseudorange_m, o.pseudorange_m, 1e-3);
+            EXPECT_NEAR(p.cn0_dbhz, o.cn0_dbhz, 1e-3);
+            ++compared;
+        }
+    }
+    EXPECT_GT(compared, 15000u);
+    if (have_rtklib()) {
+        Comparison c;
+        ASSERT_TRUE(compare(path, {d + "brdc1580.16n", d + "brdc1580.16g"}, "GR", true, 10.0, &c));
+        report("Berlin as RINEX 3.03", c);
+        ASSERT_GE(c.common, 10u);
+        EXPECT_LE(c.median_3d_m, kMaxMedian3dM);
+    }
+    run_command("rm -rf '" + dir + "'");
 }
