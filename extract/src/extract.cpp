@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "urbantrench/extract/extract.hpp"
@@ -30,10 +31,19 @@ std::string join(const std::vector<std::string> &v) {
     return out;
 }
 
+bool same_file(const std::string &a, const std::string &b) {
+    struct stat sa, sb;
+    if (::stat(a.c_str(), &sa) != 0 || ::stat(b.c_str(), &sb) != 0) return false;
+    return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
 }  // namespace
 
 Summary run_extraction(const ExtractOptions &opt) {
     if (opt.output_path.empty()) throw Error("no output path given (-o FILE.gpkg)");
+    for (const std::string *in : {&opt.layers.osm_path, &opt.layers.roads_path, &opt.layers.buildings_path})
+        if (!in->empty() && same_file(*in, opt.output_path))
+            throw Error("the output '" + opt.output_path + "' is also an input; choose another output file");
     Summary sum;
     const bool bar = opt.progress && ::isatty(::fileno(stderr));
     if (bar) std::fprintf(stderr, "reading inputs...\n");

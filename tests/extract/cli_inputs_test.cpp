@@ -127,6 +127,14 @@ TEST_F(ExtractCli, OutputFolderMissing) {
     EXPECT_NE(log.find("cannot create"), std::string::npos) << log;
 }
 
+TEST_F(ExtractCli, OutputThatIsAnInputIsRefused) {
+    const std::string before = file_bytes(roads);
+    std::string log;
+    EXPECT_EQ(run_cli("--roads '" + roads + "' --buildings '" + buildings + "' -o '" + roads + "'", &log), 1);
+    EXPECT_NE(log.find("is also an input"), std::string::npos) << log;
+    EXPECT_EQ(file_bytes(roads), before);
+}
+
 TEST_F(ExtractCli, BadCommandLine) {
     std::string log;
     EXPECT_EQ(run_cli("--roads '" + roads + "' --buildings '" + buildings + "'", &log), 2);  // no -o
@@ -168,4 +176,39 @@ TEST_F(ExtractCli, GeoJsonAndFlatGeobufInputs) {
     ASSERT_EQ(rows.size(), 1u);
     EXPECT_NEAR(rows[0].w_right_m, 11.0, 1e-6);
     EXPECT_NEAR(rows[0].h_right_m, 15.0, 1e-9);
+}
+
+TEST_F(ExtractCli, MapHasTheRtreeMetadataAndInputs) {
+    GDALDataset *ds = static_cast<GDALDataset *>(
+        GDALOpenEx(out.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+    ASSERT_NE(ds, nullptr);
+    ASSERT_STREQ(ds->GetDriver()->GetDescription(), "GPKG");
+    auto scalar = [&](const std::string &sql) {
+        std::string v;
+        if (OGRLayer *l = ds->ExecuteSQL(sql.c_str(), nullptr, nullptr)) {
+            if (OGRFeature *f = l->GetNextFeature()) {
+                v = f->GetFieldAsString(0);
+                OGRFeature::DestroyFeature(f);
+            }
+            ds->ReleaseResultSet(l);
+        }
+        return v;
+    };
+    EXPECT_EQ(scalar("SELECT HasSpatialIndex('ut_arcs', 'geom')"), "1");
+    EXPECT_EQ(scalar("SELECT count(*) FROM rtree_ut_arcs_geom"), "1");
+    EXPECT_EQ(scalar("SELECT srs_id FROM gpkg_geometry_columns WHERE table_name = 'ut_arcs'"), "4326");
+    EXPECT_EQ(scalar("SELECT geometry_type_name FROM gpkg_geometry_columns WHERE table_name = 'ut_arcs'"),
+              "LINESTRING");
+    EXPECT_EQ(scalar("PRAGMA user_version"), "10300");  // GeoPackage 1.3
+    EXPECT_EQ(scalar("SELECT value FROM ut_metadata WHERE key = 'layout_version_major'"), "1");
+    EXPECT_EQ(scalar("SELECT value FROM ut_metadata WHERE key = 'layout_version_minor'"), "0");
+    EXPECT_EQ(scalar("SELECT value FROM ut_metadata WHERE key = 'metric_crs'"), "EPSG:32633");
+    EXPECT_EQ(scalar("SELECT value FROM ut_metadata WHERE key = 'param.station_spacing_m'"), "5");
+    EXPECT_FALSE(scalar("SELECT value FROM ut_metadata WHERE key = 'created_utc'").empty());
+    EXPECT_FALSE(scalar("SELECT value FROM ut_metadata WHERE key = 'software_version'").empty());
+    EXPECT_EQ(scalar("SELECT count(*) FROM ut_inputs"), "2");
+    EXPECT_EQ(scalar("SELECT group_concat(role) FROM (SELECT role FROM ut_inputs ORDER BY role)"),
+              "buildings,roads");
+    EXPECT_EQ(scalar("SELECT length(sha256) FROM ut_inputs LIMIT 1"), "64");
+    GDALClose(ds);
 }
