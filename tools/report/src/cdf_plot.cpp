@@ -33,7 +33,9 @@ CdfResult write_cdf_plot(const std::vector<CdfSeries> &series, const CdfOptions 
         for (const double x : s.values_m)
             if (std::isfinite(x)) v.push_back(x);
         std::sort(v.begin(), v.end());
-        if (!v.empty()) auto_max = std::max(auto_max, percentile(v, 99.0));
+        // 1.2 x the 95th percentile: urban tails run to hundreds of metres and would squeeze
+        // the part of the curves that tells the modes apart into the left edge.
+        if (!v.empty()) auto_max = std::max(auto_max, 1.2 * percentile(v, 95.0));
         sorted.push_back(std::move(v));
     }
     if (!(x_max > 0.0)) x_max = nice_ceiling(std::max(auto_max, 1.0));
@@ -69,7 +71,8 @@ CdfResult write_cdf_plot(const std::vector<CdfSeries> &series, const CdfOptions 
             cairo_line_to(cr, left + pw, py(t));
         }
         cairo_stroke(cr);
-        // The percentiles the report quotes, so the table and the figure can be read together.
+        // The percentiles the report quotes, so the table and the figure can be read together;
+        // labelled on the left, where the curves have not risen that far yet.
         cairo_set_source_rgb(cr, 0.55, 0.55, 0.55);
         const double dash[] = {4.0, 3.0};
         cairo_set_dash(cr, dash, 2, 0.0);
@@ -77,7 +80,7 @@ CdfResult write_cdf_plot(const std::vector<CdfSeries> &series, const CdfOptions 
             cairo_move_to(cr, left, py(p));
             cairo_line_to(cr, left + pw, py(p));
             cairo_stroke(cr);
-            draw_text(cr, tick_label(p * 100.0) + "%", left + pw - 4, py(p) - 2, 10, HAlign::kRight,
+            draw_text(cr, tick_label(p * 100.0) + "%", left + 4, py(p) - 2, 10, HAlign::kLeft,
                       VAlign::kBottom);
         }
         cairo_set_dash(cr, nullptr, 0, 0.0);

@@ -15,7 +15,7 @@ struct CdfOptions {
     std::string title = "Error CDF";
     std::string x_label = "Horizontal position error";  // " [m]" is appended
     std::string credit;
-    double x_max_m = 0.0;  // <= 0: automatic (covers the largest 99th percentile, rounded up)
+    double x_max_m = 0.0;  // <= 0: automatic (1.2 x the largest 95th percentile, rounded up)
     int width_px = 900;
     int height_px = 600;
 };
