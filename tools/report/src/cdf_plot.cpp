@@ -80,8 +80,8 @@ CdfResult write_cdf_plot(const std::vector<CdfSeries> &series, const CdfOptions 
             cairo_move_to(cr, left, py(p));
             cairo_line_to(cr, left + pw, py(p));
             cairo_stroke(cr);
-            draw_text(cr, tick_label(p * 100.0) + "%", left + 4, py(p) - 2, 10, HAlign::kLeft,
-                      VAlign::kBottom);
+            draw_text_on_box(cr, tick_label(p * 100.0) + "%", left + 4, py(p) - 2, 10, HAlign::kLeft,
+                             VAlign::kBottom);
         }
         cairo_set_dash(cr, nullptr, 0, 0.0);
 
