@@ -145,6 +145,8 @@ void write_all(const std::string &tmp, const std::vector<ArcProfile> &profiles, 
              "INSERT INTO gpkg_geometry_columns (table_name, column_name, geometry_type_name, srs_id, z, m) "
              "VALUES ('ut_arcs', 'geom', 'LINESTRING', 4326, 0, 0)",
              errors, "cannot register ut_arcs geometry");
+        // ut_metadata and ut_inputs stay unregistered: a GeoPackage attributes table needs an
+        // INTEGER primary key, and ut_metadata's key is TEXT (layout 1.0).
     } catch (...) {
         GDALClose(ds);
         throw;
