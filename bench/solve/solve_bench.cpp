@@ -80,10 +80,18 @@ void ratio(benchmark::State &state, unsigned modes, ut_mixture_method method) {
     state.counters["ratio_to_standard"] = it != g_standard_ns.end() && it->second > 0 ? ns / it->second : NAN;
 }
 
-void BM_LosOnly(benchmark::State &s) { ratio(s, UT_MODE_BIT(UT_MODE_LOS_ONLY), UT_MIXTURE_CLOSED_FORM); }
-void BM_Corrected(benchmark::State &s) { ratio(s, UT_MODE_BIT(UT_MODE_CORRECTED), UT_MIXTURE_CLOSED_FORM); }
-void BM_ProbabilisticUtpl(benchmark::State &s) { ratio(s, UT_MODE_BIT(UT_MODE_PROBABILISTIC), UT_MIXTURE_CLOSED_FORM); }
-void BM_AllModes(benchmark::State &s) { ratio(s, UT_MODES_ALL, UT_MIXTURE_CLOSED_FORM); }
+void BM_LosOnly(benchmark::State &s) {
+    ratio(s, UT_MODE_BIT(UT_MODE_LOS_ONLY), UT_MIXTURE_CLOSED_FORM);
+}
+void BM_Corrected(benchmark::State &s) {
+    ratio(s, UT_MODE_BIT(UT_MODE_CORRECTED), UT_MIXTURE_CLOSED_FORM);
+}
+void BM_ProbabilisticUtpl(benchmark::State &s) {
+    ratio(s, UT_MODE_BIT(UT_MODE_PROBABILISTIC), UT_MIXTURE_CLOSED_FORM);
+}
+void BM_AllModes(benchmark::State &s) {
+    ratio(s, UT_MODES_ALL, UT_MIXTURE_CLOSED_FORM);
+}
 
 BENCHMARK(BM_Standard)->Arg(8)->Arg(16)->Arg(32);
 BENCHMARK(BM_LosOnly)->Arg(8)->Arg(16)->Arg(32);
@@ -108,12 +116,14 @@ MixtureProblem &mixture_problem(int n) {
     for (int i = 0; i < n; ++i) {
         const double az = 2 * M_PI * uni(rng), el = (10 + 80 * uni(rng)) * M_PI / 180;
         pr.rows[i] = us::Vec::Zero();
-        pr.rows[i] << -std::cos(el) * std::sin(az), -std::cos(el) * std::cos(az), -std::sin(el), 1, 0, 0, 0, 0;
+        pr.rows[i] << -std::cos(el) * std::sin(az), -std::cos(el) * std::cos(az), -std::sin(el), 1, 0, 0, 0,
+            0;
         pr.noise[i] = 4;
         pr.w[i] = 0.25;
         pr.y[i] = 10 * (uni(rng) - 0.5);
         const double a = 0.2 + uni(rng), b = 0.2 + uni(rng), c = 0.2 + uni(rng);
-        pr.p[i][0] = a / (a + b + c), pr.p[i][1] = b / (a + b + c), pr.p[i][2] = c / (a + b + c), pr.p[i][3] = 0;
+        pr.p[i][0] = a / (a + b + c), pr.p[i][1] = b / (a + b + c), pr.p[i][2] = c / (a + b + c),
+        pr.p[i][3] = 0;
         pr.mu[i][0] = 0, pr.mu[i][1] = 10 * uni(rng), pr.mu[i][2] = 20 * uni(rng), pr.mu[i][3] = 0;
         for (int s = 0; s < us::kNumStates; ++s) {
             pr.v[i][s] = 1;

@@ -14,7 +14,9 @@ double en_lambda_max(const Eigen::Matrix3d &c) {
     const double cross = 0.5 * (c(0, 1) + c(1, 0));
     return half_sum + std::sqrt(half_diff * half_diff + cross * cross);
 }
-double safe_sqrt(double v) { return v > 0.0 ? std::sqrt(v) : 0.0; }
+double safe_sqrt(double v) {
+    return v > 0.0 ? std::sqrt(v) : 0.0;
+}
 }  // namespace
 
 void standard_protection(const Eigen::Matrix3d &c, double k_h, double k_v, double *hpl_m, double *vpl_m) {

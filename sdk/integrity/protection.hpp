@@ -6,7 +6,7 @@
 namespace ut::integrity {
 
 struct ProtectionLevels {
-    double hpl_m, vpl_m;               // MAAST / DO-229 form on the WLS covariance
+    double hpl_m, vpl_m;                   // MAAST / DO-229 form on the WLS covariance
     double utpl_3d_m, utpl_h_m, utpl_v_m;  // on the mixture's total covariance
 };
 

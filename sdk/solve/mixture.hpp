@@ -23,9 +23,9 @@ using Vec = Eigen::Matrix<double, kMaxUnknowns, 1>;
 using Mat = Eigen::Matrix<double, kMaxUnknowns, kMaxUnknowns>;
 
 struct MixtureResult {
-    Vec dx;        // mean step from the linearisation point
-    Mat cov;       // total covariance of the mixture (law of total covariance)
-    Mat wls_cov;   // (H^T W H)^-1 of the shared rows (closed form only)
+    Vec dx;       // mean step from the linearisation point
+    Mat cov;      // total covariance of the mixture (law of total covariance)
+    Mat wls_cov;  // (H^T W H)^-1 of the shared rows (closed form only)
     uint64_t hypotheses = 0;
     double mass_dropped = 0.0;
 };
@@ -33,10 +33,10 @@ struct MixtureResult {
 // Same rows and weights in every hypothesis; hypotheses differ by the corrections only.
 struct SharedMixtureInput {
     int num_sats = 0;
-    const Vec *rows = nullptr;        // design row per satellite
-    const double *weight = nullptr;   // 1/m^2, the same in every hypothesis
-    const double *noise_var = nullptr;// m^2, the measurement noise of the row
-    const double *prefit = nullptr;   // z - h(x0), m, before any trench correction
+    const Vec *rows = nullptr;          // design row per satellite
+    const double *weight = nullptr;     // 1/m^2, the same in every hypothesis
+    const double *noise_var = nullptr;  // m^2, the measurement noise of the row
+    const double *prefit = nullptr;     // z - h(x0), m, before any trench correction
     const double (*prob)[kNumStates] = nullptr;
     const double (*mean)[kNumStates] = nullptr;  // correction (extra path) of each state, m
     const double (*var)[kNumStates] = nullptr;   // its variance within the state, m^2
@@ -51,18 +51,18 @@ bool mixture_closed_form(const SharedMixtureInput &in, bool want_cov, MixtureRes
 // already net of the state's modelled correction).
 struct StateRow {
     Vec row;
-    double weight;   // 1/m^2
-    double prefit;   // m
-    double var;      // variance of the state's correction, m^2
-    double prob;     // probability of the state, [0, 1]
+    double weight;  // 1/m^2
+    double prefit;  // m
+    double var;     // variance of the state's correction, m^2
+    double prob;    // probability of the state, [0, 1]
 };
 
 struct EnumerationInput {
     int num_sats = 0;
     const StateRow (*states)[kNumStates] = nullptr;
     const double *noise_var = nullptr;
-    double prune_weight = 0.0;       // drop subtrees whose probability is below this
-    uint64_t max_hypotheses = 0;     // and everything once this many are solved
+    double prune_weight = 0.0;    // drop subtrees whose probability is below this
+    uint64_t max_hypotheses = 0;  // and everything once this many are solved
 };
 
 // Every hypothesis h with non-zero probability: dx_h = N_h^-1 b_h,

@@ -45,17 +45,18 @@ struct Street {
 };
 
 struct SatInput {
-    bool usable;        // above the mask
-    int clock_col;      // 3 + constellation
+    bool usable;    // above the mask
+    int clock_col;  // 3 + constellation
     Vec3 sat_ecef;
-    double range_m;     // pseudorange less the modelled atmosphere
-    double noise_var;   // m^2
+    double range_m;         // pseudorange less the modelled atmosphere
+    double noise_var;       // m^2
     double az_rad, el_rad;  // at the rough fix
+    double cn0_dbhz;        // NaN when unknown
 };
 
 // Geometry of one satellite at one iterate.
 struct SatGeometry {
-    Vec3 u_los, u_one, u_two;  // unit vectors receiver -> (image) satellite
+    Vec3 u_los, u_one, u_two;                // unit vectors receiver -> (image) satellite
     double range_los, extra_one, extra_two;  // m
     double sin_el, cos_el, sin_beta;
     bool on_right;
@@ -78,9 +79,13 @@ struct ModeOutput {
     int used;
 };
 
-double sqr(double v) { return v * v; }
+double sqr(double v) {
+    return v * v;
+}
 
-bool finite(double v) { return std::isfinite(v); }
+bool finite(double v) {
+    return std::isfinite(v);
+}
 
 ut_solver_config default_config() {
     ut_solver_config c;
@@ -113,6 +118,14 @@ ut_solver_config default_config() {
     c.k_vpl = 5.33;
     c.k_utpl = 6.18;
     c.street_azimuth_sigma_deg = 5.0;
+    c.prior_floor = 0.05;
+    c.cn0_evidence = 1;
+    c.cn0_los_zenith_dbhz = 47.0;
+    c.cn0_los_rolloff_db = 13.0;
+    c.cn0_sigma_db = 4.0;
+    c.cn0_reflection_loss_db = 6.0;
+    c.residual_evidence = 1;
+    c.residual_sigma_scale = 2.0;
     return c;
 }
 
@@ -146,6 +159,11 @@ bool config_valid(const ut_solver_config &c) {
     if (!in(c.k_vpl, 0.0, 100.0) || c.k_vpl <= 0.0) return false;
     if (!in(c.k_utpl, 0.0, 100.0) || c.k_utpl <= 0.0) return false;
     if (!in(c.street_azimuth_sigma_deg, 0.0, 180.0)) return false;
+    if (!in(c.prior_floor, 0.0, 0.5) || c.prior_floor >= 0.5) return false;
+    if (!finite(c.cn0_los_zenith_dbhz) || !in(c.cn0_los_rolloff_db, 0.0, 60.0)) return false;
+    if (!in(c.cn0_sigma_db, 0.0, 60.0) || c.cn0_sigma_db <= 0.0) return false;
+    if (!in(c.cn0_reflection_loss_db, 0.0, 60.0)) return false;
+    if (!in(c.residual_sigma_scale, 1.0, 1e3)) return false;
     return true;
 }
 
@@ -159,9 +177,13 @@ Vec3 sagnac_rotated(const Vec3 &sat, const Vec3 &receiver) {
     return {c * sat.x() + s * sat.y(), -s * sat.x() + c * sat.y(), sat.z()};
 }
 
-Vec3 mirror(const Vec3 &p, const Vec3 &normal, double offset) { return p - 2.0 * (normal.dot(p) - offset) * normal; }
+Vec3 mirror(const Vec3 &p, const Vec3 &normal, double offset) {
+    return p - 2.0 * (normal.dot(p) - offset) * normal;
+}
 
-double spread_or_zero(double v) { return (finite(v) && v > 0.0) ? v : 0.0; }
+double spread_or_zero(double v) {
+    return (finite(v) && v > 0.0) ? v : 0.0;
+}
 
 Street make_street(const ut_match &m, double height_m) {
     Street s;
@@ -217,6 +239,8 @@ struct ut_solver {
 
 namespace {
 
+double clamp_inside(const Street &st, double offset_m);
+
 // LOS and image geometry of satellite i seen from receiver r.
 void evaluate_geometry(const ut_solver &s, int i, const Vec3 &r, SatGeometry *g) {
     const Vec3 sat = sagnac_rotated(s.sats[i].sat_ecef, r);
@@ -238,15 +262,21 @@ void evaluate_geometry(const ut_solver &s, int i, const Vec3 &r, SatGeometry *g)
     const double c_same = g->on_right ? st.c_right : st.c_left;
     const Vec3 image_one = mirror(sat, st.left_normal, c_opposite);
     const Vec3 image_two = mirror(image_one, st.left_normal, c_same);
-    const Vec3 d1 = image_one - r, d2 = image_two - r;
-    const double r1 = d1.norm(), r2 = d2.norm();
+    // An estimate outside the facades (a biased start) would put the receiver behind a
+    // mirror and make extra paths negative: measure them from the nearest point inside.
+    const double offset = st.left_normal.dot(r - st.ref_ecef);
+    const Vec3 inside = r + (clamp_inside(st, offset) - offset) * st.left_normal;
+    const Vec3 d0 = sat - inside, d1 = image_one - inside, d2 = image_two - inside;
+    const double r0 = d0.norm(), r1 = d1.norm(), r2 = d2.norm();
     g->u_one = d1 / r1;
     g->u_two = d2 / r2;
-    g->extra_one = r1 - g->range_los;
-    g->extra_two = r2 - g->range_los;
+    g->extra_one = r1 - r0;
+    g->extra_two = r2 - r0;
 }
 
-double lateral_offset(const Street &st, const Vec3 &r) { return st.left_normal.dot(r - st.ref_ecef); }
+double lateral_offset(const Street &st, const Vec3 &r) {
+    return st.left_normal.dot(r - st.ref_ecef);
+}
 
 // The classifier needs the antenna strictly between the facades.
 double clamp_inside(const Street &st, double offset_m) {
@@ -269,8 +299,58 @@ double normal_cdf(double x, double centre, double sigma) {
     return 0.5 * std::erfc(-(x - centre) / (sigma * std::sqrt(2.0)));
 }
 
-// P0..P_blocked, and the variance of each state's correction (trench-model.md section 3).
-void trench_probabilities(const ut_solver &s, const SatGeometry &g, double offset_m, SatTrench *t) {
+// Log-likelihoods further than this below the best state's are held there: no single cue
+// (a faded LOS signal, a residual the other satellites' errors made) may rule a state out.
+constexpr double kMaxLogRatio = 6.0;
+
+// prob *= exp(loglik), normalised, with loglik held within kMaxLogRatio of its maximum.
+void apply_likelihood(const double loglik[kNumStates], double prob[kNumStates]) {
+    double best = -std::numeric_limits<double>::infinity();
+    for (int st = 0; st < kNumStates; ++st)
+        if (prob[st] > 0.0 && loglik[st] > best) best = loglik[st];
+    if (!finite(best)) return;
+    double post[kNumStates], total = 0.0;
+    for (int st = 0; st < kNumStates; ++st) {
+        post[st] = prob[st] > 0.0 ? prob[st] * std::exp(std::fmax(loglik[st] - best, -kMaxLogRatio)) : 0.0;
+        total += post[st];
+    }
+    if (!(total > 0.0)) return;
+    for (int st = 0; st < kNumStates; ++st) prob[st] = post[st] / total;
+}
+
+// The geometric prior is a model (facades missing from the map, a wrong arc, a lateral
+// error), so it is squeezed away from certainty; NLOS mass with no modelled path goes to
+// the BLOCKED (unknown path) state. Then the C/N0: NLOS signals arrive weaker.
+void apply_prior_and_cn0(const ut_solver_config &c, double el_rad, double cn0_dbhz, double prob[kNumStates]) {
+    const double f = c.prior_floor;
+    if (f > 0.0) {
+        const double p0 = prob[kStateLos];
+        const double q0 = f + (1.0 - 2.0 * f) * p0;
+        const double nlos = 1.0 - p0;
+        if (nlos > 1e-12) {
+            const double k = (1.0 - q0) / nlos;
+            for (int st = 1; st < kNumStates; ++st) prob[st] *= k;
+        } else {
+            prob[kStateOne] = prob[kStateTwo] = 0.0;
+            prob[kStateBlocked] = 1.0 - q0;
+        }
+        prob[kStateLos] = q0;
+    }
+    if (!c.cn0_evidence || std::isnan(cn0_dbhz)) return;
+    const double se = std::sin(el_rad > 0.0 ? el_rad : 0.0);
+    const double los_mean = c.cn0_los_zenith_dbhz - c.cn0_los_rolloff_db * sqr(1.0 - se);
+    const double bounces[kNumStates] = {0.0, 1.0, 2.0, 1.0};
+    double ll[kNumStates];
+    for (int st = 0; st < kNumStates; ++st)
+        ll[st] =
+            -0.5 * sqr((cn0_dbhz - (los_mean - bounces[st] * c.cn0_reflection_loss_db)) / c.cn0_sigma_db);
+    apply_likelihood(ll, prob);
+}
+
+// P0..P_blocked, and the variance of each state's correction (trench-model.md section 3),
+// the prior then updated by the C/N0 (apply_prior_and_cn0).
+void trench_probabilities(const ut_solver &s, const SatGeometry &g, double offset_m, double cn0_dbhz,
+                          SatTrench *t) {
     const ut_solver_config &c = s.cfg;
     const Street &st = s.street;
     t->det = classify_at(s, g, offset_m);
@@ -331,6 +411,21 @@ void trench_probabilities(const ut_solver &s, const SatGeometry &g, double offse
     t->var[kStateOne] = k * (sw_o * sw_o + lat_var);
     t->var[kStateTwo] = k * (sw_o * sw_o + sw_s * sw_s);
     t->var[kStateBlocked] = sqr(c.blocked_extra_path_sigma_m);
+    apply_prior_and_cn0(c, el, cn0_dbhz, t->prob);
+}
+
+// How well each state explains the pseudorange at the current estimate: the residual
+// less the state's correction, under the state's noise (widened by residual_sigma_scale,
+// as the estimate itself carries the other satellites' errors).
+void apply_residual_evidence(const ut_solver_config &c, double noise_var, double residual_m,
+                             const double mean[kNumStates], SatTrench *t) {
+    double ll[kNumStates];
+    const double k2 = sqr(c.residual_sigma_scale);
+    for (int st = 0; st < kNumStates; ++st) {
+        const double v = k2 * (noise_var + t->var[st]);
+        ll[st] = -0.5 * sqr(residual_m - mean[st]) / v - 0.5 * std::log(v);
+    }
+    apply_likelihood(ll, t->prob);
 }
 
 void state_means(const ut_solver &s, const SatGeometry &g, double mean[kNumStates]) {
@@ -388,8 +483,12 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, ModeOutput *out) {
             }
             if (kind == Kind::Probabilistic) {
                 SatTrench &t = s.trench[i];
-                if (follow) trench_probabilities(s, g, offset, &t);
                 state_means(s, g, s.mean[n]);
+                if (follow) {
+                    trench_probabilities(s, g, offset, si.cn0_dbhz, &t);
+                    if (c.residual_evidence)
+                        apply_residual_evidence(c, si.noise_var, si.range_m - predicted, s.mean[n], &t);
+                }
                 double e = 0.0, e2 = 0.0;
                 Vec3 mean_u = Vec3::Zero();
                 const Vec3 *dirs[kNumStates] = {&g.u_los, &g.u_one, &g.u_two, &g.u_los};
@@ -405,7 +504,8 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, ModeOutput *out) {
                 u = mean_u;
                 // The weight is frozen with the probabilities: weights that move with the
                 // estimate would turn Gauss-Newton into a slowly contracting reweighting.
-                if (follow) t.weight = c.prob_deweight ? 1.0 / (si.noise_var + std::fmax(e2 - e * e, 0.0)) : w;
+                if (follow)
+                    t.weight = c.prob_deweight ? 1.0 / (si.noise_var + std::fmax(e2 - e * e, 0.0)) : w;
                 w = t.weight;
             }
             s.row_sat[n] = i;
@@ -535,12 +635,12 @@ void fill_solution(const ut_solver &s, const ModeOutput &m, ut_solution *sol) {
     const Eigen::Matrix3d total_enu = rot * total * rot.transpose();
     const Eigen::Matrix3d wls_enu = rot * m.wls_cov.topLeftCorner<3, 3>() * rot.transpose();
     for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) sol->cov_ecef_m2[a][b] = total(a, b), sol->cov_enu_m2[a][b] = total_enu(a, b);
+        for (int b = 0; b < 3; ++b)
+            sol->cov_ecef_m2[a][b] = total(a, b), sol->cov_enu_m2[a][b] = total_enu(a, b);
     // A clock no row touched is a padded unknown: zero variance.
     bool present[UT_NUM_CONSTELLATIONS];
     for (int k = 0; k < UT_NUM_CONSTELLATIONS; ++k) present[k] = m.total_cov(3 + k, 3 + k) > 0.0;
-    for (int k = 0; k < UT_NUM_CONSTELLATIONS; ++k)
-        sol->clock_m[k] = present[k] ? m.x(3 + k) : kNaN;
+    for (int k = 0; k < UT_NUM_CONSTELLATIONS; ++k) sol->clock_m[k] = present[k] ? m.x(3 + k) : kNaN;
     sol->num_used = m.used;
     sol->iterations = m.iterations;
     ut::integrity::standard_protection(wls_enu, s.cfg.k_hpl, s.cfg.k_vpl, &sol->hpl_m, &sol->vpl_m);
@@ -549,8 +649,8 @@ void fill_solution(const ut_solver &s, const ModeOutput &m, ut_solution *sol) {
 
 ut_status validate_epoch(const ut_solver_config &c, const ut_epoch &e) {
     if (e.num_satellites > UT_MAX_SATELLITES) return UT_ERR_TOO_MANY_SATELLITES;
-    if (!finite(e.rough_lat_deg) || !finite(e.rough_lon_deg) || !finite(e.rough_height_m) || !finite(e.tow_s) ||
-        std::isinf(e.heading_deg))
+    if (!finite(e.rough_lat_deg) || !finite(e.rough_lon_deg) || !finite(e.rough_height_m) ||
+        !finite(e.tow_s) || std::isinf(e.heading_deg))
         return UT_ERR_NOT_FINITE;
     for (size_t i = 0; i < e.num_satellites; ++i) {
         const ut_satellite_obs &o = e.sats[i];
@@ -560,8 +660,8 @@ ut_status validate_epoch(const ut_solver_config &c, const ut_epoch &e) {
     }
     if (e.use_street_override) {
         const ut_match &m = e.street_override;
-        const double v[] = {m.trench.w_left_m, m.trench.w_right_m, m.trench.h_left_m, m.trench.h_right_m,
-                            m.street_azimuth_deg, m.matched_lat_deg, m.matched_lon_deg};
+        const double v[] = {m.trench.w_left_m,    m.trench.w_right_m, m.trench.h_left_m, m.trench.h_right_m,
+                            m.street_azimuth_deg, m.matched_lat_deg,  m.matched_lon_deg};
         for (double x : v)
             if (!finite(x)) return UT_ERR_NOT_FINITE;
     }
@@ -575,7 +675,8 @@ ut_status validate_epoch(const ut_solver_config &c, const ut_epoch &e) {
     for (size_t i = 0; i < e.num_satellites; ++i)
         if (!std::isnan(e.sats[i].sigma_m) && !(e.sats[i].sigma_m > 0.0)) return UT_ERR_SIGMA_NOT_POSITIVE;
     for (size_t i = 0; i < e.num_satellites; ++i) {
-        const double radius_m = Vec3(e.sats[i].sat_ecef_m[0], e.sats[i].sat_ecef_m[1], e.sats[i].sat_ecef_m[2]).norm();
+        const double radius_m =
+            Vec3(e.sats[i].sat_ecef_m[0], e.sats[i].sat_ecef_m[1], e.sats[i].sat_ecef_m[2]).norm();
         if (radius_m < 1e7 || radius_m > 5e7) return UT_ERR_SATELLITE_NOT_IN_ORBIT;
     }
     for (size_t i = 0; i < e.num_satellites; ++i)
@@ -597,16 +698,20 @@ ut_status validate_epoch(const ut_solver_config &c, const ut_epoch &e) {
 double klobuchar_scale(ut_constellation con) {
     // The broadcast model is for GPS L1; the delay scales with 1/f^2.
     switch (con) {
-        case UT_CONSTELLATION_GLONASS: return sqr(1575.42 / 1602.0);
-        case UT_CONSTELLATION_BEIDOU: return sqr(1575.42 / 1561.098);
-        default: return 1.0;
+        case UT_CONSTELLATION_GLONASS:
+            return sqr(1575.42 / 1602.0);
+        case UT_CONSTELLATION_BEIDOU:
+            return sqr(1575.42 / 1561.098);
+        default:
+            return 1.0;
     }
 }
 
 // Mask, weights and atmosphere at the rough fix. Returns the number above the mask.
 int prepare_satellites(ut_solver &s, const ut_epoch &e) {
     const ut_solver_config &c = s.cfg;
-    const ut::Geodetic rough{e.rough_lat_deg * ut::kRadPerDeg, e.rough_lon_deg * ut::kRadPerDeg, e.rough_height_m};
+    const ut::Geodetic rough{e.rough_lat_deg * ut::kRadPerDeg, e.rough_lon_deg * ut::kRadPerDeg,
+                             e.rough_height_m};
     const Vec3 rough_ecef = ut::geodetic_to_ecef(rough);
     const double mask_rad = c.elevation_mask_deg * ut::kRadPerDeg;
     const double sin_floor = std::sin(c.min_weight_elevation_deg * ut::kRadPerDeg);
@@ -626,30 +731,36 @@ int prepare_satellites(ut_solver &s, const ut_epoch &e) {
         double var = 0.0;
         if (std::isnan(o.sigma_m)) {
             double penalty_db = std::isnan(o.cn0_dbhz) ? 0.0 : c.cn0_ref_dbhz - o.cn0_dbhz;
-            penalty_db = penalty_db < 0.0 ? 0.0 : (penalty_db > c.cn0_max_penalty_db ? c.cn0_max_penalty_db : penalty_db);
+            penalty_db = penalty_db < 0.0
+                             ? 0.0
+                             : (penalty_db > c.cn0_max_penalty_db ? c.cn0_max_penalty_db : penalty_db);
             var = sqr(c.sigma0_m / sin_el) * std::pow(10.0, penalty_db / 10.0);
         } else {
             var = sqr(o.sigma_m);
         }
         double range = o.pseudorange_m;
-        if (!o.tropo_corrected) range -= ut::solve::saastamoinen_delay_m(rough.lat_rad, rough.height_m, ae.elevation_rad);
+        if (!o.tropo_corrected)
+            range -= ut::solve::saastamoinen_delay_m(rough.lat_rad, rough.height_m, ae.elevation_rad);
         if (!o.iono_corrected) {
             if (c.klobuchar_valid) {
-                range -= klobuchar_scale(o.constellation) *
-                         ut::solve::klobuchar_delay_m(c.klobuchar_alpha, c.klobuchar_beta, rough.lat_rad, rough.lon_rad,
-                                                      ae.azimuth_rad, ae.elevation_rad, e.tow_s);
+                range -=
+                    klobuchar_scale(o.constellation) *
+                    ut::solve::klobuchar_delay_m(c.klobuchar_alpha, c.klobuchar_beta, rough.lat_rad,
+                                                 rough.lon_rad, ae.azimuth_rad, ae.elevation_rad, e.tow_s);
             } else {
                 var += sqr(c.iono_sigma_m * ut::solve::iono_obliquity(std::fmax(ae.elevation_rad, 0.0)));
             }
         }
         si.range_m = range;
         si.noise_var = var;
+        si.cn0_dbhz = o.cn0_dbhz;
     }
     return above;
 }
 
 Vec start_vector(const ut_epoch &e) {
-    const ut::Geodetic rough{e.rough_lat_deg * ut::kRadPerDeg, e.rough_lon_deg * ut::kRadPerDeg, e.rough_height_m};
+    const ut::Geodetic rough{e.rough_lat_deg * ut::kRadPerDeg, e.rough_lon_deg * ut::kRadPerDeg,
+                             e.rough_height_m};
     Vec x = Vec::Zero();
     x.head<3>() = ut::geodetic_to_ecef(rough);
     return x;
@@ -684,7 +795,8 @@ ut::Geodetic nearby_geodetic(const LocalFrame &f, const Vec3 &p) {
             h + d.z() + (d.x() * d.x() + d.y() * d.y()) / (2.0 * f.normal_radius_m)};
 }
 
-ut_facade facade_of(const ut_solver &s, const SatGeometry &g, const Vec3 &r, const LocalFrame &frame, ut_path path) {
+ut_facade facade_of(const ut_solver &s, const SatGeometry &g, const Vec3 &r, const LocalFrame &frame,
+                    ut_path path) {
     ut_facade f;
     f.valid = 0;
     f.lat_deg = f.lon_deg = f.height_m = f.azimuth_deg = kNaN;
@@ -710,7 +822,8 @@ ut_facade facade_of(const ut_solver &s, const SatGeometry &g, const Vec3 &r, con
 
 // reuse_probabilistic: the probabilistic mode converged at r, so its last per-satellite
 // geometry and trench state are those of r (to within the convergence step).
-void report_satellites(ut_solver &s, const ut_epoch &e, const Vec3 &r, bool reuse_probabilistic, ut_result *res) {
+void report_satellites(ut_solver &s, const ut_epoch &e, const Vec3 &r, bool reuse_probabilistic,
+                       ut_result *res) {
     const LocalFrame frame = local_frame(r);
     const double offset = s.has_street ? lateral_offset(s.street, r) : 0.0;
     for (int i = 0; i < s.num_sats; ++i) {
@@ -737,7 +850,7 @@ void report_satellites(ut_solver &s, const ut_epoch &e, const Vec3 &r, bool reus
             t = s.trench[i];
         } else {
             evaluate_geometry(s, i, r, &g);
-            trench_probabilities(s, g, offset, &t);
+            trench_probabilities(s, g, offset, si.cn0_dbhz, &t);
         }
         sr.classification.path = t.det.path;
         sr.classification.extra_path_m = t.det.extra_path_m;
@@ -751,7 +864,8 @@ void report_satellites(ut_solver &s, const ut_epoch &e, const Vec3 &r, bool reus
         double means[kNumStates];
         state_means(s, g, means);
         double m1 = 0.0, m2 = 0.0;
-        for (int st = 0; st < kNumStates; ++st) m1 += t.prob[st] * means[st], m2 += t.prob[st] * (t.var[st] + sqr(means[st]));
+        for (int st = 0; st < kNumStates; ++st)
+            m1 += t.prob[st] * means[st], m2 += t.prob[st] * (t.var[st] + sqr(means[st]));
         sr.expected_extra_path_m = m1;
         sr.extra_path_sigma_m = std::sqrt(std::fmax(m2 - m1 * m1, 0.0));
         sr.reflecting_facade = facade_of(s, g, r, frame, t.det.path);
@@ -859,9 +973,12 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
             ut_sat_use use = UT_SAT_USED_MIXTURE;
             if (kinds[m] != Kind::Probabilistic) {
                 const ut_path p = s.det_state[i].path;
-                if (p == UT_PATH_BLOCKED) use = UT_SAT_EXCLUDED_BLOCKED;
-                else if (p == UT_PATH_LOS) use = UT_SAT_USED;
-                else use = kinds[m] == Kind::LosOnly ? UT_SAT_EXCLUDED_REFLECTED : UT_SAT_USED_IMAGE;
+                if (p == UT_PATH_BLOCKED)
+                    use = UT_SAT_EXCLUDED_BLOCKED;
+                else if (p == UT_PATH_LOS)
+                    use = UT_SAT_USED;
+                else
+                    use = kinds[m] == Kind::LosOnly ? UT_SAT_EXCLUDED_REFLECTED : UT_SAT_USED_IMAGE;
             }
             res->sats[i].use[m] = use;
         }
@@ -873,15 +990,18 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
     for (int m = 0; m < UT_NUM_MODES; ++m) {
         if (!(c.modes & UT_MODE_BIT(m))) continue;
         fill_solution(s, s.out[m], &res->solutions[m]);
-        if (res->solutions[m].status != UT_OK && first_failure == UT_OK) first_failure = res->solutions[m].status;
+        if (res->solutions[m].status != UT_OK && first_failure == UT_OK)
+            first_failure = res->solutions[m].status;
     }
     if (!(c.modes & UT_MODE_BIT(UT_MODE_STANDARD))) {
         for (int i = 0; i < s.num_sats; ++i)
-            if (res->sats[i].use[UT_MODE_STANDARD] == UT_SAT_USED) res->sats[i].use[UT_MODE_STANDARD] = UT_SAT_NOT_SOLVED;
+            if (res->sats[i].use[UT_MODE_STANDARD] == UT_SAT_USED)
+                res->sats[i].use[UT_MODE_STANDARD] = UT_SAT_NOT_SOLVED;
     }
 
     // Per-satellite street quantities at the most informed solution available.
-    const ut_mode order[UT_NUM_MODES] = {UT_MODE_PROBABILISTIC, UT_MODE_CORRECTED, UT_MODE_LOS_ONLY, UT_MODE_STANDARD};
+    const ut_mode order[UT_NUM_MODES] = {UT_MODE_PROBABILISTIC, UT_MODE_CORRECTED, UT_MODE_LOS_ONLY,
+                                         UT_MODE_STANDARD};
     Vec3 report = start_vector(e).head<3>();
     res->report_mode = UT_MODE_STANDARD;
     for (ut_mode m : order) {
@@ -900,7 +1020,9 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
 
 extern "C" {
 
-ut_solver_config ut_solver_config_default(void) { return default_config(); }
+ut_solver_config ut_solver_config_default(void) {
+    return default_config();
+}
 
 ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut_solver **solver) {
     if (solver == nullptr) return UT_ERR_NULL_ARGUMENT;
@@ -921,7 +1043,9 @@ ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut
     }
 }
 
-void ut_solver_destroy(ut_solver *solver) { delete solver; }
+void ut_solver_destroy(ut_solver *solver) {
+    delete solver;
+}
 
 ut_status ut_solve(ut_solver *solver, const ut_epoch *epoch, ut_result *result) {
     if (solver == nullptr || epoch == nullptr || result == nullptr) return UT_ERR_NULL_ARGUMENT;
@@ -948,8 +1072,10 @@ ut_status ut_result_to_measurement_corrections(const ut_result *result, ut_mode 
     out->vertical_position_uncertainty_meters = std::sqrt(std::fmax(sol.cov_enu_m2[2][2], 0.0));
     out->toa_gps_nanoseconds_of_week = static_cast<uint64_t>(std::llround(result->tow_s * 1e9));
     out->has_environment_bearing = result->has_street;
-    out->environment_bearing_degrees = result->has_street ? ut::wrap_360_deg(result->street.street_azimuth_deg) : kNaN;
-    out->environment_bearing_uncertainty_degrees = result->has_street ? result->street_azimuth_sigma_deg : kNaN;
+    out->environment_bearing_degrees =
+        result->has_street ? ut::wrap_360_deg(result->street.street_azimuth_deg) : kNaN;
+    out->environment_bearing_uncertainty_degrees =
+        result->has_street ? result->street_azimuth_sigma_deg : kNaN;
     out->num_satellites = 0;
     for (size_t i = 0; i < result->num_satellites && i < UT_MAX_SATELLITES; ++i) {
         const ut_sat_result &sr = result->sats[i];

@@ -13,7 +13,7 @@
 namespace {
 
 class InvalidInput : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         sky_ = ut_test::robust_sky(sc_, 7, 2, 1, 0, false);
         ut_test::make_epoch(sc_, sky_, &e_);
@@ -193,7 +193,8 @@ TEST_F(InvalidInput, InvalidConfig) {
 TEST_F(InvalidInput, SingularGeometry) {
     // Every satellite in the same direction.
     for (size_t i = 1; i < e_.num_satellites; ++i)
-        for (int k = 0; k < 3; ++k) e_.sats[i].sat_ecef_m[k] = e_.sats[0].sat_ecef_m[k] * (1.0 + 1e-3 * static_cast<double>(i));
+        for (int k = 0; k < 3; ++k)
+            e_.sats[i].sat_ecef_m[k] = e_.sats[0].sat_ecef_m[k] * (1.0 + 1e-3 * static_cast<double>(i));
     EXPECT_EQ(solve(), UT_ERR_SINGULAR_GEOMETRY);
 }
 
@@ -210,7 +211,8 @@ TEST_F(InvalidInput, NotConverged) {
 TEST_F(InvalidInput, InvalidModeInAndroidView) {
     static ut_gnss_measurement_corrections mc;
     volatile int bad_mode = 9;
-    EXPECT_EQ(ut_result_to_measurement_corrections(&r_, static_cast<ut_mode>(bad_mode), &mc), UT_ERR_INVALID_MODE);
+    EXPECT_EQ(ut_result_to_measurement_corrections(&r_, static_cast<ut_mode>(bad_mode), &mc),
+              UT_ERR_INVALID_MODE);
     EXPECT_EQ(ut_result_to_measurement_corrections(&r_, UT_MODE_PROBABILISTIC, &mc), UT_OK);
 }
 

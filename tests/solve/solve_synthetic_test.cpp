@@ -31,7 +31,9 @@ double error_m(const ut_solution &sol, const Eigen::Vector3d &truth) {
     return (Eigen::Vector3d(sol.ecef_m[0], sol.ecef_m[1], sol.ecef_m[2]) - truth).norm();
 }
 
-Eigen::Vector3d position(const ut_solution &sol) { return {sol.ecef_m[0], sol.ecef_m[1], sol.ecef_m[2]}; }
+Eigen::Vector3d position(const ut_solution &sol) {
+    return {sol.ecef_m[0], sol.ecef_m[1], sol.ecef_m[2]};
+}
 
 // The standard solution's bias predicted by the test's own linear WLS at the truth: the
 // extra paths mapped through K = (H^T W H)^-1 H^T W (one clock column per constellation).
@@ -118,7 +120,8 @@ TEST_P(Synthetic, CorrectedRecoversPositionAndStandardIsBiasedAsPredicted) {
     ASSERT_EQ(std_sol.status, UT_OK);
     const Eigen::Vector3d bias = position(std_sol) - t.ecef;
     EXPECT_GT(bias.norm(), 2.0);
-    EXPECT_LT((bias - predicted).norm(), 0.01) << "bias " << bias.transpose() << " predicted " << predicted.transpose();
+    EXPECT_LT((bias - predicted).norm(), 0.01)
+        << "bias " << bias.transpose() << " predicted " << predicted.transpose();
 }
 
 INSTANTIATE_TEST_SUITE_P(LateralOffsets, Synthetic, ::testing::Values(0.0, 2.5, -3.0, 4.0));
@@ -142,7 +145,8 @@ TEST(Synthetic, SharpProbabilisticEqualsCorrected) {
             ASSERT_EQ(ut_solve(s.get(), &e, &r), UT_OK);
             const ut_solution &p = r.solutions[UT_MODE_PROBABILISTIC];
             const ut_solution &k = r.solutions[UT_MODE_CORRECTED];
-            EXPECT_LT((position(p) - position(k)).norm(), 1e-3) << "offset " << offset << " method " << method;
+            EXPECT_LT((position(p) - position(k)).norm(), 1e-3)
+                << "offset " << offset << " method " << method;
             EXPECT_LT(error_m(p, t.ecef), kTolCorrectedM);
             for (size_t i = 0; i < sky.size(); ++i) {
                 const double p_state[3] = {r.sats[i].prob_los, r.sats[i].prob_one_reflection,
@@ -234,11 +238,12 @@ TEST(Synthetic, AndroidViewMirrorsThePerSatelliteResults) {
             // right), the facade facing into the street.
             const ut_facade &f = r.sats[i].reflecting_facade;
             const Eigen::Vector3d p = ut_test::llh_to_ecef(f.lat_deg, f.lon_deg, f.height_m);
-            const Eigen::Vector3d ref =
-                ut_test::llh_to_ecef(e.street_override.matched_lat_deg, e.street_override.matched_lon_deg, 0.0);
+            const Eigen::Vector3d ref = ut_test::llh_to_ecef(e.street_override.matched_lat_deg,
+                                                             e.street_override.matched_lon_deg, 0.0);
             const Eigen::Matrix3d enu = ut_test::enu_basis(sc.lat_deg, sc.lon_deg);
             const double left_m = ut_test::street_left_normal_enu(sc.street_azimuth_deg).dot(enu * (p - ref));
-            const bool on_left = std::fabs(std::remainder(f.azimuth_deg - (sc.street_azimuth_deg + 90.0), 360.0)) < 1e-6;
+            const bool on_left =
+                std::fabs(std::remainder(f.azimuth_deg - (sc.street_azimuth_deg + 90.0), 360.0)) < 1e-6;
             EXPECT_NEAR(left_m, on_left ? sc.walls.w_left_m : -sc.walls.w_right_m, 0.05);
             EXPECT_GT(f.height_m, sc.height_m);  // the bounce is above the antenna
         }

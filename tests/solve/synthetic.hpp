@@ -63,14 +63,14 @@ struct Scene {
     double lateral_offset_m = 0.0;  // truth, positive to the left
     double antenna_height_m = 1.5;
     double clock_m[UT_NUM_CONSTELLATIONS] = {1234.5, -321.0, 87.25, 42.0, 0.0};
-    double sigma_scale_m = 1.0;     // sigma_m = scale / sin(el) written into the epoch
+    double sigma_scale_m = 1.0;  // sigma_m = scale / sin(el) written into the epoch
 };
 
 struct SynthTruth {
     Eigen::Vector3d ecef;
-    std::vector<int> state;         // ray-traced state per satellite
-    std::vector<double> extra_m;    // ray-traced extra path (NaN blocked)
-    std::vector<Eigen::Vector3d> u; // unit vectors to the satellites (ECEF)
+    std::vector<int> state;          // ray-traced state per satellite
+    std::vector<double> extra_m;     // ray-traced extra path (NaN blocked)
+    std::vector<Eigen::Vector3d> u;  // unit vectors to the satellites (ECEF)
     std::vector<double> sigma_m;
 };
 
@@ -127,7 +127,8 @@ inline SynthTruth make_epoch(const Scene &sc, const std::vector<SynthSat> &sats,
         t.sigma_m.push_back(o.sigma_m);
     }
     // The street axis passes lateral_offset_m to the right of the antenna.
-    const Eigen::Vector3d ref = t.ecef - enu.transpose() * (sc.lateral_offset_m * street_left_normal_enu(sc.street_azimuth_deg));
+    const Eigen::Vector3d ref =
+        t.ecef - enu.transpose() * (sc.lateral_offset_m * street_left_normal_enu(sc.street_azimuth_deg));
     e->use_street_override = 1;
     ut_match &m = e->street_override;
     m.trench = {sc.walls.w_left_m, sc.walls.w_right_m, sc.walls.h_left_m, sc.walls.h_right_m};
@@ -139,8 +140,8 @@ inline SynthTruth make_epoch(const Scene &sc, const std::vector<SynthSat> &sats,
 
 // Satellites whose ray-traced state is stable under +-1.5 deg of elevation and +-1 m of
 // lateral offset, so no test depends on a boundary. States wanted: count per state 0..3.
-inline std::vector<SynthSat> robust_sky(const Scene &sc, int want_los, int want_one, int want_two, int want_blocked,
-                                        bool two_constellations) {
+inline std::vector<SynthSat> robust_sky(const Scene &sc, int want_los, int want_one, int want_two,
+                                        int want_blocked, bool two_constellations) {
     std::vector<SynthSat> out;
     int have[4] = {0, 0, 0, 0};
     const int want[4] = {want_los, want_one, want_two, want_blocked};
