@@ -172,6 +172,31 @@ TEST(SimRaytrace, TallBuildingBlocksAndNothingElseReflects) {
     EXPECT_TRUE(!r.has_diffraction || r.diffraction.loss_db > 30.0);
 }
 
+TEST(SimRaytrace, DiffuseScatteringFromLitFacadeBehindTheAntenna) {
+    // One wall 10 m east facing west, the satellite in the west: the wall is lit. Besides
+    // the mirror path (extra 2 W cos el, reflected 10 tan(el) above the antenna), the wall
+    // point level with the antenna scatters back: extra = 10 + 10 cos(el), with the lobe
+    // loss of the angle between the return ray and the specular one (el).
+    const Scene scene({box(10.0, -500.0, 30.0, 500.0, 20.0)});
+    const double el = 30.0 * kPi / 180.0;
+    TraceOptions opt;
+    std::vector<int> visible;
+    const Eigen::Vector3d antenna(0.0, 0.0, 1.5);
+    ut::sim::visible_facades(scene, antenna, opt, &visible);
+    SatelliteRays r;
+    ut::sim::trace_satellite(scene, antenna, visible, sky(270.0, 30.0), opt, &r);
+    EXPECT_TRUE(r.direct_visible);
+    ASSERT_EQ(r.reflections.size(), 1u);
+    EXPECT_NEAR(r.reflections[0].extra_m, 2.0 * 10.0 * std::cos(el), 1e-6);
+    ASSERT_EQ(r.scattered.size(), 1u);
+    EXPECT_NEAR(r.scattered[0].extra_m, 10.0 + 10.0 * std::cos(el), 1e-5);
+    const double lobe_db = -10.0 * opt.scatter_lobe * std::log10(0.5 * (1.0 + std::cos(el)));
+    EXPECT_NEAR(r.scattered[0].loss_db, opt.scatter_loss_db + lobe_db, 1e-6);
+    // With the satellite in the east the wall is in shadow: nothing scatters from it.
+    ut::sim::trace_satellite(scene, antenna, visible, sky(90.0, 30.0), opt, &r);
+    EXPECT_TRUE(r.scattered.empty());
+}
+
 TEST(SimRaytrace, KnifeEdgeLossReferenceValues) {
     // ITU-R P.526: J(0) is 6 dB (grazing), J(-0.78) and below 0, large v about 13 + 20 log v.
     EXPECT_NEAR(ut::sim::knife_edge_loss_db(0.0), 6.03, 0.01);

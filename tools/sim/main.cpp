@@ -34,6 +34,7 @@ const char *kUsage =
     "RECEIVER: --receiver high-sensitivity|geodetic, --tracking-threshold-dbhz X,\n"
     "       --bounce-loss-db X, --elevation-mask-deg X, --antenna-height-m X (1.5),\n"
     "       --ground-height-m X (30, ellipsoidal), --systems GREC, --max-bounces N (3)\n"
+    "       --scatter-loss-db X (diffuse facade scattering loss at 10 m), --no-scattering\n"
     "OTHER: --seed N (1), --threads N (all cores), --quiet\n";
 
 [[noreturn]] void usage_error(const std::string &msg) {
@@ -152,6 +153,10 @@ int main(int argc, char **argv) {
                 systems = val();
             else if (a == "--max-bounces")
                 max_bounces = static_cast<int>(to_double(a, val()));
+            else if (a == "--scatter-loss-db")
+                cfg.trace.scatter_loss_db = to_double(a, val());
+            else if (a == "--no-scattering")
+                cfg.trace.scattering = false;
             else if (a == "--seed")
                 cfg.seed = static_cast<std::uint64_t>(to_double(a, val()));
             else if (a == "--threads")

@@ -205,7 +205,7 @@ std::string sat_truth_csv_text(const SimResult &r) {
 SimStats compute_stats(const SimResult &r) {
     SimStats st;
     st.epochs = static_cast<long>(r.epochs.size());
-    long los = 0, nlos = 0, diff = 0, blocked = 0, t_los = 0, t_nlos = 0, t_diff = 0;
+    long los = 0, nlos = 0, diff = 0, blocked = 0, t_los = 0, t_nlos = 0, t_diff = 0, t_scat = 0;
     std::vector<double> per_epoch, over10_epoch, abs_err;
     st.bands = {{"<25", -1e9, 25, 0, 0, 0},
                 {"25-32", 25, 32, 0, 0, 0},
@@ -234,6 +234,7 @@ SimStats compute_stats(const SimResult &r) {
             }
             if (!s.tracked) continue;
             ++tracked;
+            t_scat += s.diffuse;
             if (s.path == TruthPath::los)
                 ++t_los;
             else if (s.path == TruthPath::diffracted)
@@ -263,6 +264,7 @@ SimStats compute_stats(const SimResult &r) {
     st.tracked_share_los = static_cast<double>(t_los) / tr;
     st.tracked_share_nlos = static_cast<double>(t_nlos) / tr;
     st.tracked_share_diffracted = static_cast<double>(t_diff) / tr;
+    st.tracked_share_scattered = static_cast<double>(t_scat) / tr;
     st.share_over_10 = static_cast<double>(o10) / tr;
     st.share_over_30 = static_cast<double>(o30) / tr;
     st.share_over_100 = static_cast<double>(o100) / tr;
@@ -308,6 +310,7 @@ std::string summary_json_text(const SimResult &r, const SimConfig &cfg, const Si
     o << "  \"tracked_share_los\": " << fmt("%.4f", s.tracked_share_los) << ",\n";
     o << "  \"tracked_share_nlos\": " << fmt("%.4f", s.tracked_share_nlos) << ",\n";
     o << "  \"tracked_share_diffracted\": " << fmt("%.4f", s.tracked_share_diffracted) << ",\n";
+    o << "  \"tracked_share_diffuse_scattering\": " << fmt("%.4f", s.tracked_share_scattered) << ",\n";
     o << "  \"satellites_tracked_per_epoch\": {\"mean\": " << fmt("%.2f", s.tracked_per_epoch_mean)
       << ", \"median\": " << fmt("%.1f", s.tracked_per_epoch_median) << "},\n";
     o << "  \"error_distribution\": {\n";

@@ -34,6 +34,7 @@ struct SimStats {
     double share_los = 0, share_nlos = 0, share_diffracted = 0, share_blocked = 0;  // of observations
     long tracked = 0;
     double tracked_share_los = 0, tracked_share_nlos = 0, tracked_share_diffracted = 0;
+    double tracked_share_scattered = 0;  // part of tracked_share_nlos
     double tracked_per_epoch_mean = 0, tracked_per_epoch_median = 0;
     double over10_per_epoch_median = 0;
     double share_over_10 = 0, share_over_30 = 0, share_over_100 = 0;  // |error| of tracked

@@ -97,6 +97,7 @@ bool trace_sequence(const Scene &scene, const Eigen::Vector3d &antenna, const Ei
 void trace_satellite(const Scene &scene, const Eigen::Vector3d &antenna, const std::vector<int> &visible,
                      const Eigen::Vector3d &u, const TraceOptions &opt, SatelliteRays *out) {
     out->reflections.clear();
+    out->scattered.clear();
     out->has_diffraction = false;
     const double horiz = std::hypot(u.x(), u.y());
     if (horiz < 1e-9) {
@@ -132,10 +133,53 @@ void trace_satellite(const Scene &scene, const Eigen::Vector3d &antenna, const s
             }
         }
     }
-    if (opt.max_bounces <= 0 || visible.empty()) return;
-
+    if (visible.empty()) return;
     const std::vector<Facade> &facades = scene.facades();
     const int n1 = std::min<int>(static_cast<int>(visible.size()), opt.max_first_mirrors);
+    if (opt.scattering) {
+        const Eigen::Vector2d p2 = antenna.head<2>();
+        for (int i = 0; i < n1; ++i) {
+            const int fi = visible[i];
+            const Facade &f = facades[fi];
+            if (dh.dot(f.normal) <= 0.0) continue;  // the satellite does not light this facade
+            const double margin = std::min(0.5, 0.25 * f.length_m);
+            const double w = std::clamp((p2 - f.a).dot(f.dir), margin, f.length_m - margin);
+            const Eigen::Vector2d q2 = f.a + f.dir * w + f.normal * 1e-6;
+            const Eigen::Vector2d to_q = q2 - p2;
+            const double s_q = to_q.norm();
+            if (s_q < 0.5) continue;
+            const Eigen::Vector2d dq = to_q / s_q;
+            // Lowest point of the facade that both sees the antenna and sees the sky.
+            for (double frac : {0.0, 0.5, 0.95}) {
+                const double z = antenna.z() + frac * (f.height_m - antenna.z());
+                if (z >= f.height_m) break;
+                if (scene.blocked(antenna, dq, (z - antenna.z()) / s_q, kLegEpsilonM, s_q - 1e-3, fi))
+                    continue;
+                const Eigen::Vector3d q(q2.x(), q2.y(), z);
+                if (scene.blocked(q, dh, slope, kLegEpsilonM, inf, fi)) continue;
+                const Eigen::Vector3d pq = q - antenna;
+                const double d = pq.norm();
+                const Eigen::Vector3d spec(-u.x() + 2.0 * dh.dot(f.normal) * horiz * f.normal.x(),
+                                           -u.y() + 2.0 * dh.dot(f.normal) * horiz * f.normal.y(), -u.z());
+                const double cos_psi = std::clamp(spec.dot(-pq / d), -1.0, 1.0);
+                const double lobe_db = std::min(
+                    25.0, -10.0 * opt.scatter_lobe * std::log10(std::max(1e-6, 0.5 * (1.0 + cos_psi))));
+                const double loss =
+                    opt.scatter_loss_db + 20.0 * std::log10(std::max(d, 10.0) / 10.0) + lobe_db;
+                if (loss > opt.max_scatter_loss_db) break;
+                SignalPath sp;
+                sp.kind = PathKind::scattered;
+                sp.bounces = 1;
+                sp.extra_m = d - pq.dot(u);
+                sp.loss_db = loss;
+                sp.facade = fi;
+                out->scattered.push_back(sp);
+                break;
+            }
+        }
+    }
+    if (opt.max_bounces <= 0) return;
+
     const int n3 = std::min<int>(n1, opt.max_deep_mirrors);
     // Facades whose outer side faces the sky direction can be the last mirror.
     std::vector<char> can_be_last(static_cast<size_t>(n1));

@@ -22,9 +22,16 @@ struct TraceOptions {
     int max_deep_mirrors = 14;             // nearest visible facades used in 3+ bounce sequences
     double wavelength_m = 0.190293672798;  // GPS L1 / Galileo E1
     double max_diffraction_loss_db = 35.0;
+    // Diffuse scattering from rough facades (windows, balconies): a weak path from any
+    // sunlit facade the antenna sees. Loss = scatter_loss_db at 10 m, +20 log10(d / 10 m),
+    // plus a directive lobe around the specular direction (exponent scatter_lobe).
+    bool scattering = true;
+    double scatter_loss_db = 8.0;
+    double scatter_lobe = 3.0;
+    double max_scatter_loss_db = 40.0;
 };
 
-enum class PathKind { direct, reflected, diffracted };
+enum class PathKind { direct, reflected, diffracted, scattered };
 
 struct SignalPath {
     PathKind kind = PathKind::direct;
@@ -39,6 +46,7 @@ struct SatelliteRays {
     bool has_diffraction = false;
     SignalPath diffraction;
     std::vector<SignalPath> reflections;  // every valid specular path found, any order
+    std::vector<SignalPath> scattered;    // at most one per facade
 };
 
 // Facades the antenna can see (nearest first), facing it, taller than the antenna.

@@ -243,6 +243,7 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
                 trace_satellite(world.scene, antenna, visible, u, opt, &rays);
                 gs.direct = rays.direct_visible;
                 if (rays.has_diffraction) gs.paths.push_back(rays.diffraction);
+                gs.paths.insert(gs.paths.end(), rays.scattered.begin(), rays.scattered.end());
                 gs.paths.insert(gs.paths.end(), rays.reflections.begin(), rays.reflections.end());
                 ge.sats.push_back(std::move(gs));
             }
@@ -299,8 +300,11 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
             std::vector<Cand> cands;
             if (gs.direct) cands.push_back({open + 0.25 * fade, 0.0, 0, PathKind::direct});
             for (const auto &p : gs.paths) {
-                const double loss =
-                    p.kind == PathKind::diffracted ? p.loss_db : rx.bounce_loss_db * p.bounces;
+                // Diffraction and scattering carry their own loss; a diffuse bounce also
+                // loses what a specular one does at the material.
+                const double loss = p.kind == PathKind::reflected   ? rx.bounce_loss_db * p.bounces
+                                    : p.kind == PathKind::scattered ? p.loss_db + rx.bounce_loss_db
+                                                                    : p.loss_db;
                 cands.push_back({open - loss + fade, p.extra_m, p.bounces, p.kind});
             }
             SatEpoch se;
@@ -330,6 +334,7 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
             const Cand &c = cands[best];
             se.cn0_dbhz = std::round(c.cn0 * 10.0) / 10.0;
             se.extra_path_m = c.extra;
+            se.diffuse = c.kind == PathKind::scattered;
             if (c.kind == PathKind::direct)
                 se.path = TruthPath::los;
             else if (c.kind == PathKind::diffracted)
@@ -346,8 +351,12 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
                 // rotation that the car's motion sweeps within the loop's time constant.
                 double mp = 0.0;
                 size_t other = cands.size();
+                // Diffuse scattering adds up incoherently over many facets: no coherent
+                // multipath from it, only specular and diffracted paths distort the loop.
                 for (size_t i = 0; i < cands.size(); ++i)
-                    if (i != best && (other == cands.size() || cands[i].cn0 > cands[other].cn0)) other = i;
+                    if (i != best && cands[i].kind != PathKind::scattered &&
+                        (other == cands.size() || cands[i].cn0 > cands[other].cn0))
+                        other = i;
                 if (other < cands.size()) {
                     const double alpha = std::pow(10.0, (cands[other].cn0 - c.cn0) / 20.0);
                     const double delay = cands[other].extra - c.extra;

@@ -66,6 +66,7 @@ struct SatEpoch {
     double extra_path_m = 0.0;  // of the tracked (or strongest available) path
     double cn0_dbhz = 0.0;      // of that path
     bool tracked = false;
+    bool diffuse = false;        // path == one by diffuse scattering, not a specular mirror
     double pseudorange_m = 0.0;  // valid when tracked
     double error_m = 0.0;        // pseudorange minus (range + clocks + atmosphere): extra + multipath + noise
     double geometric_range_m = 0.0;  // receiver (reception frame) to satellite at transmission
