@@ -323,7 +323,10 @@ ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, d
  *                          all 3^n hypothesis solutions, its covariance the mixture's.
  *
  * The map-based modes need a street: the epoch's street override when given, else
- * ut_map_match() on the solver's map at the rough fix.
+ * ut_map_match() on the solver's map at the rough fix. The standard solution starts from the
+ * rough fix; the corrected one from the standard solution; LOS-only and probabilistic from
+ * the corrected solution when it was requested and solved (a better place than the biased
+ * standard fix to classify the satellites from), else from the standard one.
  *
  * Measurement model (every mode):
  *   pseudorange = |S' - r| + c*dt(constellation) + T + I + e,
@@ -367,7 +370,11 @@ ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, d
  *   UTPL_3D = k_utpl * sqrt(lambda_max(Sigma)), UTPL_H = k_utpl * sqrt(lambda_max(Sigma_EN)),
  *   UTPL_V = k_utpl * sqrt(Sigma_UU), with Sigma the total covariance of the hypothesis
  *   mixture, sum_h w_h [P_h + (x_h - xbar)(x_h - xbar)^T] (for the single-hypothesis modes
- *   Sigma = C). HPL/VPL always use the open-sky WLS covariance of the mode's own rows.
+ *   Sigma = C). HPL/VPL use the WLS covariance (H^T W H)^-1 of the mode's own rows and
+ *   weights (probabilistic: the shared mean rows and the de-weighted weights), i.e. the
+ *   open-sky reading of that geometry.
+ * The per-satellite street results (classification, probabilities, extra paths, facade) are
+ * given at one report position (ut_result.report_mode).
  */
 
 #define UT_MAX_SATELLITES 64
@@ -439,6 +446,15 @@ typedef struct ut_solver_config {
     double k_vpl;                     /* > 0. Default 5.33 */
     double k_utpl;                    /* > 0. Default 6.18 */
     double street_azimuth_sigma_deg;  /* reported as the environment bearing uncertainty, >= 0. Default 5 */
+    /* Evidence beyond the geometry (probabilistic mode only; see "Evidence" above). */
+    double prior_floor;               /* geometric P0 squeezed into [floor, 1 - floor], [0, 0.5). Default 0.05 */
+    int cn0_evidence;                 /* non-zero: the measured C/N0 updates the state probabilities. Default 1 */
+    double cn0_los_zenith_dbhz;       /* LOS C/N0 at zenith, finite. Default 47 */
+    double cn0_los_rolloff_db;        /* LOS C/N0 loss at the horizon, (1 - sin el)^2 shape, [0, 60]. Default 13 */
+    double cn0_sigma_db;              /* spread of C/N0 around each state's mean, > 0. Default 4 */
+    double cn0_reflection_loss_db;    /* mean C/N0 loss per reflection (BLOCKED: one), [0, 60]. Default 6 */
+    int residual_evidence;            /* non-zero: the pseudorange residuals update them too. Default 1 */
+    double residual_sigma_scale;      /* residual likelihood width = scale * state sigma, >= 1. Default 2 */
 } ut_solver_config;
 
 /** The defaults listed above. Never fails. */
@@ -547,6 +563,12 @@ typedef struct ut_solution {
     int iterations;              /* Gauss-Newton iterations */
     double hpl_m, vpl_m;         /* standard (open sky) protection levels */
     double utpl_3d_m, utpl_h_m, utpl_v_m;
+    /* Log-likelihood (nats) of the post-fit residuals under the mode's model: sum over used
+       satellites of log N(res; 0, sigma^2) (single-state modes) or of
+       log sum_s P_s N(res - Delta_s; 0, sigma^2 + Var_s) with the geometric+C/N0 priors
+       (probabilistic). Comparable between candidate streets of one epoch (same satellites,
+       probabilistic mode), which is what it is for. NaN when not solved. */
+    double log_likelihood;
 } ut_solution;
 
 typedef struct ut_result {
