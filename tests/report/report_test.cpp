@@ -272,6 +272,8 @@ TEST(Confusion, ReportWritesTheMatrixWithSimTruth) {
     EXPECT_NE(md.find("| trench los     |   1 |   0 |   0 |     1 |          0 |       0 |     2 |"),
               std::string::npos)
         << md;
+    // Truth los column: G01@100 (trench los), G04 (one), G02@101 (none): a third each.
+    EXPECT_NE(md.find("| trench los            | 33.3% |   - |  0.0% | 100.0% |"), std::string::npos) << md;
 }
 
 TEST(MarkdownTable, PadsEveryColumnToOneWidth) {

@@ -657,6 +657,25 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
         for (int c = 0; c < ConfusionMatrix::kCols; ++c) header.push_back(ConfusionMatrix::col_name(c));
         header.push_back("total");
         md << markdown_table(header, rows, {false, true, true, true, true, true, true, true});
+        // The same, as shares of each truth column: how the trench model labels what really happened.
+        std::array<long long, ConfusionMatrix::kCols> column_total{};
+        for (int r = 0; r < ConfusionMatrix::kRows; ++r)
+            for (int c = 0; c < ConfusionMatrix::kCols; ++c)
+                column_total[static_cast<std::size_t>(c)] +=
+                    cm.count[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)];
+        std::vector<std::vector<std::string>> share_rows;
+        for (int r = 0; r < ConfusionMatrix::kRows; ++r) {
+            std::vector<std::string> row{std::string("trench ") + ConfusionMatrix::row_name(r)};
+            for (int c = 0; c < ConfusionMatrix::kCols; ++c)
+                row.push_back(
+                    pct(share_or_nan(cm.count[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)],
+                                     column_total[static_cast<std::size_t>(c)]),
+                        1));
+            share_rows.push_back(row);
+        }
+        std::vector<std::string> share_header(header.begin(), header.end() - 1);
+        share_header[0] = "share of truth column";
+        md << "\n" << markdown_table(share_header, share_rows, {false, true, true, true, true, true, true});
         long long with_answer = 0;
         for (int r = 0; r < 4; ++r)
             for (const long long v : cm.count[static_cast<std::size_t>(r)]) with_answer += v;
