@@ -1,17 +1,22 @@
 // Map matching speed, against a bare in-memory brute-force nearest-segment search over
 // the same map (every segment, in one local metric frame, no index).
 //
+// Arg(n): a map of n random arcs. Arg(0): the map named by the environment variable
+// UT_BENCH_MAP (e.g. one written by utrench-extract), skipped when it is unset.
+//
 // Each benchmark reports a "speedup_vs_brute" counter: brute-force time per query divided
 // by the SDK's, both in thread CPU time (the machine is shared), in the same run, on the
 // same queries.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <ctime>
 #include <cmath>
 #include <memory>
 #include <vector>
 
+#include "map/gpkg_test_reader.hpp"
 #include "map/map_test_util.hpp"
 #include "urbantrench/ut.h"
 
@@ -28,18 +33,19 @@ struct Query {
 struct BareSegments {
     std::vector<double> ax, ay, dx, dy, inv_len2;
     std::vector<int> arc;
-    double m_per_deg_lat = 0, m_per_deg_lon = 0;
+    double centre_lat = 0, centre_lon = 0, m_per_deg_lat = 0, m_per_deg_lon = 0;
 
-    explicit BareSegments(const std::vector<ut_test::TestArc> &arcs) {
-        m_per_deg_lat = ut_test::meridian_radius_m(kCentreLat) * ut_test::kPi / 180;
-        m_per_deg_lon = ut_test::normal_radius_m(kCentreLat) * std::cos(kCentreLat * ut_test::kPi / 180) *
+    BareSegments(const std::vector<ut_test::TestArc> &arcs, double lat_deg, double lon_deg)
+        : centre_lat(lat_deg), centre_lon(lon_deg) {
+        m_per_deg_lat = ut_test::meridian_radius_m(centre_lat) * ut_test::kPi / 180;
+        m_per_deg_lon = ut_test::normal_radius_m(centre_lat) * std::cos(centre_lat * ut_test::kPi / 180) *
                         ut_test::kPi / 180;
         for (size_t i = 0; i < arcs.size(); ++i)
             for (size_t k = 0; k + 1 < arcs[i].points.size(); ++k) {
-                const double x0 = (arcs[i].points[k].lon_deg - kCentreLon) * m_per_deg_lon;
-                const double y0 = (arcs[i].points[k].lat_deg - kCentreLat) * m_per_deg_lat;
-                const double x1 = (arcs[i].points[k + 1].lon_deg - kCentreLon) * m_per_deg_lon;
-                const double y1 = (arcs[i].points[k + 1].lat_deg - kCentreLat) * m_per_deg_lat;
+                const double x0 = (arcs[i].points[k].lon_deg - centre_lon) * m_per_deg_lon;
+                const double y0 = (arcs[i].points[k].lat_deg - centre_lat) * m_per_deg_lat;
+                const double x1 = (arcs[i].points[k + 1].lon_deg - centre_lon) * m_per_deg_lon;
+                const double y1 = (arcs[i].points[k + 1].lat_deg - centre_lat) * m_per_deg_lat;
                 ax.push_back(x0);
                 ay.push_back(y0);
                 dx.push_back(x1 - x0);
@@ -51,8 +57,8 @@ struct BareSegments {
     }
 
     int nearest(const Query &q) const {
-        const double qx = (q.lon_deg - kCentreLon) * m_per_deg_lon,
-                     qy = (q.lat_deg - kCentreLat) * m_per_deg_lat;
+        const double qx = (q.lon_deg - centre_lon) * m_per_deg_lon,
+                     qy = (q.lat_deg - centre_lat) * m_per_deg_lat;
         double best = kMaxDistanceM * kMaxDistanceM;
         int best_arc = -1;
         for (size_t i = 0; i < ax.size(); ++i) {
@@ -79,17 +85,34 @@ struct Scene {
     double brute_s_per_query = 0;  // measured once, on first use
 
     explicit Scene(int num_arcs) {
-        const double half_extent_m = 1500.0 * std::sqrt(num_arcs / 300.0);
-        arcs = ut_test::random_arcs(num_arcs, 1234, kCentreLat, kCentreLon, half_extent_m);
-        const std::string path = dir.file("bench.gpkg");
-        if (!ut_test::write_test_map(path, arcs).empty() || ut_map_open(path.c_str(), &map) != UT_OK) return;
-        bare = std::make_unique<BareSegments>(arcs);
-        std::mt19937_64 rng(5);
-        std::uniform_real_distribution<double> pos(-half_extent_m, half_extent_m), heading(0, 360);
-        for (int i = 0; i < 4096; ++i) {
-            const double lat = kCentreLat + ut_test::north_deg(kCentreLat, pos(rng));
-            queries.push_back({lat, kCentreLon + ut_test::east_deg(lat, pos(rng)), heading(rng)});
+        std::string path;
+        double lat0 = kCentreLat, lon0 = kCentreLon, lat1 = kCentreLat, lon1 = kCentreLon;
+        if (num_arcs > 0) {
+            const double half_extent_m = 1500.0 * std::sqrt(num_arcs / 300.0);
+            arcs = ut_test::random_arcs(num_arcs, 1234, kCentreLat, kCentreLon, half_extent_m);
+            path = dir.file("bench.gpkg");
+            if (!ut_test::write_test_map(path, arcs).empty()) return;
+            lat0 -= ut_test::north_deg(kCentreLat, half_extent_m);
+            lat1 += ut_test::north_deg(kCentreLat, half_extent_m);
+            lon0 -= ut_test::east_deg(kCentreLat, half_extent_m);
+            lon1 += ut_test::east_deg(kCentreLat, half_extent_m);
+        } else {
+            const char *env = std::getenv("UT_BENCH_MAP");
+            if (env == nullptr || *env == '\0') return;
+            path = env;
+            arcs = ut_test::read_test_map_arcs(path);
         }
+        if (arcs.empty() || ut_map_open(path.c_str(), &map) != UT_OK) return;
+        if (num_arcs == 0) {
+            ut_map_info info;
+            ut_map_info_get(map, &info);
+            lat0 = info.min_lat_deg, lat1 = info.max_lat_deg, lon0 = info.min_lon_deg,
+            lon1 = info.max_lon_deg;
+        }
+        bare = std::make_unique<BareSegments>(arcs, 0.5 * (lat0 + lat1), 0.5 * (lon0 + lon1));
+        std::mt19937_64 rng(5);
+        std::uniform_real_distribution<double> lat(lat0, lat1), lon(lon0, lon1), heading(0, 360);
+        for (int i = 0; i < 4096; ++i) queries.push_back({lat(rng), lon(rng), heading(rng)});
     }
     ~Scene() { ut_map_close(map); }
 };
@@ -123,7 +146,8 @@ enum class Kind { kMatch, kMatchHeading, kCandidates16 };
 void run(benchmark::State &state, Kind kind) {
     Scene &s = scene(static_cast<int>(state.range(0)));
     if (s.map == nullptr) {
-        state.SkipWithError("could not write or open the benchmark map");
+        state.SkipWithError(state.range(0) == 0 ? "UT_BENCH_MAP unset or unreadable"
+                                                : "could not write or open the benchmark map");
         return;
     }
     size_t i = 0, found = 0;
@@ -154,7 +178,8 @@ void run(benchmark::State &state, Kind kind) {
 void BM_BruteForceNearest(benchmark::State &state) {
     Scene &s = scene(static_cast<int>(state.range(0)));
     if (s.map == nullptr) {
-        state.SkipWithError("could not write or open the benchmark map");
+        state.SkipWithError(state.range(0) == 0 ? "UT_BENCH_MAP unset or unreadable"
+                                                : "could not write or open the benchmark map");
         return;
     }
     size_t i = 0;
@@ -172,10 +197,10 @@ void BM_Candidates16(benchmark::State &state) {
     run(state, Kind::kCandidates16);
 }
 
-BENCHMARK(BM_BruteForceNearest)->Arg(300)->Arg(5000);
-BENCHMARK(BM_Match)->Arg(300)->Arg(5000);
-BENCHMARK(BM_MatchWithHeading)->Arg(300)->Arg(5000);
-BENCHMARK(BM_Candidates16)->Arg(300)->Arg(5000);
+BENCHMARK(BM_BruteForceNearest)->Arg(300)->Arg(5000)->Arg(0);
+BENCHMARK(BM_Match)->Arg(300)->Arg(5000)->Arg(0);
+BENCHMARK(BM_MatchWithHeading)->Arg(300)->Arg(5000)->Arg(0);
+BENCHMARK(BM_Candidates16)->Arg(300)->Arg(5000)->Arg(0);
 
 }  // namespace
 
