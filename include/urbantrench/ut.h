@@ -365,6 +365,28 @@ ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, d
  * than prune_weight, and everything after max_hypotheses, are dropped and their mass
  * reported; the weights of the rest are renormalised.
  *
+ * Evidence (probabilistic mode; the trench alone is right for ~70 % of the satellites of a
+ * ray-traced drive, so the geometric probabilities above are a prior, not the answer):
+ *   1. Floor: P0 <- f + (1 - 2 f) P0 (f = prior_floor), the NLOS states scaled to the
+ *      rest; NLOS mass the geometry gave no modelled path goes to BLOCKED (unknown path).
+ *   2. C/N0 (cn0_evidence, when the satellite's C/N0 is known): P_s <- P_s L_s / sum,
+ *      L_s = N(cn0; m0(el) - b_s * cn0_reflection_loss_db, cn0_sigma_db), b = 0, 1, 2, 1
+ *      for LOS, one, two reflections, BLOCKED, and the LOS mean
+ *      m0(el) = cn0_los_zenith_dbhz - cn0_los_rolloff_db (1 - sin el)^2.
+ *   3. Residuals (residual_evidence): during the reclassify_iterations iterations, at
+ *      each iterate x, P_s <- P_s N(v - Delta_s; 0, k^2 (sigma^2 + Var_s)) / sum, with
+ *      v = pseudorange - |S - x| - clock the residual before correction, Delta_s the
+ *      state's correction and k = residual_sigma_scale (the iterate carries the other
+ *      satellites' errors); the BLOCKED state (blocked_extra_path_sigma_m wide) is the
+ *      heavy tail that takes gross errors nothing predicts. Not compounded: each iterate
+ *      starts again from steps 1-2. An EM-like iteration; the probabilities and weights
+ *      then freeze with the classification.
+ *   In 2 and 3 a state's log-likelihood is held within 6 nats of the best one, so no
+ *   single cue rules a state out. The enumeration uses the same frozen probabilities, so
+ *   closed form and enumeration stay consistent; the per-satellite report shows steps
+ *   1-3 when it reuses the closed-form state (report_mode PROBABILISTIC), steps 1-2 else.
+ * Default values calibrated on simulated drives (docs/calibration.md).
+ *
  * Integrity (trench-model.md section 4), on each mode's covariance C rotated to ENU:
  *   HPL = k_hpl * sqrt((C_EE + C_NN)/2 + sqrt(((C_EE - C_NN)/2)^2 + C_EN^2)), VPL = k_vpl * sqrt(C_UU)
  *   UTPL_3D = k_utpl * sqrt(lambda_max(Sigma)), UTPL_H = k_utpl * sqrt(lambda_max(Sigma_EN)),

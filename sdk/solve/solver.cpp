@@ -67,6 +67,7 @@ struct SatTrench {
     ut::trench::Geometry det;
     double prob[kNumStates];
     double var[kNumStates];
+    double prior[kNumStates];  // prob before the residual evidence (geometry + C/N0)
     double weight;  // of the probabilistic row, 1/m^2
 };
 
@@ -77,6 +78,7 @@ struct ModeOutput {
     Mat total_cov;  // the mode's covariance (mixture total for the probabilistic mode)
     int iterations;
     int used;
+    double log_likelihood;  // of the post-fit residuals (ut_solution.log_likelihood)
 };
 
 double sqr(double v) {
@@ -412,6 +414,7 @@ void trench_probabilities(const ut_solver &s, const SatGeometry &g, double offse
     t->var[kStateTwo] = k * (sw_o * sw_o + sw_s * sw_s);
     t->var[kStateBlocked] = sqr(c.blocked_extra_path_sigma_m);
     apply_prior_and_cn0(c, el, cn0_dbhz, t->prob);
+    for (int q = 0; q < kNumStates; ++q) t->prior[q] = t->prob[q];
 }
 
 // How well each state explains the pseudorange at the current estimate: the residual
@@ -548,6 +551,25 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, ModeOutput *out) {
             out->x = x;
             out->wls_cov = mix.wls_cov;
             out->total_cov = mix.cov;
+            // Post-fit residuals under the mode's own model: a mixture over the states (with
+            // the priors, not the residual-updated probabilities) or a single Gaussian.
+            double ll = 0.0;
+            for (int k = 0; k < n; ++k) {
+                const double res = s.prefit[k] - s.rows[k].dot(mix.dx);
+                if (kind != Kind::Probabilistic) {
+                    ll += -0.5 * sqr(res) / s.noise_var[k] - 0.5 * std::log(2.0 * ut::kPi * s.noise_var[k]);
+                    continue;
+                }
+                const double *prior = s.trench[s.row_sat[k]].prior;
+                double density = 0.0;
+                for (int st = 0; st < kNumStates; ++st) {
+                    if (prior[st] <= 0.0) continue;
+                    const double v = s.noise_var[k] + s.var[k][st];
+                    density += prior[st] * std::exp(-0.5 * sqr(res - s.mean[k][st]) / v) / std::sqrt(2.0 * ut::kPi * v);
+                }
+                ll += std::log(std::fmax(density, 1e-300));
+            }
+            out->log_likelihood = ll;
             return UT_OK;
         }
     }
@@ -611,6 +633,7 @@ void nan_solution(ut_solution *sol, ut_status status) {
     sol->num_used = 0;
     sol->iterations = 0;
     sol->hpl_m = sol->vpl_m = sol->utpl_3d_m = sol->utpl_h_m = sol->utpl_v_m = kNaN;
+    sol->log_likelihood = kNaN;
 }
 
 void fill_solution(const ut_solver &s, const ModeOutput &m, ut_solution *sol) {
@@ -643,6 +666,7 @@ void fill_solution(const ut_solver &s, const ModeOutput &m, ut_solution *sol) {
     for (int k = 0; k < UT_NUM_CONSTELLATIONS; ++k) sol->clock_m[k] = present[k] ? m.x(3 + k) : kNaN;
     sol->num_used = m.used;
     sol->iterations = m.iterations;
+    sol->log_likelihood = m.log_likelihood;
     ut::integrity::standard_protection(wls_enu, s.cfg.k_hpl, s.cfg.k_vpl, &sol->hpl_m, &sol->vpl_m);
     ut::integrity::utpl(total_enu, s.cfg.k_utpl, &sol->utpl_3d_m, &sol->utpl_h_m, &sol->utpl_v_m);
 }

@@ -138,6 +138,10 @@ TEST(Synthetic, SharpProbabilisticEqualsCorrected) {
         c.ramp_width_los_deg = 1e-6;
         c.ramp_width_reflection_deg = 1e-6;
         c.lateral_sigma_m = 0.0;
+        // The geometric model alone (the evidence would rightly soften certain states).
+        c.prior_floor = 0.0;
+        c.cn0_evidence = 0;
+        c.residual_evidence = 0;
         for (ut_mixture_method method : {UT_MIXTURE_CLOSED_FORM, UT_MIXTURE_ENUMERATION}) {
             c.mixture = method;
             SolverPtr s = make_solver(c);
