@@ -49,6 +49,15 @@ const char *snr_code(ut::gnss::System s) {
     return s == ut::gnss::System::Beidou ? "S2I" : "S1C";
 }
 
+std::string json_string(const std::string &s) {
+    std::string o = "\"";
+    for (char c : s) {
+        if (c == '"' || c == '\\') o += '\\';
+        if (static_cast<unsigned char>(c) >= 0x20) o += c;
+    }
+    return o + "\"";
+}
+
 std::string num(double v, int decimals) {
     if (!std::isfinite(v)) return "";
     return fmt("%.*f", decimals, v);
@@ -339,7 +348,7 @@ std::string summary_json_text(const SimResult &r, const SimConfig &cfg, const Si
     o << "  \"warnings\": {";
     bool first = true;
     for (const auto &w : r.warnings) {
-        o << (first ? "" : ", ") << "\"" << w.first << "\": " << w.second;
+        o << (first ? "" : ", ") << json_string(w.first) << ": " << w.second;
         first = false;
     }
     o << "}\n}\n";
