@@ -44,7 +44,12 @@ add_executable(utrench-extract src/main.cpp)
 target_link_libraries(utrench-extract PRIVATE urbantrench_extract)
 ut_project_warnings(utrench-extract)
 
-install(TARGETS urbantrench_extract utrench-extract EXPORT UrbanTrenchTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/urbantrench DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
+# Its own export set and component, so that installing only the SDK (component sdk)
+# yields a package config that does not refer to extractor files.
+install(TARGETS urbantrench_extract utrench-extract EXPORT UrbanTrenchExtractTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT extract
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT extract
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT extract)
+install(EXPORT UrbanTrenchExtractTargets NAMESPACE UrbanTrench::
+  DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/UrbanTrench" COMPONENT extract)
+install(DIRECTORY include/urbantrench DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}" COMPONENT extract)

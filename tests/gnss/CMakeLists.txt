@@ -1,3 +1,8 @@
+# Needs urbantrench_gnss, which UT_BUILD_TOOLS / UT_BUILD_EXTRACT may leave out.
+if(NOT TARGET urbantrench_gnss)
+  return()
+endif()
+
 ut_add_gtest(gnss_readers_test readers_test.cpp LIBS urbantrench_gnss)
 ut_add_gtest(gnss_orbits_test orbits_test.cpp LIBS urbantrench_gnss)
 

@@ -1,3 +1,8 @@
+# Needs utrench-replay, which UT_BUILD_TOOLS / UT_BUILD_EXTRACT may leave out.
+if(NOT TARGET utrench-replay)
+  return()
+endif()
+
 # The replay CLI end to end, and against RTKLIB's rnx2rtkp (skipped when absent).
 find_program(UT_RNX2RTKP_EXE rnx2rtkp)
 if(NOT UT_RNX2RTKP_EXE)
@@ -13,3 +18,7 @@ add_dependencies(replay_rtklib_test utrench-replay)
 ut_add_gtest(replay_cli_test replay_cli_test.cpp)
 target_compile_definitions(replay_cli_test PRIVATE UT_REPLAY_EXE="$<TARGET_FILE:utrench-replay>")
 add_dependencies(replay_cli_test utrench-replay)
+if(TARGET utrench-sim)
+  target_compile_definitions(replay_rtklib_test PRIVATE UT_SIM_EXE="$<TARGET_FILE:utrench-sim>")
+  add_dependencies(replay_rtklib_test utrench-sim)
+endif()

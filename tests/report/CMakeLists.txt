@@ -1,3 +1,8 @@
+# Needs utrench-report, which UT_BUILD_TOOLS / UT_BUILD_EXTRACT may leave out.
+if(NOT TARGET utrench-report)
+  return()
+endif()
+
 # Tests of tools/report: Stanford regions and figures, the report's numbers, the confusion matrix.
 if(TARGET utrench_report)
   ut_add_gtest(report_test SOURCES stanford_test.cpp report_test.cpp cdf_test.cpp test_files.cpp LIBS utrench_report)

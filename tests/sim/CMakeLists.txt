@@ -1,3 +1,8 @@
+# Needs utrench-sim, which UT_BUILD_TOOLS / UT_BUILD_EXTRACT may leave out.
+if(NOT TARGET utrench-sim)
+  return()
+endif()
+
 if(TARGET urbantrench_sim_geom)
   ut_add_gtest(sim_raytrace_test raytrace_test.cpp LIBS urbantrench_sim_geom)
 endif()
