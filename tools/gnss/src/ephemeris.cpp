@@ -176,7 +176,7 @@ double validity_half_window_s(const KeplerEphemeris &eph) {
         case System::Gps:
             return std::max(7200.0, eph.fit_interval_h * 3600.0 / 2.0);
         case System::Galileo:
-            return 14400.0;
+            return 10800.0;
         case System::Beidou:
             return 21600.0;
         default:

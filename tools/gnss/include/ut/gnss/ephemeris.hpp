@@ -50,7 +50,8 @@ struct SatState {
 };
 
 // Validity windows |t - toe| used for the selection (seconds): GPS/QZSS half the
-// fit interval (2 h when not given), Galileo 4 h, BeiDou 6 h, GLONASS 30 min.
+// fit interval (2 h when not given), Galileo 3 h, BeiDou 6 h, GLONASS 30 min (RTKLIB
+// 2.4.3 b34 values, so that both tools choose the same records).
 double validity_half_window_s(const KeplerEphemeris &eph);
 inline constexpr double kGlonassValidity_s = 1800.0;
 
