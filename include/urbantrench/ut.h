@@ -395,6 +395,11 @@ ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, d
  *   Sigma = C). HPL/VPL use the WLS covariance (H^T W H)^-1 of the mode's own rows and
  *   weights (probabilistic: the shared mean rows and the de-weighted weights), i.e. the
  *   open-sky reading of that geometry.
+ *   With utpl_variance_factor, Sigma is multiplied by max(1, chi2 / dof), chi2 the weighted
+ *   sum of the post-fit residuals less their expected corrections, dof = rows - unknowns
+ *   (the a-posteriori unit variance): an epoch whose residuals the weights do not explain
+ *   (real receivers in real streets err more than any calibrated model) gets a wider UTPL,
+ *   never a narrower one. HPL/VPL stay the textbook ones.
  * The per-satellite street results (classification, probabilities, extra paths, facade) are
  * given at one report position (ut_result.report_mode).
  */
@@ -437,7 +442,7 @@ typedef enum ut_mixture_method {
 typedef struct ut_solver_config {
     unsigned modes;                   /* bitmask of UT_MODE_BIT(); non-zero, <= UT_MODES_ALL. Default all */
     double elevation_mask_deg;        /* [0, 90). Default 5 */
-    double sigma0_m;                  /* zenith pseudorange sigma at good C/N0, > 0. Default 3 */
+    double sigma0_m;                  /* zenith pseudorange sigma at good C/N0, > 0. Default 2 */
     double min_weight_elevation_deg;  /* floor of the elevation in the weight, (0, 90]. Default 5 */
     double cn0_ref_dbhz;              /* C/N0 at which the weight stops improving, finite. Default 45 */
     double cn0_max_penalty_db;        /* cap of the C/N0 variance penalty, [0, 60]. Default 20 */
@@ -458,8 +463,8 @@ typedef struct ut_solver_config {
     double cdf_min_sigma_deg;         /* floor of the CDF widths, > 0. Default 0.5 */
     double lateral_sigma_m;           /* lateral position uncertainty added to the solution's, >= 0.
                                          Default 1 */
-    double blocked_extra_path_mean_m; /* range correction of the BLOCKED state, >= 0. Default 10 */
-    double blocked_extra_path_sigma_m;/* its sigma, > 0. Default 20 */
+    double blocked_extra_path_mean_m; /* range correction of the BLOCKED state, >= 0. Default 5 */
+    double blocked_extra_path_sigma_m;/* its sigma, > 0. Default 40 */
     int prob_deweight;                /* non-zero: weight 1/(sigma^2 + Var correction). Default 1 */
     ut_mixture_method mixture;        /* Default UT_MIXTURE_CLOSED_FORM */
     double prune_weight;              /* enumeration: drop subtrees lighter than this, [0, 1). Default 1e-9 */
@@ -469,14 +474,16 @@ typedef struct ut_solver_config {
     double k_utpl;                    /* > 0. Default 6.18 */
     double street_azimuth_sigma_deg;  /* reported as the environment bearing uncertainty, >= 0. Default 5 */
     /* Evidence beyond the geometry (probabilistic mode only; see "Evidence" above). */
-    double prior_floor;               /* geometric P0 squeezed into [floor, 1 - floor], [0, 0.5). Default 0.05 */
+    double prior_floor;               /* geometric P0 squeezed into [floor, 1 - floor], [0, 0.5). Default 0.15 */
     int cn0_evidence;                 /* non-zero: the measured C/N0 updates the state probabilities. Default 1 */
     double cn0_los_zenith_dbhz;       /* LOS C/N0 at zenith, finite. Default 47 */
     double cn0_los_rolloff_db;        /* LOS C/N0 loss at the horizon, (1 - sin el)^2 shape, [0, 60]. Default 13 */
-    double cn0_sigma_db;              /* spread of C/N0 around each state's mean, > 0. Default 4 */
-    double cn0_reflection_loss_db;    /* mean C/N0 loss per reflection (BLOCKED: one), [0, 60]. Default 6 */
+    double cn0_sigma_db;              /* spread of C/N0 around each state's mean, > 0. Default 3 */
+    double cn0_reflection_loss_db;    /* mean C/N0 loss per reflection (BLOCKED: one), [0, 60]. Default 9 */
     int residual_evidence;            /* non-zero: the pseudorange residuals update them too. Default 1 */
     double residual_sigma_scale;      /* residual likelihood width = scale * state sigma, >= 1. Default 2 */
+    int utpl_variance_factor;         /* non-zero: the UTPL covariance is scaled by max(1, chi2 / dof) of
+                                         the post-fit residuals (see Integrity). Default 1 */
 } ut_solver_config;
 
 /** The defaults listed above. Never fails. */

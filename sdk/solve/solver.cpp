@@ -79,6 +79,7 @@ struct ModeOutput {
     int iterations;
     int used;
     double log_likelihood;  // of the post-fit residuals (ut_solution.log_likelihood)
+    double variance_factor; // applied to total_cov (utpl_variance_factor)
 };
 
 double sqr(double v) {
@@ -94,7 +95,7 @@ ut_solver_config default_config() {
     std::memset(&c, 0, sizeof c);
     c.modes = UT_MODES_ALL;
     c.elevation_mask_deg = 5.0;
-    c.sigma0_m = 3.0;
+    c.sigma0_m = 2.0;
     c.min_weight_elevation_deg = 5.0;
     c.cn0_ref_dbhz = 45.0;
     c.cn0_max_penalty_db = 20.0;
@@ -110,8 +111,8 @@ ut_solver_config default_config() {
     c.ramp_width_reflection_deg = 4.0;
     c.cdf_min_sigma_deg = 0.5;
     c.lateral_sigma_m = 1.0;
-    c.blocked_extra_path_mean_m = 10.0;
-    c.blocked_extra_path_sigma_m = 20.0;
+    c.blocked_extra_path_mean_m = 5.0;
+    c.blocked_extra_path_sigma_m = 40.0;
     c.prob_deweight = 1;
     c.mixture = UT_MIXTURE_CLOSED_FORM;
     c.prune_weight = 1e-9;
@@ -120,14 +121,15 @@ ut_solver_config default_config() {
     c.k_vpl = 5.33;
     c.k_utpl = 6.18;
     c.street_azimuth_sigma_deg = 5.0;
-    c.prior_floor = 0.05;
+    c.prior_floor = 0.15;
     c.cn0_evidence = 1;
     c.cn0_los_zenith_dbhz = 47.0;
     c.cn0_los_rolloff_db = 13.0;
-    c.cn0_sigma_db = 4.0;
-    c.cn0_reflection_loss_db = 6.0;
+    c.cn0_sigma_db = 3.0;
+    c.cn0_reflection_loss_db = 9.0;
     c.residual_evidence = 1;
     c.residual_sigma_scale = 2.0;
+    c.utpl_variance_factor = 1;
     return c;
 }
 
@@ -553,9 +555,12 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, ModeOutput *out) {
             out->total_cov = mix.cov;
             // Post-fit residuals under the mode's own model: a mixture over the states (with
             // the priors, not the residual-updated probabilities) or a single Gaussian.
-            double ll = 0.0;
+            double ll = 0.0, chi2 = 0.0;
             for (int k = 0; k < n; ++k) {
                 const double res = s.prefit[k] - s.rows[k].dot(mix.dx);
+                double expected = 0.0;
+                for (int st = 0; st < kNumStates; ++st) expected += s.prob[k][st] * s.mean[k][st];
+                chi2 += s.weight[k] * sqr(res - expected);
                 if (kind != Kind::Probabilistic) {
                     ll += -0.5 * sqr(res) / s.noise_var[k] - 0.5 * std::log(2.0 * ut::kPi * s.noise_var[k]);
                     continue;
@@ -570,6 +575,12 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, ModeOutput *out) {
                 ll += std::log(std::fmax(density, 1e-300));
             }
             out->log_likelihood = ll;
+            // Residuals larger than the weights say are evidence the model is too optimistic
+            // for this epoch: the unit-variance estimate scales the UTPL covariance (never down).
+            const int dof = n - 3 - present_clocks(s, n);
+            out->variance_factor = 1.0;
+            if (c.utpl_variance_factor && dof > 0) out->variance_factor = std::fmax(1.0, chi2 / dof);
+            out->total_cov *= out->variance_factor;
             return UT_OK;
         }
     }
@@ -617,7 +628,7 @@ ut_status enumerate_from(ut_solver &s, ModeOutput *out) {
     ut::solve::MixtureResult mix;
     if (!ut::solve::mixture_enumerate(in, &mix)) return UT_ERR_SINGULAR_GEOMETRY;
     out->x = x + mix.dx;
-    out->total_cov = mix.cov;
+    out->total_cov = mix.cov * out->variance_factor;
     s.hypotheses = mix.hypotheses;
     s.mass_dropped = mix.mass_dropped;
     return UT_OK;
