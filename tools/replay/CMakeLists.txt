@@ -1,6 +1,6 @@
 # utrench-replay: real RINEX drives through the SDK solver, in every mode, with the
 # CSV/GeoJSON/KML outputs of tools/README.md.
-add_library(urbantrench_replay STATIC src/replay.cpp src/outputs.cpp src/stats.cpp)
+add_library(urbantrench_replay STATIC src/replay.cpp src/outputs.cpp src/stats.cpp src/street_tracker.cpp)
 target_include_directories(urbantrench_replay PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(urbantrench_replay PUBLIC urbantrench_gnss urbantrench_sdk)
 ut_project_warnings(urbantrench_replay)

@@ -16,6 +16,7 @@
 #include "core/geodesy.hpp"
 #include "outputs.hpp"
 #include "stats.hpp"
+#include "street_tracker.hpp"
 #include "urbantrench/ut.h"
 #include "ut/gnss/corrections.hpp"
 #include "ut/gnss/ephemeris.hpp"
@@ -168,13 +169,58 @@ void progress_bar(std::size_t done, std::size_t total) {
 
 }  // namespace
 
+bool apply_solver_setting(const std::string &key, double value, ut_solver_config *cfg, std::ostream &err) {
+    struct Field {
+        const char *name;
+        double *d;
+        int *i;
+    };
+    const Field fields[] = {
+        {"sigma0_m", &cfg->sigma0_m, nullptr},
+        {"min_weight_elevation_deg", &cfg->min_weight_elevation_deg, nullptr},
+        {"cn0_ref_dbhz", &cfg->cn0_ref_dbhz, nullptr},
+        {"cn0_max_penalty_db", &cfg->cn0_max_penalty_db, nullptr},
+        {"iono_sigma_m", &cfg->iono_sigma_m, nullptr},
+        {"reclassify_iterations", nullptr, &cfg->reclassify_iterations},
+        {"max_iterations", nullptr, &cfg->max_iterations},
+        {"convergence_m", &cfg->convergence_m, nullptr},
+        {"antenna_height_m", &cfg->antenna_height_m, nullptr},
+        {"match_radius_m", &cfg->match_radius_m, nullptr},
+        {"ramp_width_los_deg", &cfg->ramp_width_los_deg, nullptr},
+        {"ramp_width_reflection_deg", &cfg->ramp_width_reflection_deg, nullptr},
+        {"lateral_sigma_m", &cfg->lateral_sigma_m, nullptr},
+        {"blocked_extra_path_mean_m", &cfg->blocked_extra_path_mean_m, nullptr},
+        {"blocked_extra_path_sigma_m", &cfg->blocked_extra_path_sigma_m, nullptr},
+        {"prob_deweight", nullptr, &cfg->prob_deweight},
+        {"k_hpl", &cfg->k_hpl, nullptr},
+        {"k_utpl", &cfg->k_utpl, nullptr},
+        {"prior_floor", &cfg->prior_floor, nullptr},
+        {"cn0_evidence", nullptr, &cfg->cn0_evidence},
+        {"cn0_los_zenith_dbhz", &cfg->cn0_los_zenith_dbhz, nullptr},
+        {"cn0_los_rolloff_db", &cfg->cn0_los_rolloff_db, nullptr},
+        {"cn0_sigma_db", &cfg->cn0_sigma_db, nullptr},
+        {"cn0_reflection_loss_db", &cfg->cn0_reflection_loss_db, nullptr},
+        {"residual_evidence", nullptr, &cfg->residual_evidence},
+        {"residual_sigma_scale", &cfg->residual_sigma_scale, nullptr},
+        {"utpl_variance_factor", nullptr, &cfg->utpl_variance_factor},
+    };
+    for (const Field &f : fields) {
+        if (key != f.name) continue;
+        if (f.d) *f.d = value;
+        else *f.i = static_cast<int>(value);
+        return true;
+    }
+    err << "utrench-replay: --set: no numeric solver field '" << key << "'\n";
+    return false;
+}
+
 std::string usage() {
     return "usage: utrench-replay --obs FILE --nav FILE [--nav FILE...] [--map MAP.gpkg] [--truth FILE]\n"
            "                      [--truth-start WEEK,TOW] [--mode "
            "standard|los-only|corrected|probabilistic|all]\n"
            "                      [--elevation-mask-deg 10] [--weights sdk|rtklib] [--systems GRECJ]\n"
            "                      [--codes G:C1C,C1W;E:C1X] [--no-klobuchar] [--no-progress] [--quiet]\n"
-           "                      -o OUTDIR\n"
+           "                      [--street-tracking on|off] [--set FIELD=VALUE...] -o OUTDIR\n"
            "\n"
            "Replays a recorded drive through the UrbanTrench solver, epoch by epoch.\n"
            "  --obs FILE            RINEX 2.11 / 3.0x observation file\n"
@@ -189,6 +235,9 @@ std::string usage() {
            "  --systems LETTERS     systems to use, RINEX letters (default GRECJ)\n"
            "  --codes SPEC          pseudorange code priority per system, e.g. 'G:C1C,C1W;C:C2I'\n"
            "  --no-klobuchar        ignore the broadcast ionosphere coefficients (no iono correction)\n"
+           "  --street-tracking on|off  weigh the candidate arcs around the rough fix by how well each\n"
+           "                        explains the measurements, with continuity along the drive (default on)\n"
+           "  --set FIELD=VALUE     set a numeric ut_solver_config field (e.g. sigma0_m=2); repeatable\n"
            "  -o OUTDIR             output folder (created if missing): epochs.csv, satellites.csv,\n"
            "                        summary.json, summary.csv, track_<mode>.geojson, tracks.kml\n"
            "Exit status: 0 done, 1 unusable input, 2 outputs not writable, 64 bad command line.\n";
@@ -263,6 +312,25 @@ std::optional<Options> parse_command_line(int argc, char **argv, std::ostream &o
                 err << "utrench-replay: --mode is empty\n";
                 return std::nullopt;
             }
+        } else if (a == "--set") {
+            if (!value(&v)) return std::nullopt;
+            const auto eq = v.find('=');
+            double x = 0.0;
+            ut_solver_config probe = ut_solver_config_default();
+            if (eq == std::string::npos || !parse_double(v.substr(eq + 1), &x) ||
+                !apply_solver_setting(v.substr(0, eq), x, &probe, err)) {
+                err << "utrench-replay: --set wants FIELD=NUMBER (a ut_solver_config field), got '" << v
+                    << "'\n";
+                return std::nullopt;
+            }
+            o.solver_settings.emplace_back(v.substr(0, eq), x);
+        } else if (a == "--street-tracking") {
+            if (!value(&v)) return std::nullopt;
+            if (v != "on" && v != "off") {
+                err << "utrench-replay: --street-tracking is on or off, got '" << v << "'\n";
+                return std::nullopt;
+            }
+            o.street_tracking = v == "on";
         } else if (a == "--elevation-mask-deg") {
             if (!value(&v)) return std::nullopt;
             if (!parse_double(v, &o.elevation_mask_deg) || o.elevation_mask_deg < 0 ||
@@ -425,6 +493,7 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
                "its variance is added instead\n";
     // With RTKLIB weights the iono variance is already inside each sigma_m.
     if (opt.weights == WeightModel::Rtklib) cfg.iono_sigma_m = 0.0;
+    for (const auto &kv : opt.solver_settings) apply_solver_setting(kv.first, kv.second, &cfg, err);
     ut_solver *solver = nullptr;
     ut_status st = ut_solver_create(&cfg, map, &solver);
     if (st != UT_OK) {
@@ -476,6 +545,12 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
     const bool show_progress = opt.progress && !opt.quiet && isatty(STDERR_FILENO);
     int last_percent = -1;
     const std::size_t total = obs.epochs.size();
+    // The probabilistic log-likelihood compares candidates best (every satellite has a row).
+    const bool track_streets = opt.street_tracking && map != nullptr && (want[1] || want[2] || want[3]);
+    const ut_mode score_mode = want[UT_MODE_PROBABILISTIC] ? UT_MODE_PROBABILISTIC
+                               : want[UT_MODE_CORRECTED]   ? UT_MODE_CORRECTED
+                                                           : UT_MODE_LOS_ONLY;
+    StreetTracker tracker;
     std::vector<std::string> sat_names;
 
     for (std::size_t ei = 0; ei < total; ++ei) {
@@ -612,7 +687,10 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
         }
 
         std::memset(result.get(), 0, sizeof(ut_result));
-        ut_solve(solver, &e, result.get());
+        if (track_streets)
+            tracker.solve(map, solver, score_mode, &e, result.get());
+        else
+            ut_solve(solver, &e, result.get());
         const ut_result &r = *result;
         const ut_solution &std_sol = r.solutions[UT_MODE_STANDARD];
         if (std_sol.status == UT_OK) {
@@ -701,6 +779,8 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
           "hpl_fail,vpl_fail,utpl_h_fail,utpl_v_fail,utpl_3d_fail\n";
     js << "{\n  \"obs\": \"" << opt.obs_path << "\",\n  \"epochs\": " << total
        << ",\n  \"epochs_with_truth\": " << truth_epochs << ",\n  \"rough_fix_bootstraps\": " << bootstraps
+       << ",\n  \"street_tracking\": " << (track_streets ? "true" : "false")
+       << ",\n  \"street_switches\": " << tracker.switches()
        << ",\n  \"elevation_mask_deg\": " << opt.elevation_mask_deg << ",\n  \"weights\": \""
        << (opt.weights == WeightModel::Rtklib ? "rtklib" : "sdk")
        << "\",\n  \"klobuchar\": " << (klob.valid ? "true" : "false")

@@ -5,8 +5,10 @@
 #include <iosfwd>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "urbantrench/ut.h"
 #include "ut/gnss/rinex_obs.hpp"
 #include "ut/gnss/types.hpp"
 
@@ -34,7 +36,14 @@ struct Options {
     bool use_klobuchar = true;  // false: ignore the navigation headers' coefficients
     bool progress = true;       // a progress bar when stderr is a terminal
     bool quiet = false;
+    // --set KEY=VALUE: numeric ut_solver_config fields by name (calibration runs).
+    std::vector<std::pair<std::string, double>> solver_settings;
+    bool street_tracking = true;  // weigh candidate arcs per epoch (street_tracker.hpp)
 };
+
+// Applies one --set to a configuration; false (and a message in err) for an unknown
+// field name.
+bool apply_solver_setting(const std::string &key, double value, ut_solver_config *cfg, std::ostream &err);
 
 // Parses the command line; returns nullopt and writes the reason to err on a bad one.
 // *exit_now is set for --help (usage printed to out).
