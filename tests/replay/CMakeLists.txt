@@ -22,3 +22,6 @@ if(TARGET utrench-sim)
   target_compile_definitions(replay_rtklib_test PRIVATE UT_SIM_EXE="$<TARGET_FILE:utrench-sim>")
   add_dependencies(replay_rtklib_test utrench-sim)
 endif()
+
+# The street tracker on a test-written two-street map (no data needed).
+ut_add_gtest(replay_street_tracker_test street_tracker_test.cpp LIBS urbantrench_replay SQLite::SQLite3 Eigen3::Eigen)

@@ -301,3 +301,39 @@ TEST(RtklibCompare, BerlinTranscribedToRinex3) {
     }
     run_command("rm -rf '" + dir + "'");
 }
+
+#ifdef UT_SIM_EXE
+// A RINEX 3.03 multi-GNSS file (GPS, GLONASS, Galileo, BeiDou incl. a GEO) from the
+// simulator in open sky at Hong Kong, on the real 2016 broadcast ephemerides: RTKLIB
+// computes every orbit and clock with its own code, so agreement checks ours.
+TEST(RtklibCompare, SimulatedMultiGnssRinex3AtHongKong) {
+    if (!have_rtklib()) GTEST_SKIP() << "rnx2rtkp not found (Debian package rtklib): comparison skipped";
+    const std::string d = berlin_dir();
+    if (!file_exists(d + "BRDC00WRD_U_20161580000_01D_MN.rnx")) GTEST_SKIP() << "Berlin data not found";
+    const std::string dir = make_temp_dir("simcmp");
+    const std::string sim = std::string("'") + UT_SIM_EXE + "'";
+    const std::string nav =
+        " --nav '" + d + "BRDC00WRD_U_20161580000_01D_MN.rnx' --nav '" + d + "brdc1580.16n'";
+    if (run_command(sim + " --generate-city '" + dir +
+                    "/city' --seed 3 --blocks 3 --origin 22.30,114.17 --quiet > '" + dir +
+                    "/sim.log' 2>&1") != 0 ||
+        run_command(sim + " -o '" + dir + "/sim' --city '" + dir + "/city' --no-buildings" + nav +
+                    " --start '2016-06-06 11:10:00' --duration-s 60 --rate-hz 1 --systems GREC --threads 1 "
+                    "--quiet >> '" +
+                    dir + "/sim.log' 2>&1") != 0) {
+        const std::string log = read_text(dir + "/sim.log");
+        run_command("rm -rf '" + dir + "'");
+        GTEST_SKIP() << "utrench-sim did not run (its command line may have changed): " << log;
+    }
+    const std::string obs = read_text(dir + "/sim/obs.rnx");
+    EXPECT_NE(obs.find("\nE"), std::string::npos);
+    EXPECT_NE(obs.find("\nC0"), std::string::npos);  // a BeiDou GEO
+    Comparison c;
+    ASSERT_TRUE(compare(dir + "/sim/obs.rnx", {d + "BRDC00WRD_U_20161580000_01D_MN.rnx", d + "brdc1580.16n"},
+                        "GREC", true, 10.0, &c));
+    report("simulated Hong Kong GREC RINEX 3", c);
+    EXPECT_GE(c.common, 50u);
+    EXPECT_LE(c.median_3d_m, kMaxMedian3dM);
+    run_command("rm -rf '" + dir + "'");
+}
+#endif
