@@ -23,4 +23,16 @@ add_executable(utrench-report src/report_main.cpp)
 target_link_libraries(utrench-report PRIVATE utrench_report)
 ut_project_warnings(utrench-report)
 
+# RTKLIB solutions as epochs.csv rows; needs the truth reader of tools/gnss.
+if(TARGET urbantrench_gnss)
+  add_library(utrench_rtkpos STATIC src/rtklib_pos.cpp src/table_io.cpp)
+  target_include_directories(utrench_rtkpos PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_link_libraries(utrench_rtkpos PUBLIC urbantrench_gnss Eigen3::Eigen)
+  ut_project_warnings(utrench_rtkpos)
+  add_executable(utrench-rtkpos src/rtkpos_main.cpp)
+  target_link_libraries(utrench-rtkpos PRIVATE utrench_rtkpos)
+  ut_project_warnings(utrench-rtkpos)
+  install(TARGETS utrench-rtkpos RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
 install(TARGETS utrench-stanford utrench-report RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

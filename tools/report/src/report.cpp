@@ -313,8 +313,53 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
 
     std::vector<ModeStats> stats;
     for (const std::string &mode : modes_in(epochs)) stats.push_back(compute_mode_stats(epochs, mode, opt));
+
+    // Other solvers only list the epochs they solved, so their availability is over the
+    // replay's epochs (distinct times), and rows at other times would inflate it.
+    std::set<std::pair<int, long long>> replay_times;
+    for (const EpochRecord &e : epochs) replay_times.insert({e.gps_week, time_key_ms(e.tow_s)});
+    std::vector<EpochRecord> extra_records;
+    std::vector<ModeStats> extra_stats;
+    std::vector<std::string> extra_lines;
+    for (const std::string &path : opt.extra_epochs) {
+        if (!file_exists(path)) throw std::runtime_error(path + ": not found (--extra-epochs)");
+        std::vector<EpochRecord> kept;
+        long long outside = 0;
+        for (const EpochRecord &e : load_epochs(path)) {
+            if (replay_times.count({e.gps_week, time_key_ms(e.tow_s)}))
+                kept.push_back(e);
+            else
+                ++outside;
+        }
+        if (outside > 0)
+            warn(path + ": " + std::to_string(outside) +
+                 " rows at times that are not replay epochs, left out");
+        for (const std::string &mode : modes_in(kept)) {
+            for (const ModeStats &s : stats)
+                if (s.mode == mode)
+                    throw std::runtime_error(path + ": mode " + mode + " is already in epochs.csv");
+            for (const ModeStats &s : extra_stats)
+                if (s.mode == mode) throw std::runtime_error(path + ": mode " + mode + " given twice");
+            ModeStats s = compute_mode_stats(kept, mode, opt);
+            if (s.epochs != s.solved || s.epochs > static_cast<long long>(replay_times.size()))
+                warn(path + ": mode " + mode +
+                     " has unsolved or repeated rows; availability counts solved rows");
+            s.epochs = static_cast<long long>(replay_times.size());
+            s.availability = share_or_nan(s.solved, s.epochs);
+            extra_lines.push_back("`" + mode + "` from `" + path + "`: " + std::to_string(s.solved) +
+                                  " solutions at the " + std::to_string(s.epochs) + " replay epochs");
+            extra_stats.push_back(s);
+        }
+        extra_records.insert(extra_records.end(), kept.begin(), kept.end());
+    }
+    // Accuracy table, CDFs and summary: the replay's modes, then the other solvers.
+    std::vector<ModeStats> all_stats = stats;
+    all_stats.insert(all_stats.end(), extra_stats.begin(), extra_stats.end());
+    std::vector<EpochRecord> all_epochs = epochs;
+    all_epochs.insert(all_epochs.end(), extra_records.begin(), extra_records.end());
+
     long long any_truth = 0;
-    for (const ModeStats &s : stats) any_truth += s.with_truth;
+    for (const ModeStats &s : all_stats) any_truth += s.with_truth;
     if (any_truth == 0)
         warn("epochs.csv has no position errors (replay without truth): accuracy and integrity are empty");
 
@@ -362,9 +407,9 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
     if (any_truth > 0) {
         for (const ErrorComponent comp : {ErrorComponent::kHorizontal, ErrorComponent::k3d}) {
             std::vector<CdfSeries> series;
-            for (const ModeStats &s : stats) {
+            for (const ModeStats &s : all_stats) {
                 CdfSeries cs{s.mode, {}};
-                for (const EpochRecord &e : epochs)
+                for (const EpochRecord &e : all_epochs)
                     if (e.mode == s.mode && e.solved()) cs.values_m.push_back(component_error_m(e, comp));
                 series.push_back(std::move(cs));
             }
@@ -468,7 +513,7 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
                 << "_pl_epochs," << p << "_pl50_m," << p << "_pl95_m," << p << "_pl_below_al";
         }
         csv << "\n";
-        for (const ModeStats &s : stats) {
+        for (const ModeStats &s : all_stats) {
             csv << s.mode << ',' << s.epochs << ',' << s.solved << ',' << format_fixed(s.availability, 6)
                 << ',' << s.with_truth;
             for (const double v : {s.h50, s.h68, s.h95, s.hmax, s.e3d50, s.e3d68, s.e3d95, s.e3dmax})
@@ -490,8 +535,8 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
            << "},\n";
         js << "  \"percentile_method\": \"linear interpolation between closest ranks (type 7)\",\n";
         js << "  \"modes\": [\n";
-        for (std::size_t i = 0; i < stats.size(); ++i) {
-            const ModeStats &s = stats[i];
+        for (std::size_t i = 0; i < all_stats.size(); ++i) {
+            const ModeStats &s = all_stats[i];
             js << "    {\"mode\": " << json_string(s.mode) << ", \"epochs\": " << s.epochs
                << ", \"solved\": " << s.solved << ", \"availability\": " << json_number(s.availability, 6)
                << ", \"with_truth\": " << s.with_truth << ",\n     \"h50_m\": " << json_number(s.h50, 3)
@@ -515,7 +560,7 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
                    << ", \"pl95_m\": " << json_number(c.pl95_m, 3)
                    << ", \"pl_below_al\": " << json_number(c.pl_below_al, 6) << "}";
             }
-            js << "}}" << (i + 1 < stats.size() ? "," : "") << "\n";
+            js << "}}" << (i + 1 < all_stats.size() ? "," : "") << "\n";
         }
         js << "  ]";
         if (have_confusion) {
@@ -551,7 +596,7 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
           "solved epochs with truth, linear interpolation between closest ranks; all errors in metres.\n\n";
     {
         std::vector<std::vector<std::string>> rows;
-        for (const ModeStats &s : stats) {
+        for (const ModeStats &s : all_stats) {
             rows.push_back({s.mode, std::to_string(s.epochs), std::to_string(s.solved),
                             pct(s.availability, 1), metres(s.h50), metres(s.h68), metres(s.h95),
                             metres(s.hmax), metres(s.e3d50), metres(s.e3d68), metres(s.e3d95),
@@ -560,6 +605,12 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
         md << markdown_table({"mode", "epochs", "solved", "avail.", "H 50", "H 68", "H 95", "H max", "3D 50",
                               "3D 68", "3D 95", "3D max"},
                              rows, {false, true, true, true, true, true, true, true, true, true, true, true});
+    }
+    if (!extra_lines.empty()) {
+        md << "\nOther solvers, in the accuracy table and the CDFs only (no protection level); their "
+              "availability is over the replay's epochs:\n\n";
+        for (const std::string &l : extra_lines) md << "- " << l << "\n";
+        for (const std::string &n : opt.extra_notes) md << "- " << n << "\n";
     }
     if (!cross_check_notes.empty()) {
         md << "\nDisagreements with the replay's own summary.csv:\n\n";

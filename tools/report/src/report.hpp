@@ -25,6 +25,11 @@ struct ReportOptions {
     bool stanford_range_set = false;
     double stanford_range_m = 60.0;  // <= 0: automatic
     double bin_m = 0.5;
+    // epochs.csv-format files of other solvers (e.g. utrench-rtkpos output): their modes
+    // join the accuracy table, the CDFs and the summary, not the integrity tables. Only
+    // their rows at replay epoch times count; availability = those solved / replay epochs.
+    std::vector<std::string> extra_epochs;
+    std::vector<std::string> extra_notes;  // printed under the accuracy table (e.g. the settings)
 };
 
 // One protection level checked against the error component it bounds.

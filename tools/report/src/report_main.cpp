@@ -14,8 +14,12 @@ namespace {
 const char *const kUsage =
     "usage: utrench-report --replay DIR [--sim DIR] [--credit TEXT] -o OUTDIR\n"
     "                      [--al-h M] [--al-v M] [--al-3d M] [--range M|auto] [--bin M]\n"
+    "                      [--extra-epochs FILE]... [--extra-note TEXT]...\n"
     "  --replay  utrench-replay output folder (epochs.csv; satellites.csv and summary.csv if present)\n"
     "  --sim     utrench-sim output folder (sat_truth.csv): adds the trench confusion matrix\n"
+    "  --extra-epochs  epochs.csv-format file of another solver (utrench-rtkpos output), repeatable: its\n"
+    "            modes join the accuracy table, CDFs and summary; availability over the replay's epochs\n"
+    "  --extra-note    a line under the accuracy table (e.g. the other solver's settings), repeatable\n"
     "  --credit  data credit line printed under every figure and at the end of report.md\n"
     "  --al-*    alert limits in m (default 40 horizontal, 50 vertical, 50 3D)\n"
     "  --range   Stanford axis end in m (default max(60, 1.5 AL)) or 'auto'; --bin histogram bin (default "
@@ -48,6 +52,10 @@ int run(int argc, char **argv) {
             opt.replay_dir = v;
         else if (a == "--sim")
             opt.sim_dir = v;
+        else if (a == "--extra-epochs")
+            opt.extra_epochs.push_back(v);
+        else if (a == "--extra-note")
+            opt.extra_notes.push_back(v);
         else if (a == "--credit")
             opt.credit = v;
         else if (a == "-o" || a == "--output")
