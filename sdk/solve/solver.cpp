@@ -82,6 +82,16 @@ struct ModeOutput {
     double variance_factor; // applied to total_cov (utpl_variance_factor)
 };
 
+// A C caller may put any int in an enum field; reading such a value as the C++ enum is
+// undefined, so the checks read the bytes as the int they are.
+template <typename E>
+int enum_value(const E &e) {
+    static_assert(sizeof(E) == sizeof(int), "C enums are int-sized here");
+    int v;
+    std::memcpy(&v, &e, sizeof v);
+    return v;
+}
+
 double sqr(double v) {
     return v * v;
 }
@@ -149,14 +159,15 @@ bool config_valid(const ut_solver_config &c) {
     if (c.reclassify_iterations < 0 || c.reclassify_iterations > 100) return false;
     if (!in(c.antenna_height_m, 0.0, 10.0)) return false;
     if (!in(c.match_radius_m, 0.0, 1e5) || c.match_radius_m <= 0.0) return false;
-    if (c.prob_form != UT_PROB_RAMP && c.prob_form != UT_PROB_NORMAL_CDF) return false;
+    if (enum_value(c.prob_form) != UT_PROB_RAMP && enum_value(c.prob_form) != UT_PROB_NORMAL_CDF) return false;
     if (!in(c.ramp_width_los_deg, 0.0, 90.0) || c.ramp_width_los_deg <= 0.0) return false;
     if (!in(c.ramp_width_reflection_deg, 0.0, 90.0) || c.ramp_width_reflection_deg <= 0.0) return false;
     if (!in(c.cdf_min_sigma_deg, 0.0, 90.0) || c.cdf_min_sigma_deg <= 0.0) return false;
     if (!in(c.lateral_sigma_m, 0.0, 1e3)) return false;
     if (!in(c.blocked_extra_path_mean_m, 0.0, 1e4)) return false;
     if (!in(c.blocked_extra_path_sigma_m, 0.0, 1e4) || c.blocked_extra_path_sigma_m <= 0.0) return false;
-    if (c.mixture != UT_MIXTURE_CLOSED_FORM && c.mixture != UT_MIXTURE_ENUMERATION) return false;
+    if (enum_value(c.mixture) != UT_MIXTURE_CLOSED_FORM && enum_value(c.mixture) != UT_MIXTURE_ENUMERATION)
+        return false;
     if (!in(c.prune_weight, 0.0, 1.0) || c.prune_weight >= 1.0) return false;
     if (c.max_hypotheses < 1) return false;
     if (!in(c.k_hpl, 0.0, 100.0) || c.k_hpl <= 0.0) return false;
@@ -704,7 +715,7 @@ ut_status validate_epoch(const ut_solver_config &c, const ut_epoch &e) {
     if (std::fabs(e.rough_height_m) > 1e5) return UT_ERR_POSITION_NOT_NEAR_EARTH;
     if (e.gps_week < 0 || e.tow_s < 0.0 || e.tow_s >= 604800.0) return UT_ERR_TIME_OUT_OF_RANGE;
     for (size_t i = 0; i < e.num_satellites; ++i) {
-        const int con = static_cast<int>(e.sats[i].constellation);
+        const int con = enum_value(e.sats[i].constellation);
         if (con < 0 || con >= UT_NUM_CONSTELLATIONS) return UT_ERR_UNKNOWN_CONSTELLATION;
     }
     for (size_t i = 0; i < e.num_satellites; ++i)
@@ -1094,7 +1105,7 @@ ut_status ut_solve(ut_solver *solver, const ut_epoch *epoch, ut_result *result) 
 ut_status ut_result_to_measurement_corrections(const ut_result *result, ut_mode mode,
                                                ut_gnss_measurement_corrections *out) {
     if (result == nullptr || out == nullptr) return UT_ERR_NULL_ARGUMENT;
-    const int m = static_cast<int>(mode);
+    const int m = enum_value(mode);
     if (m < 0 || m >= UT_NUM_MODES) return UT_ERR_INVALID_MODE;
     const ut_solution &sol = result->solutions[m];
     if (sol.status != UT_OK) return sol.status;
