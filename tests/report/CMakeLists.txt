@@ -5,6 +5,12 @@ endif()
 
 # Tests of tools/report: Stanford regions and figures, the report's numbers, the confusion matrix.
 if(TARGET utrench_report)
+  if(TARGET utrench_rtkpos)
+    ut_add_gtest(rtkpos_test SOURCES rtkpos_test.cpp LIBS utrench_rtkpos)
+    add_test(NAME report_cli_rtkpos_missing_input
+             COMMAND utrench-rtkpos --pos does-not-exist.pos -o ${CMAKE_CURRENT_BINARY_DIR}/never.csv)
+    set_tests_properties(report_cli_rtkpos_missing_input PROPERTIES WILL_FAIL TRUE)
+  endif()
   ut_add_gtest(report_test SOURCES stanford_test.cpp report_test.cpp cdf_test.cpp test_files.cpp LIBS utrench_report)
 
   # The CLIs must refuse bad input with a message and a non-zero exit, never crash.

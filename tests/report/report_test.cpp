@@ -162,6 +162,70 @@ TEST(Report, TinyReplayGivesTheHandComputedNumbers) {
     EXPECT_GE(table_lines, 6);
 }
 
+TEST(Report, ExtraEpochsJoinTheAccuracyTableWithAvailabilityOverTheReplayEpochs) {
+    // The tiny replay has 7 distinct epoch times (1000..1006). The other solver solved
+    // three of them, with h = 2, 4, 9, plus one row at 1100 s, which is no replay epoch.
+    // Availability 3 / 7; h50 = 4; h95: rank 0.95 * 2 = 1.9 -> 4 + 0.9 * (9 - 4) = 8.5; 3D = h.
+    const std::string replay = ut_report_test::make_temp_dir("replay_extra");
+    const std::string out = ut_report_test::make_temp_dir("out_extra");
+    ut_report_test::write_text(replay + "/epochs.csv", tiny_epochs_csv());
+    std::string extra = kEpochsHeader;
+    extra += "2300,1000.000,rtklib,ok,48.8,2.3,40,8,,,,,,,2,0,0,2,2\n";
+    extra += "2300,1003.000,rtklib,ok,48.8,2.3,40,8,,,,,,,0,4,0,4,4\n";
+    extra += "2300,1006.000,rtklib,ok,48.8,2.3,40,8,,,,,,,9,0,0,9,9\n";
+    extra += "2300,1100.000,rtklib,ok,48.8,2.3,40,8,,,,,,,1,0,0,1,1\n";
+    ut_report_test::write_text(replay + "/rtklib.csv", extra);
+    ut_report::ReportOptions opt;
+    opt.replay_dir = replay;
+    opt.out_dir = out;
+    opt.extra_epochs = {replay + "/rtklib.csv"};
+    opt.extra_notes = {"RTKLIB settings: hand-made"};
+    std::ostringstream log;
+    EXPECT_EQ(ut_report::run_report(opt, log), 1) << log.str();  // the row at 1100 s
+    EXPECT_NE(log.str().find("1 rows at times that are not replay epochs"), std::string::npos) << log.str();
+
+    const std::string csv = ut_report_test::read_text(out + "/summary.csv");
+    const auto row = summary_row(csv, "rtklib");
+    ASSERT_FALSE(row.empty()) << csv;
+    EXPECT_EQ(field(row, "epochs"), 7);
+    EXPECT_EQ(field(row, "solved"), 3);
+    EXPECT_NEAR(field(row, "availability"), 3.0 / 7.0, 1e-6);
+    EXPECT_NEAR(field(row, "h50_m"), 4.0, kTolM);
+    EXPECT_NEAR(field(row, "h95_m"), 8.5, kTolM);
+    EXPECT_NEAR(field(row, "e3dmax_m"), 9.0, kTolM);
+    EXPECT_TRUE(std::isnan(field(row, "hpl_mi_rate")));
+    // The replay's own modes are unchanged by the extra solver.
+    EXPECT_NEAR(field(summary_row(csv, "standard"), "availability"), 6.0 / 7.0, 1e-6);
+
+    const std::string md = ut_report_test::read_text(out + "/report.md");
+    const std::size_t accuracy = md.find("## Availability and accuracy");
+    const std::size_t pls = md.find("## Protection levels");
+    ASSERT_NE(accuracy, std::string::npos);
+    ASSERT_NE(pls, std::string::npos);
+    const std::size_t rtk_row = md.find("| rtklib ");
+    ASSERT_NE(rtk_row, std::string::npos) << md;
+    EXPECT_LT(rtk_row, pls);
+    const std::string line = md.substr(rtk_row, md.find('\n', rtk_row) - rtk_row);
+    EXPECT_NE(line.find(" 42.9% "), std::string::npos) << line;
+    EXPECT_NE(md.find("RTKLIB settings: hand-made"), std::string::npos);
+    EXPECT_EQ(md.find("rtklib", pls), std::string::npos) << "no rtklib row in the PL / integrity tables";
+    EXPECT_TRUE(ut_report_test::read_png_header(out + "/cdf_h.png").valid);
+}
+
+TEST(Report, ExtraEpochsWithAModeOfTheReplayAreRefused) {
+    const std::string replay = ut_report_test::make_temp_dir("replay_clash");
+    ut_report_test::write_text(replay + "/epochs.csv", tiny_epochs_csv());
+    ut_report_test::write_text(
+        replay + "/other.csv",
+        std::string(kEpochsHeader) + "2300,1000.000,standard,ok,48.8,2.3,40,8,,,,,,,2,0,0,2,2\n");
+    ut_report::ReportOptions opt;
+    opt.replay_dir = replay;
+    opt.out_dir = ut_report_test::make_temp_dir("out_clash");
+    opt.extra_epochs = {replay + "/other.csv"};
+    std::ostringstream log;
+    EXPECT_THROW(ut_report::run_report(opt, log), std::runtime_error);
+}
+
 TEST(Report, DisagreementWithTheReplaySummaryIsReported) {
     const std::string replay = ut_report_test::make_temp_dir("replay_cross");
     const std::string out = ut_report_test::make_temp_dir("out_cross");
