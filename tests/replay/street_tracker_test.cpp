@@ -42,6 +42,8 @@ TEST(StreetTracker, ChoosesTheArcThatExplainsTheMeasurements) {
     ut_epoch e;
     const ut_test::SynthTruth truth = ut_test::make_epoch(sc, sky, &e);
     e.use_street_override = 0;
+    // The wall ray trace gives paths, not signal strengths: no C/N0 evidence.
+    for (size_t i = 0; i < e.num_satellites; ++i) e.sats[i].cn0_dbhz = NAN;
     // Street B: 30 m to the right, wide and low (it predicts every satellite LOS).
     ut_test::TestArc a = straight_arc(1, sc.lat_deg, sc.lon_deg, sc.street_azimuth_deg, 0.0);
     a.w_left_m = sc.walls.w_left_m, a.w_right_m = sc.walls.w_right_m;
@@ -75,7 +77,8 @@ TEST(StreetTracker, ChoosesTheArcThatExplainsTheMeasurements) {
     ASSERT_EQ(on_nearest.status, UT_OK);
     ASSERT_EQ(result->street.arc_id, 2);
     const double err_nearest =
-        (Eigen::Vector3d(on_nearest.ecef_m[0], on_nearest.ecef_m[1], on_nearest.ecef_m[2]) - truth.ecef).norm();
+        (Eigen::Vector3d(on_nearest.ecef_m[0], on_nearest.ecef_m[1], on_nearest.ecef_m[2]) - truth.ecef)
+            .norm();
 
     ut::replay::StreetTracker tracker;
     for (int epoch = 0; epoch < 5; ++epoch) {
@@ -90,7 +93,7 @@ TEST(StreetTracker, ChoosesTheArcThatExplainsTheMeasurements) {
     const double err_tracked =
         (Eigen::Vector3d(tracked.ecef_m[0], tracked.ecef_m[1], tracked.ecef_m[2]) - truth.ecef).norm();
     std::printf("error on the nearest arc %.2f m, on the tracked one %.2f m\n", err_nearest, err_tracked);
-    EXPECT_LT(err_tracked, err_nearest);
+    EXPECT_LT(err_tracked, 0.25 * err_nearest);
 }
 
 }  // namespace
