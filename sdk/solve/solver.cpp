@@ -326,7 +326,10 @@ void apply_likelihood(const double loglik[kNumStates], double prob[kNumStates]) 
     if (!finite(best)) return;
     double post[kNumStates], total = 0.0;
     for (int st = 0; st < kNumStates; ++st) {
-        post[st] = prob[st] > 0.0 ? prob[st] * std::exp(std::fmax(loglik[st] - best, -kMaxLogRatio)) : 0.0;
+        const double d = loglik[st] - best;  // the exponentials are most of the evidence's cost
+        post[st] = !(prob[st] > 0.0) ? 0.0
+                   : d == 0.0        ? prob[st]
+                                     : prob[st] * std::exp(std::fmax(d, -kMaxLogRatio));
         total += post[st];
     }
     if (!(total > 0.0)) return;
@@ -438,6 +441,10 @@ void apply_residual_evidence(const ut_solver_config &c, double noise_var, double
     double ll[kNumStates];
     const double k2 = sqr(c.residual_sigma_scale);
     for (int st = 0; st < kNumStates; ++st) {
+        if (!(t->prob[st] > 0.0)) {  // never read by apply_likelihood
+            ll[st] = 0.0;
+            continue;
+        }
         const double v = k2 * (noise_var + t->var[st]);
         ll[st] = -0.5 * sqr(residual_m - mean[st]) / v - 0.5 * std::log(v);
     }
