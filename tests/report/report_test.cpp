@@ -164,14 +164,15 @@ TEST(Report, TinyReplayGivesTheHandComputedNumbers) {
 
 TEST(Report, ExtraEpochsJoinTheAccuracyTableWithAvailabilityOverTheReplayEpochs) {
     // The tiny replay has 7 distinct epoch times (1000..1006). The other solver solved
-    // three of them, with h = 2, 4, 9, plus one row at 1100 s, which is no replay epoch.
+    // three of them, with h = 2, 4, 9 (the 4 at 1002.996 s: a time printed rounded, within 5 ms of
+    // 1003 s), plus one row at 1100 s, which is no replay epoch.
     // Availability 3 / 7; h50 = 4; h95: rank 0.95 * 2 = 1.9 -> 4 + 0.9 * (9 - 4) = 8.5; 3D = h.
     const std::string replay = ut_report_test::make_temp_dir("replay_extra");
     const std::string out = ut_report_test::make_temp_dir("out_extra");
     ut_report_test::write_text(replay + "/epochs.csv", tiny_epochs_csv());
     std::string extra = kEpochsHeader;
     extra += "2300,1000.000,rtklib,ok,48.8,2.3,40,8,,,,,,,2,0,0,2,2\n";
-    extra += "2300,1003.000,rtklib,ok,48.8,2.3,40,8,,,,,,,0,4,0,4,4\n";
+    extra += "2300,1002.996,rtklib,ok,48.8,2.3,40,8,,,,,,,0,4,0,4,4\n";
     extra += "2300,1006.000,rtklib,ok,48.8,2.3,40,8,,,,,,,9,0,0,9,9\n";
     extra += "2300,1100.000,rtklib,ok,48.8,2.3,40,8,,,,,,,1,0,0,1,1\n";
     ut_report_test::write_text(replay + "/rtklib.csv", extra);

@@ -316,8 +316,20 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
 
     // Other solvers only list the epochs they solved, so their availability is over the
     // replay's epochs (distinct times), and rows at other times would inflate it.
-    std::set<std::pair<int, long long>> replay_times;
-    for (const EpochRecord &e : epochs) replay_times.insert({e.gps_week, time_key_ms(e.tow_s)});
+    // Matched within 5 ms, not to the printed millisecond: a receiver epoch at
+    // x.8999998 s is x.899 in the replay (truncated) and x.900 in RTKLIB (rounded).
+    constexpr double kEpochMatch_s = 0.005;
+    const auto epoch_s = [](const EpochRecord &e) { return e.gps_week * 604800.0 + e.tow_s; };
+    std::vector<double> replay_times;
+    for (const EpochRecord &e : epochs) replay_times.push_back(epoch_s(e));
+    std::sort(replay_times.begin(), replay_times.end());
+    replay_times.erase(std::unique(replay_times.begin(), replay_times.end(),
+                                   [&](double a, double b) { return b - a <= kEpochMatch_s; }),
+                       replay_times.end());
+    const auto is_replay_epoch = [&](double t_s) {
+        const auto it = std::lower_bound(replay_times.begin(), replay_times.end(), t_s - kEpochMatch_s);
+        return it != replay_times.end() && *it <= t_s + kEpochMatch_s;
+    };
     std::vector<EpochRecord> extra_records;
     std::vector<ModeStats> extra_stats;
     std::vector<std::string> extra_lines;
@@ -326,7 +338,7 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
         std::vector<EpochRecord> kept;
         long long outside = 0;
         for (const EpochRecord &e : load_epochs(path)) {
-            if (replay_times.count({e.gps_week, time_key_ms(e.tow_s)}))
+            if (is_replay_epoch(epoch_s(e)))
                 kept.push_back(e);
             else
                 ++outside;
