@@ -17,6 +17,8 @@ class InvalidInput : public ::testing::Test {
     void SetUp() override {
         sky_ = ut_test::robust_sky(sc_, 7, 2, 1, 0, false);
         ut_test::make_epoch(sc_, sky_, &e_);
+        ut_solver_destroy(s_);  // some tests call SetUp() again for a fresh epoch
+        s_ = nullptr;
         ASSERT_EQ(ut_solver_create(nullptr, nullptr, &s_), UT_OK);
         ASSERT_EQ(ut_solve(s_, &e_, &r_), UT_OK) << "the unmodified epoch must solve";
     }
