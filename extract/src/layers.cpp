@@ -968,5 +968,18 @@ LayerData read_layers(const LayerOptions &opt) {
     return out;
 }
 
+void split_path_layer(const std::string &arg, std::string &path, std::string &layer) {
+    path = arg;
+    layer.clear();
+    struct stat st {};
+    if (::stat(arg.c_str(), &st) == 0) return;
+    const size_t colon = arg.find_last_of(':');
+    if (colon != std::string::npos && colon > 0 && colon + 1 < arg.size()) {
+        path = arg.substr(0, colon);
+        layer = arg.substr(colon + 1);
+    }
+}
+
+
 }  // namespace extract
 }  // namespace ut

@@ -59,18 +59,6 @@ bool path_exists(const std::string &p) {
     return ::stat(p.c_str(), &st) == 0;
 }
 
-// PATH[:LAYER]: the whole argument is the path when it exists (paths may hold ':').
-void split_path_layer(const std::string &arg, std::string &path, std::string &layer) {
-    path = arg;
-    layer.clear();
-    if (path_exists(arg)) return;
-    const size_t colon = arg.find_last_of(':');
-    if (colon != std::string::npos && colon > 0 && colon + 1 < arg.size()) {
-        path = arg.substr(0, colon);
-        layer = arg.substr(colon + 1);
-    }
-}
-
 bool parse_double(const char *s, double &v) {
     char *end = nullptr;
     v = std::strtod(s, &end);
@@ -227,9 +215,9 @@ int main(int argc, char **argv) {
         return usage_error("give --osm FILE, or both --roads and --buildings");
     if (!opt.layers.osm_path.empty() && (!roads_arg.empty() || !buildings_arg.empty()))
         return usage_error("give either --osm or --roads/--buildings, not both");
-    if (!roads_arg.empty()) split_path_layer(roads_arg, opt.layers.roads_path, opt.layers.roads_layer);
+    if (!roads_arg.empty()) ut::extract::split_path_layer(roads_arg, opt.layers.roads_path, opt.layers.roads_layer);
     if (!buildings_arg.empty())
-        split_path_layer(buildings_arg, opt.layers.buildings_path, opt.layers.buildings_layer);
+        ut::extract::split_path_layer(buildings_arg, opt.layers.buildings_path, opt.layers.buildings_layer);
     opt.progress = !quiet;
 
     try {

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include <gdal_utils.h>
 
@@ -53,6 +55,28 @@ TEST(OsmTags, ParsesHstoreLikeOtherTags) {
     EXPECT_EQ(t.get("missing"), "");
     const ux::OsmTags empty("");
     EXPECT_FALSE(empty.has("height"));
+}
+
+// Both CLIs take PATH[:LAYER]; an existing path wins even when it holds a ':'.
+TEST(PathLayer, SplitsOnTheLastColonUnlessThePathExists) {
+    std::string path, layer;
+    ut::extract::split_path_layer("/no/such/dir/tiles:building", path, layer);
+    EXPECT_EQ(path, "/no/such/dir/tiles");
+    EXPECT_EQ(layer, "building");
+    ut::extract::split_path_layer("/no/such/roads.gpkg", path, layer);
+    EXPECT_EQ(path, "/no/such/roads.gpkg");
+    EXPECT_EQ(layer, "");
+    const std::string odd = ::testing::TempDir() + "ut_odd:name.geojson";
+    std::FILE *f = std::fopen(odd.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fclose(f);
+    ut::extract::split_path_layer(odd, path, layer);
+    EXPECT_EQ(path, odd);
+    EXPECT_EQ(layer, "");
+    std::remove(odd.c_str());
+    ut::extract::split_path_layer("trailing:", path, layer);
+    EXPECT_EQ(path, "trailing:");
+    EXPECT_EQ(layer, "");
 }
 
 TEST(Sha256, KnownVectors) {

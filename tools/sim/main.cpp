@@ -24,7 +24,7 @@ const char *kUsage =
     "       utrench-sim --generate-city DIR [--seed N] [--blocks N] [--origin LAT,LON]\n"
     "       utrench-sim --generate-nav FILE --start \"YYYY-MM-DD HH:MM:SS\" [--seed N]\n"
     "CITY (as utrench-extract reads it):\n"
-    "  --osm FILE.pbf | --buildings FILE [--buildings-layer L] --roads FILE [--roads-layer L]\n"
+    "  --osm FILE.pbf | --buildings PATH[:LAYER] --roads PATH[:LAYER] (or --buildings-layer/--roads-layer)\n"
     "  --city DIR (DIR/buildings.geojson + DIR/roads.geojson from --generate-city)\n"
     "  --height-field F --levels-field F --storey-height-m X --default-height-m X\n"
     "  --no-buildings (roads only: open sky, for checking the pipeline)\n"
@@ -96,12 +96,12 @@ int main(int argc, char **argv) {
                 out_dir = val();
             else if (a == "--osm")
                 layers.osm_path = val();
-            else if (a == "--buildings")
-                layers.buildings_path = val();
+            else if (a == "--buildings")  // PATH[:LAYER], as utrench-extract takes it
+                ut::extract::split_path_layer(val(), layers.buildings_path, layers.buildings_layer);
             else if (a == "--buildings-layer")
                 layers.buildings_layer = val();
             else if (a == "--roads")
-                layers.roads_path = val();
+                ut::extract::split_path_layer(val(), layers.roads_path, layers.roads_layer);
             else if (a == "--roads-layer")
                 layers.roads_layer = val();
             else if (a == "--height-field")

@@ -152,5 +152,10 @@ bool parse_height_m(const std::string &text, double &height_m);
 // Parses a storey count ("5", "5.5"); false for garbage or values outside (0, 500].
 bool parse_levels(const std::string &text, double &levels);
 
+// Splits a command-line "PATH[:LAYER]": the whole argument is the path when it exists
+// (paths may hold ':'), else the text after the last ':' is the layer. The CLIs that read
+// layers (utrench-extract, utrench-sim) share it so they take the same options.
+void split_path_layer(const std::string &arg, std::string &path, std::string &layer);
+
 }  // namespace extract
 }  // namespace ut
