@@ -1,5 +1,6 @@
 // Proves that ut_map_match and ut_map_candidates allocate nothing: this program replaces
-// the global operator new and counts the calls made while queries run.
+// the global operator new (tests/common/counting_allocator.hpp) and counts the calls made
+// while queries run.
 #include <array>
 #include <atomic>
 #include <cmath>
@@ -8,53 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include "common/counting_allocator.hpp"
 #include "map/map_test_util.hpp"
 #include "urbantrench/ut.h"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-
-void *counted_alloc(std::size_t size) {
-    if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-    void *p = std::malloc(size == 0 ? 1 : size);
-    if (p == nullptr) throw std::bad_alloc();
-    return p;
-}
-}  // namespace
-
-void *operator new(std::size_t size) {
-    return counted_alloc(size);
-}
-void *operator new[](std::size_t size) {
-    return counted_alloc(size);
-}
-void *operator new(std::size_t size, const std::nothrow_t &) noexcept {
-    try {
-        return counted_alloc(size);
-    } catch (...) {
-        return nullptr;
-    }
-}
-void *operator new[](std::size_t size, const std::nothrow_t &) noexcept {
-    try {
-        return counted_alloc(size);
-    } catch (...) {
-        return nullptr;
-    }
-}
-void operator delete(void *p) noexcept {
-    std::free(p);
-}
-void operator delete[](void *p) noexcept {
-    std::free(p);
-}
-void operator delete(void *p, std::size_t) noexcept {
-    std::free(p);
-}
-void operator delete[](void *p, std::size_t) noexcept {
-    std::free(p);
-}
 
 namespace {
 
