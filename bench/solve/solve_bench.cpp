@@ -1,12 +1,13 @@
 // Cost of each mode per epoch against one standard WLS solve of the same epoch, measured in
-// the same run: the "ratio_to_standard" counter of every benchmark is its time divided by
-// the standard benchmark's time at the same satellite count (the standard one runs first).
+// the same run: the "ratio_to_standard" counter of every benchmark is its CPU time divided
+// by that of a standard-only solver on the same epoch, the two interleaved in blocks of 64
+// solves so that both see the same machine (a shared machine's load drifts within seconds,
+// which separate benchmarks would put into the ratio).
 // Enumeration at n = 8, 10, 12 uncertain satellites against the closed form.
 #include <benchmark/benchmark.h>
 
 #include <ctime>
 #include <cmath>
-#include <map>
 #include <random>
 
 #include "solve/mixture.hpp"
@@ -31,8 +32,6 @@ void make_sky_epoch(int n, ut_epoch *e) {
     for (int i = 0; i < n; ++i) e->sats[i].pseudorange_m += noise(rng);
 }
 
-std::map<int, double> g_standard_ns;  // per satellite count
-
 // Process CPU time: the machine is shared, so wall time would put others' load in the ratios.
 double cpu_ns() {
     timespec ts;
@@ -40,44 +39,57 @@ double cpu_ns() {
     return 1e9 * static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec);
 }
 
-double time_solve(benchmark::State &state, unsigned modes, ut_mixture_method method) {
-    const int n = static_cast<int>(state.range(0));
-    static ut_epoch e;
-    static ut_result r;
-    make_sky_epoch(n, &e);
+ut_solver *make_solver(unsigned modes, ut_mixture_method method) {
     ut_solver_config c = ut_solver_config_default();
     c.modes = modes;
     c.mixture = method;
     ut_solver *s = nullptr;
-    if (ut_solver_create(&c, nullptr, &s) != UT_OK) {
+    return ut_solver_create(&c, nullptr, &s) == UT_OK ? s : nullptr;
+}
+
+// The benchmark's own time is the mode's; after every block of kBlock timed solves, as many
+// standard-only solves of the same epoch run with the timer paused, and both blocks' CPU
+// time is summed for the ratio.
+void ratio(benchmark::State &state, unsigned modes, ut_mixture_method method) {
+    constexpr int kBlock = 64;
+    const int n = static_cast<int>(state.range(0));
+    static ut_epoch e;
+    static ut_result r, r_std;
+    make_sky_epoch(n, &e);
+    ut_solver *s = make_solver(modes, method);
+    ut_solver *s_std = make_solver(UT_MODE_BIT(UT_MODE_STANDARD), UT_MIXTURE_CLOSED_FORM);
+    if (s == nullptr || s_std == nullptr) {
         state.SkipWithError("create failed");
-        return 0;
+        ut_solver_destroy(s);
+        ut_solver_destroy(s_std);
+        return;
     }
-    long count = 0;
-    const double t0 = cpu_ns();
+    double mode_ns = 0.0, std_ns = 0.0;
+    int k = 0;
+    double t0 = cpu_ns();
     for (auto _ : state) {
         const ut_status st = ut_solve(s, &e, &r);
         benchmark::DoNotOptimize(st);
         benchmark::DoNotOptimize(r.solutions[0].ecef_m[0]);
-        ++count;
+        if (++k < kBlock) continue;
+        mode_ns += cpu_ns() - t0;
+        state.PauseTiming();
+        const double t1 = cpu_ns();
+        for (int j = 0; j < kBlock; ++j) benchmark::DoNotOptimize(ut_solve(s_std, &e, &r_std));
+        std_ns += cpu_ns() - t1;
+        state.ResumeTiming();
+        k = 0;
+        t0 = cpu_ns();
     }
-    const double ns = (cpu_ns() - t0) / static_cast<double>(count ? count : 1);
+    state.counters["ratio_to_standard"] = std_ns > 0.0 ? mode_ns / std_ns : NAN;
     for (int m = 0; m < UT_NUM_MODES; ++m)
         if (modes & UT_MODE_BIT(m)) state.counters["gn_iterations"] = r.solutions[m].iterations;
     ut_solver_destroy(s);
-    return ns;
+    ut_solver_destroy(s_std);
 }
 
-void BM_Standard(benchmark::State &state) {
-    const double ns = time_solve(state, UT_MODE_BIT(UT_MODE_STANDARD), UT_MIXTURE_CLOSED_FORM);
-    g_standard_ns[static_cast<int>(state.range(0))] = ns;
-    state.counters["ratio_to_standard"] = 1.0;
-}
-
-void ratio(benchmark::State &state, unsigned modes, ut_mixture_method method) {
-    const double ns = time_solve(state, modes, method);
-    const auto it = g_standard_ns.find(static_cast<int>(state.range(0)));
-    state.counters["ratio_to_standard"] = it != g_standard_ns.end() && it->second > 0 ? ns / it->second : NAN;
+void BM_Standard(benchmark::State &s) {
+    ratio(s, UT_MODE_BIT(UT_MODE_STANDARD), UT_MIXTURE_CLOSED_FORM);
 }
 
 void BM_LosOnly(benchmark::State &s) {
