@@ -324,9 +324,21 @@ ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, d
  *
  * The map-based modes need a street: the epoch's street override when given, else
  * ut_map_match() on the solver's map at the rough fix. The standard solution starts from the
- * rough fix; the corrected one from the standard solution; LOS-only and probabilistic from
- * the corrected solution when it was requested and solved (a better place than the biased
- * standard fix to classify the satellites from), else from the standard one.
+ * rough fix; the corrected one from the standard solution; LOS-only from the corrected
+ * solution (solved for it when not asked for: from a fix the NLOS biased, LOS-only has no
+ * model to pull it back); probabilistic from the corrected solution when it was solved (asked
+ * for, or for LOS-only), else from the standard one. A standard solve that is only a starting
+ * point stops at a looser step (its answer moves by < 1 mm).
+ *
+ * Satellite states of the LOS-only and corrected modes (state_decision):
+ *   UT_DECISION_EVIDENCE (default): each satellite takes its most probable state under the
+ *     probabilistic mode's evidence (the trench geometry as a prior, then C/N0 and
+ *     residuals, see "Evidence" below), re-decided at each of the reclassify_iterations
+ *     iterations; a satellite whose most probable state is BLOCKED is excluded.
+ *   UT_DECISION_GEOMETRY: the trench geometry alone (ut_classify at the estimate), as in
+ *     the urban trench paper.
+ * On ray-traced drives the geometric decision is right for ~70 % of the satellites, and a
+ * wrong "one reflection" costs its full extra path; docs/calibration.md has both measured.
  *
  * Measurement model (every mode):
  *   pseudorange = |S' - r| + c*dt(constellation) + T + I + e,
@@ -365,7 +377,8 @@ ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, d
  * than prune_weight, and everything after max_hypotheses, are dropped and their mass
  * reported; the weights of the rest are renormalised.
  *
- * Evidence (probabilistic mode; the trench alone is right for ~70 % of the satellites of a
+ * Evidence (probabilistic mode, and the LOS-only and corrected states under
+ * UT_DECISION_EVIDENCE; the trench alone is right for ~70 % of the satellites of a
  * ray-traced drive, so the geometric probabilities above are a prior, not the answer):
  *   1. Floor: P0 <- f + (1 - 2 f) P0 (f = prior_floor), the NLOS states scaled to the
  *      rest; NLOS mass the geometry gave no modelled path goes to BLOCKED (unknown path).
@@ -433,6 +446,12 @@ typedef enum ut_prob_form {
     UT_PROB_NORMAL_CDF = 1 /* normal CDF, width from the arc's spreads + lateral uncertainty */
 } ut_prob_form;
 
+/** How the LOS-only and corrected modes decide each satellite's state (see Solver). */
+typedef enum ut_state_decision {
+    UT_DECISION_EVIDENCE = 0, /* most probable state under geometry, C/N0 and residuals */
+    UT_DECISION_GEOMETRY = 1  /* the trench geometry alone (the paper's deterministic model) */
+} ut_state_decision;
+
 /** How the probabilistic mode averages the hypotheses. */
 typedef enum ut_mixture_method {
     UT_MIXTURE_CLOSED_FORM = 0, /* O(n), one shared linearisation */
@@ -453,8 +472,10 @@ typedef struct ut_solver_config {
     int max_iterations;               /* Gauss-Newton iterations per mode, [1, 100]. Default 20 */
     double convergence_m;             /* stop when the step is below this, (0, 10]. Default 1e-4 */
     int reclassify_iterations;        /* iterations during which the classification follows the
-                                         estimate (then frozen, so the iteration settles), [0, 100].
-                                         Default 5 */
+                                         estimate (then frozen, so the iteration settles), [0, 100]:
+                                         the probabilistic states for this many, the LOS-only and
+                                         corrected ones until they stop changing, at most twice this
+                                         many. Default 3 */
     double antenna_height_m;          /* antenna above the road, [0, 10]. Default 1.5 */
     double match_radius_m;            /* search radius of ut_map_match(), > 0. Default 30 */
     ut_prob_form prob_form;           /* Default UT_PROB_RAMP */
@@ -473,7 +494,7 @@ typedef struct ut_solver_config {
     double k_vpl;                     /* > 0. Default 5.33 */
     double k_utpl;                    /* > 0. Default 6.18 */
     double street_azimuth_sigma_deg;  /* reported as the environment bearing uncertainty, >= 0. Default 5 */
-    /* Evidence beyond the geometry (probabilistic mode only; see "Evidence" above). */
+    /* Evidence beyond the geometry (probabilistic mode and UT_DECISION_EVIDENCE; see "Evidence" above). */
     double prior_floor;               /* geometric P0 squeezed into [floor, 1 - floor], [0, 0.5). Default 0.15 */
     int cn0_evidence;                 /* non-zero: the measured C/N0 updates the state probabilities. Default 1 */
     double cn0_los_zenith_dbhz;       /* LOS C/N0 at zenith, finite. Default 47 */
@@ -484,6 +505,7 @@ typedef struct ut_solver_config {
     double residual_sigma_scale;      /* residual likelihood width = scale * state sigma, >= 1. Default 2 */
     int utpl_variance_factor;         /* non-zero: the UTPL covariance is scaled by max(1, chi2 / dof) of
                                          the post-fit residuals (see Integrity). Default 1 */
+    ut_state_decision state_decision; /* LOS-only and corrected states. Default UT_DECISION_EVIDENCE */
 } ut_solver_config;
 
 /** The defaults listed above. Never fails. */

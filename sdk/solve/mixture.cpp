@@ -15,6 +15,19 @@ void pad_unused(Mat &normal) {
         if (normal(k, k) == 0.0) normal(k, k) = 1.0;
 }
 
+// m += w h h^T over the non-zero entries of h only: a pseudorange row has four (the
+// position and its constellation's clock) of kMaxUnknowns.
+void add_outer(Mat &m, const Vec &h, double w) {
+    int idx[kMaxUnknowns];
+    int k = 0;
+    for (int j = 0; j < kMaxUnknowns; ++j)
+        if (h(j) != 0.0) idx[k++] = j;
+    for (int a = 0; a < k; ++a) {
+        const double wa = w * h(idx[a]);
+        for (int b = 0; b < k; ++b) m(idx[a], idx[b]) += wa * h(idx[b]);
+    }
+}
+
 bool factor_ok(const Eigen::LDLT<Mat> &ldlt) {
     if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return false;
     const auto d = ldlt.vectorD();
@@ -34,9 +47,9 @@ struct Enumerator {
 
     static void add(const StateRow &s, double noise_var, Mat &normal, Vec &rhs, Mat &meat) {
         const double w = s.weight;
-        normal.noalias() += w * s.row * s.row.transpose();
+        add_outer(normal, s.row, w);
         rhs.noalias() += (w * s.prefit) * s.row;
-        meat.noalias() += (w * w * (noise_var + s.var)) * s.row * s.row.transpose();
+        add_outer(meat, s.row, w * w * (noise_var + s.var));
     }
 
     void leaf(const Mat &normal_in, const Vec &rhs, const Mat &meat, double weight) {
@@ -80,31 +93,40 @@ struct Enumerator {
 
 }  // namespace
 
-bool mixture_closed_form(const SharedMixtureInput &in, bool want_cov, MixtureResult *out) {
-    Mat normal = Mat::Zero(), meat = Mat::Zero();
+bool mixture_closed_form(const SharedMixtureInput &in, bool want_cov, MixtureResult *out,
+                         double cov_if_step_below_m) {
+    Mat normal = Mat::Zero();
     Vec rhs = Vec::Zero();
-    for (int i = 0; i < in.num_sats; ++i) {
-        double mean = 0.0, second = 0.0;
+    const auto moments = [&in](int i, double *mean, double *second) {
+        *mean = *second = 0.0;
         for (int s = 0; s < kNumStates; ++s) {
             const double p = in.prob[i][s];
             if (p <= 0.0) continue;
-            mean += p * in.mean[i][s];
-            second += p * (in.var[i][s] + in.mean[i][s] * in.mean[i][s]);
+            *mean += p * in.mean[i][s];
+            *second += p * (in.var[i][s] + in.mean[i][s] * in.mean[i][s]);
         }
+    };
+    for (int i = 0; i < in.num_sats; ++i) {
+        double mean, second;
+        moments(i, &mean, &second);
         const double w = in.weight[i];
         const Vec &h = in.rows[i];
-        normal.noalias() += w * h * h.transpose();
+        add_outer(normal, h, w);
         rhs.noalias() += (w * (in.prefit[i] - mean)) * h;
-        if (want_cov) {
-            const double var_delta = std::fmax(second - mean * mean, 0.0);
-            meat.noalias() += (w * w * (in.noise_var[i] + var_delta)) * h * h.transpose();
-        }
     }
     pad_unused(normal);
     const Eigen::LDLT<Mat> ldlt(normal);
     if (!factor_ok(ldlt)) return false;
     out->dx = ldlt.solve(rhs);
-    if (want_cov) {
+    out->has_cov = want_cov || out->dx.head<3>().norm() < cov_if_step_below_m;
+    if (out->has_cov) {
+        Mat meat = Mat::Zero();
+        for (int i = 0; i < in.num_sats; ++i) {
+            double mean, second;
+            moments(i, &mean, &second);
+            const double w = in.weight[i];
+            add_outer(meat, in.rows[i], w * w * (in.noise_var[i] + std::fmax(second - mean * mean, 0.0)));
+        }
         // K diag(noise + Var Delta) K^T with K = N^-1 H^T W, i.e. the sandwich N^-1 M N^-1.
         const Mat inv = ldlt.solve(Mat::Identity());
         out->wls_cov = inv;

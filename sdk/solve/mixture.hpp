@@ -23,9 +23,10 @@ using Vec = Eigen::Matrix<double, kMaxUnknowns, 1>;
 using Mat = Eigen::Matrix<double, kMaxUnknowns, kMaxUnknowns>;
 
 struct MixtureResult {
-    Vec dx;       // mean step from the linearisation point
-    Mat cov;      // total covariance of the mixture (law of total covariance)
-    Mat wls_cov;  // (H^T W H)^-1 of the shared rows (closed form only)
+    Vec dx;                // mean step from the linearisation point
+    Mat cov;               // total covariance of the mixture (law of total covariance)
+    Mat wls_cov;           // (H^T W H)^-1 of the shared rows (closed form only)
+    bool has_cov = false;  // cov and wls_cov were computed
     uint64_t hypotheses = 0;
     double mass_dropped = 0.0;
 };
@@ -44,8 +45,11 @@ struct SharedMixtureInput {
 
 // x = x0 + K (y - E[Delta]),  Cov = K diag(noise_var + Var Delta) K^T,  K = (H^T W H)^-1 H^T W.
 // Returns false when the normal matrix is singular.
-// want_cov false skips the covariance (the iterations before the last need only the step).
-bool mixture_closed_form(const SharedMixtureInput &in, bool want_cov, MixtureResult *out);
+// want_cov false skips the covariance (the iterations before the last need only the step)
+// unless the position step comes out below cov_if_step_below_m: the step that ends an
+// iteration then gets its covariance from the same factorisation.
+bool mixture_closed_form(const SharedMixtureInput &in, bool want_cov, MixtureResult *out,
+                         double cov_if_step_below_m = -1.0);
 
 // One state of one satellite for the enumeration: its own row, weight and prefit (the latter
 // already net of the state's modelled correction).

@@ -3,6 +3,7 @@
 //
 // Everything the epoch needs lives in the solver object, allocated once by
 // ut_solver_create(); matrices are fixed-size Eigen types, so ut_solve() allocates nothing.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -52,6 +53,8 @@ struct SatInput {
     double noise_var;       // m^2
     double az_rad, el_rad;  // at the rough fix
     double cn0_dbhz;        // NaN when unknown
+    bool cn0_evidence;      // cn0_weight holds the C/N0 likelihood
+    double cn0_weight[4];   // per state, relative to the most likely state (max 1)
 };
 
 // Geometry of one satellite at one iterate.
@@ -68,7 +71,10 @@ struct SatTrench {
     double prob[kNumStates];
     double var[kNumStates];
     double prior[kNumStates];  // prob before the residual evidence (geometry + C/N0)
-    double weight;  // of the probabilistic row, 1/m^2
+    double weight;             // of the probabilistic row, 1/m^2
+    // The residual likelihood's 1/v and log v per state, set at a mode's first iteration:
+    // v moves with the iterate only through cos(el) and sin(beta), by parts per million.
+    double residual_inv_var[kNumStates], residual_log_var[kNumStates];
 };
 
 struct ModeOutput {
@@ -78,8 +84,8 @@ struct ModeOutput {
     Mat total_cov;  // the mode's covariance (mixture total for the probabilistic mode)
     int iterations;
     int used;
-    double log_likelihood;  // of the post-fit residuals (ut_solution.log_likelihood)
-    double variance_factor; // applied to total_cov (utpl_variance_factor)
+    double log_likelihood;   // of the post-fit residuals (ut_solution.log_likelihood)
+    double variance_factor;  // applied to total_cov (utpl_variance_factor)
 };
 
 // A C caller may put any int in an enum field; reading such a value as the C++ enum is
@@ -113,7 +119,7 @@ ut_solver_config default_config() {
     c.klobuchar_valid = 0;
     c.max_iterations = 20;
     c.convergence_m = 1e-4;
-    c.reclassify_iterations = 5;
+    c.reclassify_iterations = 3;
     c.antenna_height_m = 1.5;
     c.match_radius_m = 30.0;
     c.prob_form = UT_PROB_RAMP;
@@ -140,6 +146,7 @@ ut_solver_config default_config() {
     c.residual_evidence = 1;
     c.residual_sigma_scale = 2.0;
     c.utpl_variance_factor = 1;
+    c.state_decision = UT_DECISION_EVIDENCE;
     return c;
 }
 
@@ -159,7 +166,8 @@ bool config_valid(const ut_solver_config &c) {
     if (c.reclassify_iterations < 0 || c.reclassify_iterations > 100) return false;
     if (!in(c.antenna_height_m, 0.0, 10.0)) return false;
     if (!in(c.match_radius_m, 0.0, 1e5) || c.match_radius_m <= 0.0) return false;
-    if (enum_value(c.prob_form) != UT_PROB_RAMP && enum_value(c.prob_form) != UT_PROB_NORMAL_CDF) return false;
+    if (enum_value(c.prob_form) != UT_PROB_RAMP && enum_value(c.prob_form) != UT_PROB_NORMAL_CDF)
+        return false;
     if (!in(c.ramp_width_los_deg, 0.0, 90.0) || c.ramp_width_los_deg <= 0.0) return false;
     if (!in(c.ramp_width_reflection_deg, 0.0, 90.0) || c.ramp_width_reflection_deg <= 0.0) return false;
     if (!in(c.cdf_min_sigma_deg, 0.0, 90.0) || c.cdf_min_sigma_deg <= 0.0) return false;
@@ -179,6 +187,9 @@ bool config_valid(const ut_solver_config &c) {
     if (!in(c.cn0_sigma_db, 0.0, 60.0) || c.cn0_sigma_db <= 0.0) return false;
     if (!in(c.cn0_reflection_loss_db, 0.0, 60.0)) return false;
     if (!in(c.residual_sigma_scale, 1.0, 1e3)) return false;
+    if (enum_value(c.state_decision) != UT_DECISION_EVIDENCE &&
+        enum_value(c.state_decision) != UT_DECISION_GEOMETRY)
+        return false;
     return true;
 }
 
@@ -247,6 +258,7 @@ struct ut_solver {
     Street street;
     bool has_street;
     double lateral_var_m2;
+    double tan_half_ramp_los, tan_half_ramp_reflection;  // tan of half the ramp widths
     int num_sats;
     uint64_t hypotheses;
     double mass_dropped;
@@ -266,7 +278,7 @@ void evaluate_geometry(const ut_solver &s, int i, const Vec3 &r, SatGeometry *g)
     const Street &st = s.street;
     const Vec3 u_enu = st.enu * g->u_los;
     g->sin_el = u_enu.z() > 0.0 ? u_enu.z() : 0.0;
-    g->cos_el = std::hypot(u_enu.x(), u_enu.y());
+    g->cos_el = std::sqrt(u_enu.x() * u_enu.x() + u_enu.y() * u_enu.y());  // a unit vector: no hypot
     const double sin_a = st.sin_azimuth, cos_a = st.cos_azimuth;
     // sin(az - alpha) from the horizontal components, without an atan2.
     g->sin_beta = g->cos_el > 0.0 ? (u_enu.x() * cos_a - u_enu.y() * sin_a) / g->cos_el : 0.0;
@@ -287,6 +299,16 @@ void evaluate_geometry(const ut_solver &s, int i, const Vec3 &r, SatGeometry *g)
     g->u_two = d2 / r2;
     g->extra_one = r1 - r0;
     g->extra_two = r2 - r0;
+    if (offset != clamp_inside(st, offset)) {
+        // Clamped, the extra paths no longer move across the street; the rows must agree
+        // with that, or Gauss-Newton chases a lateral gradient the model does not have:
+        // the image-minus-direct part of each row keeps only its along-facade component.
+        const Vec3 &n = st.left_normal;
+        const Vec3 u0 = d0 / r0;
+        const Vec3 du1 = g->u_one - u0, du2 = g->u_two - u0;
+        g->u_one = g->u_los + (du1 - n * n.dot(du1));
+        g->u_two = g->u_los + (du2 - n * n.dot(du2));
+    }
 }
 
 double lateral_offset(const Street &st, const Vec3 &r) {
@@ -300,18 +322,38 @@ double clamp_inside(const Street &st, double offset_m) {
     return offset_m < lo ? lo : (offset_m > hi ? hi : offset_m);
 }
 
+// The state alone (the boundary elevations are NaN): what the iterations need.
 ut::trench::Geometry classify_at(const ut_solver &s, const SatGeometry &g, double offset_m) {
+    return ut::trench::classify_state(s.street.trench, s.cfg.antenna_height_m,
+                                      clamp_inside(s.street, offset_m), g.sin_beta, g.sin_el, g.cos_el);
+}
+
+// With el01 and el12, for the report.
+ut::trench::Geometry classify_full(const ut_solver &s, const SatGeometry &g, double offset_m) {
     return ut::trench::classify(s.street.trench, s.cfg.antenna_height_m, clamp_inside(s.street, offset_m),
                                 g.sin_beta, g.sin_el, g.cos_el);
 }
 
-double ramp(double x, double centre, double width) {
-    const double v = (x - centre) / width + 0.5;
+// A boundary elevation atan2(rise, run) (rise >= 0, run > 0) against the satellite's: the
+// cross and dot products of (cos el, sin el) and (run, rise), whose atan2 is el - boundary.
+struct Boundary {
+    double cross, dot;
+};
+
+Boundary boundary(const SatGeometry &g, double rise, double run) {
+    return {g.sin_el * run - g.cos_el * rise, g.cos_el * run + g.sin_el * rise};
+}
+
+// clamp((el - boundary)/width + 1/2, 0, 1); the atan2 only inside the ramp.
+double ramp(const Boundary &b, double width_rad, double tan_half_width) {
+    if (b.cross >= tan_half_width * b.dot) return 1.0;
+    if (-b.cross >= tan_half_width * b.dot) return 0.0;
+    const double v = std::atan2(b.cross, b.dot) / width_rad + 0.5;
     return v < 0.0 ? 0.0 : (v > 1.0 ? 1.0 : v);
 }
 
-double normal_cdf(double x, double centre, double sigma) {
-    return 0.5 * std::erfc(-(x - centre) / (sigma * std::sqrt(2.0)));
+double normal_cdf(const Boundary &b, double sigma) {
+    return 0.5 * std::erfc(-std::atan2(b.cross, b.dot) / (sigma * std::sqrt(2.0)));
 }
 
 // Log-likelihoods further than this below the best state's are held there: no single cue
@@ -339,7 +381,7 @@ void apply_likelihood(const double loglik[kNumStates], double prob[kNumStates]) 
 // The geometric prior is a model (facades missing from the map, a wrong arc, a lateral
 // error), so it is squeezed away from certainty; NLOS mass with no modelled path goes to
 // the BLOCKED (unknown path) state. Then the C/N0: NLOS signals arrive weaker.
-void apply_prior_and_cn0(const ut_solver_config &c, double el_rad, double cn0_dbhz, double prob[kNumStates]) {
+void apply_prior_and_cn0(const ut_solver_config &c, const SatInput &si, double prob[kNumStates]) {
     const double f = c.prior_floor;
     if (f > 0.0) {
         const double p0 = prob[kStateLos];
@@ -354,26 +396,50 @@ void apply_prior_and_cn0(const ut_solver_config &c, double el_rad, double cn0_db
         }
         prob[kStateLos] = q0;
     }
-    if (!c.cn0_evidence || std::isnan(cn0_dbhz)) return;
-    const double se = std::sin(el_rad > 0.0 ? el_rad : 0.0);
+    if (!si.cn0_evidence) return;
+    // apply_likelihood() on the epoch's cached likelihoods: the same clamp, no exponential.
+    double best = 0.0;
+    for (int st = 0; st < kNumStates; ++st)
+        if (prob[st] > 0.0 && si.cn0_weight[st] > best) best = si.cn0_weight[st];
+    if (!(best > 0.0)) return;
+    const double floor = std::exp(-kMaxLogRatio);
+    double total = 0.0;
+    for (int st = 0; st < kNumStates; ++st) {
+        if (!(prob[st] > 0.0)) {
+            prob[st] = 0.0;
+            continue;
+        }
+        prob[st] *= std::fmax(si.cn0_weight[st] / best, floor);
+        total += prob[st];
+    }
+    for (int st = 0; st < kNumStates; ++st) prob[st] /= total;
+}
+
+// The C/N0 likelihood of each state, once per epoch at the rough fix's elevation (the
+// iterate moves it by micro-radians), relative to the most likely state.
+void cn0_likelihood(const ut_solver_config &c, SatInput *si) {
+    si->cn0_evidence = c.cn0_evidence && !std::isnan(si->cn0_dbhz);
+    if (!si->cn0_evidence) return;
+    const double se = std::sin(si->el_rad > 0.0 ? si->el_rad : 0.0);
     const double los_mean = c.cn0_los_zenith_dbhz - c.cn0_los_rolloff_db * sqr(1.0 - se);
     const double bounces[kNumStates] = {0.0, 1.0, 2.0, 1.0};
-    double ll[kNumStates];
-    for (int st = 0; st < kNumStates; ++st)
+    double ll[kNumStates], best = -std::numeric_limits<double>::infinity();
+    for (int st = 0; st < kNumStates; ++st) {
         ll[st] =
-            -0.5 * sqr((cn0_dbhz - (los_mean - bounces[st] * c.cn0_reflection_loss_db)) / c.cn0_sigma_db);
-    apply_likelihood(ll, prob);
+            -0.5 * sqr((si->cn0_dbhz - (los_mean - bounces[st] * c.cn0_reflection_loss_db)) / c.cn0_sigma_db);
+        best = std::fmax(best, ll[st]);
+    }
+    // Held above exp(-700) so that a ratio of two of them never divides by zero.
+    for (int st = 0; st < kNumStates; ++st) si->cn0_weight[st] = std::exp(std::fmax(ll[st] - best, -700.0));
 }
 
 // P0..P_blocked, and the variance of each state's correction (trench-model.md section 3),
 // the prior then updated by the C/N0 (apply_prior_and_cn0).
-void trench_probabilities(const ut_solver &s, const SatGeometry &g, double offset_m, double cn0_dbhz,
+void trench_probabilities(const ut_solver &s, const SatGeometry &g, double offset_m, const SatInput &si,
                           SatTrench *t) {
     const ut_solver_config &c = s.cfg;
     const Street &st = s.street;
     t->det = classify_at(s, g, offset_m);
-    const double el = std::atan2(g.sin_el, g.cos_el);
-    const double el01 = t->det.el_los_rad, el12 = t->det.el_one_reflection_rad;
     const double a = std::fabs(g.sin_beta);
     const double off = clamp_inside(st, offset_m);
     const double w_s = g.on_right ? st.trench.w_right_m + off : st.trench.w_left_m - off;
@@ -386,10 +452,12 @@ void trench_probabilities(const ut_solver &s, const SatGeometry &g, double offse
     const double lat_var = s.lateral_var_m2;
 
     double s01 = 1.0, s12 = 1.0;
-    if (el01 > 0.0 && h_s > 0.0 && a > 0.0) {
+    if (h_s > 0.0 && a > 0.0) {
+        // el01 = atan(H a / W_s'), el12 = atan(H a / (W_s' + 2 W_o')), never formed.
+        const Boundary b01 = boundary(g, h_s * a, w_s), b12 = boundary(g, h_s * a, w_s + 2.0 * w_o);
         if (c.prob_form == UT_PROB_RAMP) {
-            s01 = ramp(el, el01, c.ramp_width_los_deg * ut::kRadPerDeg);
-            s12 = ramp(el, el12, c.ramp_width_reflection_deg * ut::kRadPerDeg);
+            s01 = ramp(b01, c.ramp_width_los_deg * ut::kRadPerDeg, s.tan_half_ramp_los);
+            s12 = ramp(b12, c.ramp_width_reflection_deg * ut::kRadPerDeg, s.tan_half_ramp_reflection);
         } else {
             // el01 = atan(H a / W_s'), el12 = atan(H a / (W_s' + 2 W_o')): first-order propagation
             // of the arc's spreads and of the lateral uncertainty (which moves W_s' and W_o'
@@ -404,8 +472,8 @@ void trench_probabilities(const ut_solver &s, const SatGeometry &g, double offse
             const double k12 = 1.0 / (1.0 + g12 * g12);
             const double var12 = sqr(k12 * a / d * sh_s) +
                                  sqr(k12 * h_s * a / (d * d)) * (sw_s * sw_s + 4.0 * sw_o * sw_o + lat_var);
-            s01 = normal_cdf(el, el01, std::fmax(std::sqrt(var01), floor_rad));
-            s12 = normal_cdf(el, el12, std::fmax(std::sqrt(var12), floor_rad));
+            s01 = normal_cdf(b01, std::fmax(std::sqrt(var01), floor_rad));
+            s12 = normal_cdf(b12, std::fmax(std::sqrt(var12), floor_rad));
         }
     }
     double p0 = s01, p1 = 0.0, p2 = 0.0, pb = 0.0;
@@ -429,26 +497,38 @@ void trench_probabilities(const ut_solver &s, const SatGeometry &g, double offse
     t->var[kStateOne] = k * (sw_o * sw_o + lat_var);
     t->var[kStateTwo] = k * (sw_o * sw_o + sw_s * sw_s);
     t->var[kStateBlocked] = sqr(c.blocked_extra_path_sigma_m);
-    apply_prior_and_cn0(c, el, cn0_dbhz, t->prob);
+    apply_prior_and_cn0(c, si, t->prob);
     for (int q = 0; q < kNumStates; ++q) t->prior[q] = t->prob[q];
 }
 
 // How well each state explains the pseudorange at the current estimate: the residual
 // less the state's correction, under the state's noise (widened by residual_sigma_scale,
 // as the estimate itself carries the other satellites' errors).
+// refresh: recompute the cached 1/v and log v (a mode's first iteration).
 void apply_residual_evidence(const ut_solver_config &c, double noise_var, double residual_m,
-                             const double mean[kNumStates], SatTrench *t) {
-    double ll[kNumStates];
-    const double k2 = sqr(c.residual_sigma_scale);
-    for (int st = 0; st < kNumStates; ++st) {
-        if (!(t->prob[st] > 0.0)) {  // never read by apply_likelihood
-            ll[st] = 0.0;
-            continue;
+                             const double mean[kNumStates], bool refresh, SatTrench *t) {
+    if (refresh) {
+        const double k2 = sqr(c.residual_sigma_scale);
+        for (int st = 0; st < kNumStates; ++st) {
+            const double v = k2 * (noise_var + t->var[st]);
+            t->residual_inv_var[st] = 1.0 / v;
+            t->residual_log_var[st] = std::log(v);
         }
-        const double v = k2 * (noise_var + t->var[st]);
-        ll[st] = -0.5 * sqr(residual_m - mean[st]) / v - 0.5 * std::log(v);
     }
+    double ll[kNumStates];
+    for (int st = 0; st < kNumStates; ++st)
+        ll[st] = -0.5 * (sqr(residual_m - mean[st]) * t->residual_inv_var[st] + t->residual_log_var[st]);
     apply_likelihood(ll, t->prob);
+}
+
+// The state the evidence makes most probable, as a path (BLOCKED: excluded).
+ut_path most_probable_path(const SatTrench &t) {
+    int best = kStateLos;
+    for (int st = 1; st < kNumStates; ++st)
+        if (t.prob[st] > t.prob[best]) best = st;
+    const ut_path paths[kNumStates] = {UT_PATH_LOS, UT_PATH_ONE_REFLECTION, UT_PATH_TWO_REFLECTIONS,
+                                       UT_PATH_BLOCKED};
+    return paths[best];
 }
 
 void state_means(const ut_solver &s, const SatGeometry &g, double mean[kNumStates]) {
@@ -479,13 +559,22 @@ int present_clocks(const ut_solver &s, int num_rows) {
 
 // Iterated WLS for one mode from x. Rows are rebuilt at every iterate; the trench state
 // follows the estimate for the first reclassify_iterations iterations, then is frozen.
-ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, ModeOutput *out) {
+// convergence_m: the step below which the iteration stops (the configuration's, or a looser
+// one for a standard solve that is only a starting point).
+ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, double convergence_m, ModeOutput *out) {
     const ut_solver_config &c = s.cfg;
     out->iterations = 0;
     out->used = 0;
+    // The probabilistic states follow the estimate for reclassify_iterations iterations; the
+    // deterministic ones until they stop changing, at most twice as long (a state flipping
+    // back and forth across a boundary is then frozen where it stands).
+    const bool deterministic = kind == Kind::LosOnly || kind == Kind::Corrected;
+    const int follow_limit = deterministic ? 2 * c.reclassify_iterations : c.reclassify_iterations;
+    bool states_changed = true;
     for (int it = 0; it < c.max_iterations; ++it) {
         const Vec3 r = x.head<3>();
-        const bool follow = it < c.reclassify_iterations || it == 0;
+        const bool follow = it == 0 || (it < follow_limit && states_changed);
+        bool changed_now = false;
         const double offset = s.has_street ? lateral_offset(s.street, r) : 0.0;
         int n = 0;
         for (int i = 0; i < s.num_sats; ++i) {
@@ -497,9 +586,23 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, ModeOutput *out) {
             Vec3 u = g.u_los;
             double predicted = g.range_los + clock;
             double w = 1.0 / si.noise_var;
-            if (kind == Kind::LosOnly || kind == Kind::Corrected) {
-                if (follow) s.det_state[i] = classify_at(s, g, offset);
+            if (deterministic) {
+                const ut_path before = it == 0 ? UT_PATH_LOS : s.det_state[i].path;  // read only when it > 0
+                if (follow && c.state_decision == UT_DECISION_EVIDENCE) {
+                    // The probabilistic mode's evidence, then its single most probable state.
+                    SatTrench &t = s.trench[i];
+                    double means[kNumStates];
+                    state_means(s, g, means);
+                    trench_probabilities(s, g, offset, si, &t);
+                    if (c.residual_evidence)
+                        apply_residual_evidence(c, si.noise_var, si.range_m - predicted, means, it == 0, &t);
+                    s.det_state[i] = t.det;
+                    s.det_state[i].path = most_probable_path(t);
+                } else if (follow) {
+                    s.det_state[i] = classify_at(s, g, offset);
+                }
                 const ut_path path = s.det_state[i].path;
+                if (follow && (it == 0 || path != before)) changed_now = true;
                 if (path == UT_PATH_BLOCKED || (kind == Kind::LosOnly && path != UT_PATH_LOS)) continue;
                 if (path == UT_PATH_ONE_REFLECTION) u = g.u_one, predicted += g.extra_one;
                 if (path == UT_PATH_TWO_REFLECTIONS) u = g.u_two, predicted += g.extra_two;
@@ -508,9 +611,10 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, ModeOutput *out) {
                 SatTrench &t = s.trench[i];
                 state_means(s, g, s.mean[n]);
                 if (follow) {
-                    trench_probabilities(s, g, offset, si.cn0_dbhz, &t);
+                    trench_probabilities(s, g, offset, si, &t);
                     if (c.residual_evidence)
-                        apply_residual_evidence(c, si.noise_var, si.range_m - predicted, s.mean[n], &t);
+                        apply_residual_evidence(c, si.noise_var, si.range_m - predicted, s.mean[n], it == 0,
+                                                &t);
                 }
                 double e = 0.0, e2 = 0.0;
                 Vec3 mean_u = Vec3::Zero();
@@ -539,6 +643,7 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, ModeOutput *out) {
             ++n;
         }
         out->used = n;
+        if (follow && deterministic) states_changed = changed_now;
         if (n < 3 + present_clocks(s, n)) return UT_ERR_TOO_FEW_SATELLITES;
         ut::solve::SharedMixtureInput in;
         in.num_sats = n;
@@ -560,12 +665,28 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, ModeOutput *out) {
             in.var = s.var;
         }
         ut::solve::MixtureResult mix;
-        if (!ut::solve::mixture_closed_form(in, false, &mix)) return UT_ERR_SINGULAR_GEOMETRY;
+        // The last iteration that moves the states: from here the model is fixed and smooth,
+        // so a Gauss-Newton step below kSettledStepM is already the answer; the step after it
+        // would only take up the ranges' curvature, |dx|^2 / (2 * 1.9e7 m) < 3 micrometres.
+        // Unless the step crosses a facade, where the image model changes.
+        constexpr double kSettledStepM = 10.0;
+        const bool last_follow =
+            kind == Kind::Probabilistic && it == std::max(c.reclassify_iterations, 1) - 1;
+        // The covariance only where the iteration stops, at the same linearisation.
+        if (!ut::solve::mixture_closed_form(in, false, &mix, last_follow ? kSettledStepM : convergence_m))
+            return UT_ERR_SINGULAR_GEOMETRY;
         out->iterations = it + 1;
         if (!mix.dx.allFinite()) return UT_ERR_NOT_CONVERGED;
-        const bool converged = mix.dx.head<3>().norm() < c.convergence_m;
-        // The covariance only where the iteration stops, at the same linearisation.
-        if (converged && !ut::solve::mixture_closed_form(in, true, &mix)) return UT_ERR_SINGULAR_GEOMETRY;
+        bool converged = mix.has_cov && mix.dx.head<3>().norm() < convergence_m;
+        if (mix.has_cov && last_follow) {
+            converged = true;
+            if (s.has_street) {
+                const double o0 = lateral_offset(s.street, r),
+                             o1 = lateral_offset(s.street, r + mix.dx.head<3>());
+                converged = (o0 == clamp_inside(s.street, o0)) == (o1 == clamp_inside(s.street, o1));
+            }
+        }
+        if (!converged && mix.has_cov) mix.has_cov = false;  // another iteration follows
         x += mix.dx;
         if (converged) {
             out->x = x;
@@ -588,7 +709,8 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, ModeOutput *out) {
                 for (int st = 0; st < kNumStates; ++st) {
                     if (prior[st] <= 0.0) continue;
                     const double v = s.noise_var[k] + s.var[k][st];
-                    density += prior[st] * std::exp(-0.5 * sqr(res - s.mean[k][st]) / v) / std::sqrt(2.0 * ut::kPi * v);
+                    density += prior[st] * std::exp(-0.5 * sqr(res - s.mean[k][st]) / v) /
+                               std::sqrt(2.0 * ut::kPi * v);
                 }
                 ll += std::log(std::fmax(density, 1e-300));
             }
@@ -807,6 +929,7 @@ int prepare_satellites(ut_solver &s, const ut_epoch &e) {
         si.range_m = range;
         si.noise_var = var;
         si.cn0_dbhz = o.cn0_dbhz;
+        cn0_likelihood(c, &si);
     }
     return above;
 }
@@ -903,8 +1026,9 @@ void report_satellites(ut_solver &s, const ut_epoch &e, const Vec3 &r, bool reus
             t = s.trench[i];
         } else {
             evaluate_geometry(s, i, r, &g);
-            trench_probabilities(s, g, offset, si.cn0_dbhz, &t);
+            trench_probabilities(s, g, offset, si, &t);
         }
+        t.det = classify_full(s, g, offset);  // the deterministic state with el01 and el12
         sr.classification.path = t.det.path;
         sr.classification.extra_path_m = t.det.extra_path_m;
         sr.classification.el_los_deg = t.det.el_los_rad * ut::kDegPerRad;
@@ -989,7 +1113,12 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
     const bool has_street_ok = s.has_street;
     s.has_street = false;
     ModeOutput &std_out = s.out[UT_MODE_STANDARD];
-    std_out.status = gauss_newton(s, Kind::Standard, start_vector(e), &std_out);
+    // Not asked for, it is only the others' starting point, which their own iterations refine:
+    // a step below kStartStepM leaves it within |step|^2 / range (< 1 mm) of the converged one.
+    constexpr double kStartStepM = 100.0;
+    const bool std_wanted = (c.modes & UT_MODE_BIT(UT_MODE_STANDARD)) != 0;
+    std_out.status = gauss_newton(s, Kind::Standard, start_vector(e),
+                                  std_wanted ? c.convergence_m : kStartStepM, &std_out);
     s.has_street = has_street_ok;
     const Vec start = std_out.status == UT_OK ? std_out.x : start_vector(e);
     s.lateral_var_m2 = sqr(c.lateral_sigma_m);
@@ -1003,21 +1132,28 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
     const Kind kinds[UT_NUM_MODES] = {Kind::Standard, Kind::LosOnly, Kind::Corrected, Kind::Probabilistic};
     s.hypotheses = 0;
     s.mass_dropped = 0.0;
-    // Corrected first among the trench modes: its image model needs no probabilities, and
-    // its solution is a better place than the biased standard one to classify from.
+    // Corrected from the standard solution; LOS-only from the corrected one (solved for it
+    // when not asked for): from a fix the NLOS biased, LOS-only has no model to pull it back
+    // and keeps the satellites that look LOS from there. Probabilistic from the corrected one
+    // when it was solved (its few EM iterations start closer), else from the standard one.
+    // Probabilistic last, as the per-satellite report reuses its state.
     const int trench_order[3] = {UT_MODE_CORRECTED, UT_MODE_LOS_ONLY, UT_MODE_PROBABILISTIC};
-    Vec trench_start = start;
+    bool corrected_ok = false;
     for (int m : trench_order) {
         ModeOutput &mo = s.out[m];
         mo.iterations = 0;
         mo.used = 0;
-        if (!(c.modes & UT_MODE_BIT(m))) continue;
+        const bool wanted = (c.modes & UT_MODE_BIT(m)) != 0;
+        const bool los_start = m == UT_MODE_CORRECTED && (c.modes & UT_MODE_BIT(UT_MODE_LOS_ONLY)) != 0;
+        if (!wanted && !los_start) continue;
         if (!s.has_street) {
             mo.status = street_status;
             continue;
         }
-        mo.status = gauss_newton(s, kinds[m], trench_start, &mo);
-        if (m == UT_MODE_CORRECTED && mo.status == UT_OK) trench_start = mo.x;
+        const Vec &x0 = m != UT_MODE_CORRECTED && corrected_ok ? s.out[UT_MODE_CORRECTED].x : start;
+        mo.status = gauss_newton(s, kinds[m], x0, c.convergence_m, &mo);
+        if (m == UT_MODE_CORRECTED) corrected_ok = mo.status == UT_OK;
+        if (!wanted) continue;
         if (mo.status == UT_OK && kinds[m] == Kind::Probabilistic && c.mixture == UT_MIXTURE_ENUMERATION)
             mo.status = enumerate_from(s, &mo);
         if (mo.status != UT_OK) continue;
@@ -1089,6 +1225,8 @@ ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut
         s->map = map;
         s->has_street = false;
         s->num_sats = 0;
+        s->tan_half_ramp_los = std::tan(0.5 * c.ramp_width_los_deg * ut::kRadPerDeg);
+        s->tan_half_ramp_reflection = std::tan(0.5 * c.ramp_width_reflection_deg * ut::kRadPerDeg);
         *solver = s;
         return UT_OK;
     } catch (...) {

@@ -5,8 +5,8 @@
 
 namespace ut::trench {
 
-Geometry classify(const ut_trench &trench, double antenna_height_m, double lateral_offset_m, double sin_beta,
-                  double sin_el, double cos_el) {
+Geometry classify_state(const ut_trench &trench, double antenna_height_m, double lateral_offset_m,
+                        double sin_beta, double sin_el, double cos_el) {
     const bool sat_on_right = sin_beta > 0.0;
     const double a = std::fabs(sin_beta);
     const double w_left_m = trench.w_left_m - lateral_offset_m;
@@ -21,12 +21,10 @@ Geometry classify(const ut_trench &trench, double antenna_height_m, double later
     const int side_o = -side_s;
 
     Geometry g{};
-    // Boundaries: the unfolded ray rises by tan(el)/a per metre across the street, so a
-    // facade at perpendicular distance d is cleared when d * sin_el >= h * a * cos_el.
-    const double h_s_pos = h_s > 0.0 ? h_s : 0.0;
-    g.el_los_rad = std::atan2(h_s_pos * a, w_s);
-    g.el_one_reflection_rad = std::atan2(h_s_pos * a, w_s + 2.0 * w_o);
+    g.el_los_rad = g.el_one_reflection_rad = std::numeric_limits<double>::quiet_NaN();
 
+    // The unfolded ray rises by tan(el)/a per metre across the street, so a facade at
+    // perpendicular distance d is cleared when d * sin_el >= h * a * cos_el.
     // Clearance tests in the multiplied form (no division by a or by cos(el)).
     const auto clears = [&](double distance_m, double height_m) {
         return distance_m * sin_el >= height_m * a * cos_el;
@@ -61,6 +59,23 @@ Geometry classify(const ut_trench &trench, double antenna_height_m, double later
     g.path = UT_PATH_BLOCKED;
     g.extra_path_m = std::numeric_limits<double>::quiet_NaN();
     g.reflecting_side = 0;
+    return g;
+}
+
+Geometry classify(const ut_trench &trench, double antenna_height_m, double lateral_offset_m, double sin_beta,
+                  double sin_el, double cos_el) {
+    Geometry g = classify_state(trench, antenna_height_m, lateral_offset_m, sin_beta, sin_el, cos_el);
+    // Boundaries: el01 clears the satellite-side roof directly, el12 after one bounce.
+    const bool sat_on_right = sin_beta > 0.0;
+    const double a = std::fabs(sin_beta);
+    const double w_s =
+        sat_on_right ? trench.w_right_m + lateral_offset_m : trench.w_left_m - lateral_offset_m;
+    const double w_o =
+        sat_on_right ? trench.w_left_m - lateral_offset_m : trench.w_right_m + lateral_offset_m;
+    const double h_s = (sat_on_right ? trench.h_right_m : trench.h_left_m) - antenna_height_m;
+    const double h_s_pos = h_s > 0.0 ? h_s : 0.0;
+    g.el_los_rad = std::atan2(h_s_pos * a, w_s);
+    g.el_one_reflection_rad = std::atan2(h_s_pos * a, w_s + 2.0 * w_o);
     return g;
 }
 

@@ -27,4 +27,9 @@ struct Geometry {
 Geometry classify(const ut_trench &trench, double antenna_height_m, double lateral_offset_m, double sin_beta,
                   double sin_el, double cos_el);
 
+// The same state, extra path and side without the two boundary elevations (NaN there):
+// no transcendental function, for the solver's inner loop.
+Geometry classify_state(const ut_trench &trench, double antenna_height_m, double lateral_offset_m,
+                        double sin_beta, double sin_el, double cos_el);
+
 }  // namespace ut::trench

@@ -71,9 +71,11 @@ void expect_reflected_mix(const ut_test::SynthTruth &t, int min_one, int min_two
 
 class Synthetic : public ::testing::TestWithParam<double> {};
 
-TEST_P(Synthetic, CorrectedRecoversPositionAndStandardIsBiasedAsPredicted) {
+// Both state decisions: the trench geometry alone, and the evidence (the scene's C/N0 falls
+// by 10 dB per bounce, so it agrees with the geometry here).
+void check_corrected(double offset_m, ut_state_decision decision) {
     Scene sc;
-    sc.lateral_offset_m = GetParam();
+    sc.lateral_offset_m = offset_m;
     const std::vector<SynthSat> sky = ut_test::robust_sky(sc, 7, 3, 2, 2, true);
     ut_epoch e;
     const ut_test::SynthTruth t = ut_test::make_epoch(sc, sky, &e);
@@ -82,6 +84,7 @@ TEST_P(Synthetic, CorrectedRecoversPositionAndStandardIsBiasedAsPredicted) {
     c.antenna_height_m = sc.antenna_height_m;
     // Without the probabilistic mode the per-satellite report is at the corrected solution.
     c.modes = UT_MODE_BIT(UT_MODE_STANDARD) | UT_MODE_BIT(UT_MODE_LOS_ONLY) | UT_MODE_BIT(UT_MODE_CORRECTED);
+    c.state_decision = decision;
     SolverPtr s = make_solver(c);
     ut_result r;
     ASSERT_EQ(ut_solve(s.get(), &e, &r), UT_OK);
@@ -122,6 +125,13 @@ TEST_P(Synthetic, CorrectedRecoversPositionAndStandardIsBiasedAsPredicted) {
     EXPECT_GT(bias.norm(), 2.0);
     EXPECT_LT((bias - predicted).norm(), 0.01)
         << "bias " << bias.transpose() << " predicted " << predicted.transpose();
+}
+
+TEST_P(Synthetic, CorrectedRecoversPositionAndStandardIsBiasedAsPredicted) {
+    for (ut_state_decision d : {UT_DECISION_GEOMETRY, UT_DECISION_EVIDENCE}) {
+        SCOPED_TRACE(d == UT_DECISION_GEOMETRY ? "geometry" : "evidence");
+        check_corrected(GetParam(), d);
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(LateralOffsets, Synthetic, ::testing::Values(0.0, 2.5, -3.0, 4.0));
@@ -173,9 +183,13 @@ TEST(Synthetic, UncertainStatesWidenTheProtectionLevel) {
     const std::vector<SynthSat> sky = ut_test::robust_sky(sc, 7, 3, 2, 1, false);
     ut_epoch e;
     ut_test::make_epoch(sc, sky, &e);
+    // The geometric ramps alone: the evidence (an informative C/N0, the residuals) and the
+    // residual scaling of the UTPL would settle the states and the PL either way.
     ut_solver_config sharp = ut_solver_config_default();
+    sharp.cn0_evidence = sharp.residual_evidence = sharp.utpl_variance_factor = 0;
+    sharp.prior_floor = 0.0;
     sharp.ramp_width_los_deg = sharp.ramp_width_reflection_deg = 1e-6;
-    ut_solver_config wide = ut_solver_config_default();
+    ut_solver_config wide = sharp;
     wide.ramp_width_los_deg = wide.ramp_width_reflection_deg = 30.0;
     SolverPtr s1 = make_solver(sharp), s2 = make_solver(wide);
     ut_result r1, r2;
@@ -251,6 +265,77 @@ TEST(Synthetic, AndroidViewMirrorsThePerSatelliteResults) {
             EXPECT_NEAR(left_m, on_left ? sc.walls.w_left_m : -sc.walls.w_right_m, 0.05);
             EXPECT_GT(f.height_m, sc.height_m);  // the bounce is above the antenna
         }
+    }
+}
+
+}  // namespace
+
+namespace {
+
+// Lateral offset (positive to the left) of a solution from the street axis of the scene.
+double lateral_offset_of(const Scene &sc, const ut_epoch &e, const ut_solution &sol) {
+    const Eigen::Matrix3d enu = ut_test::enu_basis(sc.lat_deg, sc.lon_deg);
+    const Eigen::Vector3d axis = ut_test::llh_to_ecef(e.street_override.matched_lat_deg,
+                                                      e.street_override.matched_lon_deg, sc.height_m);
+    const Eigen::Vector3d n = enu.transpose() * ut_test::street_left_normal_enu(sc.street_azimuth_deg);
+    return n.dot(position(sol) - axis);
+}
+
+TEST(Synthetic, CorrectedConvergesWhereTheEstimateLeavesTheTrench) {
+    // A noisy sky whose least-squares answer lies beyond a facade. There the image model
+    // measures the extra paths from the nearest point inside the street, and its rows must
+    // agree with that, or Gauss-Newton chases a lateral gradient the model does not have and
+    // never settles (UT_ERR_NOT_CONVERGED after max_iterations).
+    Scene sc;
+    sc.lateral_offset_m = 1.0;
+    const double amp = 2.0;
+    const int nsat = 16;
+    std::vector<SynthSat> sky;
+    for (int i = 0; i < nsat; ++i)
+        sky.push_back({i % 2 ? UT_CONSTELLATION_GALILEO : UT_CONSTELLATION_GPS, i / 2 + 1,
+                       std::fmod(137.5 * i, 360.0), 10.0 + 75.0 * std::fmod(0.618034 * (i + 1), 1.0)});
+    ut_epoch e;
+    ut_test::make_epoch(sc, sky, &e);
+    for (int i = 0; i < nsat; ++i) e.sats[i].pseudorange_m += amp * std::sin(1.7 * i);
+    for (ut_state_decision d : {UT_DECISION_GEOMETRY, UT_DECISION_EVIDENCE}) {
+        ut_solver_config c = ut_solver_config_default();
+        c.antenna_height_m = sc.antenna_height_m;
+        c.state_decision = d;
+        SolverPtr s = make_solver(c);
+        ut_result r;
+        ut_solve(s.get(), &e, &r);
+        const ut_solution &corr = r.solutions[UT_MODE_CORRECTED];
+        std::printf("decision %d: corrected status %d, %d iterations, %.2f m from the axis\n", d, corr.status,
+                    corr.iterations, corr.status == UT_OK ? lateral_offset_of(sc, e, corr) : NAN);
+        ASSERT_EQ(corr.status, UT_OK);
+        EXPECT_LE(corr.iterations, c.reclassify_iterations + 3);
+    }
+}
+
+TEST(Synthetic, AModeAnswersTheSameWhateverElseIsAsked) {
+    // LOS-only and corrected start from the same points whatever else is asked (LOS-only
+    // from the corrected solution, solved for it anyway), and so does the probabilistic mode
+    // when the corrected one is asked too: their answers move by less than a millimetre (the
+    // standard solve that is only a start is cut short).
+    Scene sc;
+    sc.lateral_offset_m = 1.0;
+    const std::vector<SynthSat> sky = ut_test::robust_sky(sc, 7, 3, 2, 1, true);
+    ut_epoch e;
+    ut_test::make_epoch(sc, sky, &e);
+    for (int i = 0; i < static_cast<int>(e.num_satellites); ++i)
+        e.sats[i].pseudorange_m += 1.5 * std::sin(1.7 * i);  // noise, so that the modes differ
+    ut_solver_config all = ut_solver_config_default();
+    SolverPtr s_all = make_solver(all);
+    ut_result r_all;
+    ASSERT_EQ(ut_solve(s_all.get(), &e, &r_all), UT_OK);
+    for (ut_mode m : {UT_MODE_LOS_ONLY, UT_MODE_CORRECTED, UT_MODE_PROBABILISTIC}) {
+        ut_solver_config one = all;
+        one.modes = UT_MODE_BIT(m) | (m == UT_MODE_PROBABILISTIC ? UT_MODE_BIT(UT_MODE_CORRECTED) : 0u);
+        SolverPtr s_one = make_solver(one);
+        ut_result r_one;
+        ASSERT_EQ(ut_solve(s_one.get(), &e, &r_one), UT_OK) << "mode " << m;
+        EXPECT_LT((position(r_one.solutions[m]) - position(r_all.solutions[m])).norm(), 1e-3) << "mode " << m;
+        EXPECT_NEAR(r_one.solutions[m].utpl_h_m, r_all.solutions[m].utpl_h_m, 1e-3) << "mode " << m;
     }
 }
 

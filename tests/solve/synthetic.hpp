@@ -64,6 +64,12 @@ struct Scene {
     double antenna_height_m = 1.5;
     double clock_m[UT_NUM_CONSTELLATIONS] = {1234.5, -321.0, 87.25, 42.0, 0.0};
     double sigma_scale_m = 1.0;  // sigma_m = scale / sin(el) written into the epoch
+    // C/N0 written into the epoch: a LOS profile falling towards the horizon,
+    // zenith - rolloff (1 - sin el)^2, less loss_per_bounce per reflection of the ray-traced
+    // state (BLOCKED: one), as NLOS signals arrive in real streets.
+    double cn0_los_zenith_dbhz = 47.0;
+    double cn0_los_rolloff_db = 13.0;
+    double cn0_loss_per_bounce_db = 10.0;
 };
 
 struct SynthTruth {
@@ -118,7 +124,10 @@ inline SynthTruth make_epoch(const Scene &sc, const std::vector<SynthSat> &sats,
         const double extra = ts.state == 3 ? blocked_error_m : ts.extra_path_m;
         o.pseudorange_m = dist + sc.clock_m[sats[i].constellation] + extra;
         o.sigma_m = sc.sigma_scale_m / std::sin(el);
-        o.cn0_dbhz = 45.0;
+        const int bounces = ts.state == 3 ? 1 : ts.state;
+        const double fall = 1.0 - std::sin(el);
+        o.cn0_dbhz = sc.cn0_los_zenith_dbhz - sc.cn0_los_rolloff_db * fall * fall -
+                     bounces * sc.cn0_loss_per_bounce_db;
         o.iono_corrected = 1;
         o.tropo_corrected = 1;
         t.state.push_back(ts.state);
