@@ -204,6 +204,10 @@ bool apply_solver_setting(const std::string &key, double value, ut_solver_config
         {"residual_sigma_scale", &cfg->residual_sigma_scale, nullptr},
         {"utpl_variance_factor", nullptr, &cfg->utpl_variance_factor},
     };
+    if (key == "state_decision") {  // 0 evidence (default), 1 geometry alone (the paper's)
+        cfg->state_decision = static_cast<ut_state_decision>(static_cast<int>(value));
+        return true;
+    }
     for (const Field &f : fields) {
         if (key != f.name) continue;
         if (f.d) *f.d = value;
@@ -237,7 +241,8 @@ std::string usage() {
            "  --no-klobuchar        ignore the broadcast ionosphere coefficients (no iono correction)\n"
            "  --street-tracking on|off  weigh the candidate arcs around the rough fix by how well each\n"
            "                        explains the measurements, with continuity along the drive (default on)\n"
-           "  --set FIELD=VALUE     set a numeric ut_solver_config field (e.g. sigma0_m=2); repeatable\n"
+           "  --set FIELD=VALUE     set a numeric ut_solver_config field (e.g. sigma0_m=2); repeatable;\n"
+           "                        state_decision=1 decides LOS-only/corrected states by the geometry alone\n"
            "  -o OUTDIR             output folder (created if missing): epochs.csv, satellites.csv,\n"
            "                        summary.json, summary.csv, track_<mode>.geojson, tracks.kml\n"
            "Exit status: 0 done, 1 unusable input, 2 outputs not writable, 64 bad command line.\n";
