@@ -441,11 +441,10 @@ void trench_probabilities(const ut_solver &s, const SatGeometry &g, double offse
     const Street &st = s.street;
     t->det = classify_at(s, g, offset_m);
     const double a = std::fabs(g.sin_beta);
-    const double off = clamp_inside(st, offset_m);
-    const double w_s = g.on_right ? st.trench.w_right_m + off : st.trench.w_left_m - off;
-    const double w_o = g.on_right ? st.trench.w_left_m - off : st.trench.w_right_m + off;
-    const double h_s = (g.on_right ? st.trench.h_right_m : st.trench.h_left_m) - c.antenna_height_m;
-    const double h_o = (g.on_right ? st.trench.h_left_m : st.trench.h_right_m) - c.antenna_height_m;
+    const ut::trench::EffectiveTrench et =
+        ut::trench::effective(st.trench, c.antenna_height_m, clamp_inside(st, offset_m), g.on_right);
+    const double w_s = et.w_sat_side_m, w_o = et.w_opposite_m;
+    const double h_s = et.h_sat_side_m, h_o = et.h_opposite_m;
     const double sw_s = g.on_right ? st.w_right_spread_m : st.w_left_spread_m;
     const double sw_o = g.on_right ? st.w_left_spread_m : st.w_right_spread_m;
     const double sh_s = g.on_right ? st.h_right_spread_m : st.h_left_spread_m;

@@ -5,18 +5,23 @@
 
 namespace ut::trench {
 
-Geometry classify_state(const ut_trench &trench, double antenna_height_m, double lateral_offset_m,
-                        double sin_beta, double sin_el, double cos_el) {
-    const bool sat_on_right = sin_beta > 0.0;
-    const double a = std::fabs(sin_beta);
+EffectiveTrench effective(const ut_trench &trench, double antenna_height_m, double lateral_offset_m,
+                          bool sat_on_right) {
     const double w_left_m = trench.w_left_m - lateral_offset_m;
     const double w_right_m = trench.w_right_m + lateral_offset_m;
     const double h_left_m = trench.h_left_m - antenna_height_m;
     const double h_right_m = trench.h_right_m - antenna_height_m;
-    const double w_s = sat_on_right ? w_right_m : w_left_m;
-    const double w_o = sat_on_right ? w_left_m : w_right_m;
-    const double h_s = sat_on_right ? h_right_m : h_left_m;
-    const double h_o = sat_on_right ? h_left_m : h_right_m;
+    return {sat_on_right ? w_right_m : w_left_m, sat_on_right ? w_left_m : w_right_m,
+            sat_on_right ? h_right_m : h_left_m, sat_on_right ? h_left_m : h_right_m};
+}
+
+Geometry classify_state(const ut_trench &trench, double antenna_height_m, double lateral_offset_m,
+                        double sin_beta, double sin_el, double cos_el) {
+    const bool sat_on_right = sin_beta > 0.0;
+    const double a = std::fabs(sin_beta);
+    const EffectiveTrench et = effective(trench, antenna_height_m, lateral_offset_m, sat_on_right);
+    const double w_s = et.w_sat_side_m, w_o = et.w_opposite_m;
+    const double h_s = et.h_sat_side_m, h_o = et.h_opposite_m;
     const int side_s = sat_on_right ? -1 : +1;
     const int side_o = -side_s;
 
@@ -66,16 +71,11 @@ Geometry classify(const ut_trench &trench, double antenna_height_m, double later
                   double sin_el, double cos_el) {
     Geometry g = classify_state(trench, antenna_height_m, lateral_offset_m, sin_beta, sin_el, cos_el);
     // Boundaries: el01 clears the satellite-side roof directly, el12 after one bounce.
-    const bool sat_on_right = sin_beta > 0.0;
     const double a = std::fabs(sin_beta);
-    const double w_s =
-        sat_on_right ? trench.w_right_m + lateral_offset_m : trench.w_left_m - lateral_offset_m;
-    const double w_o =
-        sat_on_right ? trench.w_left_m - lateral_offset_m : trench.w_right_m + lateral_offset_m;
-    const double h_s = (sat_on_right ? trench.h_right_m : trench.h_left_m) - antenna_height_m;
-    const double h_s_pos = h_s > 0.0 ? h_s : 0.0;
-    g.el_los_rad = std::atan2(h_s_pos * a, w_s);
-    g.el_one_reflection_rad = std::atan2(h_s_pos * a, w_s + 2.0 * w_o);
+    const EffectiveTrench et = effective(trench, antenna_height_m, lateral_offset_m, sin_beta > 0.0);
+    const double rise = (et.h_sat_side_m > 0.0 ? et.h_sat_side_m : 0.0) * a;
+    g.el_los_rad = std::atan2(rise, et.w_sat_side_m);
+    g.el_one_reflection_rad = std::atan2(rise, et.w_sat_side_m + 2.0 * et.w_opposite_m);
     return g;
 }
 

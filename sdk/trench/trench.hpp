@@ -14,6 +14,11 @@ struct EffectiveTrench {
     double h_opposite_m;  // H_o'
 };
 
+// The widths and heights seen from an antenna lateral_offset_m left of the axis, for a
+// satellite on the right (sat_on_right) or the left of the street.
+EffectiveTrench effective(const ut_trench &trench, double antenna_height_m, double lateral_offset_m,
+                          bool sat_on_right);
+
 struct Geometry {
     ut_path path;
     double extra_path_m;           // 0 LOS, > 0 reflections, NaN blocked
