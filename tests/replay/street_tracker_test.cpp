@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "map/map_test_util.hpp"
+#include "solve/solver_fixture.hpp"
 #include "solve/synthetic.hpp"
 #include "street_tracker.hpp"
 #include "urbantrench/ut.h"
@@ -17,9 +18,7 @@ namespace {
 struct MapCloser {
     void operator()(ut_map *m) const { ut_map_close(m); }
 };
-struct SolverDeleter {
-    void operator()(ut_solver *s) const { ut_solver_destroy(s); }
-};
+using ut_test::SolverDeleter;
 
 // A straight arc through the point `across_m` to the right of (lat, lon), along azimuth.
 ut_test::TestArc straight_arc(int64_t id, double lat, double lon, double az_deg, double across_m) {
@@ -76,9 +75,7 @@ TEST(StreetTracker, ChoosesTheArcThatExplainsTheMeasurements) {
     const ut_solution &on_nearest = result->solutions[UT_MODE_PROBABILISTIC];
     ASSERT_EQ(on_nearest.status, UT_OK);
     ASSERT_EQ(result->street.arc_id, 2);
-    const double err_nearest =
-        (Eigen::Vector3d(on_nearest.ecef_m[0], on_nearest.ecef_m[1], on_nearest.ecef_m[2]) - truth.ecef)
-            .norm();
+    const double err_nearest = ut_test::error_m(on_nearest, truth.ecef);
 
     ut::replay::StreetTracker tracker;
     for (int epoch = 0; epoch < 5; ++epoch) {
@@ -90,8 +87,7 @@ TEST(StreetTracker, ChoosesTheArcThatExplainsTheMeasurements) {
     EXPECT_EQ(tracker.current_arc(), 1);
     EXPECT_EQ(tracker.switches(), 0);
     const ut_solution &tracked = result->solutions[UT_MODE_PROBABILISTIC];
-    const double err_tracked =
-        (Eigen::Vector3d(tracked.ecef_m[0], tracked.ecef_m[1], tracked.ecef_m[2]) - truth.ecef).norm();
+    const double err_tracked = ut_test::error_m(tracked, truth.ecef);
     std::printf("error on the nearest arc %.2f m, on the tracked one %.2f m\n", err_nearest, err_tracked);
     EXPECT_LT(err_tracked, 0.25 * err_nearest);
 }

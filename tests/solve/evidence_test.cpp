@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 
+#include "solve/solver_fixture.hpp"
 #include "solve/synthetic.hpp"
 #include "urbantrench/ut.h"
 
@@ -15,16 +16,9 @@ namespace {
 using ut_test::Scene;
 using ut_test::SynthSat;
 
-struct SolverDeleter {
-    void operator()(ut_solver *s) const { ut_solver_destroy(s); }
-};
-using SolverPtr = std::unique_ptr<ut_solver, SolverDeleter>;
-
-SolverPtr make_solver(const ut_solver_config &c) {
-    ut_solver *s = nullptr;
-    EXPECT_EQ(ut_solver_create(&c, nullptr, &s), UT_OK);
-    return SolverPtr(s);
-}
+using ut_test::make_solver;
+using ut_test::position;
+using ut_test::SolverPtr;
 
 ut_solver_config geometry_only() {
     ut_solver_config c = ut_solver_config_default();
@@ -43,10 +37,6 @@ std::vector<SynthSat> open_sky() {
     int prn = 1;
     for (const auto &ae : az_el) out.push_back({UT_CONSTELLATION_GPS, prn++, ae[0], ae[1]});
     return out;
-}
-
-Eigen::Vector3d position(const ut_solution &sol) {
-    return {sol.ecef_m[0], sol.ecef_m[1], sol.ecef_m[2]};
 }
 
 double gauss_log(double x, double mean, double sigma) {

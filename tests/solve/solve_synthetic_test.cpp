@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "solve/solver_fixture.hpp"
 #include "solve/synthetic.hpp"
 #include "urbantrench/ut.h"
 
@@ -16,24 +17,10 @@ using ut_test::SynthSat;
 
 constexpr double kTolCorrectedM = 0.01;
 
-struct SolverDeleter {
-    void operator()(ut_solver *s) const { ut_solver_destroy(s); }
-};
-using SolverPtr = std::unique_ptr<ut_solver, SolverDeleter>;
-
-SolverPtr make_solver(const ut_solver_config &c) {
-    ut_solver *s = nullptr;
-    EXPECT_EQ(ut_solver_create(&c, nullptr, &s), UT_OK);
-    return SolverPtr(s);
-}
-
-double error_m(const ut_solution &sol, const Eigen::Vector3d &truth) {
-    return (Eigen::Vector3d(sol.ecef_m[0], sol.ecef_m[1], sol.ecef_m[2]) - truth).norm();
-}
-
-Eigen::Vector3d position(const ut_solution &sol) {
-    return {sol.ecef_m[0], sol.ecef_m[1], sol.ecef_m[2]};
-}
+using ut_test::error_m;
+using ut_test::make_solver;
+using ut_test::position;
+using ut_test::SolverPtr;
 
 // The standard solution's bias predicted by the test's own linear WLS at the truth: the
 // extra paths mapped through K = (H^T W H)^-1 H^T W (one clock column per constellation).
@@ -304,6 +291,11 @@ TEST(Synthetic, CorrectedConvergesWhereTheEstimateLeavesTheTrench) {
         SolverPtr s = make_solver(c);
         ut_result r;
         ut_solve(s.get(), &e, &r);
+        // The premise: the corrected mode starts from the standard solution, beyond a facade.
+        ASSERT_EQ(r.solutions[UT_MODE_STANDARD].status, UT_OK);
+        const double start_m = lateral_offset_of(sc, e, r.solutions[UT_MODE_STANDARD]);
+        ASSERT_TRUE(start_m > sc.walls.w_left_m || start_m < -sc.walls.w_right_m)
+            << "start " << start_m << " m";
         const ut_solution &corr = r.solutions[UT_MODE_CORRECTED];
         std::printf("decision %d: corrected status %d, %d iterations, %.2f m from the axis\n", d, corr.status,
                     corr.iterations, corr.status == UT_OK ? lateral_offset_of(sc, e, corr) : NAN);
