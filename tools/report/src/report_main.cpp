@@ -6,6 +6,7 @@
 #include <iostream>
 #include <string>
 
+#include "cli.hpp"
 #include "plot_common.hpp"
 #include "report.hpp"
 
@@ -27,9 +28,7 @@ const char *const kUsage =
     "Writes OUTDIR/report.md, summary.csv, summary.json, cdf_*.png/svg, stanford_*.png/svg/_regions.*,\n"
     "confusion.csv (with --sim).\n";
 
-struct Fatal {
-    std::string message;
-};
+using ut_report::Fatal;
 
 int run(int argc, char **argv) {
     ut_report::ReportOptions opt;
@@ -87,15 +86,5 @@ int run(int argc, char **argv) {
 }  // namespace
 
 int main(int argc, char **argv) {
-    try {
-        const int rc = run(argc, argv);
-        ut_report::release_font_caches();
-        return rc;
-    } catch (const Fatal &f) {
-        std::cerr << "utrench-report: " << f.message << "\n" << kUsage;
-        return 2;
-    } catch (const std::exception &e) {
-        std::cerr << "utrench-report: error: " << e.what() << "\n";
-        return 1;
-    }
+    return ut_report::guarded_main("utrench-report", kUsage, argc, argv, run, ut_report::release_font_caches);
 }

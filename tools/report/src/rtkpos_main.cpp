@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "cli.hpp"
 #include "rtklib_pos.hpp"
 #include "table_io.hpp"
 
@@ -24,9 +25,7 @@ const char *const kUsage =
     "  --mode         mode name of the rows (default rtklib)\n"
     "Writes OUT.csv in the epochs.csv format: one row per RTKLIB solution, status ok, PL fields empty.\n";
 
-struct Fatal {
-    std::string message;
-};
+using ut_report::Fatal;
 
 int run(int argc, char **argv) {
     std::string pos_path, truth_path, out_path, mode = "rtklib";
@@ -101,13 +100,5 @@ int run(int argc, char **argv) {
 }  // namespace
 
 int main(int argc, char **argv) {
-    try {
-        return run(argc, argv);
-    } catch (const Fatal &f) {
-        std::cerr << "utrench-rtkpos: " << f.message << "\n" << kUsage;
-        return 2;
-    } catch (const std::exception &e) {
-        std::cerr << "utrench-rtkpos: error: " << e.what() << "\n";
-        return 1;
-    }
+    return ut_report::guarded_main("utrench-rtkpos", kUsage, argc, argv, run, [] {});
 }

@@ -8,6 +8,7 @@
 #include <string>
 #include <sys/stat.h>
 
+#include "cli.hpp"
 #include "plot_common.hpp"
 #include "replay_data.hpp"
 #include "stanford.hpp"
@@ -38,9 +39,7 @@ bool parse_double(const std::string &s, double *out) {
     return true;
 }
 
-struct Fatal {
-    std::string message;
-};
+using ut_report::Fatal;
 
 bool is_directory(const std::string &path) {
     struct stat st {};
@@ -179,15 +178,6 @@ int run(int argc, char **argv) {
 }  // namespace
 
 int main(int argc, char **argv) {
-    try {
-        const int rc = run(argc, argv);
-        ut_report::release_font_caches();
-        return rc;
-    } catch (const Fatal &f) {
-        std::cerr << "utrench-stanford: " << f.message << "\n" << kUsage;
-        return 2;
-    } catch (const std::exception &e) {
-        std::cerr << "utrench-stanford: error: " << e.what() << "\n";
-        return 1;
-    }
+    return ut_report::guarded_main("utrench-stanford", kUsage, argc, argv, run,
+                                   ut_report::release_font_caches);
 }
