@@ -323,6 +323,41 @@ struct Reader {
         }
     }
 
+    // Where the fields of an epoch line stand (0-based column, width), RINEX 2 and 3.
+    struct EpochColumns {
+        std::size_t year, year_width, month, day, hour, minute, second, flag, nsat, clock, clock_width;
+        bool two_digit_year;  // RINEX 2: 80-99 -> 19xx, 00-79 -> 20xx
+    };
+    static constexpr EpochColumns kV2EpochColumns{1, 2, 4, 7, 10, 13, 15, 28, 29, 68, 12, true};
+    static constexpr EpochColumns kV3EpochColumns{2, 4, 7, 10, 13, 16, 18, 31, 32, 41, 15, false};
+
+    // The date, flag, satellite count and optional receiver clock of an epoch line; false
+    // when a field is missing or out of range.
+    bool parse_epoch_fields(const std::string &line, const EpochColumns &c, ObsEpoch *e, long long *nsat,
+                            long long *flag) {
+        long long y = 0, mo = 0, d = 0, h = 0, mi = 0;
+        double s = 0.0;
+        if (detail::int_at(line, c.year, c.year_width, &y) != Field::Ok ||
+            detail::int_at(line, c.month, 2, &mo) != Field::Ok ||
+            detail::int_at(line, c.day, 2, &d) != Field::Ok ||
+            detail::int_at(line, c.hour, 2, &h) != Field::Ok ||
+            detail::int_at(line, c.minute, 2, &mi) != Field::Ok ||
+            detail::double_at(line, c.second, 11, &s) != Field::Ok ||
+            detail::int_at(line, c.flag, 1, flag) != Field::Ok ||
+            detail::int_at(line, c.nsat, 3, nsat) != Field::Ok)
+            return false;
+        if (c.two_digit_year) y += y < 80 ? 2000 : 1900;
+        if (!valid_date(y, mo, d, h, mi, s) || *flag < 0 || *flag > 6 || *nsat < 0 || *nsat > 999)
+            return false;
+        e->time = to_gpst(static_cast<int>(y), static_cast<int>(mo), static_cast<int>(d), static_cast<int>(h),
+                          static_cast<int>(mi), s);
+        e->flag = static_cast<int>(*flag);
+        double clk = 0.0;
+        if (detail::double_at(line, c.clock, c.clock_width, &clk) == Field::Ok)
+            e->receiver_clock_offset_s = clk;
+        return true;
+    }
+
     // ---------------- RINEX 2 ----------------
     // Parses a RINEX 2 epoch line strictly, so that an observation line is never
     // taken for one. Fills the first sat-list part.
@@ -331,23 +366,7 @@ struct Reader {
         for (std::size_t c :
              {std::size_t{0}, std::size_t{3}, std::size_t{6}, std::size_t{9}, std::size_t{12}})
             if (line[c] != ' ') return false;
-        long long y = 0, mo = 0, d = 0, h = 0, mi = 0;
-        double s = 0.0;
-        if (detail::int_at(line, 1, 2, &y) != Field::Ok || detail::int_at(line, 4, 2, &mo) != Field::Ok ||
-            detail::int_at(line, 7, 2, &d) != Field::Ok || detail::int_at(line, 10, 2, &h) != Field::Ok ||
-            detail::int_at(line, 13, 2, &mi) != Field::Ok ||
-            detail::double_at(line, 15, 11, &s) != Field::Ok ||
-            detail::int_at(line, 28, 1, flag) != Field::Ok || detail::int_at(line, 29, 3, nsat) != Field::Ok)
-            return false;
-        y += y < 80 ? 2000 : 1900;
-        if (!valid_date(y, mo, d, h, mi, s) || *flag < 0 || *flag > 6 || *nsat < 0 || *nsat > 999)
-            return false;
-        e->time = to_gpst(static_cast<int>(y), static_cast<int>(mo), static_cast<int>(d), static_cast<int>(h),
-                          static_cast<int>(mi), s);
-        e->flag = static_cast<int>(*flag);
-        double clk = 0.0;
-        if (detail::double_at(line, 68, 12, &clk) == Field::Ok) e->receiver_clock_offset_s = clk;
-        return true;
+        return parse_epoch_fields(line, kV2EpochColumns, e, nsat, flag);
     }
 
     void read_v2() {
@@ -462,22 +481,7 @@ struct Reader {
     // ---------------- RINEX 3 ----------------
     bool parse_v3_epoch_line(const std::string &line, ObsEpoch *e, long long *nsat, long long *flag) {
         if (line.empty() || line[0] != '>') return false;
-        long long y = 0, mo = 0, d = 0, h = 0, mi = 0;
-        double s = 0.0;
-        if (detail::int_at(line, 2, 4, &y) != Field::Ok || detail::int_at(line, 7, 2, &mo) != Field::Ok ||
-            detail::int_at(line, 10, 2, &d) != Field::Ok || detail::int_at(line, 13, 2, &h) != Field::Ok ||
-            detail::int_at(line, 16, 2, &mi) != Field::Ok ||
-            detail::double_at(line, 18, 11, &s) != Field::Ok ||
-            detail::int_at(line, 31, 1, flag) != Field::Ok || detail::int_at(line, 32, 3, nsat) != Field::Ok)
-            return false;
-        if (!valid_date(y, mo, d, h, mi, s) || *flag < 0 || *flag > 6 || *nsat < 0 || *nsat > 999)
-            return false;
-        e->time = to_gpst(static_cast<int>(y), static_cast<int>(mo), static_cast<int>(d), static_cast<int>(h),
-                          static_cast<int>(mi), s);
-        e->flag = static_cast<int>(*flag);
-        double clk = 0.0;
-        if (detail::double_at(line, 41, 15, &clk) == Field::Ok) e->receiver_clock_offset_s = clk;
-        return true;
+        return parse_epoch_fields(line, kV3EpochColumns, e, nsat, flag);
     }
 
     void read_v3() {
