@@ -45,9 +45,9 @@ ut_status StreetTracker::solve(const ut_map *map, ut_solver *solver, ut_mode sco
     }
     if (results_.size() < count) results_.resize(count);
     const double neg_inf = -std::numeric_limits<double>::infinity();
-    std::vector<double> score(count, neg_inf);
-    std::vector<ut_status> status(count, UT_OK);
-    std::map<std::int64_t, State> next;
+    score_.assign(count, neg_inf);
+    status_.assign(count, UT_OK);
+    next_.clear();
     double best = neg_inf;
     std::size_t chosen = 0;
     for (std::size_t k = 0; k < count; ++k) {
@@ -55,7 +55,7 @@ ut_status StreetTracker::solve(const ut_map *map, ut_solver *solver, ut_mode sco
         epoch->use_street_override = 1;
         epoch->street_override = c;
         std::memset(&results_[k], 0, sizeof(ut_result));
-        status[k] = ut_solve(solver, epoch, &results_[k]);
+        status_[k] = ut_solve(solver, epoch, &results_[k]);
         const ut_solution &sol = results_[k].solutions[score_mode];
         if (sol.status != UT_OK || !std::isfinite(sol.log_likelihood)) continue;
         double obs = cfg_.likelihood_weight * sol.log_likelihood;
@@ -68,18 +68,23 @@ ut_status StreetTracker::solve(const ut_map *map, ut_solver *solver, ut_mode sco
         obs -= 0.5 * (excess / cfg_.outside_sigma_m) * (excess / cfg_.outside_sigma_m);
         // Forward step: the best way to arrive at this arc from the last epoch's arcs.
         double arrive = states_.empty() ? 0.0 : neg_inf;
-        for (const auto &kv : states_) {
-            const double t =
-                kv.first == c.arc_id ? cfg_.stay_log
-                : (near_an_end(kv.second.match, cfg_.near_end_m) || near_an_end(c, cfg_.near_end_m))
-                    ? cfg_.near_end_log
-                    : cfg_.jump_log;
-            arrive = std::fmax(arrive, kv.second.log_score + t);
+        for (const State &from : states_) {
+            const double t = from.arc_id == c.arc_id ? cfg_.stay_log
+                             : (near_an_end(from.match, cfg_.near_end_m) || near_an_end(c, cfg_.near_end_m))
+                                 ? cfg_.near_end_log
+                                 : cfg_.jump_log;
+            arrive = std::fmax(arrive, from.log_score + t);
         }
-        score[k] = obs + arrive;
-        auto it = next.find(c.arc_id);
-        if (it == next.end() || it->second.log_score < score[k]) next[c.arc_id] = State{score[k], c};
-        if (score[k] > best) best = score[k], chosen = k;
+        score_[k] = obs + arrive;
+        // One state per arc: its best-scored candidate.
+        State *same = nullptr;
+        for (State &n : next_)
+            if (n.arc_id == c.arc_id) same = &n;
+        if (same == nullptr)
+            next_.push_back(State{c.arc_id, score_[k], c});
+        else if (same->log_score < score_[k])
+            *same = State{c.arc_id, score_[k], c};
+        if (score_[k] > best) best = score_[k], chosen = k;
     }
     epoch->use_street_override = 0;
     if (!std::isfinite(best)) {  // no candidate solved: fall back on the solver's own match
@@ -87,13 +92,13 @@ ut_status StreetTracker::solve(const ut_map *map, ut_solver *solver, ut_mode sco
         current_arc_ = -1;
         return ut_solve(solver, epoch, result);
     }
-    for (auto &kv : next) kv.second.log_score -= best;
-    states_.swap(next);
+    for (State &n : next_) n.log_score -= best;
+    states_.swap(next_);
     const std::int64_t arc = candidates_[chosen].arc_id;
     if (current_arc_ >= 0 && arc != current_arc_) ++switches_;
     current_arc_ = arc;
     std::memcpy(result, &results_[chosen], sizeof(ut_result));
-    return status[chosen];
+    return status_[chosen];
 }
 
 }  // namespace ut::replay

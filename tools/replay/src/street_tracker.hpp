@@ -7,7 +7,6 @@
 #pragma once
 
 #include <cstdint>
-#include <map>
 #include <vector>
 
 #include "urbantrench/ut.h"
@@ -44,13 +43,18 @@ class StreetTracker {
 
   private:
     struct State {
+        std::int64_t arc_id;
         double log_score;
         ut_match match;  // its candidate at the last epoch
     };
     StreetTrackerConfig cfg_;
-    std::map<std::int64_t, State> states_;  // arcs of the last epoch
+    // Working storage kept across epochs, so that an epoch allocates nothing once the
+    // buffers have grown to the candidate count.
+    std::vector<State> states_, next_;  // one per arc: the last epoch's, this epoch's
     std::vector<ut_match> candidates_;
     std::vector<ut_result> results_;
+    std::vector<double> score_;
+    std::vector<ut_status> status_;
     std::int64_t current_arc_ = -1;
     long switches_ = 0;
 };
