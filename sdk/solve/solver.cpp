@@ -49,12 +49,12 @@ struct SatInput {
     bool usable;    // above the mask
     int clock_col;  // 3 + constellation
     Vec3 sat_ecef;
-    double range_m;         // pseudorange less the modelled atmosphere
-    double noise_var;       // m^2
-    double az_rad, el_rad;  // at the rough fix
-    double cn0_dbhz;        // NaN when unknown
-    bool cn0_evidence;      // cn0_weight holds the C/N0 likelihood
-    double cn0_weight[4];   // per state, relative to the most likely state (max 1)
+    double range_m;        // pseudorange less the modelled atmosphere
+    double noise_var;      // m^2
+    double el_rad;         // at the rough fix
+    double cn0_dbhz;       // NaN when unknown
+    bool cn0_evidence;     // cn0_weight holds the C/N0 likelihood
+    double cn0_weight[4];  // per state, relative to the most likely state (max 1)
 };
 
 // Geometry of one satellite at one iterate.
@@ -269,7 +269,8 @@ namespace {
 double clamp_inside(const Street &st, double offset_m);
 
 // LOS and image geometry of satellite i seen from receiver r.
-void evaluate_geometry(const ut_solver &s, int i, const Vec3 &r, SatGeometry *g) {
+// offset: r's lateral offset from the street axis (lateral_offset), computed once per iterate.
+void evaluate_geometry(const ut_solver &s, int i, const Vec3 &r, double offset, SatGeometry *g) {
     const Vec3 sat = sagnac_rotated(s.sats[i].sat_ecef, r);
     const Vec3 d = sat - r;
     g->range_los = d.norm();
@@ -291,7 +292,6 @@ void evaluate_geometry(const ut_solver &s, int i, const Vec3 &r, SatGeometry *g)
     const Vec3 image_two = mirror(image_one, st.left_normal, c_same);
     // An estimate outside the facades (a biased start) would put the receiver behind a
     // mirror and make extra paths negative: measure them from the nearest point inside.
-    const double offset = st.left_normal.dot(r - st.ref_ecef);
     const Vec3 inside = r + (clamp_inside(st, offset) - offset) * st.left_normal;
     const Vec3 d0 = sat - inside, d1 = image_one - inside, d2 = image_two - inside;
     const double r0 = d0.norm(), r1 = d1.norm(), r2 = d2.norm();
@@ -580,7 +580,7 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, double convergence_m, Mod
             const SatInput &si = s.sats[i];
             if (!si.usable) continue;
             SatGeometry &g = s.geo[i];
-            evaluate_geometry(s, i, r, &g);
+            evaluate_geometry(s, i, r, offset, &g);
             const double clock = x(si.clock_col);
             Vec3 u = g.u_los;
             double predicted = g.range_los + clock;
@@ -733,12 +733,13 @@ ut_status enumerate_from(ut_solver &s, ModeOutput *out) {
     const ut_solver_config &c = s.cfg;
     const Vec x = out->x;
     const Vec3 r = x.head<3>();
+    const double offset = s.has_street ? lateral_offset(s.street, r) : 0.0;
     int n = 0;
     for (int i = 0; i < s.num_sats; ++i) {
         const SatInput &si = s.sats[i];
         if (!si.usable) continue;
         SatGeometry &g = s.geo[i];
-        evaluate_geometry(s, i, r, &g);
+        evaluate_geometry(s, i, r, offset, &g);
         // The probabilities and weights the closed form froze, so that the two methods
         // differ only by the rows.
         const SatTrench &t = s.trench[i];
@@ -897,7 +898,6 @@ int prepare_satellites(ut_solver &s, const ut_epoch &e) {
         si.sat_ecef = Vec3(o.sat_ecef_m[0], o.sat_ecef_m[1], o.sat_ecef_m[2]);
         si.clock_col = 3 + static_cast<int>(o.constellation);
         const ut::AzEl ae = ut::azimuth_elevation(rough_ecef, rough, si.sat_ecef);
-        si.az_rad = ae.azimuth_rad;
         si.el_rad = ae.elevation_rad;
         si.usable = ae.elevation_rad >= mask_rad && ae.elevation_rad > 0.0;
         if (si.usable) ++above;
@@ -1024,7 +1024,7 @@ void report_satellites(ut_solver &s, const ut_epoch &e, const Vec3 &r, bool reus
             g = s.geo[i];
             t = s.trench[i];
         } else {
-            evaluate_geometry(s, i, r, &g);
+            evaluate_geometry(s, i, r, offset, &g);
             trench_probabilities(s, g, offset, si, &t);
         }
         t.det = classify_full(s, g, offset);  // the deterministic state with el01 and el12
