@@ -38,6 +38,11 @@ if(NOT UT_DATA_DIR)
 endif()
 
 add_subdirectory(sdk)
+# Safe outputs (no GDAL, no SDK), shared by the extractor and the offline tools.
+if((UT_BUILD_EXTRACT AND EXISTS "${PROJECT_SOURCE_DIR}/extract/CMakeLists.txt") OR
+   (UT_BUILD_TOOLS AND EXISTS "${PROJECT_SOURCE_DIR}/tools/CMakeLists.txt"))
+  add_subdirectory(tools/common)
+endif()
 if(UT_BUILD_EXTRACT AND EXISTS "${PROJECT_SOURCE_DIR}/extract/CMakeLists.txt")
   add_subdirectory(extract)
 endif()
