@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "gnss/rinex_writer.hpp"
 #include "ut/gnss/rinex_nav.hpp"
@@ -210,14 +213,15 @@ TEST(RinexObsV3, BeidouRinex302CodeAndGlonassTimeSystem) {
     f += header_line("  2016     6     6    11    10   41.0000000     GLO", "TIME OF FIRST OBS");
     f += header_line("    17", "LEAP SECONDS");
     f += header_line("", "END OF HEADER");
-    f += ut_test::v3_epoch(2016, 6, 6, 14, 0, 0.0, 0, 1);  // GLONASST = UTC + 3 h
+    // RINEX's "GLO" time tags are UTC (RINEX 3.04 section 3.2; RTKLIB reads them so).
+    f += ut_test::v3_epoch(2016, 6, 6, 11, 0, 0.0, 0, 1);
     f += obs_values({24000000.0, 35.0}, 0, "C06");
     Diagnostics d;
     const ObsFile o = parse_rinex_obs_text(f, {}, &d);
     ASSERT_EQ(o.epochs.size(), 1u) << d.summary();
     ASSERT_EQ(o.epochs[0].sats.size(), 1u);
     EXPECT_STREQ(o.epochs[0].sats[0].code.data(), "C1I");
-    // 14:00 GLONASST = 11:00 UTC = 11:00:17 GPST.
+    // 11:00 UTC = 11:00:17 GPST.
     EXPECT_NEAR(o.epochs[0].time.tow_s, 86400.0 + 11 * 3600.0 + 17.0, 1e-6);
 }
 
@@ -463,4 +467,146 @@ TEST(GpsTimeTest, CalendarAndLeapSeconds) {
     const GpsTime w = GpsTime{1900, 604799.5}.plus_seconds(1.0);
     EXPECT_EQ(w.week, 1901);
     EXPECT_NEAR(w.tow_s, 0.5, 1e-9);
+}
+
+// ------------------------------------------------- blank, spare and odd fields
+
+namespace {
+
+// The 19 columns of value `index` (3 on the first line, then 4 per line) of the first
+// record after the header of a v2_gps_nav() file, replaced by `text`.
+std::string with_field(std::string f, int index, const std::string &text) {
+    std::size_t pos = f.find("END OF HEADER");
+    pos = f.find('\n', pos) + 1;
+    const int line = index < 3 ? 0 : 1 + (index - 3) / 4;
+    for (int i = 0; i < line; ++i) pos = f.find('\n', pos) + 1;
+    const std::size_t col = index < 3 ? 22 + 19 * static_cast<std::size_t>(index)
+                                      : 3 + 19 * static_cast<std::size_t>((index - 3) % 4);
+    f.replace(pos + col, 19, text);
+    return f;
+}
+
+std::string corpus(const std::string &name) {
+    const char *env = std::getenv("UT_DATA_DIR");
+    return std::string(env && *env ? env : UT_DATA_DIR) + "/rinex-corpus/" + name;
+}
+
+bool exists(const std::string &path) { return std::ifstream(path).good(); }
+
+}  // namespace
+
+TEST(RinexNavV2, BlankRequiredFieldDropsTheRecordWithAWarning) {
+    GpsRecord second = typical_record();
+    second.prn = 7;
+    const std::string good = v2_gps_nav({typical_record(), second});
+    // Cuc (value 7) blank in the first record: read as 0 it would move the orbit silently.
+    Diagnostics d;
+    const NavData n = parse_rinex_nav_text(with_field(good, 7, std::string(19, ' ')), &d);
+    ASSERT_EQ(n.kepler.size(), 1u) << d.summary();
+    EXPECT_EQ(n.kepler[0].sat.str(), "G07");
+    EXPECT_EQ(n.skipped_records, 1u);
+    ASSERT_EQ(d.warning_count, 1u);
+    EXPECT_NE(d.warnings[0].message.find("blank"), std::string::npos) << d.summary();
+    EXPECT_EQ(d.warnings[0].line, 8u);  // the record's third line, where Cuc is
+    // A blank clock drift (value 1) likewise.
+    Diagnostics d2;
+    EXPECT_EQ(parse_rinex_nav_text(with_field(good, 1, std::string(19, ' ')), &d2).kepler.size(), 1u);
+    EXPECT_EQ(d2.warning_count, 1u);
+    // Blank spares (29, 30) and a blank fit interval (28) are what the format allows.
+    std::string spares = with_field(good, 30, std::string(19, ' '));
+    spares = with_field(with_field(spares, 29, std::string(19, ' ')), 28, std::string(19, ' '));
+    Diagnostics d3;
+    const NavData n3 = parse_rinex_nav_text(spares, &d3);
+    EXPECT_EQ(n3.kepler.size(), 2u) << d3.summary();
+    EXPECT_EQ(d3.warning_count, 0u) << d3.summary();
+}
+
+TEST(RinexNavV2, GarbageInSpareFieldsIsNotRead) {
+    const std::string good = v2_gps_nav({typical_record()});
+    // As IGS's brdc3050.12n has them: Fortran leftovers without an exponent letter.
+    const std::string f = with_field(with_field(good, 29, " 0.499063314480-269"), 30, " 0.664593648549-315");
+    Diagnostics d;
+    const NavData n = parse_rinex_nav_text(f, &d);
+    ASSERT_EQ(n.kepler.size(), 1u) << d.summary();
+    EXPECT_EQ(d.warning_count, 0u) << d.summary();
+    EXPECT_DOUBLE_EQ(n.kepler[0].fit_interval_h, 4.0);
+    // The same garbage in a field that is read still drops the record.
+    Diagnostics d2;
+    EXPECT_EQ(parse_rinex_nav_text(with_field(good, 28, " 0.499063314480-269"), &d2).kepler.size(), 0u);
+    EXPECT_EQ(d2.warning_count, 1u);
+}
+
+TEST(RinexNavV2, IgsBroadcastFileWithGarbageSparesKeepsEveryRecord) {
+    const std::string path = corpus("brdc3050.12n");
+    if (!exists(path)) GTEST_SKIP() << "rinex corpus not found under UT_DATA_DIR";
+    Diagnostics d;
+    const NavData n = read_rinex_nav(path, &d);
+    // RTKLIB 2.4.3 (rnx2rtkp -x 4: "decode_eph" lines) decodes 423 GPS records.
+    EXPECT_EQ(n.kepler.size(), 423u) << d.summary();
+    EXPECT_EQ(n.skipped_records, 0u) << d.summary();
+}
+
+TEST(RinexNavV2, GlonassChannelWrittenAs256PlusK) {
+    std::string f = header_line("     2.01           GLONASS NAV DATA", "RINEX VERSION / TYPE");
+    f += header_line("    17", "LEAP SECONDS");
+    f += header_line("", "END OF HEADER");
+    f += " 3 16  6  6  0 15  0.0" + d19(7.158e-5) + d19(9.09e-13) + d19(30.0) + "\n";
+    f += "   " + d19(14260.2998) + d19(-1.3839) + d19(0.0) + d19(0.0) + "\n";
+    f += "   " + d19(-5967.5078) + d19(2.4046) + d19(9.31e-10) + d19(253.0) + "\n";
+    f += "   " + d19(20344.6069) + d19(1.6757) + d19(-2.79e-9) + d19(0.0) + "\n";
+    Diagnostics d;
+    const NavData n = parse_rinex_nav_text(f, &d);
+    ASSERT_EQ(n.glonass.size(), 1u) << d.summary();
+    EXPECT_EQ(n.glonass[0].frequency_channel, -3);
+}
+
+TEST(RinexNavV2, IgsGlonassFilesWithChannelsAbove128KeepEveryRecord) {
+    // Record counts of RTKLIB 2.4.3 (rnx2rtkp -x 4: "decode_geph" lines).
+    const std::pair<const char *, std::size_t> files[] = {{"brdc3050.12g", 1143}, {"brdc0910.09g", 912}};
+    for (const auto &[name, rtklib_records] : files) {
+        const std::string path = corpus(name);
+        if (!exists(path)) GTEST_SKIP() << "rinex corpus not found under UT_DATA_DIR";
+        Diagnostics d;
+        const NavData n = read_rinex_nav(path, &d);
+        EXPECT_EQ(n.glonass.size(), rtklib_records) << name << "\n" << d.summary();
+        EXPECT_EQ(n.skipped_records, 0u) << name << "\n" << d.summary();
+        for (const auto &g : n.glonass) {
+            EXPECT_GE(g.frequency_channel, -7) << name << ":" << g.line;
+            EXPECT_LE(g.frequency_channel, 13) << name << ":" << g.line;
+        }
+    }
+}
+
+TEST(RinexObsV2, GlonassFileWithBlankTimeSystemIsInUtc) {
+    // RINEX 2.11 table A1: the time system defaults to GLO (= UTC) in a pure GLONASS file.
+    std::string f = header_line("     2.11           OBSERVATION DATA    R (GLONASS)", "RINEX VERSION / TYPE");
+    f += header_line("     1    C1", "# / TYPES OF OBSERV");
+    f += header_line("  2016     6     6    11    10   41.0000000", "TIME OF FIRST OBS");
+    f += header_line("", "END OF HEADER");
+    f += ut_test::v2_epoch(16, 6, 6, 11, 0, 0.0, 0, {"R05"});
+    f += obs_values({21000000.0}, 5);
+    Diagnostics d;
+    const ObsFile o = parse_rinex_obs_text(f, {}, &d);
+    ASSERT_EQ(o.epochs.size(), 1u) << d.summary();
+    EXPECT_EQ(o.header.time_system, "GLO");
+    // 2016-06-06 11:00:00 UTC = Monday 11:00:17 GPST (17 leap seconds since mid 2015).
+    EXPECT_NEAR(o.epochs[0].time.tow_s, 86400.0 + 11 * 3600.0 + 17.0, 1e-6);
+    // A GPS file with a blank time system stays in GPS time.
+    std::string g = header_line("     2.11           OBSERVATION DATA    G (GPS)", "RINEX VERSION / TYPE");
+    g += f.substr(f.find('\n') + 1);
+    g.replace(g.find("R05"), 3, "G05");
+    const ObsFile og = parse_rinex_obs_text(g, {}, &d);
+    ASSERT_EQ(og.epochs.size(), 1u) << d.summary();
+    EXPECT_NEAR(og.epochs[0].time.tow_s, 86400.0 + 11 * 3600.0, 1e-6);
+}
+
+TEST(RinexObsV2, GeorinexDefaultTimeSystemFileIsInUtc) {
+    const std::string path = corpus("default_time_system2.10o");
+    if (!exists(path)) GTEST_SKIP() << "rinex corpus not found under UT_DATA_DIR";
+    Diagnostics d;
+    const ObsFile o = read_rinex_obs(path, {}, &d);
+    ASSERT_FALSE(o.epochs.empty()) << d.summary();
+    // First epoch 2010-03-05 00:00:30 UTC; GPS-UTC was 15 s: week 1573, 432045 s.
+    EXPECT_EQ(o.epochs[0].time.week, 1573);
+    EXPECT_NEAR(o.epochs[0].time.tow_s, 432045.0, 1e-6);
 }

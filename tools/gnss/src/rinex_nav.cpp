@@ -21,6 +21,26 @@ int as_int(double x) {
     return x > -1.0e9 && x < 1.0e9 ? static_cast<int>(x) : -1;
 }
 
+// Values of a record by index (3 on the first line, then 4 per line) that the format
+// leaves unused ("spare"): never read, so neither blank nor garbage there matters.
+// IGS broadcast files carry leftovers such as "0.499063314480-269" in them.
+bool is_spare(System sys, std::size_t index) {
+    switch (sys) {
+        case System::Gps:
+        case System::Qzss: return index == 29 || index == 30;
+        case System::Galileo: return index == 22 || index >= 28;
+        case System::Beidou: return index == 20 || index == 22 || index >= 29;
+        default: return false;
+    }
+}
+
+// Values that may be blank besides the spares: the GPS/QZSS fit interval (blank in older
+// files, where it means "not known"). Any other blank field drops the record: read as 0
+// it would give an orbit or clock that is silently wrong.
+bool may_be_blank(System sys, std::size_t index) {
+    return is_spare(sys, index) || ((sys == System::Gps || sys == System::Qzss) && index == 28);
+}
+
 struct RawRecord {
     std::vector<std::string> lines;
     std::size_t first_line = 0;
@@ -146,8 +166,9 @@ struct NavReader {
     }
 
     // Reads the epoch of the first line and the values: 3 on the first line, 4 on
-    // each continuation line. Blank fields are 0; a malformed field fails the record.
-    bool values(const RawRecord &r, std::size_t need_lines, SatId *sat, int *ymdhm, double *sec,
+    // each continuation line. Spare fields are 0 whatever they hold; a malformed field,
+    // or a blank one where the format wants a value, fails the record.
+    bool values(const RawRecord &r, System sys, std::size_t need_lines, SatId *sat, int *ymdhm, double *sec,
                 std::vector<double> *v) {
         const std::string &l0 = r.lines[0];
         std::size_t val0 = 0, cont0 = 0;
@@ -212,6 +233,11 @@ struct NavReader {
             const int count = li == 0 ? 3 : 4;
             for (int k = 0; k < count; ++k) {
                 double x = 0.0;
+                const std::size_t index = v->size();
+                if (is_spare(sys, index)) {
+                    v->push_back(0.0);
+                    continue;
+                }
                 const std::size_t col = start + 19 * static_cast<std::size_t>(k);
                 Field fl = detail::double_at(l, col, 19, &x);
                 // Numbers are right-aligned in 19 columns: one that stops short was cut.
@@ -219,6 +245,11 @@ struct NavReader {
                 if (fl == Field::Ok && (window.size() < 19 || window.back() == ' ')) fl = Field::Bad;
                 if (fl == Field::Bad) {
                     diag.warn(r.first_line + li, sat->str() + ": malformed number; record skipped");
+                    return false;
+                }
+                if (fl == Field::Blank && !may_be_blank(sys, index)) {
+                    diag.warn(r.first_line + li, sat->str() + ": blank field " + std::to_string(index) +
+                                                     " (the format requires a value); record skipped");
                     return false;
                 }
                 v->push_back(fl == Field::Ok ? x : 0.0);
@@ -251,7 +282,7 @@ struct NavReader {
         int ymdhm[5];
         double sec = 0.0;
         std::vector<double> v;
-        if (!values(r, need, &sat, ymdhm, &sec, &v)) {
+        if (!values(r, sys, need, &sat, ymdhm, &sec, &v)) {
             ++nav.skipped_records;
             return;
         }
@@ -268,7 +299,9 @@ struct NavReader {
                 g.acc_m_s2[i] = v[5 + 4 * i] * 1e3;
             }
             g.health = as_int(v[6]);
-            const double k = v[10];
+            double k = v[10];
+            // Some receivers write a negative channel k as 256 + k (RTKLIB decodes it so).
+            if (k > 128.0 && k < 256.0) k -= 256.0;
             g.frequency_channel = as_int(std::round(k));
             g.age_days = v[14];
             const double r_m =

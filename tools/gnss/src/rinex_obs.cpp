@@ -64,7 +64,10 @@ struct Reader {
     std::size_t line_no = 0;
     std::string pending;  // a line read ahead that belongs to the next record
     bool has_pending = false;
-    int time_offset_kind = 0;  // 0 GPST, 1 GLONASST (UTC+3h), 2 BDT
+    // 0 GPST, 1 UTC (RINEX "GLO": the files tag GLONASS epochs in UTC, as RTKLIB reads
+    // them), 2 BDT.
+    int time_offset_kind = 0;
+    bool time_system_given = false;
     // RINEX 2: the shared type list (raw) and per-system mapped codes.
     std::vector<std::string> v2_types;
 
@@ -128,7 +131,10 @@ struct Reader {
                     file.header.leap_seconds = static_cast<int>(v);
             } else if (label == "TIME OF FIRST OBS") {
                 std::string ts(trim(columns(line, 48, 3)));
-                if (!ts.empty()) file.header.time_system = ts;
+                if (!ts.empty()) {
+                    file.header.time_system = ts;
+                    time_system_given = true;
+                }
             } else if (label == "# / TYPES OF OBSERV") {
                 long long n = 0;
                 if (v2_remaining == 0) {
@@ -196,17 +202,21 @@ struct Reader {
         } else if (file.header.obs_types.empty()) {
             diag.warn(line_no, "header lists no observation types");
         }
+        if (!time_system_given) {
+            // The format's default for a single-system file is that system's time.
+            const char fs = file.header.file_system;
+            if (fs == 'R') file.header.time_system = "GLO";
+            else if (fs == 'E') file.header.time_system = "GAL";
+            else if (fs == 'C') file.header.time_system = "BDT";
+            else if (fs == 'J') file.header.time_system = "QZS";
+        }
         const std::string &ts = file.header.time_system;
         if (ts == "GLO") time_offset_kind = 1;
         if (ts == "BDT") time_offset_kind = 2;
     }
 
     GpsTime to_gpst(int y, int mo, int d, int h, int mi, double s) const {
-        if (time_offset_kind == 1) {
-            // GLONASST = UTC + 3 h.
-            GpsTime t = gps_from_utc(y, mo, d, h, mi, s, file.header.leap_seconds);
-            return t.plus_seconds(-3 * 3600.0);
-        }
+        if (time_offset_kind == 1) return gps_from_utc(y, mo, d, h, mi, s, file.header.leap_seconds);
         GpsTime t = GpsTime::from_calendar(y, mo, d, h, mi, s);
         if (time_offset_kind == 2) t = t.plus_seconds(-kBdtMinusGpst_s);
         return t;
@@ -555,7 +565,7 @@ struct Reader {
 ObsFile parse_rinex_obs(std::istream &in, const ObsReadOptions &options, Diagnostics *diag) {
     Diagnostics local;
     Diagnostics &d = diag ? *diag : local;
-    Reader r{in, d, options, {}, 0, {}, false, 0, {}};
+    Reader r{in, d, options, {}, 0, {}, false, 0, false, {}};
     r.parse_header();
     if (r.file.header.version < 3.0)
         r.read_v2();

@@ -66,7 +66,9 @@ struct ObsEpoch {
 struct ObsHeader {
     double version = 0.0;             // 2.11, 3.03, ...
     char file_system = 'G';           // 'G', 'R', ..., 'M' mixed
-    std::string time_system = "GPS";  // from TIME OF FIRST OBS ("GPS", "GLO", "GAL", "BDT")
+    // From TIME OF FIRST OBS ("GPS", "GLO" = UTC, "GAL", "BDT"); when blank, the time of a
+    // single-system file's system (GLO for a GLONASS file), else GPS.
+    std::string time_system = "GPS";
     std::array<double, 3> approx_position_ecef_m{0.0, 0.0, 0.0};
     double interval_s = 0.0;  // 0 when absent
     std::string marker_name;
