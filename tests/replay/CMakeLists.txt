@@ -15,6 +15,10 @@ target_compile_definitions(replay_rtklib_test PRIVATE
   UT_REPLAY_EXE="$<TARGET_FILE:utrench-replay>" UT_RNX2RTKP="${UT_RNX2RTKP_EXE}")
 add_dependencies(replay_rtklib_test utrench-replay)
 
+ut_add_gtest(replay_output_safety_test output_safety_test.cpp)
+target_compile_definitions(replay_output_safety_test PRIVATE UT_REPLAY_EXE="$<TARGET_FILE:utrench-replay>")
+add_dependencies(replay_output_safety_test utrench-replay)
+
 ut_add_gtest(replay_cli_test replay_cli_test.cpp)
 target_compile_definitions(replay_cli_test PRIVATE UT_REPLAY_EXE="$<TARGET_FILE:utrench-replay>")
 add_dependencies(replay_cli_test utrench-replay)

@@ -58,7 +58,8 @@ int BerlinReplay::rc_ = -1;
 
 TEST_F(BerlinReplay, WritesEveryOutputAndNoTemporaryFile) {
     ASSERT_EQ(rc_, 0) << read_text(out_ + ".stderr");
-    const std::vector<std::string> expected = {"epochs.csv",
+    const std::vector<std::string> expected = {".urbantrench-output",
+                                               "epochs.csv",
                                                "satellites.csv",
                                                "summary.csv",
                                                "summary.json",

@@ -3,8 +3,10 @@
 #include <iostream>
 
 #include "replay.hpp"
+#include "urbantrench_tools/safe_output.hpp"
 
 int main(int argc, char **argv) {
+    ut::io::install_signal_cleanup();
     try {
         bool exit_now = false;
         const auto options = ut::replay::parse_command_line(argc, argv, std::cout, std::cerr, &exit_now);

@@ -18,6 +18,7 @@
 #include "stats.hpp"
 #include "street_tracker.hpp"
 #include "urbantrench/ut.h"
+#include "urbantrench_tools/safe_output.hpp"
 #include "ut/gnss/corrections.hpp"
 #include "ut/gnss/ephemeris.hpp"
 #include "ut/gnss/rinex_nav.hpp"
@@ -73,6 +74,9 @@ const char *status_token(ut_status s) {
         UT_TOKEN(UT_ERR_OUT_OF_MEMORY, "out_of_memory")
         UT_TOKEN(UT_ERR_INTERNAL, "internal")
 #undef UT_TOKEN
+        // A status newer than this table still gets a CSV-safe token.
+        default:
+            break;
     }
     return "unknown_status";
 }
@@ -203,6 +207,23 @@ bool apply_solver_setting(const std::string &key, double value, ut_solver_config
         {"residual_evidence", nullptr, &cfg->residual_evidence},
         {"residual_sigma_scale", &cfg->residual_sigma_scale, nullptr},
         {"utpl_variance_factor", nullptr, &cfg->utpl_variance_factor},
+        {"max_exclusions", nullptr, &cfg->max_exclusions},
+        {"false_alarm_prob", &cfg->false_alarm_prob, nullptr},
+        {"integrity_risk_h_prob", &cfg->integrity_risk_h_prob, nullptr},
+        {"integrity_risk_v_prob", &cfg->integrity_risk_v_prob, nullptr},
+        {"sat_fault_prob", &cfg->sat_fault_prob, nullptr},
+        {"nlos_fault_prob", &cfg->nlos_fault_prob, nullptr},
+        {"max_unmonitored_prob", &cfg->max_unmonitored_prob, nullptr},
+        {"cn0_reference_learned", nullptr, &cfg->cn0_reference_learned},
+        {"cn0_ref_prior_weight", &cfg->cn0_ref_prior_weight, nullptr},
+        {"cn0_ref_quantile", &cfg->cn0_ref_quantile, nullptr},
+        {"cn0_ref_time_constant_s", &cfg->cn0_ref_time_constant_s, nullptr},
+        {"cn0_ref_los_threshold", &cfg->cn0_ref_los_threshold, nullptr},
+        {"cn0_prior_max_log_ratio", &cfg->cn0_prior_max_log_ratio, nullptr},
+        {"persistence_weight", &cfg->persistence_weight, nullptr},
+        {"persistence_time_constant_s", &cfg->persistence_time_constant_s, nullptr},
+        {"persistence_max_gap_s", &cfg->persistence_max_gap_s, nullptr},
+        {"persistence_max_turn_deg", &cfg->persistence_max_turn_deg, nullptr},
     };
     if (key == "state_decision") {  // 0 evidence (default), 1 geometry alone (the paper's)
         cfg->state_decision = static_cast<ut_state_decision>(static_cast<int>(value));
@@ -241,6 +262,7 @@ std::string usage() {
            "  --no-klobuchar        ignore the broadcast ionosphere coefficients (no iono correction)\n"
            "  --street-tracking on|off  weigh the candidate arcs around the rough fix by how well each\n"
            "                        explains the measurements, with continuity along the drive (default on)\n"
+           "  --cn0-offset-db DB    add DB to every C/N0 (replay as a receiver with other C/N0 levels)\n"
            "  --set FIELD=VALUE     set a numeric ut_solver_config field (e.g. sigma0_m=2); repeatable;\n"
            "                        state_decision=1 decides LOS-only/corrected states by the geometry alone\n"
            "  -o OUTDIR             output folder (created if missing): epochs.csv, satellites.csv,\n"
@@ -329,6 +351,12 @@ std::optional<Options> parse_command_line(int argc, char **argv, std::ostream &o
                 return std::nullopt;
             }
             o.solver_settings.emplace_back(v.substr(0, eq), x);
+        } else if (a == "--cn0-offset-db") {
+            if (!value(&v)) return std::nullopt;
+            if (!parse_double(v, &o.cn0_offset_db) || std::fabs(o.cn0_offset_db) > 60.0) {
+                err << "utrench-replay: --cn0-offset-db wants a number of dB in [-60, 60], got '" << v << "'\n";
+                return std::nullopt;
+            }
         } else if (a == "--street-tracking") {
             if (!value(&v)) return std::nullopt;
             if (v != "on" && v != "off") {
@@ -400,6 +428,11 @@ std::optional<Options> parse_command_line(int argc, char **argv, std::ostream &o
 }
 
 int run(const Options &opt, std::ostream &out, std::ostream &err) {
+    // An output folder that will be refused is said before minutes of work, not after.
+    if (const std::string e = ut::io::check_output_dir(opt.out_dir); !e.empty()) {
+        err << "utrench-replay: " << e << "\n";
+        return 2;
+    }
     // ---- inputs ----
     gnss::Diagnostics obs_diag;
     gnss::ObsFile obs;
@@ -518,11 +551,14 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
     std::unique_ptr<ut_solver, void (*)(ut_solver *)> boot_guard(boot, ut_solver_destroy);
 
     // ---- outputs ----
-    if (mkdir(opt.out_dir.c_str(), 0777) != 0 && errno != EEXIST) {
-        err << "utrench-replay: cannot create " << opt.out_dir << ": " << std::strerror(errno) << "\n";
+    // Everything goes into a temp folder put in place at the end, so that a reader (or a
+    // second run into the same folder) never sees files of two runs mixed.
+    ut::io::AtomicDir out_folder;
+    if (const std::string e = out_folder.open(opt.out_dir); !e.empty()) {
+        err << "utrench-replay: " << e << "\n";
         return 2;
     }
-    const std::string dir = opt.out_dir + "/";
+    const std::string dir = out_folder.temp_path() + "/";
     AtomicFile epochs_csv(dir + "epochs.csv");
     AtomicFile sats_csv(dir + "satellites.csv");
     if (!epochs_csv.ok() || !sats_csv.ok()) {
@@ -533,9 +569,10 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
     std::ostream &scsv = sats_csv.stream();
     ecsv << "gps_week,tow_s,mode,status,lat_deg,lon_deg,height_m,num_used,hpl_m,vpl_m,utpl_3d_m,utpl_h_m,"
             "utpl_v_m,"
-            "arc_id,err_e_m,err_n_m,err_u_m,err_h_m,err_3d_m\n";
+            "arc_id,err_e_m,err_n_m,err_u_m,err_h_m,err_3d_m,hpl_classic_m,test_passed,test_statistic,"
+            "test_threshold,fde_excluded\n";
     scsv << "gps_week,tow_s,sat,az_deg,el_deg,cn0_dbhz,trench_path,p_los,p_one,p_two,extra_path_m,used_"
-            "standard\n";
+            "standard,p_blocked,cn0_ref_dbhz\n";
 
     // ---- the epochs ----
     auto epoch = std::make_unique<ut_epoch>();
@@ -605,7 +642,7 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
             for (int k = 0; k < 3; ++k) u.sat_ecef_m[k] = s.pos_ecef_m(k);
             u.pseudorange_m = so.pseudorange_m + kSpeedOfLight_m_s * (s.clock_bias_s - s.group_delay_s);
             u.sigma_m = std::numeric_limits<double>::quiet_NaN();
-            u.cn0_dbhz = so.cn0_dbhz;
+            u.cn0_dbhz = so.cn0_dbhz + opt.cn0_offset_db;
             u.iono_corrected = 0;  // the solver applies Klobuchar and Saastamoinen at the rough fix
             u.tropo_corrected = 0;
             sat_names.push_back(so.sat.str());
@@ -715,10 +752,13 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
             const ut_solution &sol = r.solutions[m];
             const ut_status mst = want[m] ? sol.status : UT_ERR_NO_MAP;
             ecsv << week_s << ',' << tow_s << ',' << kModeNames[m] << ',' << status_token(mst);
+            if (mst == UT_ERR_INTEGRITY_FAILED) ++ms.integrity_failed;
+            if (mst == UT_ERR_INTEGRITY_UNAVAILABLE) ++ms.integrity_unavailable;
             if (mst != UT_OK) {
-                ecsv << ",,,,,,,,,,,,,,,\n";
+                ecsv << ",,,,,,,,,,,,,,,,,,,,\n";
                 continue;
             }
+            ms.fde_exclusions += sol.integrity.num_excluded;
             ++ms.solved;
             double err_enu[3] = {NAN, NAN, NAN}, err_h = NAN, err_3d = NAN;
             if (truth_pos) {
@@ -740,7 +780,9 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
                  << fmt(sol.utpl_3d_m, 3) << ',' << fmt(sol.utpl_h_m, 3) << ',' << fmt(sol.utpl_v_m, 3) << ','
                  << (street ? std::to_string(r.street.arc_id) : std::string()) << ',' << fmt(err_enu[0], 3)
                  << ',' << fmt(err_enu[1], 3) << ',' << fmt(err_enu[2], 3) << ',' << fmt(err_h, 3) << ','
-                 << fmt(err_3d, 3) << '\n';
+                 << fmt(err_3d, 3) << ',' << fmt(sol.hpl_classic_m, 3) << ',' << sol.integrity.test_passed << ','
+                 << fmt(sol.integrity.test_statistic, 3) << ',' << fmt(sol.integrity.test_threshold, 3) << ','
+                 << sol.integrity.num_excluded << '\n';
             tracks[m].push_back(TrackPoint{oe.time, sol.lat_deg, sol.lon_deg, sol.height_m, sol.num_used,
                                            sol.hpl_m, sol.utpl_h_m, err_h});
         }
@@ -761,7 +803,8 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
                 scsv << "none,,,,";
             }
             scsv << ',' << (sr && std_sol.status == UT_OK && sr->use[UT_MODE_STANDARD] == UT_SAT_USED ? 1 : 0)
-                 << '\n';
+                 << ',' << (sr && r.has_street ? fmt(sr->prob_blocked, 4) : std::string()) << ','
+                 << (sr ? fmt(sr->cn0_los_reference_dbhz, 2) : std::string()) << '\n';
         }
         if (show_progress) {
             const int pc = static_cast<int>(100 * (ei + 1) / total);
@@ -781,7 +824,8 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
     std::ostream &js = sj.stream();
     std::ostream &cs = sc.stream();
     cs << "mode,epochs,solved,availability,h50_m,h68_m,h95_m,hmax_m,e3d50_m,e3d68_m,e3d95_m,e3dmax_m,"
-          "hpl_fail,vpl_fail,utpl_h_fail,utpl_v_fail,utpl_3d_fail\n";
+          "hpl_fail,vpl_fail,utpl_h_fail,utpl_v_fail,utpl_3d_fail,hpl_below_al,utpl_h_below_al,hpl_hmi,"
+          "utpl_h_hmi,max_err_h_ok_m,fde_exclusions,integrity_failed,integrity_unavailable\n";
     js << "{\n  \"obs\": \"" << opt.obs_path << "\",\n  \"epochs\": " << total
        << ",\n  \"epochs_with_truth\": " << truth_epochs << ",\n  \"rough_fix_bootstraps\": " << bootstraps
        << ",\n  \"street_tracking\": " << (track_streets ? "true" : "false")
@@ -818,6 +862,13 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
         for (double v : h) cs << ',' << fmt(v, 3);
         for (double v : e3) cs << ',' << fmt(v, 3);
         for (double v : fail) cs << ',' << fmt(v, 4);
+        // At the alert limit: the share of checked epochs with the PL below it, and the
+        // hazardous ones (error at or beyond the limit while the PL says it is not).
+        auto share = [](long a, long b) { return b ? static_cast<double>(a) / static_cast<double>(b) : NAN; };
+        cs << ',' << fmt(share(ms.pl_below_alert[0], ms.bounded_checks[0]), 4) << ','
+           << fmt(share(ms.pl_below_alert[2], ms.bounded_checks[2]), 4) << ',' << ms.hazardous[0] << ','
+           << ms.hazardous[2] << ',' << fmt(ms.err_h_m.empty() ? NAN : ms.max_error_h_ok_m, 3) << ','
+           << ms.fde_exclusions << ',' << ms.integrity_failed << ',' << ms.integrity_unavailable;
         cs << '\n';
         js << (first ? "\n" : ",\n") << "    \"" << kModeNames[m] << "\": {\"epochs\": " << ms.epochs
            << ", \"solved\": " << ms.solved << ", \"availability\": " << json_num(avail, 4)
@@ -828,7 +879,11 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
            << ", \"e3d95_m\": " << json_num(e3[2], 3) << ", \"e3dmax_m\": " << json_num(e3[3], 3)
            << ", \"pl_failure_share\": {\"hpl\": " << json_num(fail[0], 4)
            << ", \"vpl\": " << json_num(fail[1], 4) << ", \"utpl_h\": " << json_num(fail[2], 4)
-           << ", \"utpl_v\": " << json_num(fail[3], 4) << ", \"utpl_3d\": " << json_num(fail[4], 4) << "}}";
+           << ", \"utpl_v\": " << json_num(fail[3], 4) << ", \"utpl_3d\": " << json_num(fail[4], 4) << "}"
+           << ", \"alert_limit_m\": " << json_num(ms.alert_limit_m, 1)
+           << ", \"hazardous_epochs\": {\"hpl\": " << ms.hazardous[0] << ", \"utpl_h\": " << ms.hazardous[2]
+           << "}, \"fde_exclusions\": " << ms.fde_exclusions << ", \"integrity_failed\": " << ms.integrity_failed
+           << ", \"integrity_unavailable\": " << ms.integrity_unavailable << "}";
         first = false;
         if (!opt.quiet) {
             char line[200];
@@ -905,6 +960,10 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
     }
     if (!ok) {
         err << "utrench-replay: writing " << opt.out_dir << " failed: " << std::strerror(errno) << "\n";
+        return 2;
+    }
+    if (const std::string e = out_folder.commit(); !e.empty()) {
+        err << "utrench-replay: " << e << "\n";
         return 2;
     }
     long solved_any = 0;
