@@ -24,6 +24,8 @@ file(WRITE "${UT_SCHEMA_HEADER}.in"
 configure_file("${UT_SCHEMA_HEADER}.in" "${UT_SCHEMA_HEADER}" COPYONLY)
 
 add_library(urbantrench_extract
+  src/attributes.cpp
+  src/validate.cpp
   src/layers.cpp
   src/arcs.cpp
   src/cast.cpp
@@ -36,12 +38,25 @@ set_target_properties(urbantrench_extract PROPERTIES OUTPUT_NAME urbantrench_ext
 target_include_directories(urbantrench_extract
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# urbantrench_safeio (tools/common) checks the output path and removes the temp map on a
+# signal. Its one source is compiled in, so that the installed static library does not
+# need a target outside its export set.
+get_target_property(ut_safeio_sources urbantrench_safeio SOURCES)
+get_target_property(ut_safeio_dir urbantrench_safeio SOURCE_DIR)
+foreach(src ${ut_safeio_sources})
+  if(NOT IS_ABSOLUTE "${src}")
+    set(src "${ut_safeio_dir}/${src}")
+  endif()
+  target_sources(urbantrench_extract PRIVATE "${src}")
+endforeach()
+target_include_directories(urbantrench_extract PRIVATE ${ut_safeio_dir}/include)
 target_link_libraries(urbantrench_extract PRIVATE GDAL::GDAL Boost::headers Threads::Threads)
 target_compile_definitions(urbantrench_extract PRIVATE UT_SOFTWARE_VERSION="${PROJECT_VERSION}")
 ut_project_warnings(urbantrench_extract)
 
 add_executable(utrench-extract src/main.cpp)
 target_link_libraries(utrench-extract PRIVATE urbantrench_extract)
+target_include_directories(utrench-extract PRIVATE src ${ut_safeio_dir}/include)
 ut_project_warnings(utrench-extract)
 
 # Its own export set and component, so that installing only the SDK (component sdk)

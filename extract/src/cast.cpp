@@ -10,6 +10,7 @@
 #include <boost/geometry/index/rtree.hpp>
 
 #include "urbantrench/extract/extract.hpp"
+#include "arc_ids.hpp"
 #include "geometry.hpp"
 
 namespace bg = boost::geometry;
@@ -321,8 +322,12 @@ std::vector<ArcProfile> cast_arcs(const std::vector<Arc> &arcs, const std::vecto
     out.reserve(arcs.size());
     for (auto &v : per_arc)
         for (auto &ap : v) out.push_back(std::move(ap));
-    if (opt.split_on_profile)
-        for (size_t i = 0; i < out.size(); ++i) out[i].arc.arc_id = static_cast<std::int64_t>(i + 1);
+    if (opt.split_on_profile) {
+        std::vector<Arc *> pieces;
+        pieces.reserve(out.size());
+        for (ArcProfile &ap : out) pieces.push_back(&ap.arc);
+        assign_stable_arc_ids(pieces);
+    }
     if (stats_out) {
         *stats_out = CastStats{};
         for (const auto &s : stats) {

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "urbantrench/extract/extract.hpp"
+#include "urbantrench_tools/safe_output.hpp"
 
 namespace ut {
 namespace extract {
@@ -41,6 +42,9 @@ bool same_file(const std::string &a, const std::string &b) {
 
 Summary run_extraction(const ExtractOptions &opt) {
     if (opt.output_path.empty()) throw Error("no output path given (-o FILE.gpkg)");
+    // Before any work: a device, FIFO, socket or folder is not worth minutes of casting.
+    const std::string refused = ut::io::check_output_path(opt.output_path, nullptr);
+    if (!refused.empty()) throw Error(refused);
     for (const std::string *in : {&opt.layers.osm_path, &opt.layers.roads_path, &opt.layers.buildings_path})
         if (!in->empty() && same_file(*in, opt.output_path))
             throw Error("the output '" + opt.output_path + "' is also an input; choose another output file");

@@ -13,6 +13,7 @@
 #include <ogrsf_frmts.h>
 
 #include "urbantrench/extract/extract.hpp"
+#include "urbantrench_tools/safe_output.hpp"
 #include "ut_schema_sql.hpp"
 
 #ifndef UT_SOFTWARE_VERSION
@@ -241,22 +242,30 @@ void write_trench_map(const std::string &path, const std::vector<ArcProfile> &pr
                       const std::vector<InputFile> &inputs) {
     GDALAllRegister();
     if (path.empty()) throw Error("no output path given (-o FILE.gpkg)");
-    struct stat st;
-    if (::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode))
-        throw Error("output '" + path + "' is a folder");
-    const std::string tmp = temp_path_for(path);
+    // Only a regular file or a new name is replaced (never /dev/null, a FIFO, a socket, a
+    // folder); a symlink to a regular file is kept and the map replaces its target.
+    std::string target;
+    const std::string refused = ut::io::check_output_path(path, &target);
+    if (!refused.empty()) throw Error(refused);
+    const std::string tmp = temp_path_for(target);
     remove_temp(tmp);
+    // From here a SIGINT/SIGTERM (with ut::io::install_signal_cleanup()) removes the temp
+    // map and its -journal.
+    if (!ut::io::register_temp(tmp)) throw Error("cannot register the temp map '" + tmp + "' for cleanup");
     try {
         write_all(tmp, profiles, frame, metadata, inputs);
     } catch (...) {
         remove_temp(tmp);
+        ut::io::unregister_temp(tmp);
         throw;
     }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    if (std::rename(tmp.c_str(), target.c_str()) != 0) {
         const std::string why = std::strerror(errno);
         remove_temp(tmp);
-        throw Error("cannot rename the finished map to '" + path + "': " + why);
+        ut::io::unregister_temp(tmp);
+        throw Error("cannot rename the finished map to '" + target + "': " + why);
     }
+    ut::io::unregister_temp(tmp);
 }
 
 }  // namespace extract

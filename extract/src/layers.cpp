@@ -19,7 +19,9 @@
 #include <ogr_spatialref.h>
 #include <ogrsf_frmts.h>
 
+#include "attributes.hpp"
 #include "osm_tags.hpp"
+#include "validate.hpp"
 
 namespace bg = boost::geometry;
 namespace bgi = boost::geometry::index;
@@ -48,97 +50,6 @@ std::vector<std::string> default_road_classes() {
     return {"motorway",      "motorway_link",  "trunk",    "trunk_link",    "primary",      "primary_link",
             "secondary",     "secondary_link", "tertiary", "tertiary_link", "unclassified", "residential",
             "living_street", "service",        "road",     "minor",         "busway"};
-}
-
-// ---------------------------------------------------------------- height parsing
-
-namespace {
-
-std::string trim(const std::string &s) {
-    size_t b = 0, e = s.size();
-    while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-    while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-    return s.substr(b, e - b);
-}
-
-std::string lower(std::string s) {
-    for (char &c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return s;
-}
-
-// Reads a plain decimal number ("12", "12.5", "12,5") at s[pos...]; advances pos.
-bool read_number(const std::string &s, size_t &pos, double &value) {
-    size_t start = pos;
-    std::string digits;
-    bool seen_digit = false, seen_sep = false;
-    while (pos < s.size()) {
-        char c = s[pos];
-        if (std::isdigit(static_cast<unsigned char>(c))) {
-            digits += c;
-            seen_digit = true;
-        } else if ((c == '.' || c == ',') && !seen_sep) {
-            digits += '.';
-            seen_sep = true;
-        } else {
-            break;
-        }
-        ++pos;
-    }
-    if (!seen_digit) {
-        pos = start;
-        return false;
-    }
-    value = std::strtod(digits.c_str(), nullptr);
-    return std::isfinite(value);
-}
-
-void skip_space(const std::string &s, size_t &pos) {
-    while (pos < s.size() && std::isspace(static_cast<unsigned char>(s[pos]))) ++pos;
-}
-
-}  // namespace
-
-bool parse_height_m(const std::string &text, double &height_m) {
-    const std::string s = lower(trim(text));
-    size_t pos = 0;
-    double value = 0.0;
-    if (!read_number(s, pos, value)) return false;
-    skip_space(s, pos);
-    const std::string unit = trim(s.substr(pos));
-    double metres = 0.0;
-    if (unit.empty() || unit == "m" || unit == "meter" || unit == "meters" || unit == "metre" ||
-        unit == "metres") {
-        metres = value;
-    } else if (unit == "'" || unit == "ft" || unit == "feet" || unit == "foot") {
-        metres = value * 0.3048;
-    } else if (unit[0] == '\'') {
-        // feet and inches: 12'6"
-        size_t p2 = 1;
-        std::string rest = unit;
-        skip_space(rest, p2);
-        double inches = 0.0;
-        if (!read_number(rest, p2, inches)) return false;
-        skip_space(rest, p2);
-        const std::string tail = rest.substr(p2);
-        if (tail != "\"" && tail != "''" && tail != "in") return false;
-        metres = value * 0.3048 + inches * 0.0254;
-    } else {
-        return false;
-    }
-    if (!(metres > 0.0) || metres > 1000.0) return false;
-    height_m = metres;
-    return true;
-}
-
-bool parse_levels(const std::string &text, double &levels) {
-    const std::string s = trim(text);
-    size_t pos = 0;
-    double value = 0.0;
-    if (!read_number(s, pos, value)) return false;
-    if (pos != s.size()) return false;
-    if (!(value > 0.0) || value > 500.0) return false;
-    levels = value;
-    return true;
 }
 
 // ---------------------------------------------------------------- metric frame
@@ -309,6 +220,46 @@ std::int64_t feature_id(OGRFeature *f, int osm_id_idx, int osm_way_id_idx) {
     return f->GetFID() == OGRNullFID ? 0 : f->GetFID();
 }
 
+// GDAL's own warnings while reading (unclosed OSM rings, self-intersections...) become
+// counted warnings of the summary instead of a flood on stderr. Its failures are kept:
+// GDAL reports a damaged file (a truncated PBF block, a broken MVT tile) as a failure
+// while the features are read and then ends the layer early, so a failure during a
+// read means the input is damaged, not merely short.
+struct GdalWarningCounter {
+    std::map<std::string, long> &counts;
+    long failures = 0;
+    std::string first_failure;
+    static void CPL_STDCALL handler(CPLErr cls, CPLErrorNum, const char *msg) {
+        auto *self = static_cast<GdalWarningCounter *>(CPLGetErrorHandlerUserData());
+        if (!self || cls < CE_Warning) return;
+        std::string m = msg ? msg : "";
+        if (cls >= CE_Failure && self->failures++ == 0) self->first_failure = m;
+        const size_t at = m.find(" at or near");
+        if (at != std::string::npos) m.erase(at);
+        const size_t dot = m.find(". ");
+        if (dot != std::string::npos) m.erase(dot);
+        if (m.size() > 80) m.resize(80);
+        ++self->counts[std::string("gdal ") + (cls == CE_Warning ? "warning" : "error") + ": " + m];
+    }
+    explicit GdalWarningCounter(std::map<std::string, long> &c) : counts(c) {
+        CPLPushErrorHandlerEx(&GdalWarningCounter::handler, this);
+    }
+    ~GdalWarningCounter() { CPLPopErrorHandler(); }
+    GdalWarningCounter(const GdalWarningCounter &) = delete;
+    GdalWarningCounter &operator=(const GdalWarningCounter &) = delete;
+
+    void start_read() {
+        failures = 0;
+        first_failure.clear();
+    }
+    void check_read(const std::string &role, const std::string &path) const {
+        if (failures == 0) return;
+        std::string msg = role + " input '" + path + "' is damaged (GDAL: " + first_failure + ")";
+        if (failures > 1) msg += " and " + std::to_string(failures - 1) + " more read errors";
+        throw Error(msg);
+    }
+};
+
 struct Reader {
     const LayerOptions &opt;
     LayerData &out;
@@ -316,6 +267,7 @@ struct Reader {
     std::vector<RawRoad> roads;
     std::set<std::string> classes;
     std::vector<std::unique_ptr<OGRSpatialReference>> srs_store;
+    GdalWarningCounter &gdal;
 
     void warn(const std::string &reason) { ++out.warnings[reason]; }
 
@@ -346,15 +298,14 @@ struct Reader {
         }
         if (!min_height.empty()) {
             double h = 0;
-            if (parse_height_m(min_height, h)) b.min_height_m = h;
+            if (parse_min_height_m(min_height, h))
+                b.min_height_m = h;
+            else
+                warn("building: unparsable min_height");
         }
     }
 
     bool road_class_kept(const std::string &cls) const { return classes.count(cls) > 0; }
-
-    static bool is_tunnel(const std::string &value) {
-        return !value.empty() && value != "no" && value != "building_passage";
-    }
 
     void add_building_geometry(RawBuilding b, OGRGeometry *g) {
         if (!g || g->IsEmpty()) {
@@ -404,6 +355,7 @@ struct Reader {
                   l_name = ld->GetFieldIndex("name"), l_tags = ld->GetFieldIndex("other_tags");
         const int p_id = pd->GetFieldIndex("osm_id"), p_way = pd->GetFieldIndex("osm_way_id"),
                   p_bld = pd->GetFieldIndex("building"), p_tags = pd->GetFieldIndex("other_tags");
+        gdal.start_read();
         ds->ResetReading();
         for (;;) {
             OGRLayer *layer = nullptr;
@@ -415,11 +367,14 @@ struct Reader {
                 const OsmTags tags(field_string(f.get(), l_tags));
                 if (!hw.empty()) {
                     if (!road_class_kept(hw)) continue;
-                    if (opt.skip_tunnels && is_tunnel(tags.get("tunnel"))) {
+                    if (opt.skip_tunnels && is_tunnel_value(tags.get("tunnel"))) {
                         warn("road: tunnel (skipped)");
                         continue;
                     }
-                    if (tags.get("area") == "yes") continue;
+                    if (tags.get("area") == "yes") {
+                        warn("road: area=yes, not a line (skipped)");
+                        continue;
+                    }
                     RawRoad r;
                     r.id = feature_id(f.get(), l_id, -1);
                     r.name = field_string(f.get(), l_name);
@@ -428,8 +383,11 @@ struct Reader {
                 } else if (tags.has("building:part")) {
                     // Closed building:part ways are not areas in GDAL's default osmconf.ini.
                     auto *ls = dynamic_cast<OGRLineString *>(f->GetGeometryRef());
-                    if (!ls || ls->getNumPoints() < 4 || !ls->get_IsClosed()) continue;
                     if (tags.get("building:part") == "no") continue;
+                    if (!ls || ls->getNumPoints() < 4 || !ls->get_IsClosed()) {
+                        warn("building part: not a closed way (skipped)");
+                        continue;
+                    }
                     RawBuilding b;
                     b.id = feature_id(f.get(), l_id, -1);
                     b.is_part = true;
@@ -454,6 +412,7 @@ struct Reader {
                 add_building_geometry(std::move(b), f->GetGeometryRef());
             }
         }
+        gdal.check_read("osm", path);
     }
 
     void read_buildings(const std::string &path, const std::string &layer_name,
@@ -475,6 +434,7 @@ struct Reader {
         const int id_idx = defn->GetFieldIndex("osm_id"), way_idx = defn->GetFieldIndex("osm_way_id");
         const int bld_idx = defn->GetFieldIndex("building");
         long polygons_seen = 0, features_seen = 0;
+        gdal.start_read();
         layer->ResetReading();
         for (;;) {
             std::unique_ptr<OGRFeature> f(layer->GetNextFeature());
@@ -504,6 +464,7 @@ struct Reader {
             read_height(b, h, l, mh);
             add_building_geometry(std::move(b), f->GetGeometryRef());
         }
+        gdal.check_read("buildings", path);
         if (polygons_seen == 0)
             throw Error(desc + " has no polygon geometries (" + std::to_string(features_seen) +
                         " features): not a buildings layer");
@@ -524,6 +485,7 @@ struct Reader {
         const int brunnel_idx = defn->GetFieldIndex("brunnel"), tunnel_idx = defn->GetFieldIndex("tunnel");
         const int id_idx = defn->GetFieldIndex("osm_id");
         long lines_seen = 0, features_seen = 0;
+        gdal.start_read();
         layer->ResetReading();
         for (;;) {
             std::unique_ptr<OGRFeature> f(layer->GetNextFeature());
@@ -540,7 +502,7 @@ struct Reader {
             std::string tunnel = field_string(f.get(), brunnel_idx);
             if (tunnel != "tunnel") tunnel = field_string(f.get(), tunnel_idx);
             if (tunnel.empty()) tunnel = tags.get("tunnel");
-            if (opt.skip_tunnels && is_tunnel(tunnel) && tunnel != "bridge" && tunnel != "ford") {
+            if (opt.skip_tunnels && is_tunnel_value(tunnel)) {
                 warn("road: tunnel (skipped)");
                 continue;
             }
@@ -550,6 +512,7 @@ struct Reader {
             r.road_class = cls;
             add_road_geometry(std::move(r), g);
         }
+        gdal.check_read("roads", path);
         if (lines_seen == 0)
             throw Error(desc + " has no line geometries (" + std::to_string(features_seen) +
                         " features): not a road layer");
@@ -726,32 +689,73 @@ double median_of(std::vector<double> v) {
     return m;
 }
 
-}  // namespace
-
-namespace {
-
-// GDAL's own warnings while reading (unclosed OSM rings, self-intersections...) become
-// counted warnings of the summary instead of a flood on stderr.
-struct GdalWarningCounter {
-    std::map<std::string, long> &counts;
-    static void CPL_STDCALL handler(CPLErr cls, CPLErrorNum, const char *msg) {
-        auto *self = static_cast<GdalWarningCounter *>(CPLGetErrorHandlerUserData());
-        if (!self || cls < CE_Warning) return;
-        std::string m = msg ? msg : "";
-        const size_t at = m.find(" at or near");
-        if (at != std::string::npos) m.erase(at);
-        const size_t dot = m.find(". ");
-        if (dot != std::string::npos) m.erase(dot);
-        if (m.size() > 80) m.resize(80);
-        ++self->counts[std::string("gdal ") + (cls == CE_Warning ? "warning" : "error") + ": " + m];
-    }
-    explicit GdalWarningCounter(std::map<std::string, long> &c) : counts(c) {
-        CPLPushErrorHandlerEx(&GdalWarningCounter::handler, this);
-    }
-    ~GdalWarningCounter() { CPLPopErrorHandler(); }
-    GdalWarningCounter(const GdalWarningCounter &) = delete;
-    GdalWarningCounter &operator=(const GdalWarningCounter &) = delete;
+// One line of a road feature: its vertices in the source CRS and in lon/lat (NaN where
+// off the Earth).
+struct RoadPart {
+    size_t road = 0;
+    std::vector<double> x, y, lon, lat;
 };
+
+// Transforms x/y (source CRS) to lon/lat in place; a point that fails or lands off the
+// Earth becomes NaN. PROJ's complaints about such points are the count's business.
+void transform_on_earth(OGRCoordinateTransformation &ct, std::vector<double> &x, std::vector<double> &y) {
+    if (x.empty()) return;
+    std::vector<int> ok(x.size(), 0);
+    CPLPushErrorHandler(CPLQuietErrorHandler);
+    ct.Transform(static_cast<int>(x.size()), x.data(), y.data(), nullptr, ok.data());
+    CPLPopErrorHandler();
+    for (size_t i = 0; i < x.size(); ++i)
+        if (!ok[i] || !on_earth(x[i], y[i])) x[i] = y[i] = std::numeric_limits<double>::quiet_NaN();
+}
+
+std::string crs_name(const OGRSpatialReference *srs) {
+    const char *name = srs ? srs->GetName() : nullptr;
+    std::string out = name ? name : "unnamed";
+    const char *auth = srs ? srs->GetAuthorityName(nullptr) : nullptr;
+    const char *code = srs ? srs->GetAuthorityCode(nullptr) : nullptr;
+    if (auth && code) out += std::string(", ") + auth + ":" + code;
+    return out;
+}
+
+// Every vertex of a geometry (curves as they are stored), in the geometry's CRS.
+void collect_points(const OGRGeometry *g, std::vector<double> &x, std::vector<double> &y) {
+    if (!g) return;
+    if (const auto *pt = dynamic_cast<const OGRPoint *>(g)) {
+        x.push_back(pt->getX());
+        y.push_back(pt->getY());
+    } else if (const auto *curve = dynamic_cast<const OGRSimpleCurve *>(g)) {
+        for (int i = 0; i < curve->getNumPoints(); ++i) {
+            x.push_back(curve->getX(i));
+            y.push_back(curve->getY(i));
+        }
+    } else if (const auto *cc = dynamic_cast<const OGRCompoundCurve *>(g)) {
+        for (int i = 0; i < cc->getNumCurves(); ++i) collect_points(cc->getCurve(i), x, y);
+    } else if (const auto *poly = dynamic_cast<const OGRCurvePolygon *>(g)) {
+        collect_points(poly->getExteriorRingCurve(), x, y);
+        for (int i = 0; i < poly->getNumInteriorRings(); ++i) collect_points(poly->getInteriorRingCurve(i), x, y);
+    } else if (const auto *coll = dynamic_cast<const OGRGeometryCollection *>(g)) {
+        for (int i = 0; i < coll->getNumGeometries(); ++i) collect_points(coll->getGeometryRef(i), x, y);
+    }
+}
+
+bool same_points(const Road &a, const Road &b) {
+    if (a.points.size() != b.points.size()) return false;
+    for (size_t i = 0; i < a.points.size(); ++i)
+        if (a.points[i].x_m != b.points[i].x_m || a.points[i].y_m != b.points[i].y_m) return false;
+    return true;
+}
+
+bool road_less(const Road &a, const Road &b) {
+    if (a.source_id != b.source_id) return a.source_id < b.source_id;
+    const size_t n = std::min(a.points.size(), b.points.size());
+    for (size_t i = 0; i < n; ++i) {
+        if (a.points[i].x_m != b.points[i].x_m) return a.points[i].x_m < b.points[i].x_m;
+        if (a.points[i].y_m != b.points[i].y_m) return a.points[i].y_m < b.points[i].y_m;
+    }
+    if (a.points.size() != b.points.size()) return a.points.size() < b.points.size();
+    if (a.name != b.name) return a.name < b.name;
+    return a.road_class < b.road_class;
+}
 
 }  // namespace
 
@@ -759,7 +763,7 @@ LayerData read_layers(const LayerOptions &opt) {
     GDALAllRegister();
     LayerData out;
     GdalWarningCounter gdal_warnings(out.warnings);
-    Reader rd{opt, out, {}, {}, {}, {}};
+    Reader rd{opt, out, {}, {}, {}, {}, gdal_warnings};
     const std::vector<std::string> cls = opt.road_classes.empty() ? default_road_classes() : opt.road_classes;
     rd.classes.insert(cls.begin(), cls.end());
 
@@ -778,99 +782,168 @@ LayerData read_layers(const LayerOptions &opt) {
     }
     if (rd.roads.empty()) throw Error("no road lines of the wanted classes in the input");
 
-    // The centre of the data in lon/lat picks the UTM zone.
+    // Sanity before any work: every vertex in lon/lat, the metric CRS from the bulk of
+    // the road vertices (a stray vertex must not move the UTM zone), and what lies off
+    // the Earth or far from the bulk counted and dropped.
     OGRSpatialReference wgs84;
     wgs84.importFromEPSG(4326);
     wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
-    double min_lon = 1e9, max_lon = -1e9, min_lat = 1e9, max_lat = -1e9;
-    auto add_extent = [&](const OGRSpatialReference *srs, const OGRGeometry *g) {
-        OGREnvelope e;
-        g->getEnvelope(&e);
-        std::unique_ptr<OGRCoordinateTransformation> ct(OGRCreateCoordinateTransformation(srs, &wgs84));
-        if (!ct) throw Error("cannot transform the input CRS to WGS84 (unreadable CRS)");
-        double xs[4] = {e.MinX, e.MaxX, e.MinX, e.MaxX}, ys[4] = {e.MinY, e.MinY, e.MaxY, e.MaxY};
-        if (!ct->Transform(4, xs, ys)) throw Error("cannot transform the input extent to WGS84");
-        for (int i = 0; i < 4; ++i) {
-            min_lon = std::min(min_lon, xs[i]);
-            max_lon = std::max(max_lon, xs[i]);
-            min_lat = std::min(min_lat, ys[i]);
-            max_lat = std::max(max_lat, ys[i]);
+    std::unique_ptr<OGRCoordinateTransformation> road_to_wgs84(OGRCreateCoordinateTransformation(r_srs, &wgs84));
+    if (!road_to_wgs84) throw Error("cannot transform the roads' CRS to WGS84 (unreadable CRS)");
+    std::unique_ptr<OGRCoordinateTransformation> bld_to_wgs84(OGRCreateCoordinateTransformation(b_srs, &wgs84));
+    if (!bld_to_wgs84) throw Error("cannot transform the buildings' CRS to WGS84 (unreadable CRS)");
+
+    std::vector<RoadPart> parts;
+    for (size_t k = 0; k < rd.roads.size(); ++k) {
+        const OGRGeometry *g = rd.roads[k].geom.get();
+        std::vector<const OGRLineString *> lines;
+        if (wkbFlatten(g->getGeometryType()) == wkbLineString) {
+            lines.push_back(g->toLineString());
+        } else {
+            for (const OGRGeometry *sub : *g->toGeometryCollection())
+                if (wkbFlatten(sub->getGeometryType()) == wkbLineString) lines.push_back(sub->toLineString());
         }
-    };
-    {
-        OGREnvelope road_env;
-        for (const auto &r : rd.roads) {
-            OGREnvelope e;
-            r.geom->getEnvelope(&e);
-            road_env.Merge(e);
+        for (const OGRLineString *ls : lines) {
+            RoadPart part;
+            part.road = k;
+            for (int i = 0; i < ls->getNumPoints(); ++i) {
+                part.x.push_back(ls->getX(i));
+                part.y.push_back(ls->getY(i));
+            }
+            part.lon = part.x;
+            part.lat = part.y;
+            transform_on_earth(*road_to_wgs84, part.lon, part.lat);
+            parts.push_back(std::move(part));
         }
-        OGRLineString diag;
-        diag.addPoint(road_env.MinX, road_env.MinY);
-        diag.addPoint(road_env.MaxX, road_env.MaxY);
-        add_extent(r_srs, &diag);
     }
-    out.frame = MetricFrame::utm_for(0.5 * (min_lon + max_lon), 0.5 * (min_lat + max_lat));
+    std::vector<LonLat> road_lonlat;
+    size_t road_vertices = 0;
+    for (const RoadPart &p : parts)
+        for (size_t i = 0; i < p.lon.size(); ++i, ++road_vertices)
+            if (!std::isnan(p.lon[i])) road_lonlat.push_back(LonLat{p.lon[i], p.lat[i]});
+    if (2 * road_lonlat.size() < road_vertices)
+        throw Error(std::to_string(road_vertices - road_lonlat.size()) + " of " + std::to_string(road_vertices) +
+                    " road vertices do not lie on the Earth in the roads' CRS (" + crs_name(r_srs) +
+                    "): is the CRS right?");
+    const BulkExtent bulk = bulk_extent(road_lonlat);
+    if (bulk.bulk_radius_m > kMaxBulkRadiusM)
+        throw Error("the roads spread " + std::to_string(static_cast<long>(bulk.bulk_radius_m / 1000.0)) +
+                    " km around their centre (" + std::to_string(bulk.centre.lon_deg) + ", " +
+                    std::to_string(bulk.centre.lat_deg) + "); a trench map covers a city or a region up to " +
+                    std::to_string(static_cast<long>(kMaxBulkRadiusM / 1000.0)) + " km: clip the input");
+    out.frame = MetricFrame::utm_for(bulk.centre.lon_deg, bulk.centre.lat_deg);
     OGRSpatialReference metric;
     metric.importFromEPSG(out.frame.epsg());
     metric.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    const std::string far_reason =
+        "more than " + std::to_string(static_cast<long>(bulk.far_limit_m / 1000.0)) + " km from the bulk of the roads";
 
-    // Roads.
+    // Roads, vertex by vertex.
     {
         std::unique_ptr<OGRCoordinateTransformation> ct(OGRCreateCoordinateTransformation(r_srs, &metric));
         if (!ct) throw Error("cannot transform the roads' CRS to the metric CRS");
-        std::stable_sort(rd.roads.begin(), rd.roads.end(),
-                         [](const RawRoad &a, const RawRoad &b) { return a.id < b.id; });
-        for (auto &r : rd.roads) {
-            if (r.geom->transform(ct.get()) != OGRERR_NONE) {
-                rd.warn("road: cannot be projected");
-                continue;
+        for (RoadPart &part : parts) {
+            const RawRoad &r = rd.roads[part.road];
+            std::vector<int> ok(part.x.size(), 0);
+            if (!part.x.empty()) {
+                CPLPushErrorHandler(CPLQuietErrorHandler);
+                ct->Transform(static_cast<int>(part.x.size()), part.x.data(), part.y.data(), nullptr, ok.data());
+                CPLPopErrorHandler();
             }
-            std::vector<const OGRLineString *> parts;
-            if (wkbFlatten(r.geom->getGeometryType()) == wkbLineString) {
-                parts.push_back(r.geom->toLineString());
-            } else {
-                for (const OGRGeometry *sub : *r.geom->toGeometryCollection())
-                    if (wkbFlatten(sub->getGeometryType()) == wkbLineString)
-                        parts.push_back(sub->toLineString());
-            }
-            for (const OGRLineString *ls : parts) {
-                Road road;
-                road.source_id = r.id;
-                road.name = r.name;
-                road.road_class = r.road_class;
-                for (int i = 0; i < ls->getNumPoints(); ++i) {
-                    XY p{ls->getX(i), ls->getY(i)};
-                    if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m)) continue;
-                    if (!road.points.empty() &&
-                        std::hypot(road.points.back().x_m - p.x_m, road.points.back().y_m - p.y_m) < 1e-3)
-                        continue;
-                    road.points.push_back(p);
-                }
-                if (road.points.size() < 2) {
-                    rd.warn("road: degenerate line (fewer than 2 distinct points)");
+            Road road;
+            road.source_id = r.id;
+            road.name = r.name;
+            road.road_class = r.road_class;
+            for (size_t i = 0; i < part.x.size(); ++i) {
+                if (std::isnan(part.lon[i])) {
+                    rd.warn("road: vertex off the Earth (dropped)");
                     continue;
                 }
-                out.roads.push_back(std::move(road));
+                if (great_circle_m(bulk.centre, LonLat{part.lon[i], part.lat[i]}) > bulk.far_limit_m) {
+                    rd.warn("road: vertex " + far_reason + " (dropped)");
+                    continue;
+                }
+                XY p{part.x[i], part.y[i]};
+                if (!ok[i] || !std::isfinite(p.x_m) || !std::isfinite(p.y_m)) {
+                    rd.warn("road: vertex cannot be projected (dropped)");
+                    continue;
+                }
+                if (!road.points.empty() &&
+                    std::hypot(road.points.back().x_m - p.x_m, road.points.back().y_m - p.y_m) < 1e-3)
+                    continue;
+                road.points.push_back(p);
             }
+            if (road.points.size() < 2) {
+                rd.warn("road: degenerate line (fewer than 2 distinct points)");
+                continue;
+            }
+            out.roads.push_back(std::move(road));
         }
+    }
+    // Input order must not matter: by source id, then geometry; an exact repeat of a
+    // feature (same id, same line) is one road, or every vertex would look shared.
+    std::sort(out.roads.begin(), out.roads.end(), road_less);
+    {
+        std::vector<Road> unique;
+        unique.reserve(out.roads.size());
+        for (Road &r : out.roads) {
+            if (!unique.empty() && unique.back().source_id == r.source_id && same_points(unique.back(), r)) {
+                rd.warn("road: repeat of a feature with the same id and line (skipped)");
+                continue;
+            }
+            unique.push_back(std::move(r));
+        }
+        out.roads = std::move(unique);
     }
     if (out.roads.empty()) throw Error("no usable road lines in the input");
 
-    // Buildings: project, repair, merge tile pieces, assign heights.
+    // Buildings: checked, projected, repaired; then tile pieces merged, heights assigned.
     std::vector<Footprint> fps;
     {
         std::unique_ptr<OGRCoordinateTransformation> ct(OGRCreateCoordinateTransformation(b_srs, &metric));
         if (!ct) throw Error("cannot transform the buildings' CRS to the metric CRS");
+        size_t off_earth = 0, far = 0;
         for (auto &b : rd.buildings) {
-            if (b.geom->transform(ct.get()) != OGRERR_NONE) {
-                rd.warn("building: cannot be projected");
+            std::vector<double> lon, lat;
+            collect_points(b.geom.get(), lon, lat);
+            transform_on_earth(*bld_to_wgs84, lon, lat);
+            bool off = false, away = false;
+            for (size_t i = 0; i < lon.size() && !off; ++i) {
+                if (std::isnan(lon[i]))
+                    off = true;
+                else if (great_circle_m(bulk.centre, LonLat{lon[i], lat[i]}) > bulk.far_limit_m)
+                    away = true;
+            }
+            const char *what = b.is_part ? "building part" : "building";
+            if (off) {
+                ++off_earth;
+                rd.warn(std::string(what) + ": vertex off the Earth (skipped)");
                 continue;
             }
-            GeomPtr g = clean_footprint(std::move(b.geom), rd, b.is_part ? "building part" : "building");
+            if (away) {
+                ++far;
+                rd.warn(std::string(what) + ": " + far_reason + " (skipped)");
+                continue;
+            }
+            CPLPushErrorHandler(CPLQuietErrorHandler);
+            const OGRErr projected = b.geom->transform(ct.get());
+            CPLPopErrorHandler();
+            if (projected != OGRERR_NONE) {
+                rd.warn(std::string(what) + ": cannot be projected (skipped)");
+                continue;
+            }
+            GeomPtr g = clean_footprint(std::move(b.geom), rd, what);
             if (!g) continue;
             fps.push_back(Footprint{b.id, std::move(g), b.height_m, b.levels, b.min_height_m, b.is_part,
                                     HeightSource::default_height, 1});
         }
+        if (2 * off_earth > rd.buildings.size())
+            throw Error(std::to_string(off_earth) + " of " + std::to_string(rd.buildings.size()) +
+                        " building footprints do not lie on the Earth in the buildings' CRS (" + crs_name(b_srs) +
+                        "): is the CRS right?");
+        if (2 * far > rd.buildings.size())
+            throw Error(std::to_string(far) + " of " + std::to_string(rd.buildings.size()) + " building footprints are " +
+                        far_reason + ": are the roads and the buildings of the same place?");
     }
     const bool merge = opt.merge_pieces == LayerOptions::Merge::always ||
                        (opt.merge_pieces == LayerOptions::Merge::automatic && out.buildings_driver == "MVT");
@@ -938,20 +1011,27 @@ LayerData read_layers(const LayerOptions &opt) {
             ++rd.out.warnings["building part: no height, no outline (default height)"];
         }
         if (f.source == HeightSource::default_height) f.height_m = out.default_height_m;
+        if (f.min_height_m >= f.height_m) {
+            rd.warn(f.is_part ? "building part: min_height at or above its height, no facade (skipped)"
+                              : "building: min_height at or above its height, no facade (skipped)");
+            continue;
+        }
         std::vector<const OGRPolygon *> polys;
         collect_polygons(f.geom.get(), polys);
-        size_t added = 0;
+        size_t added = 0, dropped = 0;
         for (const OGRPolygon *p : polys) {
-            if (p->get_Area() < kMinFootprintAreaM2) continue;
-            ++added;
             Building b;
             b.source_id = f.id;
             b.outer = ring_from(p->getExteriorRing());
-            if (b.outer.size() < 3) continue;
+            if (p->get_Area() < kMinFootprintAreaM2 || b.outer.size() < 3) {
+                ++dropped;
+                continue;
+            }
+            ++added;
             orient(b.outer, true);
             for (int k = 0; k < p->getNumInteriorRings(); ++k) {
                 Ring h = ring_from(p->getInteriorRing(k));
-                if (h.size() < 3) continue;
+                if (h.size() < 3) continue;  // a hole without area: nothing is lost
                 orient(h, false);
                 b.holes.push_back(std::move(h));
             }
@@ -963,6 +1043,9 @@ LayerData read_layers(const LayerOptions &opt) {
         }
         if (added == 0)
             rd.warn(f.is_part ? "building part: no area (skipped)" : "building: no area (skipped)");
+        else if (dropped > 0)
+            rd.warn(f.is_part ? "building part: polygon under 1 m2 of a multipolygon (dropped)"
+                              : "building: polygon under 1 m2 of a multipolygon (dropped)");
     }
     if (out.buildings.empty()) throw Error("no usable building footprints in the input");
     return out;

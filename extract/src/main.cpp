@@ -8,7 +8,9 @@
 #include <unistd.h>
 #include <vector>
 
+#include "attributes.hpp"
 #include "urbantrench/extract/extract.hpp"
+#include "urbantrench_tools/safe_output.hpp"
 
 #ifndef UT_SOFTWARE_VERSION
 #define UT_SOFTWARE_VERSION "unknown"
@@ -50,7 +52,8 @@ const char *kUsage =
     "  --profile-min-length-m X minimum length of a changed stretch (default 20)\n"
     "  --threads N              worker threads (default: hardware); output does not depend on it\n"
     "Output:\n"
-    "  -o, --output FILE.gpkg   the trench map; written to a temp file, then renamed\n"
+    "  -o, --output FILE.gpkg   the trench map; written to a temp file, then renamed (a symlink to a\n"
+    "                           file: its target is replaced; a device, FIFO or folder: refused)\n"
     "  -q, --quiet              no progress bar and no summary\n"
     "  --version, -h/--help\n";
 
@@ -63,19 +66,6 @@ bool parse_double(const char *s, double &v) {
     char *end = nullptr;
     v = std::strtod(s, &end);
     return end != s && *end == '\0' && std::isfinite(v);
-}
-
-std::vector<std::string> split_list(const std::string &s) {
-    std::vector<std::string> out;
-    size_t start = 0;
-    while (start <= s.size()) {
-        const size_t comma = s.find(',', start);
-        std::string item = s.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-        if (!item.empty()) out.push_back(item);
-        if (comma == std::string::npos) break;
-        start = comma + 1;
-    }
-    return out;
 }
 
 int usage_error(const std::string &msg) {
@@ -113,6 +103,8 @@ void print_summary(const ut::extract::Summary &s, const ut::extract::ExtractOpti
 }  // namespace
 
 int main(int argc, char **argv) {
+    // SIGINT exits 130, SIGTERM 143, after removing the temp map of the write phase.
+    ut::io::install_signal_cleanup();
     ut::extract::ExtractOptions opt;
     bool quiet = false;
     std::string roads_arg, buildings_arg;
@@ -161,7 +153,7 @@ int main(int argc, char **argv) {
         } else if (a == "--road-classes") {
             const char *v = value(a.c_str());
             if (!v) return usage_error("--road-classes needs a comma-separated list");
-            opt.layers.road_classes = split_list(v);
+            opt.layers.road_classes = ut::extract::parse_road_classes(v);
             if (opt.layers.road_classes.empty()) return usage_error("--road-classes: empty list");
         } else if (a == "--keep-tunnels") {
             opt.layers.skip_tunnels = false;

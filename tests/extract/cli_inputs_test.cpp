@@ -124,7 +124,7 @@ TEST_F(ExtractCli, OutputFolderMissing) {
                                dir.file("no/such/folder/map.gpkg") + "'",
                            &log);
     EXPECT_NE(rc, 0);
-    EXPECT_NE(log.find("cannot create"), std::string::npos) << log;
+    EXPECT_NE(log.find("cannot write"), std::string::npos) << log;
 }
 
 TEST_F(ExtractCli, OutputThatIsAnInputIsRefused) {

@@ -231,7 +231,7 @@ TEST(ExtractScene, IntersectionSplitsIntoArcs) {
     ASSERT_EQ(rows.size(), 6u);  // A: 2, B: 3, C: 1
     std::vector<double> lengths;
     for (const auto &r : rows) lengths.push_back(r.length_m);
-    // Arc ids follow source id, then position along the source.
+    // Arcs come by source id, then along the source.
     EXPECT_EQ(rows[0].name, "A");
     EXPECT_NEAR(lengths[0], 50, 1e-6);
     EXPECT_NEAR(lengths[1], 50, 1e-6);
@@ -240,7 +240,9 @@ TEST(ExtractScene, IntersectionSplitsIntoArcs) {
     EXPECT_NEAR(lengths[3], 30, 1e-6);
     EXPECT_NEAR(lengths[4], 30, 1e-6);
     EXPECT_EQ(rows[5].name, "C");
-    for (size_t i = 0; i < rows.size(); ++i) EXPECT_EQ(rows[i].arc_id, static_cast<long long>(i + 1));
+    std::set<long long> ids;
+    for (const auto &r : rows) ids.insert(r.arc_id);
+    EXPECT_EQ(ids.size(), rows.size());
 }
 
 TEST(ExtractScene, RoadClassFilterKeepsOnlyListedClasses) {
@@ -273,8 +275,8 @@ TEST(ExtractScene, SplitOnProfileCutsWhereTheWidthChanges) {
     EXPECT_NEAR(rows[0].w_left_m, 8.0, kTolWidthM);
     EXPECT_NEAR(rows[1].w_left_m, 20.0, kTolWidthM);
     EXPECT_NEAR(rows[1].w_right_m, 11.0, kTolWidthM);
-    EXPECT_EQ(rows[0].arc_id, 1);
-    EXPECT_EQ(rows[1].arc_id, 2);
+    EXPECT_NE(rows[0].arc_id, rows[1].arc_id);
+    for (const auto &r : rows) EXPECT_NE(r.arc_id, 0);
 }
 
 TEST(ExtractScene, SameOutputForOneAndTwoThreads) {

@@ -25,7 +25,11 @@ namespace extract {
 
 // A road piece between two nodes (intersections, line ends, profile changes).
 struct Arc {
-    std::int64_t arc_id = 0;  // 1..n, deterministic: sorted by source id, then position along the source
+    // Stable: 53 bits of SHA-256 over the source id and the vertices on a 1 cm grid of the
+    // metric CRS, in [1, 2^53 - 1]. The same features in any order give the same ids; an arc
+    // repeated with its id, or a hash collision, takes the next free id in the order of
+    // the arcs' content. Ids change when the geometry (or the chosen metric CRS) does.
+    std::int64_t arc_id = 0;
     std::int64_t source_id = 0;
     std::string name, road_class;
     std::vector<XY> points;  // metric CRS, >= 2 points
@@ -34,7 +38,8 @@ struct Arc {
 
 // Splits road lines at nodes shared with another line (or with itself): OSM shared
 // nodes, and lines that cross at a common vertex. Lines crossing without a common
-// vertex (bridges) are not split. Arc ids are numbered in the output order.
+// vertex (bridges) are not split. Arcs come in the order of the roads (source id, then
+// geometry), then along each road; their ids do not depend on that order (see Arc).
 std::vector<Arc> split_roads(const std::vector<Road> &roads);
 
 struct CastOptions {

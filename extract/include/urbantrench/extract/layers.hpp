@@ -131,7 +131,7 @@ std::vector<std::string> default_road_classes();
 struct LayerData {
     MetricFrame frame;
     std::vector<Building> buildings;
-    std::vector<Road> roads;  // sorted by source_id, then input order
+    std::vector<Road> roads;  // sorted by source_id, then geometry: the input order does not matter
     // Skipped/odd features by reason, e.g. "building: invalid geometry (repaired)",
     // "building: unparsable height '3 floors'", "road: empty geometry".
     std::map<std::string, long> warnings;
