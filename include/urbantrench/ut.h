@@ -167,13 +167,25 @@ typedef struct ut_map ut_map;
  * queries in the same neighbourhood never touch the file again; the file is closed
  * before this function returns).
  *
- *  path  file path, UTF-8, not NULL. The file is opened read-only and never created.
+ *  path  file path, UTF-8, not NULL. The file is opened read-only and never created or
+ *        written. A symbolic link is followed (SQLite's journal is the one beside its target).
  *  map   receives the handle (NULL on failure); close it with ut_map_close().
+ *
+ * A hot journal beside the file (PATH-journal left by a writer that died mid-transaction,
+ * which SQLite rolls back only with write access) is not an error: the map and its journal
+ * are copied into a private folder under $TMPDIR (else /tmp), rolled back there, the
+ * committed state is read from the copy and the copy removed; the map and its journal stay
+ * as they were. This needs free space for one copy of the map.
  *
  * Checks, in this order, each with its own status:
  *   UT_ERR_NULL_ARGUMENT       path or map is NULL.
- *   UT_ERR_MAP_NOT_FOUND       the file does not exist or cannot be read (a directory, no
- *                              permission, an I/O error, locked by a writer for over 2 s).
+ *   UT_ERR_MAP_NOT_FOUND       the file does not exist or cannot be read: not a regular file
+ *                              (a directory, FIFO, socket or device: refused without being
+ *                              opened for reading, so a FIFO never blocks), a PATH-journal,
+ *                              -wal or -shm beside it that is not a regular file, no
+ *                              permission, an I/O error, locked by a writer for over 2 s, a
+ *                              hot journal that could not be copied or that another process
+ *                              rolled back while it was copied.
  *   UT_ERR_MAP_NOT_GEOPACKAGE  not an SQLite file, or an SQLite file that is not a
  *                              GeoPackage (neither a GeoPackage application_id nor a
  *                              gpkg_contents table).
@@ -183,10 +195,19 @@ typedef struct ut_map ut_map;
  *   UT_ERR_MAP_CORRUPT         a table or column of schema/trench_map.sql is missing
  *                              (extra ones are fine), a layout version key is missing or
  *                              not an integer, an arc attribute is NULL, not a number or
- *                              outside the schema's range (widths > 0, heights and spreads
- *                              >= 0, coverage in [0, 1]), or a geometry is not a GeoPackage
- *                              binary LineString in EPSG:4326 with two distinct points
- *                              (2D, Z, M and ZM, either byte order, any envelope accepted).
+ *                              outside the schema's range (widths and length_m > 0, heights
+ *                              and spreads >= 0, coverage in [0, 1], integer station counts
+ *                              with stations >= 1, stations_left, stations_right and
+ *                              stations_inside >= 0, stations_left and stations_right <=
+ *                              stations - stations_inside, h_left_source and h_right_source
+ *                              one of measured, levels, parts, default, none; name and
+ *                              road_class text or NULL), two arcs share an arc_id, a geometry
+ *                              is not a GeoPackage binary LineString in EPSG:4326 with two
+ *                              distinct points (2D, Z, M and ZM, either byte order, any
+ *                              envelope accepted), or an arc exceeds the size limits: more
+ *                              than 10,000 vertices, a segment over 5 km or a length over
+ *                              50 km (chords between vertices on the ellipsoid). The limits
+ *                              bound one arc's cost: at most about 1 MB of index.
  *   UT_ERR_MAP_EMPTY           the map holds no arcs.
  *   UT_ERR_OUT_OF_MEMORY       the arcs and their index do not fit in memory.
  *

@@ -55,7 +55,8 @@ class ByteReader {
 
 }  // namespace
 
-GeometryError parse_gpkg_linestring(const uint8_t *blob, size_t size, GpkgLineString *out) {
+GeometryError parse_gpkg_linestring(const uint8_t *blob, size_t size, GpkgLineString *out,
+                                    uint32_t max_points) {
     out->points.clear();
     if (blob == nullptr) return GeometryError::kTooShort;
     ByteReader in(blob, size);
@@ -102,6 +103,7 @@ GeometryError parse_gpkg_linestring(const uint8_t *blob, size_t size, GpkgLineSt
     if (num_points > in.remaining() / (8 * doubles_per_point)) return GeometryError::kTooShort;
     if (in.remaining() != num_points * 8 * doubles_per_point) return GeometryError::kTrailingBytes;
     if (num_points < 2) return GeometryError::kTooFewPoints;
+    if (num_points > max_points) return GeometryError::kTooManyPoints;
     out->points.reserve(num_points);
     for (uint32_t i = 0; i < num_points; ++i) {
         double x = 0.0, y = 0.0, ignored = 0.0;
@@ -136,6 +138,8 @@ const char *geometry_error_str(GeometryError error) {
             return "bytes after the last point";
         case GeometryError::kBadCoordinate:
             return "coordinate not finite or out of range";
+        case GeometryError::kTooManyPoints:
+            return "more points than allowed";
     }
     return "unknown geometry error";
 }

@@ -24,6 +24,7 @@ enum class GeometryError {
     kTooFewPoints,   // fewer than two points
     kTrailingBytes,  // bytes left after the last point
     kBadCoordinate,  // a NaN or a longitude/latitude outside [-180, 180] / [-90, 90]
+    kTooManyPoints,  // more points than the caller's limit
 };
 
 struct GpkgLineString {
@@ -32,7 +33,9 @@ struct GpkgLineString {
 };
 
 // Parses blob into *out (its points vector is reused; allocation happens only at map open).
-GeometryError parse_gpkg_linestring(const uint8_t *blob, size_t size, GpkgLineString *out);
+// A point count above max_points is refused before anything is reserved.
+GeometryError parse_gpkg_linestring(const uint8_t *blob, size_t size, GpkgLineString *out,
+                                    uint32_t max_points = UINT32_MAX);
 
 const char *geometry_error_str(GeometryError error);
 

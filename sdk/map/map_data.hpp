@@ -10,6 +10,13 @@
 
 namespace ut::map {
 
+// Limits on one arc (documented at ut_map_open). A segment is copied into every grid cell
+// of its bounding box, so its length bounds its cells and the arc's length their sum:
+// an arc at these limits costs at most about 1 MB to index, a real street arc a few kB.
+inline constexpr uint32_t kMaxArcVertices = 10000;   // OSM allows 2000 nodes per way
+inline constexpr double kMaxSegmentLength_m = 5000.0;  // chord between two vertices
+inline constexpr double kMaxArcLength_m = 50000.0;    // sum of the chords
+
 struct Arc {
     int64_t arc_id;
     int64_t source_id;

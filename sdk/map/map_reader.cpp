@@ -1,6 +1,9 @@
 // Reading a trench map with plain SQLite: the file must be a GeoPackage whose project
 // tables contain every column of schema/trench_map.sql (embedded at build time).
+#include <fcntl.h>
 #include <sqlite3.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
@@ -9,7 +12,10 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "core/angles.hpp"
+#include "core/geodesy.hpp"
 #include "map/gpkg_geometry.hpp"
 #include "map/map_data.hpp"
 #include "map/trench_map_schema.h"
@@ -53,6 +59,8 @@ class Statement {
 
 // The first statement on a file is where SQLite notices it is not a database.
 ut_status status_from_sqlite(int rc) {
+    // Read-only and unable to recover a WAL or initialise its index: unreadable, not damaged.
+    if ((rc & 0xFF) == SQLITE_READONLY) return UT_ERR_MAP_NOT_FOUND;
     switch (rc & 0xFF) {
         case SQLITE_NOTADB:
             return UT_ERR_MAP_NOT_GEOPACKAGE;
@@ -187,10 +195,47 @@ bool column_number(sqlite3_stmt *st, int col, double *value) {
     return std::isfinite(*value);
 }
 
+bool column_count(sqlite3_stmt *st, int col, int64_t *value) {
+    if (sqlite3_column_type(st, col) != SQLITE_INTEGER) return false;
+    *value = sqlite3_column_int64(st, col);
+    return true;
+}
+
+bool column_height_source(sqlite3_stmt *st, int col) {
+    if (sqlite3_column_type(st, col) != SQLITE_TEXT) return false;
+    const char *text = reinterpret_cast<const char *>(sqlite3_column_text(st, col));
+    for (const char *known : {"measured", "levels", "parts", "default", "none"})
+        if (text != nullptr && std::strcmp(text, known) == 0) return true;
+    return false;
+}
+
+bool column_text_or_null(sqlite3_stmt *st, int col) {
+    const int type = sqlite3_column_type(st, col);
+    return type == SQLITE_TEXT || type == SQLITE_NULL;
+}
+
+// The schema's CHECK and UNIQUE constraints, enforced again (a file need not have been
+// written with them, and the solver relies on them), with the stations' own consistency:
+// the extractor casts only from stations outside every footprint.
+bool attributes_valid(sqlite3_stmt *row) {
+    double length_m = 0;
+    if (!column_number(row, 13, &length_m) || !(length_m > 0)) return false;
+    int64_t stations = 0, left = 0, right = 0, inside = 0;
+    if (!column_count(row, 14, &stations) || !column_count(row, 15, &left) || !column_count(row, 16, &right) ||
+        !column_count(row, 17, &inside))
+        return false;
+    if (stations < 1 || left < 0 || right < 0 || inside < 0 || inside > stations) return false;
+    if (left > stations - inside || right > stations - inside) return false;
+    return column_height_source(row, 18) && column_height_source(row, 19) && column_text_or_null(row, 20) &&
+           column_text_or_null(row, 21);
+}
+
 ut_status read_arcs(sqlite3 *db, MapData *data) {
     Statement st(db,
                  "SELECT arc_id, source_id, geom, w_left_m, w_right_m, h_left_m, h_right_m, coverage_left, "
-                 "coverage_right, w_left_spread_m, w_right_spread_m, h_left_spread_m, h_right_spread_m "
+                 "coverage_right, w_left_spread_m, w_right_spread_m, h_left_spread_m, h_right_spread_m, "
+                 "length_m, stations, stations_left, stations_right, stations_inside, h_left_source, "
+                 "h_right_source, name, road_class "
                  "FROM ut_arcs ORDER BY arc_id");
     if (st.prepare_rc() != SQLITE_OK) return status_from_sqlite(st.prepare_rc());
     GpkgLineString line;
@@ -202,6 +247,8 @@ ut_status read_arcs(sqlite3 *db, MapData *data) {
         Arc arc{};
         arc.arc_id = sqlite3_column_int64(row, 0);
         arc.source_id = sqlite3_column_int64(row, 1);
+        // Rows come sorted by arc_id, so a repeated id is the previous row's.
+        if (!data->arcs.empty() && data->arcs.back().arc_id == arc.arc_id) return UT_ERR_MAP_CORRUPT;
         double v[10];
         for (int i = 0; i < 10; ++i)
             if (!column_number(row, 3 + i, &v[i])) return UT_ERR_MAP_CORRUPT;
@@ -212,25 +259,37 @@ ut_status read_arcs(sqlite3 *db, MapData *data) {
         arc.w_right_spread_m = v[7];
         arc.h_left_spread_m = v[8];
         arc.h_right_spread_m = v[9];
-        // The schema's CHECK constraints, enforced again: the solver relies on them.
         if (!(v[0] > 0 && v[1] > 0 && v[2] >= 0 && v[3] >= 0)) return UT_ERR_MAP_CORRUPT;
         if (!(v[4] >= 0 && v[4] <= 1 && v[5] >= 0 && v[5] <= 1)) return UT_ERR_MAP_CORRUPT;
         if (!(v[6] >= 0 && v[7] >= 0 && v[8] >= 0 && v[9] >= 0)) return UT_ERR_MAP_CORRUPT;
+        if (!attributes_valid(row)) return UT_ERR_MAP_CORRUPT;
 
         if (sqlite3_column_type(row, 2) != SQLITE_BLOB) return UT_ERR_MAP_CORRUPT;
         const auto *blob = static_cast<const uint8_t *>(sqlite3_column_blob(row, 2));
         const int blob_size = sqlite3_column_bytes(row, 2);
-        if (parse_gpkg_linestring(blob, static_cast<size_t>(blob_size), &line) != GeometryError::kNone)
+        if (parse_gpkg_linestring(blob, static_cast<size_t>(blob_size), &line, kMaxArcVertices) !=
+            GeometryError::kNone)
             return UT_ERR_MAP_CORRUPT;
         if (line.srs_id != kWgs84SrsId) return UT_ERR_MAP_CORRUPT;
 
         if (data->lat_rad.size() + line.points.size() > UINT32_MAX / 2) return UT_ERR_OUT_OF_MEMORY;
         arc.first_vertex = static_cast<uint32_t>(data->lat_rad.size());
+        // The index copies a segment into every grid cell of its bounding box, so the
+        // segment and arc limits are what bound one arc's share of memory and open time.
+        Eigen::Vector3d previous_ecef_m = Eigen::Vector3d::Zero();
+        double arc_length_m = 0.0;
         for (size_t i = 0; i < line.points.size(); ++i) {
             const LonLat &p = line.points[i];
             // Repeated vertices make zero-length segments with no direction: drop them.
             if (i > 0 && p.lon_deg == line.points[i - 1].lon_deg && p.lat_deg == line.points[i - 1].lat_deg)
                 continue;
+            const Eigen::Vector3d ecef_m = geodetic_to_ecef({p.lat_deg * kRadPerDeg, p.lon_deg * kRadPerDeg, 0.0});
+            if (i > 0) {
+                const double chord_m = (ecef_m - previous_ecef_m).norm();
+                arc_length_m += chord_m;
+                if (chord_m > kMaxSegmentLength_m || arc_length_m > kMaxArcLength_m) return UT_ERR_MAP_CORRUPT;
+            }
+            previous_ecef_m = ecef_m;
             data->lat_rad.push_back(p.lat_deg * kRadPerDeg);
             data->lon_rad.push_back(p.lon_deg * kRadPerDeg);
         }
@@ -242,20 +301,139 @@ ut_status read_arcs(sqlite3 *db, MapData *data) {
     return data->arcs.empty() ? UT_ERR_MAP_EMPTY : UT_OK;
 }
 
+ut_status read_open_database(sqlite3 *db, MapData *data) {
+    // A writer holding a lock briefly is waited for (utrench-extract itself renames a finished file).
+    sqlite3_busy_timeout(db, 2000);
+    ut_status s = check_geopackage(db);
+    if (s != UT_OK) return s;
+    if ((s = check_version(db, data)) != UT_OK) return s;
+    if ((s = check_tables(db)) != UT_OK) return s;
+    return read_arcs(db, data);
+}
+
+bool same_file(const struct stat &a, const struct stat &b) {
+    return a.st_dev == b.st_dev && a.st_ino == b.st_ino && a.st_size == b.st_size &&
+           a.st_mtim.tv_sec == b.st_mtim.tv_sec && a.st_mtim.tv_nsec == b.st_mtim.tv_nsec;
+}
+
+// Only regular files are handed to SQLite: its open() carries no O_NONBLOCK, so a FIFO
+// (as the map or as the journal it looks for beside it) would block it forever, and a
+// device is no map. Our own open cannot block. A file swapped for a FIFO between this
+// check and SQLite's open still would: only someone who can write the folder can do that.
+ut_status check_regular(const std::string &path, bool must_exist) {
+    struct stat by_name {};
+    if (stat(path.c_str(), &by_name) != 0) return must_exist || errno != ENOENT ? UT_ERR_MAP_NOT_FOUND : UT_OK;
+    if (!S_ISREG(by_name.st_mode)) return UT_ERR_MAP_NOT_FOUND;
+    const int fd = open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) return UT_ERR_MAP_NOT_FOUND;
+    struct stat by_fd {};
+    const bool ok = fstat(fd, &by_fd) == 0 && S_ISREG(by_fd.st_mode) && same_file(by_name, by_fd);
+    close(fd);
+    return ok ? UT_OK : UT_ERR_MAP_NOT_FOUND;
+}
+
+bool copy_regular_file(const std::string &from, const std::string &to, struct stat *copied) {
+    const int in = open(from.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (in < 0) return false;
+    bool ok = fstat(in, copied) == 0 && S_ISREG(copied->st_mode);
+    const int out = ok ? open(to.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600) : -1;
+    ok = ok && out >= 0;
+    char buffer[1 << 16];
+    while (ok) {
+        const ssize_t n = read(in, buffer, sizeof buffer);
+        if (n == 0) break;
+        if (n < 0) {
+            ok = errno == EINTR;
+            continue;
+        }
+        for (ssize_t done = 0; ok && done < n;) {
+            const ssize_t w = write(out, buffer + done, static_cast<size_t>(n - done));
+            if (w < 0 && errno == EINTR) continue;
+            ok = w > 0;
+            done += w > 0 ? w : 0;
+        }
+    }
+    if (out >= 0) ok = close(out) == 0 && ok;
+    close(in);
+    return ok;
+}
+
+// A private folder holding a copy of the map and its journal, removed with everything in it.
+class PrivateCopy {
+  public:
+    PrivateCopy() {
+        const char *tmp = std::getenv("TMPDIR");
+        std::string pattern = std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/ut_map_XXXXXX";
+        if (mkdtemp(&pattern[0]) != nullptr) dir_ = pattern;
+    }
+    PrivateCopy(const PrivateCopy &) = delete;
+    PrivateCopy &operator=(const PrivateCopy &) = delete;
+    ~PrivateCopy() {
+        if (dir_.empty()) return;
+        for (const char *suffix : {"", "-journal"}) unlink((map() + suffix).c_str());
+        rmdir(dir_.c_str());
+    }
+    bool ok() const { return !dir_.empty(); }
+    std::string map() const { return dir_ + "/map.gpkg"; }
+
+  private:
+    std::string dir_;
+};
+
+// A writer that died mid-transaction left a hot journal: the file holds part of the
+// uncommitted write, the journal the pages that undo it, and only a connection with write
+// access may roll it back. The map stays untouched: the rollback happens on a private copy
+// of the two files, from which the committed state is read.
+ut_status read_rolled_back_copy(const std::string &path, MapData *data) {
+    const std::string journal = path + "-journal";
+    PrivateCopy copy;
+    if (!copy.ok()) return UT_ERR_MAP_NOT_FOUND;
+    struct stat journal_copied {}, map_copied {}, journal_after {};
+    // Journal first: a recovery by someone else in between deletes or rewrites it, which
+    // the check below sees.
+    if (!copy_regular_file(journal, copy.map() + "-journal", &journal_copied) ||
+        !copy_regular_file(path, copy.map(), &map_copied))
+        return UT_ERR_MAP_NOT_FOUND;
+    if (stat(journal.c_str(), &journal_after) != 0 || !same_file(journal_copied, journal_after))
+        return UT_ERR_MAP_NOT_FOUND;
+    Db db;
+    if (sqlite3_open_v2(copy.map().c_str(), db.out(), SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, nullptr) !=
+        SQLITE_OK)
+        return UT_ERR_MAP_NOT_FOUND;
+    return read_open_database(db.get(), data);
+}
+
 }  // namespace
 
 ut_status read_map_file(const char *path, MapData *data) {
-    Db db;
-    // Read-only never creates a missing file; NOMUTEX because the handle stays on this thread.
-    const int open_rc = sqlite3_open_v2(path, db.out(), SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
-    if (open_rc != SQLITE_OK) return open_rc == SQLITE_NOMEM ? UT_ERR_OUT_OF_MEMORY : UT_ERR_MAP_NOT_FOUND;
-    // A writer holding a lock briefly is waited for (utrench-extract itself renames a finished file).
-    sqlite3_busy_timeout(db.get(), 2000);
-    ut_status s = check_geopackage(db.get());
+    // SQLite keeps its journal beside the file a symbolic link points to, so all checks are
+    // made on that file.
+    char *resolved = realpath(path, nullptr);
+    if (resolved == nullptr) return errno == ENOMEM ? UT_ERR_OUT_OF_MEMORY : UT_ERR_MAP_NOT_FOUND;
+    const std::string real_path(resolved);
+    std::free(resolved);
+    ut_status s = check_regular(real_path, true);
+    for (const char *suffix : {"-journal", "-wal", "-shm"})
+        if (s == UT_OK) s = check_regular(real_path + suffix, false);
     if (s != UT_OK) return s;
-    if ((s = check_version(db.get(), data)) != UT_OK) return s;
-    if ((s = check_tables(db.get())) != UT_OK) return s;
-    return read_arcs(db.get(), data);
+
+    bool hot_journal = false;
+    {
+        Db db;
+        // Read-only never creates a missing file; NOMUTEX because the handle stays on this thread.
+        const int open_rc =
+            sqlite3_open_v2(real_path.c_str(), db.out(), SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, nullptr);
+        if (open_rc != SQLITE_OK) return open_rc == SQLITE_NOMEM ? UT_ERR_OUT_OF_MEMORY : UT_ERR_MAP_NOT_FOUND;
+        sqlite3_extended_result_codes(db.get(), 1);
+        // Reading the header is where SQLite finds a hot journal it may not roll back.
+        {
+            Statement probe(db.get(), "PRAGMA schema_version");
+            const int rc = probe.prepare_rc() == SQLITE_OK ? sqlite3_step(probe.get()) : probe.prepare_rc();
+            hot_journal = rc == SQLITE_READONLY_ROLLBACK;
+        }
+        if (!hot_journal) return read_open_database(db.get(), data);
+    }
+    return read_rolled_back_copy(real_path, data);
 }
 
 }  // namespace ut::map

@@ -1,10 +1,16 @@
 // ut_map_open: every status, with hand-made GeoPackage files.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
 
+#include "map/map_data.hpp"
 #include "map/map_test_util.hpp"
 #include "urbantrench/ut.h"
 
@@ -271,6 +277,211 @@ TEST_F(MapOpen, GeometryAsTextIsCorrupt) {
     MapOptions o;
     o.extra_sql = {"UPDATE ut_arcs SET geom = 'LINESTRING(24.94 60.17, 24.94 60.18)'"};
     EXPECT_EQ(open_with(one_arc(), o), UT_ERR_MAP_CORRUPT);
+}
+
+}  // namespace
+
+namespace {
+
+// ut_arcs rebuilt without its constraints, as a file from another writer could be.
+std::vector<std::string> arcs_without_constraints() {
+    return {"CREATE TABLE loose AS SELECT * FROM ut_arcs", "DROP TABLE ut_arcs",
+            "ALTER TABLE loose RENAME TO ut_arcs"};
+}
+
+// Opens path in a child process so that a blocking open() shows up as the child killed by
+// its alarm instead of a hung test. Returns "" when the child got expected, else what it did.
+std::string open_in_child(const std::string &path, ut_status expected) {
+    const pid_t child = fork();
+    if (child < 0) return "fork failed";
+    if (child == 0) {
+        alarm(10);
+        ut_map *map = nullptr;
+        const ut_status s = ut_map_open(path.c_str(), &map);
+        ut_map_close(map);
+        _exit(s == expected && (s != UT_OK) == (map == nullptr) ? 0 : 1);
+    }
+    int status = 0;
+    if (waitpid(child, &status, 0) != child) return "waitpid failed";
+    if (!WIFEXITED(status)) return "ut_map_open blocked (killed by signal " + std::to_string(WTERMSIG(status)) + ")";
+    return WEXITSTATUS(status) == 0 ? "" : "another status";
+}
+
+TEST_F(MapOpen, FifoIsNotFoundAndDoesNotBlock) {
+    const std::string path = dir_.file("map.gpkg");
+    ASSERT_EQ(mkfifo(path.c_str(), 0600), 0);
+    EXPECT_EQ(open_in_child(path, UT_ERR_MAP_NOT_FOUND), "");
+    // And with a writer holding the other end.
+    const int fd = ::open(path.c_str(), O_RDWR | O_NONBLOCK);
+    ASSERT_GE(fd, 0);
+    EXPECT_EQ(open_path(path), UT_ERR_MAP_NOT_FOUND);
+    ::close(fd);
+}
+
+TEST_F(MapOpen, DevicesAreNotFound) {
+    EXPECT_EQ(open_path("/dev/null"), UT_ERR_MAP_NOT_FOUND);
+    EXPECT_EQ(open_path("/dev/zero"), UT_ERR_MAP_NOT_FOUND);
+}
+
+TEST_F(MapOpen, SymlinkToAMapOpensAndToAFifoDoesNot) {
+    const std::string path = dir_.file("map.gpkg"), link = dir_.file("link.gpkg");
+    ASSERT_EQ(ut_test::write_test_map(path, one_arc(), {}), "");
+    ASSERT_EQ(symlink(path.c_str(), link.c_str()), 0);
+    EXPECT_EQ(open_path(link), UT_OK);
+    const std::string fifo = dir_.file("fifo"), fifo_link = dir_.file("fifo.gpkg");
+    ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+    ASSERT_EQ(symlink(fifo.c_str(), fifo_link.c_str()), 0);
+    EXPECT_EQ(open_in_child(fifo_link, UT_ERR_MAP_NOT_FOUND), "");
+}
+
+TEST_F(MapOpen, FifoAsJournalIsNotFoundAndDoesNotBlock) {
+    const std::string path = dir_.file("map.gpkg");
+    ASSERT_EQ(ut_test::write_test_map(path, one_arc(), {}), "");
+    ASSERT_EQ(mkfifo((path + "-journal").c_str(), 0600), 0);
+    EXPECT_EQ(open_in_child(path, UT_ERR_MAP_NOT_FOUND), "");
+}
+
+std::string file_bytes(const std::string &path) {
+    return ut_test::read_text_file(path);
+}
+
+// A writer that died mid-transaction: a copy of the map and its journal taken while the
+// transaction has spilled part of its change into the file.
+void make_hot_journal(const std::string &path, const std::string &hot) {
+    sqlite3 *writer = nullptr;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &writer), SQLITE_OK);
+    const char *sql =
+        "PRAGMA cache_size = 10; BEGIN; DELETE FROM ut_arcs; "
+        "CREATE TABLE padding (b BLOB); "
+        "WITH RECURSIVE n(i) AS (SELECT 1 UNION ALL SELECT i + 1 FROM n WHERE i < 400) "
+        "INSERT INTO padding SELECT randomblob(3000) FROM n;";
+    ASSERT_EQ(sqlite3_exec(writer, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(writer);
+    ASSERT_TRUE(std::filesystem::exists(path + "-journal"));
+    std::filesystem::copy_file(path, hot);
+    std::filesystem::copy_file(path + "-journal", hot + "-journal");
+    sqlite3_exec(writer, "ROLLBACK", nullptr, nullptr, nullptr);
+    sqlite3_close(writer);
+}
+
+TEST_F(MapOpen, HotJournalReadsTheCommittedStateAndLeavesTheFilesAlone) {
+    const std::string path = dir_.file("map.gpkg"), hot = dir_.file("hot.gpkg");
+    ASSERT_EQ(ut_test::write_test_map(path, one_arc(), {}), "");
+    make_hot_journal(path, hot);
+    // The premise: the file alone (its journal ignored) no longer holds the committed arcs.
+    {
+        sqlite3 *raw = nullptr;
+        ASSERT_EQ(sqlite3_open_v2(("file:" + hot + "?immutable=1").c_str(), &raw,
+                                  SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr),
+                  SQLITE_OK);
+        sqlite3_stmt *st = nullptr;
+        int rc = sqlite3_prepare_v2(raw, "SELECT count(*) FROM ut_arcs", -1, &st, nullptr);
+        if (rc == SQLITE_OK) rc = sqlite3_step(st);
+        EXPECT_FALSE(rc == SQLITE_ROW && sqlite3_column_int(st, 0) == 1) << "the journal was not needed";
+        sqlite3_finalize(st);
+        sqlite3_close(raw);
+    }
+    const std::string map_before = file_bytes(hot), journal_before = file_bytes(hot + "-journal");
+    ASSERT_EQ(open_path(hot), UT_OK);
+    ut_map_info info;
+    ASSERT_EQ(ut_map_info_get(map_, &info), UT_OK);
+    EXPECT_EQ(info.num_arcs, 1);
+    ut_match m;
+    ASSERT_EQ(ut_map_match(map_, kLat + 0.0005, kLon, NAN, 10.0, &m), UT_OK);
+    EXPECT_EQ(m.arc_id, 42);
+    EXPECT_EQ(file_bytes(hot), map_before);
+    EXPECT_EQ(file_bytes(hot + "-journal"), journal_before);
+}
+
+TEST_F(MapOpen, DuplicateArcIdIsCorrupt) {
+    std::vector<TestArc> arcs = one_arc();
+    arcs.push_back(arcs[0]);
+    arcs[1].arc_id = 43;
+    MapOptions o;
+    o.extra_sql = arcs_without_constraints();
+    EXPECT_EQ(open_with(arcs, o), UT_OK);  // the rebuilt table itself is fine
+    o.extra_sql.push_back("UPDATE ut_arcs SET arc_id = 42");
+    EXPECT_EQ(open_with(arcs, o), UT_ERR_MAP_CORRUPT);
+}
+
+TEST_F(MapOpen, OutOfRangeCountsLengthsAndSourcesAreCorrupt) {
+    for (const char *sql :
+         {"UPDATE ut_arcs SET length_m = -5", "UPDATE ut_arcs SET length_m = 0",
+          "UPDATE ut_arcs SET length_m = 'long'", "UPDATE ut_arcs SET length_m = NULL",
+          "UPDATE ut_arcs SET stations = 0", "UPDATE ut_arcs SET stations = -10",
+          "UPDATE ut_arcs SET stations = 10.5", "UPDATE ut_arcs SET stations_left = -1",
+          "UPDATE ut_arcs SET stations_right = -3", "UPDATE ut_arcs SET stations_inside = -1",
+          "UPDATE ut_arcs SET stations_left = 11", "UPDATE ut_arcs SET stations_inside = 11",
+          "UPDATE ut_arcs SET stations_inside = 2",  // 9 left hits of 10 - 2 cast stations
+          "UPDATE ut_arcs SET stations_right = NULL", "UPDATE ut_arcs SET h_left_source = 'guessed'",
+          "UPDATE ut_arcs SET h_right_source = ''", "UPDATE ut_arcs SET h_right_source = NULL",
+          "UPDATE ut_arcs SET h_left_source = 3", "UPDATE ut_arcs SET name = x'00ff'",
+          "UPDATE ut_arcs SET road_class = x'01'"}) {
+        MapOptions o;
+        o.extra_sql = arcs_without_constraints();
+        o.extra_sql.push_back(sql);
+        EXPECT_EQ(open_with(one_arc(), o), UT_ERR_MAP_CORRUPT) << sql;
+    }
+    // And the edges of the ranges are accepted.
+    for (const char *sql : {"UPDATE ut_arcs SET stations = 1, stations_left = 1, stations_right = 0",
+                            "UPDATE ut_arcs SET stations_inside = 1", "UPDATE ut_arcs SET name = NULL",
+                            "UPDATE ut_arcs SET h_left_source = 'parts', h_right_source = 'none'",
+                            "UPDATE ut_arcs SET length_m = 1e-3"}) {
+        MapOptions o;
+        o.extra_sql = arcs_without_constraints();
+        o.extra_sql.push_back(sql);
+        EXPECT_EQ(open_with(one_arc(), o), UT_OK) << sql;
+    }
+}
+
+// Points due north of (kLat, kLon), spaced by step_m along the meridian.
+std::vector<LonLatDeg> northward(int count, double step_m) {
+    std::vector<LonLatDeg> points;
+    for (int i = 0; i < count; ++i)
+        points.push_back({kLon, kLat + ut_test::north_deg(kLat, step_m * i)});
+    return points;
+}
+
+TEST_F(MapOpen, ArcsBeyondTheSizeLimitsAreCorrupt) {
+    TestArc a = one_arc()[0];
+    a.points = {{-179.0, -80.0}, {179.0, 80.0}};  // across the globe
+    EXPECT_EQ(open_with({a}, {}), UT_ERR_MAP_CORRUPT);
+    a.points = northward(2, 5100.0);  // one segment over 5 km
+    EXPECT_EQ(open_with({a}, {}), UT_ERR_MAP_CORRUPT);
+    a.points = northward(2, 4900.0);
+    EXPECT_EQ(open_with({a}, {}), UT_OK);
+    a.points = northward(12, 4600.0);  // 50.6 km in 11 segments
+    EXPECT_EQ(open_with({a}, {}), UT_ERR_MAP_CORRUPT);
+    a.points = northward(11, 4900.0);  // 49 km
+    EXPECT_EQ(open_with({a}, {}), UT_OK);
+    a.points = northward(10001, 1.0);
+    EXPECT_EQ(open_with({a}, {}), UT_ERR_MAP_CORRUPT);
+    a.points = northward(10000, 1.0);
+    EXPECT_EQ(open_with({a}, {}), UT_OK);
+}
+
+// The documented bound on one arc's index: an arc at every limit at once, its ten
+// segments of 4.99 km each as diagonal as can be (a segment is copied into every 100 m
+// cell of its bounding box: about 37 x 37 cells each), costs under 1 MB.
+TEST_F(MapOpen, AnArcAtTheLimitsCostsUnderOneMegabyteOfIndex) {
+    for (bool zigzag : {false, true}) {
+        TestArc a = one_arc()[0];
+        a.points.clear();
+        double north_m = 0.0, east_m = 0.0;
+        const double leg_m = 4990.0 / std::sqrt(2.0);
+        for (int i = 0; i <= 10; ++i) {
+            a.points.push_back({kLon + ut_test::east_deg(kLat, east_m), kLat + ut_test::north_deg(kLat, north_m)});
+            north_m += leg_m;
+            east_m += zigzag && i % 2 == 1 ? -leg_m : leg_m;
+        }
+        const std::string path = dir_.file(zigzag ? "zigzag.gpkg" : "diagonal.gpkg");
+        ASSERT_EQ(ut_test::write_test_map(path, {a}), "");
+        ut::map::MapData data;
+        ASSERT_EQ(ut::map::read_map_file(path.c_str(), &data), UT_OK);
+        ut::map::build_index(&data);
+        const double index_bytes = static_cast<double>(data.grid.segments.size() * sizeof(ut::map::CellSegment));
+        EXPECT_LT(index_bytes, 1.0e6) << (zigzag ? "zigzag" : "diagonal");
+        EXPECT_GT(data.grid.segments.size(), 10u * 30u * 30u);  // the premise: large boxes
+    }
 }
 
 }  // namespace
