@@ -1,0 +1,306 @@
+#include "integrity/monitor.hpp"
+
+#include <cmath>
+
+#include <Eigen/Cholesky>
+
+#include "integrity/statistics.hpp"
+
+namespace ut::integrity {
+
+namespace {
+
+using Mat = ut::solve::Mat;
+using Vec3 = Eigen::Vector3d;
+
+double sqr(double v) {
+    return v * v;
+}
+
+// A row's leverage this close to 1 leaves its subset without the unknown it alone observes.
+constexpr double kMinDowndate = 1e-9;
+
+int clock_of(const Vec &row) {
+    for (int c = 3; c < kMaxUnknowns; ++c)
+        if (row(c) != 0.0) return c;
+    return -1;
+}
+
+// N = sum w g g^T with a unit diagonal on the unknowns no row touches (their covariance is
+// then reported as zero), as the solver's own normal equations are padded.
+void normal_matrix(const Rows &r, const bool *skip, Mat *n, bool touched[kMaxUnknowns]) {
+    n->setZero();
+    for (int c = 0; c < kMaxUnknowns; ++c) touched[c] = c < 3;
+    for (int k = 0; k < r.num_rows; ++k) {
+        if (skip != nullptr && skip[k]) continue;
+        const Vec &g = r.rows[k];
+        n->noalias() += r.weight[k] * g * g.transpose();
+        const int c = clock_of(g);
+        if (c >= 0) touched[c] = true;
+    }
+    for (int c = 3; c < kMaxUnknowns; ++c)
+        if (!touched[c]) n->row(c).setZero(), n->col(c).setZero(), (*n)(c, c) = 1.0;
+}
+
+// Probability of exactly the faults in a mode given independent priors: P0 prod odds.
+struct FaultOdds {
+    double p_none;  // prod (1 - p)
+    double odds[kMaxSatellites];
+    double sum_odds, sum_odds2;
+};
+
+FaultOdds fault_odds(const Rows &r) {
+    FaultOdds f;
+    f.p_none = 1.0;
+    f.sum_odds = f.sum_odds2 = 0.0;
+    for (int k = 0; k < r.num_rows; ++k) {
+        const double p = std::fmin(std::fmax(r.fault_prob[k], 0.0), 0.5);
+        f.p_none *= 1.0 - p;
+        f.odds[k] = p / (1.0 - p);
+        f.sum_odds += f.odds[k];
+        f.sum_odds2 += sqr(f.odds[k]);
+    }
+    return f;
+}
+
+// P(>= 2 faults).
+double multi_fault_prob(const FaultOdds &f) {
+    return std::fmax(0.0, 1.0 - f.p_none * (1.0 + f.sum_odds));
+}
+
+// sum_k p_k Q((x - T_k) / s_k) + 2 Q(x / s0) on one axis.
+double exceedance(const Workspace &ws, int num_modes, int axis, double k_fa, double scale, double sigma0,
+                  double x) {
+    double total = 2.0 * normal_tail(x / sigma0);
+    for (int m = 0; m < num_modes; ++m) {
+        const FaultMode &fm = ws.modes[m];
+        if (!(fm.prob > 0.0)) continue;
+        const double s = scale * fm.sigma_enu[axis];
+        const double t = k_fa * scale * fm.sigma_ss[axis];
+        total += fm.prob * normal_tail((x - t) / s);
+    }
+    return total;
+}
+
+// The smallest x with exceedance(x) <= budget, by bisection between bounds that bracket it:
+// each of the N + 1 terms below budget / (N + 1) (upper), one term alone at budget (lower).
+double axis_pl(const Workspace &ws, int num_modes, int axis, double k_fa, double scale, double sigma0,
+               double budget) {
+    const double terms = num_modes + 1.0;
+    double hi = sigma0 * normal_tail_inverse(budget / (2.0 * terms));
+    double lo = sigma0 * normal_tail_inverse(budget / 2.0);
+    for (int m = 0; m < num_modes; ++m) {
+        const FaultMode &fm = ws.modes[m];
+        if (!(fm.prob > 0.0)) continue;
+        const double s = scale * fm.sigma_enu[axis];
+        const double t = k_fa * scale * fm.sigma_ss[axis];
+        const double share = budget / terms;
+        hi = std::fmax(hi, t + (fm.prob > share ? s * normal_tail_inverse(share / fm.prob) : 0.0));
+        if (fm.prob > budget) lo = std::fmax(lo, t + s * normal_tail_inverse(budget / fm.prob));
+    }
+    if (lo > hi) lo = 0.0;
+    // 1 mm, or 1e-6 of the level: finer than anything the bound's inputs know.
+    for (int it = 0; it < 60 && hi - lo > std::fmax(1e-3, 1e-6 * hi); ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (exceedance(ws, num_modes, axis, k_fa, scale, sigma0, mid) > budget ? lo : hi) = mid;
+    }
+    return hi;
+}
+
+}  // namespace
+
+bool protection_levels(const Rows &rows, const Settings &st, Workspace *ws, Result *out) {
+    const FaultOdds f = fault_odds(rows);
+    double monitored = 0.0;  // probability of the monitored fault modes
+    double unsolvable = 0.0;
+    for (int m = 0; m < out->num_modes; ++m) {
+        FaultMode &fm = ws->modes[m];
+        double p = f.p_none * f.odds[fm.sat[0]];
+        if (fm.sat[1] >= 0) p *= f.odds[fm.sat[1]];
+        // A subset that cannot be solved (it loses the position) monitors nothing.
+        if (!std::isfinite(fm.sigma_enu[0])) {
+            unsolvable += p;
+            fm.prob = 0.0;
+            continue;
+        }
+        fm.prob = p;
+        monitored += p;
+    }
+    const double p_faulty = 1.0 - f.p_none;
+    out->p_unmonitored = std::fmax(0.0, p_faulty - monitored);
+    (void)unsolvable;
+    out->pl_available = false;
+    out->hpl_m = out->vpl_m = NAN;
+    if (!out->test_run) return true;  // nothing checks the residuals: no bound
+    const double total_risk = st.integrity_risk_h + st.integrity_risk_v;
+    const double budget_h = st.integrity_risk_h - out->p_unmonitored * st.integrity_risk_h / total_risk;
+    const double budget_v = st.integrity_risk_v - out->p_unmonitored * st.integrity_risk_v / total_risk;
+    if (!(budget_h > 0.0) || !(budget_v > 0.0)) return true;
+    const double scale = std::sqrt(out->variance_factor);
+    // Thresholds: the false alarms of all modes on the three axes share P_FA.
+    const int counted = out->num_modes > 0 ? out->num_modes : 1;
+    const double k_fa = normal_tail_inverse(st.false_alarm_prob / (2.0 * 3.0 * counted));
+    double pl[3];
+    for (int axis = 0; axis < 3; ++axis) {
+        const double budget = axis < 2 ? 0.5 * budget_h : budget_v;
+        pl[axis] = axis_pl(*ws, out->num_modes, axis, k_fa, scale, out->sigma_enu0[axis], budget);
+    }
+    out->hpl_m = std::hypot(pl[0], pl[1]);
+    out->vpl_m = pl[2];
+    out->pl_available = std::isfinite(out->hpl_m) && std::isfinite(out->vpl_m) && out->hpl_m > 0.0 &&
+                        out->vpl_m > 0.0;
+    if (!out->pl_available) out->hpl_m = out->vpl_m = NAN;
+    return true;
+}
+
+bool monitor(const Rows &rows, const Eigen::Matrix3d &enu, const Settings &st, Workspace *ws, Result *out) {
+    *out = Result();
+    const int n = rows.num_rows;
+    Mat normal;
+    bool touched[kMaxUnknowns];
+    normal_matrix(rows, nullptr, &normal, touched);
+    int unknowns = 0;
+    int rows_per_clock[kMaxUnknowns] = {0};
+    for (int c = 0; c < kMaxUnknowns; ++c) unknowns += touched[c] ? 1 : 0;
+    for (int k = 0; k < n; ++k) {
+        const int c = clock_of(rows.rows[k]);
+        if (c >= 0) ++rows_per_clock[c];
+    }
+    out->num_unknowns = unknowns;
+    out->dof = n - unknowns;
+    const Eigen::LDLT<Mat> ldlt(normal);
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0)) return false;
+    Mat cov = ldlt.solve(Mat::Identity());
+    for (int c = 3; c < kMaxUnknowns; ++c)
+        if (!touched[c]) cov.row(c).setZero(), cov.col(c).setZero();
+    if (!cov.allFinite()) return false;
+
+    // The global test.
+    double chi2 = 0.0;
+    for (int k = 0; k < n; ++k) chi2 += rows.weight[k] * sqr(rows.residual[k]);
+    out->statistic = chi2;
+    out->test_run = out->dof >= 1;
+    if (out->test_run) {
+        out->threshold = st.chi2_threshold[out->dof < kMaxSatellites ? out->dof : kMaxSatellites];
+        out->test_passed = chi2 <= out->threshold;
+        if (st.variance_factor) out->variance_factor = std::fmax(1.0, chi2 / out->dof);
+    } else {
+        out->threshold = NAN;
+    }
+    const Eigen::Matrix3d cov_enu = enu * cov.topLeftCorner<3, 3>() * enu.transpose();
+    if (!cov_enu.allFinite()) return false;
+    for (int a = 0; a < 3; ++a) {
+        if (!(cov_enu(a, a) > 0.0)) return false;
+        out->sigma_enu0[a] = std::sqrt(cov_enu(a, a));
+    }
+
+    // Single-satellite modes by Sherman-Morrison: with u = C g and d = 1 - w g^T u,
+    // x_k - x = -u w r / d and C_k = C + w u u^T / d. The normalised residual
+    // r sqrt(w / d) ranks the exclusion, shifted by the prior odds of a fault.
+    double best_score = -INFINITY;
+    int m = 0;
+    for (int k = 0; k < n; ++k) {
+        FaultMode &fm = ws->modes[m++];
+        fm.sat[0] = k;
+        fm.sat[1] = -1;
+        fm.prob = 0.0;
+        const Vec u = cov * rows.rows[k];
+        const double w = rows.weight[k];
+        const double d = 1.0 - w * rows.rows[k].dot(u);
+        const Vec3 u_enu = enu * u.head<3>();
+        const int c = clock_of(rows.rows[k]);
+        const bool lone = c >= 0 && rows_per_clock[c] == 1;  // it observes its own clock only
+        if (lone || d < kMinDowndate) {
+            const bool unobservable = !lone;
+            for (int a = 0; a < 3; ++a) {
+                fm.sep_enu[a] = 0.0;
+                fm.sigma_enu[a] = unobservable ? INFINITY : out->sigma_enu0[a];
+                fm.sigma_ss[a] = 0.0;
+            }
+            continue;
+        }
+        for (int a = 0; a < 3; ++a) {
+            fm.sep_enu[a] = -u_enu(a) * w * rows.residual[k] / d;
+            const double extra = w * sqr(u_enu(a)) / d;
+            fm.sigma_enu[a] = std::sqrt(cov_enu(a, a) + extra);
+            fm.sigma_ss[a] = std::sqrt(extra);
+        }
+        // A candidate must leave a testable subset: one more row than unknowns.
+        if (n - 1 - unknowns < 1) continue;
+        const double p = std::fmin(std::fmax(rows.fault_prob[k], 1e-12), 0.5);
+        const double score = sqr(rows.residual[k]) * w / d + 2.0 * std::log(p / (1.0 - p));
+        if (score > best_score) best_score = score, out->exclusion_candidate = k;
+    }
+
+    // Pairs, when two simultaneous faults are too likely to leave unmonitored: among the
+    // satellites of the largest priors, from the down-dated normal matrix of each pair.
+    const FaultOdds f = fault_odds(rows);
+    if (multi_fault_prob(f) > st.max_unmonitored_prob && n - 2 >= unknowns) {
+        int chosen[kMaxPairSatellites];
+        int num_chosen = 0;
+        bool taken[kMaxSatellites] = {false};
+        for (int pick = 0; pick < kMaxPairSatellites && pick < n; ++pick) {
+            int best = -1;
+            for (int k = 0; k < n; ++k)
+                if (!taken[k] && (best < 0 || f.odds[k] > f.odds[best])) best = k;
+            taken[best] = true;
+            chosen[num_chosen++] = best;
+        }
+        bool skip[kMaxSatellites] = {false};
+        for (int a = 0; a < num_chosen; ++a) {
+            for (int b = a + 1; b < num_chosen; ++b) {
+                const int k = chosen[a], l = chosen[b];
+                FaultMode &fm = ws->modes[m++];
+                fm.sat[0] = k;
+                fm.sat[1] = l;
+                fm.prob = 0.0;
+                skip[k] = skip[l] = true;
+                Mat nk;
+                bool touched_k[kMaxUnknowns];
+                normal_matrix(rows, skip, &nk, touched_k);
+                skip[k] = skip[l] = false;
+                const Eigen::LDLT<Mat> f_k(nk);
+                bool ok = f_k.info() == Eigen::Success && f_k.vectorD().minCoeff() > 1e-12 * nk.diagonal().maxCoeff();
+                Vec rhs = -(rows.weight[k] * rows.residual[k]) * rows.rows[k] -
+                          (rows.weight[l] * rows.residual[l]) * rows.rows[l];
+                for (int c = 3; c < kMaxUnknowns; ++c)
+                    if (!touched_k[c]) rhs(c) = 0.0;
+                Mat ck;
+                if (ok) {
+                    ck = f_k.solve(Mat::Identity());
+                    ok = ck.allFinite();
+                }
+                if (!ok) {
+                    for (int ax = 0; ax < 3; ++ax)
+                        fm.sep_enu[ax] = 0.0, fm.sigma_enu[ax] = INFINITY, fm.sigma_ss[ax] = 0.0;
+                    continue;
+                }
+                const Vec dx = ck * rhs;
+                const Vec3 sep = enu * dx.head<3>();
+                const Eigen::Matrix3d ck_enu = enu * ck.topLeftCorner<3, 3>() * enu.transpose();
+                for (int ax = 0; ax < 3; ++ax) {
+                    fm.sep_enu[ax] = sep(ax);
+                    fm.sigma_enu[ax] = std::sqrt(std::fmax(ck_enu(ax, ax), cov_enu(ax, ax)));
+                    fm.sigma_ss[ax] = std::sqrt(std::fmax(ck_enu(ax, ax) - cov_enu(ax, ax), 0.0));
+                }
+            }
+        }
+    }
+    out->num_modes = m;
+
+    if (!protection_levels(rows, st, ws, out)) return false;
+    // The separation tests, on the thresholds the protection levels assumed.
+    if (out->test_run) {
+        const double scale = std::sqrt(out->variance_factor);
+        const double k_fa = normal_tail_inverse(st.false_alarm_prob / (2.0 * 3.0 * (m > 0 ? m : 1)));
+        for (int q = 0; q < m && !out->separation_detected; ++q) {
+            const FaultMode &fm = ws->modes[q];
+            for (int a = 0; a < 3; ++a)
+                if (std::fabs(fm.sep_enu[a]) > k_fa * scale * fm.sigma_ss[a] && fm.sigma_ss[a] > 0.0)
+                    out->separation_detected = true;
+        }
+    }
+    return true;
+}
+
+}  // namespace ut::integrity

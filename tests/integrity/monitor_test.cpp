@@ -1,0 +1,257 @@
+// The monitor's subset solutions and protection levels against a direct computation: each
+// subset solved afresh by least squares on its own rows, the protection-level equation
+// evaluated with Boost.Math and solved by its own bisection.
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <boost/math/distributions/normal.hpp>
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "integrity/monitor.hpp"
+#include "integrity/statistics.hpp"
+
+namespace {
+
+using ut::integrity::kMaxUnknowns;
+using ut::integrity::Vec;
+
+constexpr double kTolM = 1e-6;
+
+struct Problem {
+    std::vector<Vec> rows;
+    std::vector<double> weight, y, fault_prob;
+    Eigen::Matrix3d enu;
+};
+
+// A sky of n satellites over three constellations (the last with one satellite only).
+Problem make_problem(int n, unsigned seed, double bias_m = 0.0, int biased = -1) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> az(0.0, 2.0 * M_PI), el(0.15, 1.45), noise(-3.0, 3.0);
+    Problem p;
+    const double lat = 0.9, lon = 0.23;
+    p.enu << -std::sin(lon), std::cos(lon), 0, -std::sin(lat) * std::cos(lon), -std::sin(lat) * std::sin(lon),
+        std::cos(lat), std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon), std::sin(lat);
+    for (int k = 0; k < n; ++k) {
+        const double a = az(rng), e = el(rng);
+        const Eigen::Vector3d u = p.enu.transpose() * Eigen::Vector3d(std::cos(e) * std::sin(a),
+                                                                       std::cos(e) * std::cos(a), std::sin(e));
+        Vec g = Vec::Zero();
+        g.head<3>() = -u;
+        const int clock = k == n - 1 ? 5 : (k % 3 == 0 ? 4 : 3);
+        g(clock) = 1.0;
+        p.rows.push_back(g);
+        p.weight.push_back(std::pow(std::sin(e), 2) / 4.0);
+        p.y.push_back(noise(rng) + (k == biased ? bias_m : 0.0));
+        p.fault_prob.push_back(1e-3 * (1.0 + k % 4));
+    }
+    return p;
+}
+
+// Least squares on the rows not left out, on the unknowns some kept row touches.
+struct Fresh {
+    Eigen::Vector3d x_pos;
+    Eigen::Matrix3d cov_pos;
+};
+
+Fresh fresh_solve(const Problem &p, const std::vector<int> &left_out) {
+    std::vector<int> keep;
+    for (int k = 0; k < static_cast<int>(p.rows.size()); ++k)
+        if (std::find(left_out.begin(), left_out.end(), k) == left_out.end()) keep.push_back(k);
+    std::vector<int> cols = {0, 1, 2};
+    for (int c = 3; c < kMaxUnknowns; ++c)
+        for (int k : keep)
+            if (p.rows[k](c) != 0.0) {
+                cols.push_back(c);
+                break;
+            }
+    Eigen::MatrixXd h(keep.size(), cols.size());
+    Eigen::VectorXd w(keep.size()), y(keep.size());
+    for (size_t r = 0; r < keep.size(); ++r) {
+        for (size_t c = 0; c < cols.size(); ++c) h(r, c) = p.rows[keep[r]](cols[c]);
+        w(r) = p.weight[keep[r]];
+        y(r) = p.y[keep[r]];
+    }
+    const Eigen::MatrixXd n = h.transpose() * w.asDiagonal() * h;
+    const Eigen::MatrixXd c = n.inverse();
+    const Eigen::VectorXd x = c * h.transpose() * w.asDiagonal() * y;
+    return {x.head<3>(), c.topLeftCorner<3, 3>()};
+}
+
+struct Inputs {
+    std::vector<double> residual;
+    ut::integrity::Rows rows;
+};
+
+Inputs residuals(const Problem &p) {
+    // The all-in-view residuals, from a solve that keeps the clocks too.
+    const int n = static_cast<int>(p.rows.size());
+    std::vector<int> cols = {0, 1, 2};
+    for (int c = 3; c < kMaxUnknowns; ++c)
+        for (int k = 0; k < n; ++k)
+            if (p.rows[k](c) != 0.0) {
+                cols.push_back(c);
+                break;
+            }
+    Eigen::MatrixXd h(n, cols.size());
+    Eigen::VectorXd w(n), y(n);
+    for (int r = 0; r < n; ++r) {
+        for (size_t c = 0; c < cols.size(); ++c) h(r, c) = p.rows[r](cols[c]);
+        w(r) = p.weight[r];
+        y(r) = p.y[r];
+    }
+    const Eigen::VectorXd x = (h.transpose() * w.asDiagonal() * h).ldlt().solve(h.transpose() * w.asDiagonal() * y);
+    const Eigen::VectorXd r = y - h * x;
+    Inputs in;
+    in.residual.assign(r.data(), r.data() + n);
+    in.rows.num_rows = n;
+    in.rows.rows = p.rows.data();
+    in.rows.weight = p.weight.data();
+    in.rows.residual = in.residual.data();
+    in.rows.fault_prob = p.fault_prob.data();
+    return in;
+}
+
+std::vector<double> chi2_table(double p_fa) {
+    std::vector<double> t(ut::integrity::kMaxSatellites + 1, NAN);
+    for (int d = 1; d <= ut::integrity::kMaxSatellites; ++d) t[d] = ut::integrity::chi2_upper_quantile(p_fa, d);
+    return t;
+}
+
+void expect_mode_matches_fresh(const Problem &p, const ut::integrity::FaultMode &fm) {
+    std::vector<int> out = {fm.sat[0]};
+    if (fm.sat[1] >= 0) out.push_back(fm.sat[1]);
+    const Fresh all = fresh_solve(p, {});
+    const Fresh sub = fresh_solve(p, out);
+    const Eigen::Vector3d sep = p.enu * (sub.x_pos - all.x_pos);
+    const Eigen::Matrix3d c0 = p.enu * all.cov_pos * p.enu.transpose();
+    const Eigen::Matrix3d ck = p.enu * sub.cov_pos * p.enu.transpose();
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_NEAR(fm.sep_enu[a], sep(a), kTolM) << fm.sat[0] << ',' << fm.sat[1] << " axis " << a;
+        EXPECT_NEAR(fm.sigma_enu[a], std::sqrt(ck(a, a)), kTolM);
+        EXPECT_NEAR(fm.sigma_ss[a], std::sqrt(std::fmax(ck(a, a) - c0(a, a), 0.0)), kTolM);
+    }
+}
+
+TEST(IntegrityMonitor, SingleSatelliteSubsetsEqualFreshSolves) {
+    const Problem p = make_problem(11, 7u, 40.0, 4);
+    Inputs in = residuals(p);
+    const std::vector<double> chi2 = chi2_table(1e-3);
+    ut::integrity::Settings st;
+    st.chi2_threshold = chi2.data();
+    st.max_unmonitored_prob = 0.1;  // no pairs
+    static ut::integrity::Workspace ws;
+    ut::integrity::Result r;
+    ASSERT_TRUE(ut::integrity::monitor(in.rows, p.enu, st, &ws, &r));
+    ASSERT_EQ(r.num_modes, 11);
+    for (int m = 0; m < r.num_modes; ++m) expect_mode_matches_fresh(p, ws.modes[m]);
+    // The lone satellite of its constellation moves nothing.
+    for (int a = 0; a < 3; ++a) EXPECT_EQ(ws.modes[10].sep_enu[a], 0.0);
+    // 40 m on one satellite fails the test, and that satellite is the one to exclude.
+    EXPECT_FALSE(r.test_passed);
+    EXPECT_EQ(r.exclusion_candidate, 4);
+}
+
+TEST(IntegrityMonitor, PairSubsetsEqualFreshSolvesWhenPriorsCallForThem) {
+    Problem p = make_problem(13, 11u);
+    for (double &q : p.fault_prob) q = 0.05;
+    Inputs in = residuals(p);
+    const std::vector<double> chi2 = chi2_table(1e-3);
+    ut::integrity::Settings st;
+    st.chi2_threshold = chi2.data();
+    static ut::integrity::Workspace ws;
+    ut::integrity::Result r;
+    ASSERT_TRUE(ut::integrity::monitor(in.rows, p.enu, st, &ws, &r));
+    const int pairs = ut::integrity::kMaxPairSatellites * (ut::integrity::kMaxPairSatellites - 1) / 2;
+    ASSERT_EQ(r.num_modes, 13 + pairs);
+    for (int m = 13; m < r.num_modes; ++m) expect_mode_matches_fresh(p, ws.modes[m]);
+}
+
+// The protection level of one axis from the fresh subsets, by the documented equation.
+double direct_axis_pl(const Problem &p, const std::vector<std::vector<int>> &modes, const std::vector<double> &prob,
+                      int axis, double budget, double p_fa) {
+    const boost::math::normal n;
+    auto q = [&](double x) { return boost::math::cdf(boost::math::complement(n, x)); };
+    const double k_fa = boost::math::quantile(boost::math::complement(n, p_fa / (6.0 * static_cast<double>(modes.size()))));
+    const Fresh all = fresh_solve(p, {});
+    const double s0 = std::sqrt((p.enu * all.cov_pos * p.enu.transpose())(axis, axis));
+    std::vector<double> sk, tk;
+    for (const auto &m : modes) {
+        const Fresh sub = fresh_solve(p, m);
+        const double v = (p.enu * sub.cov_pos * p.enu.transpose())(axis, axis);
+        sk.push_back(std::sqrt(v));
+        tk.push_back(k_fa * std::sqrt(std::fmax(v - s0 * s0, 0.0)));
+    }
+    auto f = [&](double x) {
+        double t = 2.0 * q(x / s0);
+        for (size_t k = 0; k < modes.size(); ++k) t += prob[k] * q((x - tk[k]) / sk[k]);
+        return t;
+    };
+    double lo = 0.0, hi = 1e4;
+    for (int it = 0; it < 200; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (f(mid) > budget ? lo : hi) = mid;
+    }
+    return hi;
+}
+
+TEST(IntegrityMonitor, ProtectionLevelsSolveTheirEquation) {
+    const Problem p = make_problem(9, 3u);
+    Inputs in = residuals(p);
+    const std::vector<double> chi2 = chi2_table(1e-3);
+    ut::integrity::Settings st;
+    st.chi2_threshold = chi2.data();
+    st.variance_factor = false;
+    st.max_unmonitored_prob = 0.1;
+    static ut::integrity::Workspace ws;
+    ut::integrity::Result r;
+    ASSERT_TRUE(ut::integrity::monitor(in.rows, p.enu, st, &ws, &r));
+    ASSERT_TRUE(r.pl_available);
+    // Independent priors: exactly one fault on k has P0 * odds_k.
+    double p0 = 1.0;
+    for (double q : p.fault_prob) p0 *= 1.0 - q;
+    std::vector<std::vector<int>> modes;
+    std::vector<double> prob;
+    double monitored = 0.0;
+    for (int k = 0; k < 9; ++k) {
+        modes.push_back({k});
+        prob.push_back(p0 * p.fault_prob[k] / (1.0 - p.fault_prob[k]));
+        monitored += prob.back();
+    }
+    const double unmonitored = (1.0 - p0) - monitored;
+    EXPECT_NEAR(r.p_unmonitored, unmonitored, 1e-15);
+    const double total = st.integrity_risk_h + st.integrity_risk_v;
+    const double bh = st.integrity_risk_h - unmonitored * st.integrity_risk_h / total;
+    const double bv = st.integrity_risk_v - unmonitored * st.integrity_risk_v / total;
+    const double pe = direct_axis_pl(p, modes, prob, 0, 0.5 * bh, st.false_alarm_prob);
+    const double pn = direct_axis_pl(p, modes, prob, 1, 0.5 * bh, st.false_alarm_prob);
+    const double pu = direct_axis_pl(p, modes, prob, 2, bv, st.false_alarm_prob);
+    EXPECT_NEAR(r.hpl_m, std::hypot(pe, pn), 2e-3);
+    EXPECT_NEAR(r.vpl_m, pu, 2e-3);
+    // With the a-posteriori factor the sigmas, and so the levels, grow by its square root.
+    ut::integrity::Result scaled;
+    st.variance_factor = true;
+    ASSERT_TRUE(ut::integrity::monitor(in.rows, p.enu, st, &ws, &scaled));
+    EXPECT_NEAR(scaled.variance_factor, std::fmax(1.0, scaled.statistic / scaled.dof), 1e-12);
+    EXPECT_NEAR(scaled.vpl_m, r.vpl_m * std::sqrt(scaled.variance_factor), 3e-3 * std::sqrt(scaled.variance_factor));
+}
+
+TEST(IntegrityMonitor, NoRedundancyMeansNoTestAndNoLevel) {
+    // Four satellites of one constellation: four unknowns, nothing to test with.
+    Problem p = make_problem(4, 5u);
+    for (Vec &g : p.rows) g.tail<kMaxUnknowns - 3>().setZero(), g(3) = 1.0;
+    Inputs in = residuals(p);
+    const std::vector<double> chi2 = chi2_table(1e-3);
+    ut::integrity::Settings st;
+    st.chi2_threshold = chi2.data();
+    static ut::integrity::Workspace ws;
+    ut::integrity::Result r;
+    ASSERT_TRUE(ut::integrity::monitor(in.rows, p.enu, st, &ws, &r));
+    EXPECT_EQ(r.dof, 0);
+    EXPECT_FALSE(r.test_run);
+    EXPECT_FALSE(r.pl_available);
+    EXPECT_EQ(r.exclusion_candidate, -1);
+}
+
+}  // namespace
