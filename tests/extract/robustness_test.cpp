@@ -225,6 +225,22 @@ TEST(DamagedInput, TruncatedPbfIsNamedDamagedWithGdalsWords) {
     EXPECT_FALSE(exists(dir.file("map.gpkg")));
 }
 
+TEST(DamagedInput, CorruptPbfBlockIsNamedDamaged) {
+    const std::string pbf = data_dir() + "/osm/helsinki-center-2019.osm.pbf";
+    if (!exists(pbf)) GTEST_SKIP() << "real data absent: " << pbf << " (set UT_DATA_DIR)";
+    TempDir dir;
+    std::string bytes = file_bytes(pbf);
+    ASSERT_GT(bytes.size(), 400000u);
+    // Every 250th byte of 50 kB in the middle inverted: the file keeps its length.
+    for (size_t i = 300000; i < 350000; i += 250) bytes[i] = static_cast<char>(~bytes[i]);
+    const std::string bad = dir.file("bad.osm.pbf");
+    std::ofstream(bad, std::ios::binary) << bytes;
+    std::string log;
+    EXPECT_EQ(run_cli("--osm '" + bad + "' -o '" + dir.file("map.gpkg") + "'", &log), 1) << log;
+    EXPECT_NE(log.find("is damaged (GDAL: "), std::string::npos) << log;
+    EXPECT_FALSE(exists(dir.file("map.gpkg")));
+}
+
 // A truncated tile once gave a partial map and exit 0.
 TEST(DamagedInput, TruncatedMvtTileIsNamedDamaged) {
     const std::string tiles = data_dir() + "/osm/berlin-potsdamer-2021-tiles/14";
