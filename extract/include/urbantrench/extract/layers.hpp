@@ -8,8 +8,12 @@
 // Units: metres (_m) in the metric CRS, degrees (_deg) for WGS84 lon/lat.
 // Errors: read_layers() throws ut::extract::Error (a std::runtime_error) with a
 // message naming the problem (missing file, layer, field, unreadable CRS, no road
-// lines...). Skipped features (invalid/empty geometry, unparsable height) are not
-// errors: they are counted in LayerData::warnings.
+// lines, a damaged file with GDAL's read error, a layer whose vertices mostly lie off
+// the Earth in its CRS, roads spread over more than 500 km...). Skipped features
+// (invalid/empty geometry, unparsable height, min_height at or above height, a
+// building off the Earth or far from the roads) and dropped road vertices (off the
+// Earth, far from the bulk of the roads) are not errors: they are counted in
+// LayerData::warnings.
 //
 // Example:
 //   ut::extract::LayerOptions opt;
@@ -76,7 +80,8 @@ struct Road {
     std::vector<XY> points;      // metric CRS, >= 2 points, no repeated consecutive points
 };
 
-// The local metric CRS (a UTM zone chosen from the data's centre) and conversions.
+// The local metric CRS (the UTM zone of the median lon/lat of the road vertices) and
+// conversions.
 // Thread-safe: conversions may be called from several threads at once.
 class MetricFrame {
   public:
