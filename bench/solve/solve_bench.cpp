@@ -111,6 +111,53 @@ BENCHMARK(BM_Corrected)->Arg(8)->Arg(16)->Arg(32);
 BENCHMARK(BM_ProbabilisticUtpl)->Arg(8)->Arg(16)->Arg(32);
 BENCHMARK(BM_AllModes)->Arg(8)->Arg(16)->Arg(32);
 
+// The enumeration's worst case through ut_solve: n satellites, every limit the configuration
+// has switched off (max_hypotheses = UINT64_MAX and prune_weight = 0 are legal), so only the
+// SDK's ceiling on hypotheses stops it. Each solve is far slower than a standard one, so one
+// of them is interleaved with kStdBlock standard solves of the same epoch.
+void BM_EnumerationWorstCase(benchmark::State &state) {
+    constexpr int kStdBlock = 64;
+    const int n = static_cast<int>(state.range(0));
+    static ut_epoch e;
+    static ut_result r, r_std;
+    make_sky_epoch(n, &e);
+    ut_solver_config c = ut_solver_config_default();
+    c.modes = UT_MODE_BIT(UT_MODE_PROBABILISTIC);
+    c.mixture = UT_MIXTURE_ENUMERATION;
+    c.max_hypotheses = UINT64_MAX;
+    c.prune_weight = 0.0;
+    ut_solver *s = nullptr;
+    ut_solver_create(&c, nullptr, &s);
+    ut_solver *s_std = make_solver(UT_MODE_BIT(UT_MODE_STANDARD), UT_MIXTURE_CLOSED_FORM);
+    if (s == nullptr || s_std == nullptr) {
+        state.SkipWithError("create failed");
+        ut_solver_destroy(s);
+        ut_solver_destroy(s_std);
+        return;
+    }
+    double mode_ns = 0.0, std_ns = 0.0;
+    long solves = 0;
+    for (auto _ : state) {
+        const double t0 = cpu_ns();
+        benchmark::DoNotOptimize(ut_solve(s, &e, &r));
+        mode_ns += cpu_ns() - t0;
+        ++solves;
+        state.PauseTiming();
+        const double t1 = cpu_ns();
+        for (int j = 0; j < kStdBlock; ++j) benchmark::DoNotOptimize(ut_solve(s_std, &e, &r_std));
+        std_ns += (cpu_ns() - t1) / kStdBlock;
+        state.ResumeTiming();
+    }
+    state.counters["ratio_to_standard"] = std_ns > 0.0 ? mode_ns / std_ns : NAN;
+    state.counters["hypotheses"] = static_cast<double>(r.hypotheses_evaluated);
+    state.counters["mass_dropped"] = r.probability_mass_dropped;
+    state.counters["status"] = r.solutions[UT_MODE_PROBABILISTIC].status;
+    ut_solver_destroy(s);
+    ut_solver_destroy(s_std);
+}
+
+BENCHMARK(BM_EnumerationWorstCase)->Arg(64)->Unit(benchmark::kMillisecond);
+
 // The mixture alone: n satellites each with three possible states.
 namespace us = ut::solve;
 struct MixtureProblem {

@@ -509,8 +509,11 @@ typedef struct ut_solver_config {
     double blocked_extra_path_sigma_m;/* its sigma, > 0. Default 40 */
     int prob_deweight;                /* non-zero: weight 1/(sigma^2 + Var correction). Default 1 */
     ut_mixture_method mixture;        /* Default UT_MIXTURE_CLOSED_FORM */
-    double prune_weight;              /* enumeration: drop subtrees lighter than this, [0, 1). Default 1e-9 */
-    uint64_t max_hypotheses;          /* enumeration: at most this many solved, >= 1. Default 200000 */
+    double prune_weight;              /* enumeration: drop hypotheses lighter than this (and, unvisited,
+                                         subtrees holding none heavier), [0, 1). Default 1e-9 */
+    uint64_t max_hypotheses;          /* enumeration: at most this many evaluated, >= 1; whatever it
+                                         says, never more than 65536 per epoch (the SDK's hard
+                                         ceiling, see ut_solve's cost). Default 200000 */
     double k_hpl;                     /* > 0. Default 6.18 */
     double k_vpl;                     /* > 0. Default 5.33 */
     double k_utpl;                    /* > 0. Default 6.18 */
@@ -685,6 +688,16 @@ typedef struct ut_result {
  * of the first failed mode in the order STANDARD, LOS_ONLY, CORRECTED, PROBABILISTIC; *result
  * is filled in every case except UT_ERR_NULL_ARGUMENT, so check each solution's status.
  * UT_ERR_INTERNAL if an unexpected error was caught. Allocates nothing.
+ *
+ * Worst-case cost, bounded by counts, not by time, whatever the configuration says: each
+ * mode runs at most max_iterations (<= 100) Gauss-Newton iterations, each O(n) in the
+ * n <= UT_MAX_SATELLITES satellites. The enumeration (UT_MIXTURE_ENUMERATION) adds, once
+ * per epoch, at most 65,536 hypotheses evaluated (one 8-unknown factorisation each) and at
+ * most UT_MAX_SATELLITES row updates per hypothesis evaluated, even with max_hypotheses =
+ * UINT64_MAX and prune_weight = 0 (a subtree holding no hypothesis at or above prune_weight
+ * is never walked). Measured at 64 satellites with those settings: about 140 times one
+ * standard solve of the same epoch (bench/solve, BM_EnumerationWorstCase, in the
+ * sanitizer build); the closed form, the default, stays within a few standard solves.
  *
  * Example:
  *     ut_solver *s; ut_solver_create(NULL, map, &s);

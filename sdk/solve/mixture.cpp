@@ -39,6 +39,11 @@ struct Enumerator {
     const EnumerationInput &in;
     int branching[kMaxSatellites];
     int num_branching = 0;
+    // best_rest[d]: the largest probability a hypothesis can gain from depth d down.
+    double best_rest[kMaxSatellites + 1];
+    uint64_t budget = 0;
+    uint64_t evaluated = 0;
+    uint64_t row_updates = 0;
     uint64_t solved = 0;
     double mass_dropped = 0.0;
     double mass_kept = 0.0;
@@ -53,6 +58,7 @@ struct Enumerator {
     }
 
     void leaf(const Mat &normal_in, const Vec &rhs, const Mat &meat, double weight) {
+        ++evaluated;
         Mat normal = normal_in;
         pad_unused(normal);
         const Eigen::LDLT<Mat> ldlt(normal);
@@ -79,10 +85,14 @@ struct Enumerator {
             const StateRow &state = in.states[sat][s];
             if (state.prob <= 0.0) continue;
             const double w = weight * state.prob;
-            if (w < in.prune_weight || solved >= in.max_hypotheses) {
+            // The margin keeps a subtree whose best hypothesis sits at the threshold up to
+            // round-off: the leaf test then decides, as if the subtree had been walked.
+            const bool cannot_retain = w * best_rest[depth + 1] * (1.0 + 1e-12) < in.prune_weight;
+            if (w < in.prune_weight || cannot_retain || evaluated >= budget) {
                 mass_dropped += w;
                 continue;
             }
+            ++row_updates;
             Mat n2 = normal, m2 = meat;
             Vec r2 = rhs;
             add(state, in.noise_var[sat], n2, r2, m2);
@@ -132,13 +142,14 @@ bool mixture_closed_form(const SharedMixtureInput &in, bool want_cov, MixtureRes
         out->wls_cov = inv;
         out->cov = inv * meat * inv;
     }
-    out->hypotheses = 0;
+    out->hypotheses = out->evaluated = out->row_updates = 0;
     out->mass_dropped = 0.0;
     return true;
 }
 
 bool mixture_enumerate(const EnumerationInput &in, MixtureResult *out) {
-    Enumerator e{in, {}, 0, 0, 0.0, 0.0, Vec::Zero(), Mat::Zero()};
+    Enumerator e{in, {}, 0, {}, 0, 0, 0, 0, 0.0, 0.0, Vec::Zero(), Mat::Zero()};
+    e.budget = in.max_hypotheses < kMaxHypothesesCeiling ? in.max_hypotheses : kMaxHypothesesCeiling;
     // Satellites with a single possible state contribute the same rows to every hypothesis:
     // add them once instead of at every node.
     Mat normal = Mat::Zero(), meat = Mat::Zero();
@@ -156,7 +167,15 @@ bool mixture_enumerate(const EnumerationInput &in, MixtureResult *out) {
             e.branching[e.num_branching++] = i;
         }
     }
+    e.best_rest[e.num_branching] = 1.0;
+    for (int d = e.num_branching - 1; d >= 0; --d) {
+        double best = 0.0;
+        for (int st = 0; st < kNumStates; ++st) best = std::fmax(best, in.states[e.branching[d]][st].prob);
+        e.best_rest[d] = best * e.best_rest[d + 1];
+    }
     e.descend(0, normal, rhs, meat, base_weight);
+    out->evaluated = e.evaluated;
+    out->row_updates = e.row_updates;
     if (e.solved == 0 || !(e.mass_kept > 0.0)) return false;
     const Vec mean = e.first_moment / e.mass_kept;
     out->dx = mean;

@@ -27,7 +27,9 @@ struct MixtureResult {
     Mat cov;               // total covariance of the mixture (law of total covariance)
     Mat wls_cov;           // (H^T W H)^-1 of the shared rows (closed form only)
     bool has_cov = false;  // cov and wls_cov were computed
-    uint64_t hypotheses = 0;
+    uint64_t hypotheses = 0;   // solved
+    uint64_t evaluated = 0;    // enumeration: solved or found singular, at most kMaxHypothesesCeiling
+    uint64_t row_updates = 0;  // enumeration: states added to partial hypotheses
     double mass_dropped = 0.0;
 };
 
@@ -61,18 +63,28 @@ struct StateRow {
     double prob;    // probability of the state, [0, 1]
 };
 
+// The enumeration's hard work bound per call, whatever max_hypotheses and prune_weight say:
+// at most this many hypotheses are evaluated (solved, or found singular). 3^10 fits, so up
+// to ten uncertain satellites of three states are enumerated in full. Every partial
+// hypothesis the search extends leads to at least one retained one, so the row updates are
+// at most kMaxSatellites per evaluated hypothesis: the whole call is bounded by
+// kMaxHypothesesCeiling * (one 8-unknown factorisation + kMaxSatellites row updates).
+inline constexpr uint64_t kMaxHypothesesCeiling = 65536;
+
 struct EnumerationInput {
     int num_sats = 0;
     const StateRow (*states)[kNumStates] = nullptr;
     const double *noise_var = nullptr;
-    double prune_weight = 0.0;    // drop subtrees whose probability is below this
-    uint64_t max_hypotheses = 0;  // and everything once this many are solved
+    double prune_weight = 0.0;    // drop hypotheses whose probability is below this
+    uint64_t max_hypotheses = 0;  // and everything once this many (at most the ceiling) are evaluated
 };
 
 // Every hypothesis h with non-zero probability: dx_h = N_h^-1 b_h,
 // P_h = N_h^-1 [sum w^2 (noise_var + var) h h^T] N_h^-1; mean and total covariance over the
 // retained hypotheses, their weights renormalised. States of probability 0 are skipped (not
-// counted as dropped). Returns false when no hypothesis could be solved.
+// counted as dropped). A hypothesis is retained when its probability (the product of its
+// states') is at least prune_weight; a subtree none of whose hypotheses can be is dropped
+// whole, without visiting it. Returns false when no hypothesis could be solved.
 bool mixture_enumerate(const EnumerationInput &in, MixtureResult *out);
 
 }  // namespace ut::solve
