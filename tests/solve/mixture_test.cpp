@@ -1,6 +1,9 @@
 // The O(n) closed form against a brute-force enumeration of all 3^n hypotheses written
 // here from scratch (each hypothesis' WLS solved with dynamic Eigen matrices), and against
 // the SDK's own enumeration, on random geometries and random probabilities, n <= 10.
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +16,8 @@
 
 #include "integrity/protection.hpp"
 #include "solve/mixture.hpp"
+#include "solve/synthetic.hpp"
+#include "urbantrench/ut.h"
 
 namespace {
 
@@ -231,6 +236,153 @@ TEST(Mixture, PruningReportsTheDroppedMass) {
     EXPECT_GT(pruned.mass_dropped, 0.0);
     EXPECT_NEAR(pruned.mass_dropped, 1.0 - kept, 1e-9);
     EXPECT_LT(pruned.hypotheses, static_cast<uint64_t>(total));
+}
+
+// Runs work in a child process whose alarm kills it if it does not return: an unbounded
+// enumeration then fails the test instead of hanging it. The child sends back what work
+// returns.
+template <typename T, typename F>
+bool run_bounded(F work, T *result) {
+    int fds[2];
+    if (pipe(fds) != 0) return false;
+    const pid_t child = fork();
+    if (child < 0) return false;
+    if (child == 0) {
+        close(fds[0]);
+        alarm(60);
+        const T value = work();
+        const ssize_t written = write(fds[1], &value, sizeof value);
+        _exit(written == static_cast<ssize_t>(sizeof value) ? 0 : 1);
+    }
+    close(fds[1]);
+    const ssize_t got = read(fds[0], result, sizeof *result);
+    close(fds[0]);
+    int status = 0;
+    waitpid(child, &status, 0);
+    return got == static_cast<ssize_t>(sizeof *result) && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+struct EnumerationCounts {
+    bool ok;
+    uint64_t solved, evaluated, row_updates;
+    double mass_dropped;
+};
+
+// n satellites of a random sky, state s of satellite i with probability p(i, s).
+template <typename P>
+EnumerationCounts enumerate_sky(int n, double prune_weight, uint64_t max_hypotheses, P p) {
+    std::mt19937_64 rng(64);
+    const Problem pr = random_problem(n, rng, false);
+    std::vector<us::Vec> rows;
+    sdk_inputs(pr, &rows);
+    static us::StateRow states[us::kMaxSatellites][us::kNumStates];
+    for (int i = 0; i < n; ++i)
+        for (int st = 0; st < us::kNumStates; ++st)
+            states[i][st] = {rows[i], pr.w[i], pr.y[i] - pr.mu[i][st], pr.v[i][st], p(i, st)};
+    us::EnumerationInput ein;
+    ein.num_sats = n;
+    ein.states = states;
+    ein.noise_var = pr.noise_var.data();
+    ein.prune_weight = prune_weight;
+    ein.max_hypotheses = max_hypotheses;
+    us::MixtureResult out;
+    const bool ok = us::mixture_enumerate(ein, &out);
+    return {ok, out.hypotheses, out.evaluated, out.row_updates, out.mass_dropped};
+}
+
+TEST(Mixture, EnumerationStopsAtTheCeilingWhateverTheConfiguration) {
+    // 64 satellites of three states: 3^64 hypotheses, none pruned, no count limit.
+    EnumerationCounts c{};
+    ASSERT_TRUE(run_bounded(
+        [] {
+            return enumerate_sky(64, 0.0, UINT64_MAX, [](int, int st) { return st < 3 ? 1.0 / 3.0 : 0.0; });
+        },
+        &c))
+        << "the enumeration did not return";
+    ASSERT_TRUE(c.ok);
+    EXPECT_EQ(c.evaluated, 65536u);  // the documented ceiling
+    EXPECT_EQ(c.solved, c.evaluated);
+    // The first leaf is 64 row updates deep, every later one at most 64 more.
+    EXPECT_LE(c.row_updates, 64u * c.evaluated);
+    EXPECT_GT(c.mass_dropped, 0.99);  // 65536 of 3^64 equal hypotheses kept
+    // A smaller max_hypotheses still applies below the ceiling.
+    const EnumerationCounts small =
+        enumerate_sky(64, 0.0, 1000, [](int, int st) { return st < 3 ? 1.0 / 3.0 : 0.0; });
+    EXPECT_EQ(small.evaluated, 1000u);
+}
+
+TEST(Mixture, SubtreesWithoutARetainedHypothesisAreNotWalked) {
+    // 64 satellites of two equal states: every hypothesis weighs 2^-64, far below the
+    // threshold, though each partial one down to depth 29 is heavier than it.
+    EnumerationCounts c{};
+    ASSERT_TRUE(run_bounded(
+        [] {
+            return enumerate_sky(64, std::ldexp(1.0, -30), UINT64_MAX,
+                                 [](int, int st) { return st < 2 ? 0.5 : 0.0; });
+        },
+        &c))
+        << "the enumeration did not return";
+    EXPECT_FALSE(c.ok);  // nothing retained
+    EXPECT_EQ(c.evaluated, 0u);
+    EXPECT_EQ(c.row_updates, 0u);
+
+    // One dominant state per satellite: the hypotheses with at most two minor states
+    // (1 + 64 + 2016) weigh at least 0.999^62 0.001^2 = 9.4e-7; with three, at most 9.4e-10.
+    ASSERT_TRUE(run_bounded(
+        [] {
+            return enumerate_sky(64, 5e-7, UINT64_MAX,
+                                 [](int, int st) { return st == 0 ? 0.999 : st == 1 ? 0.001 : 0.0; });
+        },
+        &c))
+        << "the enumeration did not return";
+    ASSERT_TRUE(c.ok);
+    EXPECT_EQ(c.evaluated, 1u + 64u + 2016u);
+    EXPECT_LE(c.row_updates, 64u * c.evaluated);
+    // The dropped mass is everything with three minor states or more.
+    double kept = 0.0, choose = 1.0;
+    for (int k = 0; k <= 2; ++k) {
+        kept += choose * std::pow(0.999, 64 - k) * std::pow(0.001, k);
+        choose = choose * (64 - k) / (k + 1);
+    }
+    EXPECT_NEAR(c.mass_dropped, 1.0 - kept, 1e-12);
+}
+
+TEST(Mixture, SolveWithEnumerationAt64SatellitesIsBounded) {
+    ut_solver_config config = ut_solver_config_default();
+    config.modes = UT_MODE_BIT(UT_MODE_PROBABILISTIC);
+    config.mixture = UT_MIXTURE_ENUMERATION;
+    config.max_hypotheses = UINT64_MAX;  // legal, as is a zero prune weight
+    config.prune_weight = 0.0;
+    struct Outcome {
+        ut_status status;
+        uint64_t hypotheses;
+        double mass_dropped;
+    } o{};
+    ASSERT_TRUE(run_bounded(
+        [&config] {
+            static ut_epoch e;
+            static ut_result r;
+            ut_test::Scene sc;
+            sc.lateral_offset_m = 1.0;
+            std::vector<ut_test::SynthSat> sky;
+            for (int i = 0; i < 64; ++i)
+                sky.push_back({i % 2 ? UT_CONSTELLATION_GALILEO : UT_CONSTELLATION_GPS, i / 2 + 1,
+                               std::fmod(137.5 * i, 360.0), 10.0 + 75.0 * ((i * 37) % 64) / 64.0});
+            ut_test::make_epoch(sc, sky, &e);
+            ut_solver *solver = nullptr;
+            if (ut_solver_create(&config, nullptr, &solver) != UT_OK) return Outcome{UT_ERR_INTERNAL, 0, 0.0};
+            ut_solve(solver, &e, &r);
+            ut_solver_destroy(solver);
+            const ut_solution &p = r.solutions[UT_MODE_PROBABILISTIC];
+            return Outcome{p.status, r.hypotheses_evaluated, r.probability_mass_dropped};
+        },
+        &o))
+        << "ut_solve did not return";
+    // Whether so little retained mass still counts as a solution is the integrity checks'
+    // call; what is bounded here is the work.
+    EXPECT_NE(o.status, UT_ERR_INTERNAL);
+    EXPECT_EQ(o.hypotheses, 65536u);
+    EXPECT_GT(o.mass_dropped, 0.99);
 }
 
 }  // namespace
