@@ -405,8 +405,20 @@ ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, d
  *      rest; NLOS mass the geometry gave no modelled path goes to BLOCKED (unknown path).
  *   2. C/N0 (cn0_evidence, when the satellite's C/N0 is known): P_s <- P_s L_s / sum,
  *      L_s = N(cn0; m0(el) - b_s * cn0_reflection_loss_db, cn0_sigma_db), b = 0, 1, 2, 1
- *      for LOS, one, two reflections, BLOCKED, and the LOS mean
- *      m0(el) = cn0_los_zenith_dbhz - cn0_los_rolloff_db (1 - sin el)^2.
+ *      for LOS, one, two reflections, BLOCKED, and the LOS mean m0(el) the C/N0 reference at
+ *      the satellite's constellation and elevation: with cn0_reference_learned (default) the
+ *      reference learned from the drive (below), else the fixed curve
+ *      m0(el) = cn0_los_zenith_dbhz - cn0_los_rolloff_db (1 - sin el)^2. The log-likelihood
+ *      ratios are held within cn0_prior_max_log_ratio + (6 - it) * confidence nats of the
+ *      best state (confidence in [0, 1) of the learned reference, 1 for the fixed curve).
+ *   1b. Persistence (persistence_weight > 0): between 1 and 2 the prior becomes
+ *      (1 - a) prior + a P_last, P_last the satellite's probabilities at the previous epoch
+ *      after its prior, persistence and residual evidence (not its C/N0: a cue that repeats
+ *      itself from epoch to epoch is counted once, not compounded) and a = persistence_weight exp(-dt /
+ *      persistence_time_constant_s); nothing is carried after a gap over
+ *      persistence_max_gap_s (loss of lock) or a street axis turned by more than
+ *      persistence_max_turn_deg (another street). The transition model of a hidden-state
+ *      filter, as a mixture so that the geometry is not counted again at every epoch.
  *   3. Residuals (residual_evidence): during the reclassify_iterations iterations, at
  *      each iterate x, P_s <- P_s N(v - Delta_s; 0, k^2 (sigma^2 + Var_s)) / sum, with
  *      v = pseudorange - |S - x| - clock the residual before correction, Delta_s the
@@ -419,7 +431,8 @@ ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, d
  *   single cue rules a state out. The enumeration uses the same frozen probabilities, so
  *   closed form and enumeration stay consistent; the per-satellite report shows steps
  *   1-3 when it reuses the closed-form state (report_mode PROBABILISTIC), steps 1-2 else.
- * Default values calibrated on simulated drives (docs/calibration.md).
+ * Default values calibrated on simulated drives, the C/N0 reference's and the persistence's
+ * on the real Berlin drive (docs/calibration.md).
  *
  * Integrity (trench-model.md section 4), on each mode's covariance C rotated to ENU:
  *   HPL = k_hpl * sqrt((C_EE + C_NN)/2 + sqrt(((C_EE - C_NN)/2)^2 + C_EN^2)), VPL = k_vpl * sqrt(C_UU)
@@ -529,6 +542,27 @@ typedef struct ut_solver_config {
     double residual_sigma_scale;      /* residual likelihood width = scale * state sigma, >= 1. Default 2 */
     int utpl_variance_factor;         /* non-zero: the UTPL covariance is scaled by max(1, chi2 / dof) of
                                          the post-fit residuals (see Integrity). Default 1 */
+    /* Evidence carried across epochs (see "Evidence carried across epochs"); docs/calibration.md
+       says which data each default came from. */
+    int cn0_reference_learned;        /* non-zero: the LOS C/N0 curve above is only the prior of a
+                                         reference learned online from the drive; 0: that fixed
+                                         curve. Default 1 */
+    double cn0_ref_prior_weight;      /* pseudo-mass, in satellite-epochs, of each shrinkage step of
+                                         the learned reference, > 0. Default 50 */
+    double cn0_ref_quantile;          /* of the LOS-judged C/N0 taken as the level, (0, 1). Default 0.5 */
+    double cn0_ref_time_constant_s;   /* forgetting of the learned reference, > 0. Default 120 */
+    double cn0_ref_los_threshold;     /* a satellite feeds the reference when geometry and residuals
+                                         alone give it this LOS probability, (0, 1]. Default 0.8 */
+    double cn0_prior_max_log_ratio;   /* cap of the C/N0 log-likelihood ratio while the reference has
+                                         no data (it grows to 6 nats with the data), [0, 6]. Default 1 */
+    double persistence_weight;        /* share of a satellite's prior taken from its last epoch's
+                                         probabilities at dt = 0, [0, 1); 0: every epoch alone.
+                                         Default 0.5 */
+    double persistence_time_constant_s; /* that share decays as exp(-dt / this), > 0. Default 2 */
+    double persistence_max_gap_s;     /* a satellite missing longer has lost lock: nothing carried,
+                                         > 0. Default 1.5 */
+    double persistence_max_turn_deg;  /* a street axis turning more is another street: nothing
+                                         carried, (0, 90]. Default 20 */
     ut_state_decision state_decision; /* LOS-only and corrected states. Default UT_DECISION_EVIDENCE */
 } ut_solver_config;
 
@@ -625,6 +659,8 @@ typedef struct ut_sat_result {
     double expected_extra_path_m;/* E[Delta] over the states (m, >= 0) */
     double extra_path_sigma_m;   /* sqrt(Var Delta), including the within-state variances */
     ut_facade reflecting_facade; /* of the deterministic path (last bounce) */
+    double cn0_los_reference_dbhz; /* the LOS C/N0 the evidence expected of this satellite (learned
+                                      or fixed reference at its elevation); NaN below the mask */
 } ut_sat_result;
 
 typedef struct ut_solution {
@@ -758,6 +794,89 @@ typedef struct ut_gnss_measurement_corrections {
  */
 ut_status ut_result_to_measurement_corrections(const ut_result *result, ut_mode mode,
                                                ut_gnss_measurement_corrections *out);
+
+/* ------------------------------------------------------------------------- */
+/* Evidence carried across epochs                                            */
+/* ------------------------------------------------------------------------- */
+
+/*
+ * A solver remembers two things from one epoch to the next, both causal (no future epoch is
+ * read), both in fixed storage inside the handle (nothing is allocated):
+ *
+ *  - The LOS C/N0 reference (cn0_reference_learned). C/N0 levels differ by receiver, antenna,
+ *    firmware and car roof by 10 dB or more, so the level and elevation curve a LOS signal
+ *    arrives with are learned: per constellation and elevation band (lower edges 0, 15, 25,
+ *    35, 50, 65 deg), a histogram of the zenith-equivalent C/N0, cn0 + cn0_los_rolloff_db
+ *    (1 - sin el)^2, of the satellites that the geometry and the residuals ALONE (never the
+ *    C/N0) give a LOS probability of at least cn0_ref_los_threshold in the probabilistic
+ *    mode (a satellite the trench geometry puts at P0 >= 0.5, on a solved epoch with a
+ *    street). Each histogram forgets as exp(-dt / cn0_ref_time_constant_s). A band's level is
+ *    the cn0_ref_quantile of its histogram plus a pseudo-mass cn0_ref_prior_weight at its
+ *    constellation's level, which is the same over the constellation's bands plus that mass
+ *    at the all-constellation level, which is the same over every band plus that mass at
+ *    cn0_los_zenith_dbhz (the prior). Confidence follows the same shrinkage:
+ *    c = (m + w0 c_up) / (m + w0), c_up = 0 above the prior. With no data the level is the
+ *    prior and the C/N0 likelihood ratio is held within cn0_prior_max_log_ratio nats, so that
+ *    the prior cannot by itself call a satellite NLOS (with the default floor and cap, a
+ *    satellite the geometry calls LOS keeps P0 > 0.6 whatever its C/N0).
+ *  - Each satellite's state probabilities, for the persistence of the "Evidence" step 1b.
+ *
+ * The state an epoch reads is what earlier epochs (earlier times) left. Solving the same
+ * epoch again (the same gps_week and tow_s, e.g. on candidate streets) reads the same state,
+ * and the state carried forward is that of the solve whose probabilistic solution had the
+ * highest log_likelihood (its first solve when the probabilistic mode did not solve). An
+ * epoch earlier than the last one solved resets everything (a replay rewound). With
+ * cn0_reference_learned = 0 and persistence_weight = 0 every epoch is solved on its own.
+ */
+
+#define UT_CN0_REF_NUM_BANDS 6
+
+/** A C/N0 reference profile: what the solver learned, or a saved one to start from. */
+typedef struct ut_cn0_reference {
+    double band_min_elevation_deg[UT_CN0_REF_NUM_BANDS]; /* lower band edges (output; ignored by
+                                                            the seed) */
+    /* The LOS level of each constellation and band as its zenith equivalent (dB-Hz), finite,
+       [0, 80). Read by the seed only where weight > 0. */
+    double los_zenith_dbhz[UT_NUM_CONSTELLATIONS][UT_CN0_REF_NUM_BANDS];
+    /* LOS-judged satellite-epochs behind each level, after forgetting; >= 0, finite. A seed's
+       weight counts as that many observations and is forgotten like them. */
+    double weight[UT_NUM_CONSTELLATIONS][UT_CN0_REF_NUM_BANDS];
+    double confidence[UT_NUM_CONSTELLATIONS][UT_CN0_REF_NUM_BANDS]; /* [0, 1) (output; ignored by
+                                                                       the seed) */
+} ut_cn0_reference;
+
+/**
+ * The solver's current LOS C/N0 reference (the levels the next epoch will use; with
+ * cn0_reference_learned = 0 the histograms stay empty and every level is the prior).
+ * Returns UT_OK or UT_ERR_NULL_ARGUMENT. Allocates nothing.
+ *
+ * Example (save the profile a receiver learned, to seed the next drive):
+ *     ut_cn0_reference p;
+ *     if (ut_solver_cn0_reference_get(solver, &p) == UT_OK) save(&p, sizeof p);
+ */
+ut_status ut_solver_cn0_reference_get(const ut_solver *solver, ut_cn0_reference *out);
+
+/**
+ * Replaces the learned C/N0 reference by a profile: per constellation and band, weight
+ * observations at los_zenith_dbhz (bands of weight 0 start empty). Nothing else of the
+ * solver changes. Returns UT_OK, UT_ERR_NULL_ARGUMENT, or UT_ERR_INVALID_CONFIG (a weight
+ * negative, above 1e9 or not finite, or a level outside [0, 80) where its weight is > 0);
+ * on failure the solver is unchanged. Allocates nothing.
+ *
+ * Example (a firmware that knows its receiver peaks at 38 dB-Hz for GPS at zenith):
+ *     ut_cn0_reference p = {0};
+ *     for (int b = 0; b < UT_CN0_REF_NUM_BANDS; ++b)
+ *         p.los_zenith_dbhz[UT_CONSTELLATION_GPS][b] = 38.0, p.weight[UT_CONSTELLATION_GPS][b] = 200.0;
+ *     ut_solver_cn0_reference_seed(solver, &p);
+ */
+ut_status ut_solver_cn0_reference_seed(ut_solver *solver, const ut_cn0_reference *profile);
+
+/**
+ * Forgets everything carried across epochs: the learned C/N0 reference (back to the prior)
+ * and every satellite's remembered state. The next ut_solve() is solved as the first of a
+ * drive. Returns UT_OK or UT_ERR_NULL_ARGUMENT. Allocates nothing.
+ */
+ut_status ut_solver_reset_evidence(ut_solver *solver);
 
 #ifdef __cplusplus
 }

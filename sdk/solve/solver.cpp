@@ -14,6 +14,7 @@
 
 #include "core/angles.hpp"
 #include "core/geodesy.hpp"
+#include "evidence/epoch_memory.hpp"
 #include "integrity/protection.hpp"
 #include "solve/atmosphere.hpp"
 #include "solve/mixture.hpp"
@@ -55,6 +56,10 @@ struct SatInput {
     double cn0_dbhz;       // NaN when unknown
     bool cn0_evidence;     // cn0_weight holds the C/N0 likelihood
     double cn0_weight[4];  // per state, relative to the most likely state (max 1)
+    double cn0_los_mean_dbhz;   // the reference the likelihood used
+    double cn0_max_log_ratio;   // its cap, from the reference's confidence
+    bool has_carried;           // carried holds the last epoch's probabilities
+    double carried[4], carried_share;
 };
 
 // Geometry of one satellite at one iterate.
@@ -71,6 +76,9 @@ struct SatTrench {
     double prob[kNumStates];
     double var[kNumStates];
     double prior[kNumStates];  // prob before the residual evidence (geometry + C/N0)
+    double geo_p0;             // the geometric P0, before the floor
+    double blended[kNumStates];      // the prior before the C/N0 (floor and persistence)
+    double residual_ll[kNumStates];  // the last residual log-likelihoods (0 without them)
     double weight;             // of the probabilistic row, 1/m^2
     // The residual likelihood's 1/v and log v per state, set at a mode's first iteration:
     // v moves with the iterate only through cos(el) and sin(beta), by parts per million.
@@ -146,6 +154,16 @@ ut_solver_config default_config() {
     c.residual_evidence = 1;
     c.residual_sigma_scale = 2.0;
     c.utpl_variance_factor = 1;
+    c.cn0_reference_learned = 1;
+    c.cn0_ref_prior_weight = 50.0;
+    c.cn0_ref_quantile = 0.5;
+    c.cn0_ref_time_constant_s = 120.0;
+    c.cn0_ref_los_threshold = 0.8;
+    c.cn0_prior_max_log_ratio = 1.0;
+    c.persistence_weight = 0.5;
+    c.persistence_time_constant_s = 2.0;
+    c.persistence_max_gap_s = 1.5;
+    c.persistence_max_turn_deg = 20.0;
     c.state_decision = UT_DECISION_EVIDENCE;
     return c;
 }
@@ -187,6 +205,16 @@ bool config_valid(const ut_solver_config &c) {
     if (!in(c.cn0_sigma_db, 0.0, 60.0) || c.cn0_sigma_db <= 0.0) return false;
     if (!in(c.cn0_reflection_loss_db, 0.0, 60.0)) return false;
     if (!in(c.residual_sigma_scale, 1.0, 1e3)) return false;
+    if (!in(c.cn0_ref_prior_weight, 0.0, 1e9) || c.cn0_ref_prior_weight <= 0.0) return false;
+    if (!in(c.cn0_ref_quantile, 0.0, 1.0) || c.cn0_ref_quantile <= 0.0 || c.cn0_ref_quantile >= 1.0)
+        return false;
+    if (!in(c.cn0_ref_time_constant_s, 0.0, 1e9) || c.cn0_ref_time_constant_s <= 0.0) return false;
+    if (!in(c.cn0_ref_los_threshold, 0.0, 1.0) || c.cn0_ref_los_threshold <= 0.0) return false;
+    if (!in(c.cn0_prior_max_log_ratio, 0.0, 6.0)) return false;
+    if (!in(c.persistence_weight, 0.0, 1.0) || c.persistence_weight >= 1.0) return false;
+    if (!in(c.persistence_time_constant_s, 0.0, 1e9) || c.persistence_time_constant_s <= 0.0) return false;
+    if (!in(c.persistence_max_gap_s, 0.0, 1e9) || c.persistence_max_gap_s <= 0.0) return false;
+    if (!in(c.persistence_max_turn_deg, 0.0, 90.0) || c.persistence_max_turn_deg <= 0.0) return false;
     if (enum_value(c.state_decision) != UT_DECISION_EVIDENCE &&
         enum_value(c.state_decision) != UT_DECISION_GEOMETRY)
         return false;
@@ -262,6 +290,12 @@ struct ut_solver {
     int num_sats;
     uint64_t hypotheses;
     double mass_dropped;
+    // Evidence carried across epochs (sdk/evidence).
+    ut::evidence::Cn0Settings cn0_settings;
+    ut::evidence::PersistenceSettings persistence;
+    ut::evidence::EpochMemory memory;
+    ut::evidence::EpochOffer offer;  // this solve's, built in place
+    double epoch_time_s;
 };
 
 namespace {
@@ -380,8 +414,11 @@ void apply_likelihood(const double loglik[kNumStates], double prob[kNumStates]) 
 
 // The geometric prior is a model (facades missing from the map, a wrong arc, a lateral
 // error), so it is squeezed away from certainty; NLOS mass with no modelled path goes to
-// the BLOCKED (unknown path) state. Then the C/N0: NLOS signals arrive weaker.
-void apply_prior_and_cn0(const ut_solver_config &c, const SatInput &si, double prob[kNumStates]) {
+// the BLOCKED (unknown path) state. A satellite behind a building stays there for seconds:
+// the last epoch's probabilities take their share (persistence). Then the C/N0: NLOS
+// signals arrive weaker. blended: the prior before the C/N0.
+void apply_prior_and_cn0(const ut_solver_config &c, const SatInput &si, double prob[kNumStates],
+                         double blended[kNumStates]) {
     const double f = c.prior_floor;
     if (f > 0.0) {
         const double p0 = prob[kStateLos];
@@ -396,13 +433,18 @@ void apply_prior_and_cn0(const ut_solver_config &c, const SatInput &si, double p
         }
         prob[kStateLos] = q0;
     }
+    if (si.has_carried) {
+        const double a = si.carried_share;
+        for (int st = 0; st < kNumStates; ++st) prob[st] = (1.0 - a) * prob[st] + a * si.carried[st];
+    }
+    for (int st = 0; st < kNumStates; ++st) blended[st] = prob[st];
     if (!si.cn0_evidence) return;
     // apply_likelihood() on the epoch's cached likelihoods: the same clamp, no exponential.
     double best = 0.0;
     for (int st = 0; st < kNumStates; ++st)
         if (prob[st] > 0.0 && si.cn0_weight[st] > best) best = si.cn0_weight[st];
     if (!(best > 0.0)) return;
-    const double floor = std::exp(-kMaxLogRatio);
+    const double floor = std::exp(-si.cn0_max_log_ratio);
     double total = 0.0;
     for (int st = 0; st < kNumStates; ++st) {
         if (!(prob[st] > 0.0)) {
@@ -416,12 +458,25 @@ void apply_prior_and_cn0(const ut_solver_config &c, const SatInput &si, double p
 }
 
 // The C/N0 likelihood of each state, once per epoch at the rough fix's elevation (the
-// iterate moves it by micro-radians), relative to the most likely state.
-void cn0_likelihood(const ut_solver_config &c, SatInput *si) {
+// iterate moves it by micro-radians), relative to the most likely state. The LOS mean is the
+// learned reference (what this receiver gives a LOS signal, held no more confidently than
+// the data behind it) or the fixed curve.
+void cn0_likelihood(const ut_solver &s, int constellation, SatInput *si) {
+    const ut_solver_config &c = s.cfg;
+    const double se = std::sin(si->el_rad > 0.0 ? si->el_rad : 0.0);
+    if (c.cn0_reference_learned) {
+        const ut::evidence::Cn0Level ref =
+            ut::evidence::query(s.cn0_settings, s.memory.cn0, constellation, si->el_rad);
+        si->cn0_los_mean_dbhz = ref.los_mean_dbhz;
+        si->cn0_max_log_ratio =
+            c.cn0_prior_max_log_ratio + (kMaxLogRatio - c.cn0_prior_max_log_ratio) * ref.confidence;
+    } else {
+        si->cn0_los_mean_dbhz = c.cn0_los_zenith_dbhz - c.cn0_los_rolloff_db * sqr(1.0 - se);
+        si->cn0_max_log_ratio = kMaxLogRatio;
+    }
     si->cn0_evidence = c.cn0_evidence && !std::isnan(si->cn0_dbhz);
     if (!si->cn0_evidence) return;
-    const double se = std::sin(si->el_rad > 0.0 ? si->el_rad : 0.0);
-    const double los_mean = c.cn0_los_zenith_dbhz - c.cn0_los_rolloff_db * sqr(1.0 - se);
+    const double los_mean = si->cn0_los_mean_dbhz;
     const double bounces[kNumStates] = {0.0, 1.0, 2.0, 1.0};
     double ll[kNumStates], best = -std::numeric_limits<double>::infinity();
     for (int st = 0; st < kNumStates; ++st) {
@@ -496,8 +551,9 @@ void trench_probabilities(const ut_solver &s, const SatGeometry &g, double offse
     t->var[kStateOne] = k * (sw_o * sw_o + lat_var);
     t->var[kStateTwo] = k * (sw_o * sw_o + sw_s * sw_s);
     t->var[kStateBlocked] = sqr(c.blocked_extra_path_sigma_m);
-    apply_prior_and_cn0(c, si, t->prob);
-    for (int q = 0; q < kNumStates; ++q) t->prior[q] = t->prob[q];
+    t->geo_p0 = p0;
+    apply_prior_and_cn0(c, si, t->prob, t->blended);
+    for (int q = 0; q < kNumStates; ++q) t->prior[q] = t->prob[q], t->residual_ll[q] = 0.0;
 }
 
 // How well each state explains the pseudorange at the current estimate: the residual
@@ -514,7 +570,7 @@ void apply_residual_evidence(const ut_solver_config &c, double noise_var, double
             t->residual_log_var[st] = std::log(v);
         }
     }
-    double ll[kNumStates];
+    double *ll = t->residual_ll;  // kept: the judgement without the C/N0 (offer_epoch)
     for (int st = 0; st < kNumStates; ++st)
         ll[st] = -0.5 * (sqr(residual_m - mean[st]) * t->residual_inv_var[st] + t->residual_log_var[st]);
     apply_likelihood(ll, t->prob);
@@ -928,7 +984,7 @@ int prepare_satellites(ut_solver &s, const ut_epoch &e) {
         si.range_m = range;
         si.noise_var = var;
         si.cn0_dbhz = o.cn0_dbhz;
-        cn0_likelihood(c, &si);
+        cn0_likelihood(s, static_cast<int>(o.constellation), &si);
     }
     return above;
 }
@@ -1010,6 +1066,7 @@ void report_satellites(ut_solver &s, const ut_epoch &e, const Vec3 &r, bool reus
         sr.azimuth_deg = ut::wrap_360_deg(std::atan2(u_enu.x(), u_enu.y()) * ut::kDegPerRad);
         sr.elevation_deg = std::asin(u_enu.z() > 1.0 ? 1.0 : u_enu.z()) * ut::kDegPerRad;
         sr.sigma_m = std::sqrt(si.noise_var);
+        sr.cn0_los_reference_dbhz = si.usable ? si.cn0_los_mean_dbhz : kNaN;
         sr.classification.path = UT_PATH_LOS;
         sr.classification.extra_path_m = kNaN;
         sr.classification.el_los_deg = sr.classification.el_one_reflection_deg = kNaN;
@@ -1048,6 +1105,51 @@ void report_satellites(ut_solver &s, const ut_epoch &e, const Vec3 &r, bool reus
     }
 }
 
+// What each satellite carries from the last epoch, in the street chosen for this one.
+void prepare_evidence(ut_solver &s, const ut_epoch &e) {
+    for (int i = 0; i < s.num_sats; ++i) {
+        SatInput &si = s.sats[i];
+        si.has_carried =
+            s.has_street && si.usable &&
+            ut::evidence::carried(s.persistence, s.memory, static_cast<int>(e.sats[i].constellation),
+                                  e.sats[i].prn, s.epoch_time_s, s.street.azimuth_rad, si.carried,
+                                  &si.carried_share);
+    }
+}
+
+// This solve's outcome for the memory: each satellite's probabilities without the C/N0
+// (prior, persistence and residuals: what persistence carries), and whether geometry and
+// residuals alone make it LOS (what the C/N0 reference learns from).
+void offer_epoch(ut_solver &s, const ut_epoch &e, const ut_result &res) {
+    const ut_solver_config &c = s.cfg;
+    ut::evidence::EpochOffer &o = s.offer;
+    const ut_solution &prob = res.solutions[UT_MODE_PROBABILISTIC];
+    const bool solved =
+        (c.modes & UT_MODE_BIT(UT_MODE_PROBABILISTIC)) && prob.status == UT_OK && s.has_street;
+    o.time_s = s.epoch_time_s;
+    o.score = solved && finite(prob.log_likelihood) ? prob.log_likelihood
+                                                    : -std::numeric_limits<double>::infinity();
+    o.street_az_rad = s.has_street ? s.street.azimuth_rad : kNaN;
+    o.num_sats = s.num_sats;
+    for (int i = 0; i < s.num_sats; ++i) {
+        const SatInput &si = s.sats[i];
+        ut::evidence::SatOffer &so = o.sats[i];
+        so.constellation = static_cast<int>(e.sats[i].constellation);
+        so.prn = e.sats[i].prn;
+        so.el_rad = si.el_rad;
+        so.cn0_dbhz = si.cn0_dbhz;
+        so.los_judged = so.has_prob = false;
+        if (!solved || !si.usable) continue;
+        const SatTrench &t = s.trench[i];
+        for (int st = 0; st < kNumStates; ++st) so.prob[st] = t.blended[st];
+        apply_likelihood(t.residual_ll, so.prob);
+        so.has_prob = true;
+        so.los_judged = c.cn0_reference_learned && t.geo_p0 >= 0.5 &&
+                        so.prob[kStateLos] >= c.cn0_ref_los_threshold && finite(si.cn0_dbhz);
+    }
+    ut::evidence::offer(o, &s.memory);
+}
+
 ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
     const ut_solver_config &c = s.cfg;
     res->gps_week = e.gps_week;
@@ -1070,6 +1172,8 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
     const ut_status input = validate_epoch(c, e);
     if (input != UT_OK) return fail_all(input);
     res->num_satellites = e.num_satellites;
+    s.epoch_time_s = e.gps_week * 604800.0 + e.tow_s;
+    ut::evidence::begin_epoch(s.cn0_settings, s.epoch_time_s, &s.memory);
     const int above = prepare_satellites(s, e);
     for (int i = 0; i < s.num_sats; ++i) {
         res->sats[i].constellation = e.sats[i].constellation;
@@ -1107,6 +1211,7 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
             res->has_street = 1;
         }
     }
+    prepare_evidence(s, e);
 
     // Standard first: it is the starting point of the others.
     const bool has_street_ok = s.has_street;
@@ -1200,6 +1305,7 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
         }
     }
     const bool reuse = res->report_mode == UT_MODE_PROBABILISTIC && c.mixture == UT_MIXTURE_CLOSED_FORM;
+    offer_epoch(s, e, *res);
     report_satellites(s, e, report, reuse, res);
     return first_failure;
 }
@@ -1226,6 +1332,12 @@ ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut
         s->num_sats = 0;
         s->tan_half_ramp_los = std::tan(0.5 * c.ramp_width_los_deg * ut::kRadPerDeg);
         s->tan_half_ramp_reflection = std::tan(0.5 * c.ramp_width_reflection_deg * ut::kRadPerDeg);
+        s->cn0_settings = {c.cn0_los_zenith_dbhz, c.cn0_los_rolloff_db, c.cn0_ref_prior_weight,
+                           c.cn0_ref_quantile, c.cn0_ref_time_constant_s};
+        s->persistence = {c.persistence_weight, c.persistence_time_constant_s, c.persistence_max_gap_s,
+                          c.persistence_max_turn_deg * ut::kRadPerDeg};
+        ut::evidence::reset(s->cn0_settings, &s->memory);
+        s->epoch_time_s = kNaN;
         *solver = s;
         return UT_OK;
     } catch (...) {
@@ -1235,6 +1347,25 @@ ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut
 
 void ut_solver_destroy(ut_solver *solver) {
     delete solver;
+}
+
+ut_status ut_solver_cn0_reference_get(const ut_solver *solver, ut_cn0_reference *out) {
+    if (solver == nullptr || out == nullptr) return UT_ERR_NULL_ARGUMENT;
+    ut::evidence::export_profile(solver->memory.cn0, out);
+    return UT_OK;
+}
+
+ut_status ut_solver_cn0_reference_seed(ut_solver *solver, const ut_cn0_reference *profile) {
+    if (solver == nullptr || profile == nullptr) return UT_ERR_NULL_ARGUMENT;
+    if (!ut::evidence::profile_valid(*profile)) return UT_ERR_INVALID_CONFIG;
+    ut::evidence::seed(solver->cn0_settings, *profile, &solver->memory.cn0);
+    return UT_OK;
+}
+
+ut_status ut_solver_reset_evidence(ut_solver *solver) {
+    if (solver == nullptr) return UT_ERR_NULL_ARGUMENT;
+    ut::evidence::reset(solver->cn0_settings, &solver->memory);
+    return UT_OK;
 }
 
 ut_status ut_solve(ut_solver *solver, const ut_epoch *epoch, ut_result *result) {

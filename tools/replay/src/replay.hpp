@@ -39,6 +39,9 @@ struct Options {
     // --set KEY=VALUE: numeric ut_solver_config fields by name (calibration runs).
     std::vector<std::pair<std::string, double>> solver_settings;
     bool street_tracking = true;  // weigh candidate arcs per epoch (street_tracker.hpp)
+    // --cn0-offset-db: added to every C/N0 read, to replay a drive as a receiver whose
+    // C/N0 levels sit elsewhere would have recorded it.
+    double cn0_offset_db = 0.0;
 };
 
 // Applies one --set to a configuration; false (and a message in err) for an unknown

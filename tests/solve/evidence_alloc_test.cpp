@@ -1,0 +1,48 @@
+// The evidence carried across epochs allocates nothing: a drive of epochs (each one
+// committing the last, learning the C/N0 reference and carrying the states), re-solves of
+// one epoch, and the reference's get, seed and reset. Its own binary: it replaces the
+// global allocation functions (tests/common/counting_allocator.hpp).
+#include <gtest/gtest.h>
+
+#define UT_COUNT_MALLOC_TOO
+#include "common/counting_allocator.hpp"
+#include "solve/synthetic.hpp"
+#include "urbantrench/ut.h"
+
+namespace {
+
+TEST(Allocation, EvidenceAcrossEpochsAllocatesNothing) {
+    ut_test::Scene sc;
+    sc.cn0_los_zenith_dbhz = 35.0;
+    const std::vector<ut_test::SynthSat> sky = ut_test::robust_sky(sc, 7, 3, 2, 2, true);
+    static ut_epoch e;
+    static ut_result r;
+    static ut_cn0_reference p;
+    ut_test::make_epoch(sc, sky, &e);
+    const ut_solver_config c = ut_solver_config_default();
+    ut_solver *s = nullptr;
+    ASSERT_EQ(ut_solver_create(&c, nullptr, &s), UT_OK);
+    ASSERT_EQ(ut_solve(s, &e, &r), UT_OK);  // warm-up (lazy library initialisation)
+    g_allocations = 0;
+    g_counting = true;
+    int failures = 0;
+    for (int k = 1; k <= 30; ++k) {
+        e.tow_s += 0.2;
+        failures += ut_solve(s, &e, &r) != UT_OK;
+        failures += ut_solve(s, &e, &r) != UT_OK;  // the same epoch again
+    }
+    failures += ut_solver_cn0_reference_get(s, &p) != UT_OK;
+    failures += ut_solver_cn0_reference_seed(s, &p) != UT_OK;
+    failures += ut_solver_reset_evidence(s) != UT_OK;
+    g_counting = false;
+    EXPECT_EQ(failures, 0);
+    EXPECT_EQ(g_allocations.load(), 0);
+    EXPECT_GT(p.weight[UT_CONSTELLATION_GPS][0] + p.weight[UT_CONSTELLATION_GPS][1] +
+                  p.weight[UT_CONSTELLATION_GPS][2] + p.weight[UT_CONSTELLATION_GPS][3] +
+                  p.weight[UT_CONSTELLATION_GPS][4] + p.weight[UT_CONSTELLATION_GPS][5],
+              0.0)
+        << "the premise: the drive taught the reference something";
+    ut_solver_destroy(s);
+}
+
+}  // namespace
