@@ -18,6 +18,10 @@ fit     The evidence parameters from one time fold of a run: C/N0 loss of NLOS r
         BLOCKED state's mean and spread, the prior floor. Prints them as replay --set
         arguments.
 score   h50/h95/availability of a run's epochs.csv restricted to one fold.
+cn0     From the true errors alone (no solver run): per elevation band, the C/N0 of LOS
+        (|error| <= --los-m) and NLOS (|error| > --threshold-m) signals; the NLOS loss and
+        the LOS spread are differences within a band, so no absolute level enters; and the
+        real errors of the NLOS signals (what the BLOCKED state must cover).
 
 Folds: "first" and "second" halves of the drive's epochs by time, "all".
 Standard library only.
@@ -281,6 +285,37 @@ def cmd_score(a):
             print("%s,%s,%d,%.1f,%.2f,%.2f" % (a.fold, mode, n, 100.0 * len(e) / n, pct(e, 0.5), pct(e, 0.95)))
 
 
+BANDS_DEG = (0.0, 15.0, 25.0, 35.0, 50.0, 65.0, 90.1)
+
+
+def cmd_cn0(a):
+    rows = []
+    with open(a.errors) as f:
+        for r in csv.DictReader(f):
+            if r["err_m"]:
+                rows.append((round(float(r["tow_s"]), 1), float(r["el_deg"]), float(r["cn0_dbhz"]), float(r["err_m"])))
+    keep = fold_filter([t for t, _, _, _ in rows], a.fold)
+    rows = [r for r in rows if keep(r[0])]
+    print("| band deg | LOS n | LOS median dB-Hz | NLOS n | NLOS median dB-Hz | loss dB |")
+    print("|---|---|---|---|---|---|")
+    losses, weights, resid, nlos_err = [], [], [], []
+    for lo, hi in zip(BANDS_DEG, BANDS_DEG[1:]):
+        los = [c for _, el, c, e in rows if lo <= el < hi and abs(e) <= a.los_m]
+        nlos = [c for _, el, c, e in rows if lo <= el < hi and abs(e) > a.threshold_m]
+        ml, mn = pct(los, 0.5), pct(nlos, 0.5)
+        resid += [c - ml for c in los]
+        if los and nlos:
+            losses.append(ml - mn)
+            weights.append(min(len(los), len(nlos)))
+        print("| %.0f-%.0f | %d | %.1f | %d | %.1f | %.1f |" % (lo, min(hi, 90), len(los), ml, len(nlos), mn, ml - mn))
+    nlos_err = [e for _, _, _, e in rows if abs(e) > a.threshold_m]
+    loss = sum(l * w for l, w in zip(losses, weights)) / sum(weights) if weights else float("nan")
+    print("\nfold %s: NLOS C/N0 loss %.1f dB (band-weighted), LOS C/N0 spread within a band %.1f dB (1.4826 MAD); "
+          "NLOS real error median %.1f m, 16-84 %% half-width %.1f m, n %d" %
+          (a.fold, loss, mad_sigma(resid), pct(nlos_err, 0.5),
+           0.5 * (pct(nlos_err, 0.84) - pct(nlos_err, 0.16)), len(nlos_err)))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -303,9 +338,14 @@ def main():
     s = sub.add_parser("score")
     s.add_argument("--run", required=True)
     s.add_argument("--fold", choices=("first", "second", "all"), default="all")
+    c = sub.add_parser("cn0")
+    c.add_argument("--errors", required=True)
+    c.add_argument("--threshold-m", type=float, default=10.0)
+    c.add_argument("--los-m", type=float, default=3.0)
+    c.add_argument("--fold", choices=("first", "second", "all"), default="all")
     a = ap.parse_args()
     try:
-        {"errors": cmd_errors, "report": cmd_report, "fit": cmd_fit, "score": cmd_score}[a.cmd](a)
+        {"errors": cmd_errors, "report": cmd_report, "fit": cmd_fit, "score": cmd_score, "cn0": cmd_cn0}[a.cmd](a)
     except (OSError, KeyError, ValueError) as ex:
         print("evidence_fit: %s" % ex, file=sys.stderr)
         return 1
