@@ -2,7 +2,7 @@
 # ray-traced truth that shares nothing with the SDK's trench model.
 # The ray tracer (scene, paths) is a library of its own with no GDAL and no GNSS code,
 # so its tests build even when the other tools are absent.
-add_library(urbantrench_sim_geom STATIC scene.cpp raytrace.cpp)
+add_library(urbantrench_sim_geom STATIC scene.cpp raytrace.cpp skymask.cpp)
 target_include_directories(urbantrench_sim_geom PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(urbantrench_sim_geom PUBLIC Eigen3::Eigen)
 ut_project_warnings(urbantrench_sim_geom)
@@ -12,7 +12,7 @@ if(TARGET urbantrench_gnss AND TARGET urbantrench_extract AND EXISTS "${CMAKE_CU
   if(NOT GDAL_FOUND)
     find_package(GDAL REQUIRED)
   endif()
-  add_library(urbantrench_sim STATIC simulate.cpp route.cpp citygen.cpp output.cpp)
+  add_library(urbantrench_sim STATIC simulate.cpp route.cpp citygen.cpp output.cpp realism.cpp)
   target_include_directories(urbantrench_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/sdk)
   target_link_libraries(urbantrench_sim PUBLIC urbantrench_sim_geom urbantrench_gnss urbantrench_extract
                         urbantrench_sdk Threads::Threads PRIVATE GDAL::GDAL)
@@ -21,4 +21,8 @@ if(TARGET urbantrench_gnss AND TARGET urbantrench_extract AND EXISTS "${CMAKE_CU
   target_link_libraries(utrench-sim PRIVATE urbantrench_sim)
   ut_project_warnings(utrench-sim)
   install(TARGETS utrench-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # The realism check's figures of one drive (real or simulated); see README.md.
+  add_executable(utrench-sim-realism realism_main.cpp)
+  target_link_libraries(utrench-sim-realism PRIVATE urbantrench_sim)
+  ut_project_warnings(utrench-sim-realism)
 endif()

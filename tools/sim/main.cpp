@@ -7,6 +7,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <optional>
+#include <sstream>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -16,6 +19,7 @@
 #include "simulate.hpp"
 #include "urbantrench/extract/layers.hpp"
 #include "ut/gnss/rinex_nav.hpp"
+#include "ut/gnss/truth.hpp"
 
 namespace {
 
@@ -28,10 +32,14 @@ const char *kUsage =
     "  --city DIR (DIR/buildings.geojson + DIR/roads.geojson from --generate-city)\n"
     "  --height-field F --levels-field F --storey-height-m X --default-height-m X\n"
     "  --no-buildings (roads only: open sky, for checking the pipeline)\n"
+    "  --placeholder-heights-m H[,H...]: heights that stand for 'unknown' in the source (the\n"
+    "       Berlin tiles' 3.66 and 4); such buildings get the median of the other heights\n"
     "ROUTE: --route FILE [--route-layer L] (a line), else an automatic seeded drive\n"
+    "       --trajectory FILE [--trajectory-start WEEK,TOW]: a recorded drive (smartLoc point3,\n"
+    "       truth.csv or ECEF CSV) at its own times and heights; start and duration default to it\n"
     "TIME:  --start \"YYYY-MM-DD HH:MM:SS\" (GPST) | --start-week W --start-tow-s S\n"
     "       (default: first ephemeris + 1 h), --duration-s S (600), --rate-hz R (5)\n"
-    "RECEIVER: --receiver high-sensitivity|geodetic, --tracking-threshold-dbhz X,\n"
+    "RECEIVER: --receiver high-sensitivity|geodetic|m8|f9p, --tracking-threshold-dbhz X,\n"
     "       --bounce-loss-db X, --elevation-mask-deg X, --antenna-height-m X (1.5),\n"
     "       --ground-height-m X (30, ellipsoidal), --systems GREC, --max-bounces N (3)\n"
     "       --scatter-loss-db X (diffuse facade scattering loss at 10 m), --no-scattering\n"
@@ -76,7 +84,10 @@ int main(int argc, char **argv) {
         ut::extract::LayerOptions layers;
         ut::sim::SimConfig cfg;
         ut::sim::DriveOptions drive;
-        std::string out_dir, route_path, route_layer, gen_city, gen_nav, city_dir;
+        std::string out_dir, route_path, route_layer, gen_city, gen_nav, city_dir, trajectory_path;
+        std::optional<ut::gnss::GpsTime> trajectory_start;
+        std::vector<double> placeholder_heights_m;
+        bool duration_set = false;
         bool no_buildings = false, quiet = false, have_week = false, have_tow = false;
         int start_week = 0, max_bounces = 3;
         double start_tow = 0, antenna_h = 1.5;
@@ -116,10 +127,26 @@ int main(int argc, char **argv) {
                 city_dir = val();
             else if (a == "--no-buildings")
                 no_buildings = true;
+            else if (a == "--placeholder-heights-m") {
+                std::string v = val(), item;
+                std::istringstream in(v);
+                while (std::getline(in, item, ',')) placeholder_heights_m.push_back(to_double(a, item));
+            }
             else if (a == "--route")
                 route_path = val();
             else if (a == "--route-layer")
                 route_layer = val();
+            else if (a == "--trajectory")
+                trajectory_path = val();
+            else if (a == "--trajectory-start") {
+                const std::string v = val();
+                int w = 0;
+                double tow = 0;
+                char extra = 0;
+                if (std::sscanf(v.c_str(), "%d,%lf%c", &w, &tow, &extra) != 2 || w < 0 || tow < 0 || tow >= 604800)
+                    usage_error("--trajectory-start wants WEEK,TOW, got '" + v + "'");
+                trajectory_start = ut::gnss::GpsTime{w, tow};
+            }
             else if (a == "--nav")
                 cfg.nav_paths.push_back(val());
             else if (a == "--start") {
@@ -204,12 +231,8 @@ int main(int argc, char **argv) {
             usage_error("--duration-s must be in (0, 86400]");
         if (!(antenna_h > 0 && antenna_h < 10)) usage_error("--antenna-height-m must be in (0, 10)");
         if (max_bounces < 0 || max_bounces > 4) usage_error("--max-bounces must be 0..4");
-        if (receiver == "high-sensitivity")
-            cfg.receiver = ut::sim::ReceiverModel::high_sensitivity();
-        else if (receiver == "geodetic")
-            cfg.receiver = ut::sim::ReceiverModel::geodetic();
-        else
-            usage_error("--receiver is high-sensitivity or geodetic");
+        if (!ut::sim::ReceiverModel::by_name(receiver, &cfg.receiver))
+            usage_error("--receiver is high-sensitivity, geodetic, m8 or f9p");
         if (std::isfinite(threshold)) cfg.receiver.tracking_threshold_dbhz = threshold;
         if (std::isfinite(bounce_loss)) cfg.receiver.bounce_loss_db = bounce_loss;
         if (std::isfinite(mask)) cfg.receiver.elevation_mask_deg = mask;
@@ -247,6 +270,26 @@ int main(int argc, char **argv) {
             store.add(navs.back());
         }
         if (store.size() == 0) throw std::runtime_error("no usable ephemeris in the navigation file(s)");
+        ut::gnss::Truth trajectory;
+        long trajectory_warnings = 0;
+        if (!trajectory_path.empty()) {
+            if (!route_path.empty()) usage_error("--route and --trajectory exclude each other");
+            ut::gnss::TruthReadOptions topt;
+            topt.point3_start = trajectory_start;
+            ut::gnss::Diagnostics tdiag;
+            trajectory = ut::gnss::read_truth(trajectory_path, topt, &tdiag);
+            if (trajectory.samples.size() < 2)
+                throw std::runtime_error("trajectory '" + trajectory_path + "' has fewer than two samples" +
+                                         (trajectory.format == ut::gnss::TruthFormat::Point3 || !trajectory_start
+                                              ? " (a point3 file needs --trajectory-start WEEK,TOW)"
+                                              : ""));
+            if (!cfg.start_set) {
+                cfg.start = trajectory.samples.front().time;
+                cfg.start_set = true;
+            }
+            if (!duration_set) cfg.duration_s = trajectory.samples.back().time - cfg.start + 1e-6;
+            trajectory_warnings = static_cast<long>(tdiag.warning_count);
+        }
         if (!cfg.start_set) {
             if (!ut::sim::first_ephemeris_time(navs, &cfg.start))
                 throw std::runtime_error("no ephemeris time in the navigation file(s)");
@@ -257,6 +300,21 @@ int main(int argc, char **argv) {
         // City.
         ut::extract::LayerData data = ut::extract::read_layers(layers);
         std::vector<ut::sim::Building> buildings;
+        auto placeholder = [&](double h) {
+            for (double p : placeholder_heights_m)
+                if (std::abs(h - p) < 0.05) return true;
+            return false;
+        };
+        double fill_height_m = 0.0;
+        long filled = 0;
+        if (!placeholder_heights_m.empty()) {
+            std::vector<double> known;
+            for (const auto &b : data.buildings)
+                if (!placeholder(b.height_m)) known.push_back(b.height_m);
+            if (known.empty()) throw std::runtime_error("--placeholder-heights-m: no building has a known height");
+            std::nth_element(known.begin(), known.begin() + static_cast<long>(known.size() / 2), known.end());
+            fill_height_m = known[known.size() / 2];
+        }
         if (!no_buildings)
             for (const auto &b : data.buildings) {
                 ut::sim::Building sb2;
@@ -269,6 +327,10 @@ int main(int argc, char **argv) {
                     sb2.rings.push_back(hr);
                 }
                 sb2.height_m = b.height_m;
+                if (fill_height_m > 0 && placeholder(b.height_m)) {
+                    sb2.height_m = fill_height_m;
+                    ++filled;
+                }
                 buildings.push_back(std::move(sb2));
             }
         ut::sim::World world;
@@ -287,7 +349,10 @@ int main(int argc, char **argv) {
         drive.rate_hz = cfg.rate_hz;
         drive.seed = cfg.seed;
         std::string route_desc;
-        if (!route_path.empty()) {
+        if (!trajectory_path.empty()) {
+            world.route = ut::sim::follow_trajectory(trajectory, cfg.start, drive, world.from_lonlat);
+            route_desc = "trajectory from " + trajectory_path;
+        } else if (!route_path.empty()) {
             const ut::sim::RoadLine line =
                 ut::sim::read_route_line(route_path, route_layer, world.from_lonlat);
             world.route = ut::sim::drive_line(line, drive);
@@ -321,6 +386,10 @@ int main(int argc, char **argv) {
         if (tty) std::fprintf(stderr, "\n");
         for (const auto &w : data.warnings) res.warnings["city: " + w.first] += w.second;
         if (nav_warnings) res.warnings["navigation: skipped or doubtful lines"] += nav_warnings;
+        if (trajectory_warnings) res.warnings["trajectory: skipped lines"] += trajectory_warnings;
+        if (filled)
+            res.warnings["city: placeholder height replaced by the median known height " +
+                         std::to_string(fill_height_m) + " m"] += filled;
         if (inside) res.warnings["route: epochs with the antenna inside a building footprint"] += inside;
 
         const ut::sim::SimStats stats = ut::sim::compute_stats(res);

@@ -9,6 +9,7 @@
 #include <ogr_spatialref.h>
 #include <ogrsf_frmts.h>
 
+#include "core/geodesy.hpp"
 #include "rng.hpp"
 
 namespace ut::sim {
@@ -263,6 +264,43 @@ std::vector<VehicleState> drive_line(const RoadLine &line, const DriveOptions &o
     path.append(line.points, line.id);
     forward = false;
     return drive(path, opt, rng, extend);
+}
+
+std::vector<VehicleState> follow_trajectory(const ut::gnss::Truth &truth, const ut::gnss::GpsTime &start,
+                                            const DriveOptions &opt,
+                                            const std::function<void(double, double, double *, double *)> &from_lonlat) {
+    const auto n = static_cast<std::size_t>(std::floor(opt.duration_s * opt.rate_hz + 1e-9));
+    auto at = [&](double t_s, Eigen::Vector2d *xy, double *h_m) {
+        const auto p = truth.position_at(start.plus_seconds(t_s));
+        if (!p) return false;
+        const ut::Geodetic g = ut::ecef_to_geodetic(*p);
+        from_lonlat(g.lon_rad * 180.0 / kPi, g.lat_rad * 180.0 / kPi, &xy->x(), &xy->y());
+        if (h_m) *h_m = g.height_m;
+        return true;
+    };
+    std::vector<VehicleState> out;
+    out.reserve(n);
+    double last_heading = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+        VehicleState v;
+        v.t_s = static_cast<double>(k) / opt.rate_hz;
+        if (!at(v.t_s, &v.pos_m, &v.ellipsoidal_height_m))
+            throw std::runtime_error("the trajectory does not cover t = " + std::to_string(v.t_s) +
+                                     " s after the start");
+        v.centre_m = v.pos_m;
+        Eigen::Vector2d a = v.pos_m, b = v.pos_m;
+        double ta = v.t_s, tb = v.t_s;
+        if (at(v.t_s - 0.5, &a, nullptr)) ta -= 0.5;
+        if (at(v.t_s + 0.5, &b, nullptr)) tb += 0.5;
+        const Eigen::Vector2d d = b - a;
+        v.speed_m_s = tb > ta ? d.norm() / (tb - ta) : 0.0;
+        // Standing still, the heading of the last motion.
+        if (d.norm() > 0.2) last_heading = std::fmod(std::atan2(d.x(), d.y()) * 180.0 / kPi + 360.0, 360.0);
+        v.heading_deg = last_heading;
+        v.arc_id = 0;
+        out.push_back(v);
+    }
+    return out;
 }
 
 RoadLine read_route_line(const std::string &path, const std::string &layer_name,

@@ -5,12 +5,14 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "scene.hpp"
+#include "ut/gnss/truth.hpp"
 
 namespace ut::sim {
 
@@ -27,6 +29,8 @@ struct VehicleState {
     double speed_m_s = 0.0;
     double lateral_offset_m = 0.0;  // positive to the left of the driving direction
     std::int64_t arc_id = 0;        // the road line's source id
+    // Antenna ellipsoidal height of a recorded trajectory; NaN: the flat ground + antenna.
+    double ellipsoidal_height_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct DriveOptions {
@@ -54,6 +58,14 @@ std::vector<VehicleState> drive_line(const RoadLine &line, const DriveOptions &o
 // frame. Throws std::runtime_error with a message.
 RoadLine read_route_line(const std::string &path, const std::string &layer,
                          const std::function<void(double, double, double *, double *)> &from_lonlat);
+
+// A recorded trajectory (ut::gnss::read_truth) sampled every 1 / rate_hz from start for
+// duration_s, in the metric frame, with its own heights; heading and speed from the
+// motion over +-0.5 s. Throws std::runtime_error when the trajectory does not cover an
+// epoch (a gap over 1.5 s or outside its time span).
+std::vector<VehicleState> follow_trajectory(const ut::gnss::Truth &truth, const ut::gnss::GpsTime &start,
+                                            const DriveOptions &opt,
+                                            const std::function<void(double, double, double *, double *)> &from_lonlat);
 
 // Fraction of sample points along a polyline with a facade within reach on both sides.
 double both_sides_score(const Scene &scene, const std::vector<Eigen::Vector2d> &line, double reach_m = 40.0);

@@ -37,11 +37,6 @@ struct GeoEpoch {
     double lat_deg = 0, lon_deg = 0, height_m = 0, grid_north_deg = 0;
 };
 
-double cn0_open_sky_dbhz(double el_deg, const ReceiverModel &rx) {
-    const double s = std::sin(std::max(el_deg, 0.0) * kPi / 180.0);
-    return rx.cn0_zenith_dbhz - rx.cn0_rolloff_db * (1.0 - s) * (1.0 - s);
-}
-
 }  // namespace
 
 ReceiverModel ReceiverModel::high_sensitivity() {
@@ -62,6 +57,43 @@ ReceiverModel ReceiverModel::geodetic() {
     r.clock_drift_s_s = 1.0e-9;
     r.clock_drift_walk_s_s_per_sqrt_s = 5.0e-11;
     return r;
+}
+
+ReceiverModel ReceiverModel::m8() {
+    ReceiverModel r;
+    r.name = "m8";
+    r.tracking_threshold_dbhz = 16.0;
+    r.acquisition_margin_db = 10.0;
+    r.cn0_zenith_dbhz = 47.0;
+    r.cn0_rolloff_db = 13.0;
+    r.lock_hold_s = 2.0;
+    r.reacquisition_s = 1.0;
+    r.cn0_filter_tau_s = 1.0;
+    r.cn0_report_step_db = 1.0;
+    return r;
+}
+
+ReceiverModel ReceiverModel::f9p() {
+    ReceiverModel r = m8();
+    r.name = "f9p";
+    r.cn0_zenith_dbhz = m8().cn0_zenith_dbhz + 7.0;
+    r.tracking_threshold_dbhz = m8().tracking_threshold_dbhz + 7.0;
+    r.correlator_spacing_chips = 0.2;
+    return r;
+}
+
+bool ReceiverModel::by_name(const std::string &name, ReceiverModel *out) {
+    if (name == "high-sensitivity")
+        *out = high_sensitivity();
+    else if (name == "geodetic")
+        *out = geodetic();
+    else if (name == "m8")
+        *out = m8();
+    else if (name == "f9p")
+        *out = f9p();
+    else
+        return false;
+    return true;
 }
 
 const char *truth_path_name(TruthPath p) {
@@ -91,21 +123,68 @@ double dll_noise_sigma_m(double cn0_dbhz, const ReceiverModel &rx) {
 }
 
 double multipath_error_m(double delay_m, double alpha, double spacing_chips) {
+    // Triangle correlation R(x) = 1 - |x|; the loop settles where early = late:
+    // R(e - d/2) + a R(e - d/2 - t) = R(e + d/2) + a R(e + d/2 - t). Solved region by
+    // region of which slope each of the four samples is on (d <= 1).
     alpha = std::clamp(alpha, -0.9, 0.9);
+    const double d = std::clamp(spacing_chips, 1e-6, 1.0);
     const double tau = std::abs(delay_m) / kChipM;
-    const double half = spacing_chips / 2.0;
     const double sign = delay_m < 0 ? -1.0 : 1.0;
-    const double plateau_m = alpha * half * kChipM / (1.0 + alpha);
-    double e;
-    if (tau <= half)
-        e = alpha * tau * kChipM / (1.0 + alpha);
-    else if (tau <= 1.0 - half)
-        e = plateau_m;
-    else if (tau <= 1.0 + half)
-        e = plateau_m * (1.0 + half - tau) / spacing_chips;
+    double e_chips;
+    if (tau <= (1.0 + alpha) * d / 2.0)
+        e_chips = alpha * tau / (1.0 + alpha);  // the reflection's late sample is on its rising slope
+    else if (tau <= 1.0 - d / 2.0 + alpha * d / 2.0)
+        e_chips = alpha * d / 2.0;  // both reflection samples on its rising slope
+    else if (tau <= 1.0 + d / 2.0)
+        e_chips = alpha * (1.0 + d / 2.0 - tau) / (2.0 - alpha);  // only the late sample still sees it
     else
-        e = 0.0;
-    return sign * e;
+        e_chips = 0.0;
+    return sign * e_chips * kChipM;
+}
+
+double cn0_open_sky_dbhz(double el_deg, const ReceiverModel &rx) {
+    const double s = std::sin(std::max(el_deg, 0.0) * kPi / 180.0);
+    return rx.cn0_zenith_dbhz - rx.cn0_rolloff_db * (1.0 - s) * (1.0 - s);
+}
+
+TrackingStep track_step(TrackingState *st, bool has_signal, double cn0_dbhz, double dt_s, const ReceiverModel &rx) {
+    TrackingStep out;
+    const double acquire_dbhz = rx.tracking_threshold_dbhz + rx.acquisition_margin_db;
+    // With no signal the estimator sees noise only: its estimate falls well under any threshold.
+    const double input = has_signal ? cn0_dbhz : rx.tracking_threshold_dbhz - 15.0;
+    if (!st->seen) {
+        if (!has_signal) return out;
+        // The receiver ran before the first epoch: a signal there is tracked if it is
+        // strong enough to have been acquired.
+        st->seen = true;
+        st->cn0_filtered_dbhz = input;
+        st->tracked = input >= acquire_dbhz;
+    } else {
+        const double a = rx.cn0_filter_tau_s > 0 ? std::exp(-dt_s / rx.cn0_filter_tau_s) : 0.0;
+        st->cn0_filtered_dbhz = a * st->cn0_filtered_dbhz + (1.0 - a) * input;
+    }
+    const double eps = 1e-9;
+    if (st->tracked) {
+        const bool weak = !has_signal || st->cn0_filtered_dbhz < rx.tracking_threshold_dbhz;
+        st->below_s = weak ? st->below_s + dt_s : 0.0;
+        if (weak && st->below_s > rx.lock_hold_s + eps) {
+            st->tracked = false;
+            st->above_s = 0.0;
+        }
+    } else {
+        const bool strong = has_signal && st->cn0_filtered_dbhz >= acquire_dbhz;
+        // The first epoch above the threshold is the search finding it; reacquisition_s
+        // later the measurement is out.
+        st->above_s = strong ? st->above_s + dt_s : 0.0;
+        if (strong && st->above_s >= rx.reacquisition_s + dt_s - eps) {
+            st->tracked = true;
+            st->below_s = 0.0;
+        }
+    }
+    out.tracked = st->tracked;
+    out.coasting = st->tracked && !has_signal;
+    out.cn0_dbhz = st->cn0_filtered_dbhz;
+    return out;
 }
 
 bool first_ephemeris_time(const std::vector<ut::gnss::NavData> &navs, ut::gnss::GpsTime *out) {
@@ -186,7 +265,8 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
             const ut::gnss::GpsTime t_rx = t_tag.plus_seconds(-clock_s[k]);
             double lon = 0, lat = 0;
             world.to_lonlat(v.pos_m.x(), v.pos_m.y(), &lon, &lat);
-            const double h = cfg.ground_height_m + world.antenna_height_m;
+            const double h = std::isfinite(v.ellipsoidal_height_m) ? v.ellipsoidal_height_m
+                                                                    : cfg.ground_height_m + world.antenna_height_m;
             ut::Geodetic g{lat * kPi / 180.0, lon * kPi / 180.0, h};
             const Eigen::Vector3d r = ut::geodetic_to_ecef(g);
             ge.lat_deg = lat;
@@ -273,9 +353,16 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
 
     // Receiver: sequential and seeded, so the files depend only on the seed.
     Rng rng(cfg.seed * 1000003u + 2u);
-    std::map<ut::gnss::SatId, bool> was_tracked;
-    std::map<ut::gnss::SatId, double> fade_db;
+    struct Channel {
+        TrackingState loop;
+        double fade_db = 0.0;
+        double code_error_m = 0.0;  // extra path + multipath where the DLL sits (noise apart)
+        std::size_t last_epoch = 0;
+    };
+    std::map<ut::gnss::SatId, Channel> channels;
     const double fade_a = std::exp(-dt / 2.0);  // 2 s correlation of the slow fading
+    // The DLL follows a change of the locked path with its own time constant 1 / (4 B_L).
+    const double dll_gain = 1.0 - std::exp(-dt * 4.0 * rx.dll_bandwidth_hz);
     result.epochs.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
         EpochResult &er = result.epochs[k];
@@ -286,9 +373,13 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
         er.height_m = geo[k].height_m;
         er.receiver_clock_s = clock_s[k];
         er.grid_north_deg = geo[k].grid_north_deg;
-        std::map<ut::gnss::SatId, bool> tracked_now;
         for (const GeoSat &gs : geo[k].sats) {
-            double &fade = fade_db[gs.sat];
+            const bool fresh = channels.find(gs.sat) == channels.end();
+            Channel &ch = channels[gs.sat];
+            // A satellite that was below the mask in between starts its loop afresh.
+            if (!fresh && ch.last_epoch + 1 != k) ch.loop = TrackingState{};
+            ch.last_epoch = k;
+            double &fade = ch.fade_db;
             fade = fade_a * fade + rx.fading_sigma_db * std::sqrt(1.0 - fade_a * fade_a) * rng.normal();
             const double open = cn0_open_sky_dbhz(gs.el_deg, rx);
             // Every candidate: (cn0, extra, bounces, kind).
@@ -317,12 +408,6 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
             se.tropo_m = gs.tropo_m;
             se.glonass_channel = gs.glonass_channel;
             const double noise_draw = rng.normal();
-            if (cands.empty()) {
-                se.path = TruthPath::blocked;
-                se.cn0_dbhz = std::numeric_limits<double>::quiet_NaN();
-                er.sats.push_back(se);
-                continue;
-            }
             // The receiver locks on the direct signal when there is one, else the strongest.
             size_t best = 0;
             if (!gs.direct)
@@ -331,8 +416,27 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
                         (std::abs(cands[i].cn0 - cands[best].cn0) <= 1e-9 &&
                          cands[i].extra < cands[best].extra))
                         best = i;
+            const bool has_signal = !cands.empty();
+            const bool was_tracked = ch.loop.tracked;
+            const TrackingStep step = track_step(&ch.loop, has_signal, has_signal ? cands[best].cn0 : 0.0, dt, rx);
+            const double step_db = rx.cn0_report_step_db > 0 ? rx.cn0_report_step_db : 0.1;
+            if (!has_signal) {
+                se.path = TruthPath::blocked;
+                se.cn0_dbhz = step.tracked ? std::round(step.cn0_dbhz / step_db) * step_db
+                                           : std::numeric_limits<double>::quiet_NaN();
+                se.tracked = step.tracked;
+                if (se.tracked) {
+                    // Flywheeling: the loop keeps the code delay where it last was.
+                    se.extra_path_m = 0.0;
+                    se.error_m = ch.code_error_m;
+                    se.pseudorange_m = gs.range_m + ut::kSpeedOfLight_m_s * clock_s[k] - gs.sat_clock_m +
+                                       gs.iono_m + gs.tropo_m + se.error_m;
+                }
+                er.sats.push_back(se);
+                continue;
+            }
             const Cand &c = cands[best];
-            se.cn0_dbhz = std::round(c.cn0 * 10.0) / 10.0;
+            se.cn0_dbhz = std::round(step.cn0_dbhz / step_db) * step_db;
             se.extra_path_m = c.extra;
             se.diffuse = c.kind == PathKind::scattered;
             if (c.kind == PathKind::direct)
@@ -343,9 +447,7 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
                 se.path = c.bounces == 1   ? TruthPath::one
                           : c.bounces == 2 ? TruthPath::two
                                            : TruthPath::multi;
-            const double threshold =
-                rx.tracking_threshold_dbhz + (was_tracked[gs.sat] ? 0.0 : rx.acquisition_margin_db);
-            se.tracked = c.cn0 >= threshold;
+            se.tracked = step.tracked;
             if (se.tracked) {
                 // Multipath from the strongest other path, averaged over the carrier-phase
                 // rotation that the car's motion sweeps within the loop's time constant.
@@ -371,16 +473,15 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
                     }
                     mp /= samples;
                 }
+                const double target_m = c.extra + mp;
+                ch.code_error_m = was_tracked ? ch.code_error_m + dll_gain * (target_m - ch.code_error_m) : target_m;
                 const double noise = dll_noise_sigma_m(c.cn0, rx) * noise_draw;
-                se.error_m = c.extra + mp + noise;
+                se.error_m = ch.code_error_m + noise;
                 se.pseudorange_m = gs.range_m + ut::kSpeedOfLight_m_s * clock_s[k] - gs.sat_clock_m +
                                    gs.iono_m + gs.tropo_m + se.error_m;
-                tracked_now[gs.sat] = true;
             }
             er.sats.push_back(se);
         }
-        for (auto &w : was_tracked) w.second = false;
-        for (const auto &t : tracked_now) was_tracked[t.first] = true;
     }
     return result;
 }

@@ -32,6 +32,13 @@ struct ReceiverModel {
     double correlator_spacing_chips = 0.5;
     double coherent_integration_s = 0.02;
     double elevation_mask_deg = 5.0;
+    // Tracking continuity: the lock detector declares a signal lost only after its C/N0
+    // estimate has been below the threshold (or the signal absent) for lock_hold_s; a lost
+    // signal is reported again after reacquisition_s above the acquisition threshold.
+    double lock_hold_s = 0.0;
+    double reacquisition_s = 0.0;
+    double cn0_filter_tau_s = 0.0;  // reported C/N0: first-order filter of the locked path's
+    double cn0_report_step_db = 0.1;  // resolution of the reported C/N0 (u-blox: 1 dB-Hz)
     // Receiver clock: initial bias and drift, random walk on the drift.
     double clock_bias_s = 2.0e-5;
     double clock_drift_s_s = 5.0e-9;
@@ -39,7 +46,33 @@ struct ReceiverModel {
 
     static ReceiverModel high_sensitivity();
     static ReceiverModel geodetic();
+    // A u-blox M8-class car receiver on a roof patch, and a u-blox F9P-class one on a
+    // better antenna: the F9P reports C/N0 7 dB higher at every elevation.
+    static ReceiverModel m8();
+    static ReceiverModel f9p();
+    // By preset name (high-sensitivity, geodetic, m8, f9p); false for an unknown name.
+    static bool by_name(const std::string &name, ReceiverModel *out);
 };
+
+// Open-sky C/N0 (dB-Hz) of the direct signal at an elevation, for the receiver.
+double cn0_open_sky_dbhz(double el_deg, const ReceiverModel &rx);
+
+// One satellite's tracking loop across epochs (see ReceiverModel's continuity fields).
+struct TrackingState {
+    bool seen = false;     // false before the first epoch with a signal
+    bool tracked = false;
+    double cn0_filtered_dbhz = 0.0;
+    double below_s = 0.0;  // while tracked: time with the estimate below the threshold
+    double above_s = 0.0;  // while lost: time with the estimate above the acquisition threshold
+};
+struct TrackingStep {
+    bool tracked = false;
+    bool coasting = false;  // tracked with no signal at all: the loop flywheels
+    double cn0_dbhz = 0.0;  // the receiver's estimate
+};
+// has_signal false: no path reaches the antenna this epoch (cn0_dbhz ignored).
+TrackingStep track_step(TrackingState *state, bool has_signal, double cn0_dbhz, double dt_s,
+                        const ReceiverModel &rx);
 
 struct SimConfig {
     std::vector<std::string> nav_paths;
@@ -112,8 +145,10 @@ bool first_ephemeris_time(const std::vector<ut::gnss::NavData> &navs, ut::gnss::
 // DLL thermal-noise standard deviation (m) of a coherent early-minus-late loop.
 double dll_noise_sigma_m(double cn0_dbhz, const ReceiverModel &rx);
 
-// Code-tracking error (m) from one extra path delayed by delay_m with relative amplitude
-// alpha (in phase when > 0), for the receiver's correlator spacing.
+// Code-tracking error (m) of a coherent early-minus-late loop (ideal triangular
+// correlation, spacing_chips between early and late) from one extra path delayed by
+// delay_m with relative amplitude alpha (in phase when > 0, |alpha| clamped to 0.9): the
+// zero of the discriminator, exact for this model.
 double multipath_error_m(double delay_m, double alpha, double spacing_chips);
 
 }  // namespace ut::sim

@@ -1,0 +1,234 @@
+// The simulator's receiver mechanisms against hand-worked numbers and brute force: the
+// early-late multipath envelope, the lock detector's hold and reacquisition times, the
+// C/N0 estimate's filter, the receiver profiles' C/N0 levels, and the realism check's
+// clock estimate and trajectory follower.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+#include "core/geodesy.hpp"
+#include "realism.hpp"
+#include "route.hpp"
+#include "simulate.hpp"
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kChipM = 293.0522;
+constexpr double kTolM = 1e-6;
+
+double tri(double x) {
+    return std::abs(x) < 1.0 ? 1.0 - std::abs(x) : 0.0;
+}
+
+// Where early = late for direct + alpha x reflection (delay tau chips), by bisection of
+// the discriminator itself, with no knowledge of the regions.
+double discriminator_zero_chips(double tau, double alpha, double d) {
+    auto disc = [&](double e) {
+        const double early = tri(e - d / 2) + alpha * tri(e - d / 2 - tau);
+        const double late = tri(e + d / 2) + alpha * tri(e + d / 2 - tau);
+        return early - late;
+    };
+    double lo = -d / 2, hi = d / 2;
+    EXPECT_LT(disc(lo), 0.0);
+    EXPECT_GT(disc(hi), 0.0);
+    for (int i = 0; i < 200; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (disc(mid) > 0 ? hi : lo) = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+TEST(SimReceiver, MultipathEnvelopeIsTheDiscriminatorZero) {
+    for (double d : {1.0, 0.5, 0.2, 0.1})
+        for (double alpha : {0.5, -0.5, 0.3, 0.8, -0.8})
+            for (double tau = 0.0; tau <= 1.6; tau += 0.0125) {
+                const double expect_m = discriminator_zero_chips(tau, alpha, d) * kChipM;
+                EXPECT_NEAR(ut::sim::multipath_error_m(tau * kChipM, alpha, d), expect_m, 1e-6 * kChipM)
+                    << "d " << d << " alpha " << alpha << " tau " << tau;
+            }
+}
+
+TEST(SimReceiver, MultipathEnvelopeHandWorkedPoints) {
+    // 0.5 chip spacing, half-amplitude in-phase reflection: the plateau is alpha d / 2 =
+    // 0.125 chip, from tau = (1 + alpha) d / 2 = 0.375 to 1 - d/2 + alpha d/2 = 0.875 chip;
+    // gone at 1 + d/2 = 1.25 chips; a path shorter than the tracked one pulls the other way.
+    EXPECT_NEAR(ut::sim::multipath_error_m(0.2 * kChipM, 0.5, 0.5), 0.5 * 0.2 / 1.5 * kChipM, kTolM);
+    EXPECT_NEAR(ut::sim::multipath_error_m(0.6 * kChipM, 0.5, 0.5), 0.125 * kChipM, kTolM);
+    EXPECT_NEAR(ut::sim::multipath_error_m(1.0 * kChipM, 0.5, 0.5), 0.5 * 0.25 / 1.5 * kChipM, kTolM);
+    EXPECT_NEAR(ut::sim::multipath_error_m(1.3 * kChipM, 0.5, 0.5), 0.0, kTolM);
+    EXPECT_NEAR(ut::sim::multipath_error_m(-0.6 * kChipM, 0.5, 0.5), -0.125 * kChipM, kTolM);
+}
+
+ut::sim::ReceiverModel plain_receiver() {
+    ut::sim::ReceiverModel rx;
+    rx.tracking_threshold_dbhz = 20.0;
+    rx.acquisition_margin_db = 6.0;
+    rx.lock_hold_s = 2.0;
+    rx.reacquisition_s = 1.0;
+    rx.cn0_filter_tau_s = 0.0;
+    return rx;
+}
+
+TEST(SimReceiver, LockHeldForHoldTimeThenLostThenReacquiredAfterDelay) {
+    const ut::sim::ReceiverModel rx = plain_receiver();
+    const double dt = 0.2;
+    ut::sim::TrackingState st;
+    EXPECT_TRUE(ut::sim::track_step(&st, true, 40.0, dt, rx).tracked);  // acquired before the start
+    // The signal goes: 2.0 s of hold are 10 epochs still tracked (flywheeling), the 11th lost.
+    int held = 0;
+    for (int k = 0; k < 20; ++k) {
+        const auto s = ut::sim::track_step(&st, false, 0.0, dt, rx);
+        if (!s.tracked) break;
+        EXPECT_TRUE(s.coasting);
+        ++held;
+    }
+    EXPECT_EQ(held, 10);
+    // A weak reflection below the tracking threshold does not bring it back, nor does one
+    // above the tracking threshold but below acquisition (26 dB-Hz).
+    for (int k = 0; k < 10; ++k) EXPECT_FALSE(ut::sim::track_step(&st, true, 24.0, dt, rx).tracked);
+    // Above the acquisition threshold: found at the first epoch, reported 1.0 s later (5 epochs).
+    int waited = 0;
+    while (!ut::sim::track_step(&st, true, 30.0, dt, rx).tracked) ++waited;
+    EXPECT_EQ(waited, 5);
+    // Tracked again, it holds a signal between the two thresholds indefinitely.
+    for (int k = 0; k < 50; ++k) EXPECT_TRUE(ut::sim::track_step(&st, true, 21.0, dt, rx).tracked);
+    // Below the tracking threshold: held 2 s, then lost.
+    held = 0;
+    while (ut::sim::track_step(&st, true, 18.0, dt, rx).tracked) {
+        EXPECT_LT(++held, 100);
+        if (held >= 100) break;
+    }
+    EXPECT_EQ(held, 10);
+}
+
+TEST(SimReceiver, ReportedCn0IsFirstOrderFilterOfTheLockedPath) {
+    ut::sim::ReceiverModel rx = plain_receiver();
+    rx.cn0_filter_tau_s = 1.0;
+    rx.lock_hold_s = 100.0;
+    const double dt = 0.2;
+    ut::sim::TrackingState st;
+    EXPECT_NEAR(ut::sim::track_step(&st, true, 45.0, dt, rx).cn0_dbhz, 45.0, 1e-12);
+    // Step down to 30 dB-Hz: after t the estimate is 30 + 15 exp(-t / 1 s).
+    double last = 0;
+    for (int k = 1; k <= 10; ++k) last = ut::sim::track_step(&st, true, 30.0, dt, rx).cn0_dbhz;
+    EXPECT_NEAR(last, 30.0 + 15.0 * std::exp(-2.0), 1e-9);
+    // The loss of a strong LOS is noticed only when the estimate crosses the threshold:
+    // with no signal the estimator sees noise (threshold - 15 = 5 dB-Hz), so from 30 it takes
+    // ln(25 / 15) = 0.51 s, i.e. the 3rd epoch at 0.2 s, before the hold starts counting.
+    ut::sim::TrackingState st2;
+    ut::sim::track_step(&st2, true, 30.0, dt, rx);
+    int above = 0;
+    for (int k = 0; k < 10; ++k) {
+        ut::sim::track_step(&st2, false, 0.0, dt, rx);
+        if (st2.cn0_filtered_dbhz >= rx.tracking_threshold_dbhz) ++above;
+    }
+    EXPECT_EQ(above, 2);
+}
+
+TEST(SimReceiver, ProfilesM8AndF9pDifferBySevenDbAtEveryElevation) {
+    const auto m8 = ut::sim::ReceiverModel::m8();
+    const auto f9p = ut::sim::ReceiverModel::f9p();
+    for (double el : {5.0, 15.0, 30.0, 60.0, 90.0}) {
+        const double diff = ut::sim::cn0_open_sky_dbhz(el, f9p) - ut::sim::cn0_open_sky_dbhz(el, m8);
+        EXPECT_NEAR(diff, 7.0, 1e-9) << el;
+    }
+    // Hand-worked: zenith 47 dB-Hz, 13 dB roll-off times (1 - sin 30 deg)^2 = 0.25.
+    EXPECT_NEAR(ut::sim::cn0_open_sky_dbhz(90.0, m8), 47.0, 1e-9);
+    EXPECT_NEAR(ut::sim::cn0_open_sky_dbhz(30.0, m8), 47.0 - 13.0 * 0.25, 1e-9);
+    ut::sim::ReceiverModel r;
+    EXPECT_TRUE(ut::sim::ReceiverModel::by_name("f9p", &r));
+    EXPECT_EQ(r.name, "f9p");
+    EXPECT_FALSE(ut::sim::ReceiverModel::by_name("m9", &r));
+}
+
+TEST(SimRealism, ClockIsTheDensestClusterNotTheMedian) {
+    // Five LOS residuals near 100 m, four reflections spread far above: the median (102)
+    // would be biased, the densest 10 m cluster is the LOS (mean 100.2).
+    EXPECT_NEAR(ut::sim::densest_cluster_centre({99, 101, 100.5, 98.5, 102, 130, 160, 110, 250}), 100.2, 1e-9);
+    EXPECT_NEAR(ut::sim::densest_cluster_centre({5.0}), 5.0, 1e-12);
+    EXPECT_TRUE(std::isnan(ut::sim::densest_cluster_centre({})));
+    // Two equally full clusters: the lower one.
+    EXPECT_NEAR(ut::sim::densest_cluster_centre({0, 1, 50, 51}), 0.5, 1e-12);
+    EXPECT_NEAR(ut::sim::percentile({1, 2, 3, 4}, 0.5), 2.5, 1e-12);
+    EXPECT_NEAR(ut::sim::percentile({1, 2, 3, 4}, 0.95), 3.85, 1e-12);
+}
+
+TEST(SimRealism, FiguresCountWindowAndBands) {
+    std::vector<double> epochs = {0.0, 0.2, 0.4, 0.6};
+    std::vector<ut::sim::RangeErrorSample> r;
+    auto add = [&](double t, double cn0, double e) {
+        ut::sim::RangeErrorSample s;
+        s.t_s = t;
+        s.cn0_dbhz = cn0;
+        s.error_m = e;
+        r.push_back(s);
+    };
+    add(0.0, 40, 1.0);
+    add(0.0, 30, -20.0);
+    add(0.2, 20, 50.0);
+    add(0.2, 30, 40.0);
+    add(0.4, 45, 200.0);  // outside the window [0, 0.4)
+    const std::vector<ut::sim::PositionRow> std_rows = {{0.0, 3.0}, {0.2, 5.0}, {0.4, 100.0}};
+    const std::vector<ut::sim::PositionRow> rtk_rows = {{0.2005, 7.0}};
+    const auto f = ut::sim::realism_figures(epochs, r, std_rows, rtk_rows, 0.0, 0.4);
+    EXPECT_EQ(f.epochs, 2);
+    EXPECT_EQ(f.standard_solved, 2);
+    EXPECT_NEAR(f.standard_h50_m, 4.0, 1e-12);
+    EXPECT_EQ(f.rtklib_solved, 1);
+    EXPECT_NEAR(f.rtklib_availability, 0.5, 1e-12);
+    EXPECT_EQ(f.ranges, 4);
+    EXPECT_NEAR(f.share_over_10, 0.75, 1e-12);
+    EXPECT_NEAR(f.share_over_30, 0.5, 1e-12);
+    EXPECT_NEAR(f.over10_per_epoch_median, 1.5, 1e-12);  // 1 at t = 0, 2 at t = 0.2
+    EXPECT_NEAR(f.bands[1].median_abs_m, 30.0, 1e-12);   // 25-32: 20 and 40
+    EXPECT_EQ(f.bands[0].count, 1);                      // <25: the 50 m one
+}
+
+TEST(SimRoute, TrajectoryFollowedAtItsTimesHeightsAndHeading) {
+    // A straight drive north-east at 10 m/s for 4 s, 80 m above the ellipsoid, sampled at
+    // 1 Hz; the follower at 5 Hz interpolates it.
+    const double lat0 = 52.5 * kPi / 180, lon0 = 13.4 * kPi / 180;
+    const Eigen::Matrix3d r = ut::ecef_to_enu_rotation(lat0, lon0);  // ECEF -> ENU
+    const Eigen::Vector3d o = ut::geodetic_to_ecef({lat0, lon0, 80.0});
+    std::ostringstream text;
+    text.precision(12);
+    for (int k = 0; k <= 4; ++k) {
+        const Eigen::Vector3d enu(10.0 * k / std::sqrt(2.0), 10.0 * k / std::sqrt(2.0), 0.0);
+        const Eigen::Vector3d p = o + r.transpose() * enu;
+        text << "point3 " << k << " " << p.x() << " " << p.y() << " " << p.z() << " 0 0 0\n";
+    }
+    std::istringstream in(text.str());
+    ut::gnss::TruthReadOptions opt;
+    opt.point3_start = ut::gnss::GpsTime{1900, 1000.0};
+    const ut::gnss::Truth truth = ut::gnss::parse_truth(in, opt);
+    ASSERT_EQ(truth.samples.size(), 5u);
+    // A local tangent frame in metres for the metric frame: east, north of the origin.
+    auto from_lonlat = [&](double lon_deg, double lat_deg, double *x, double *y) {
+        const Eigen::Vector3d p = ut::geodetic_to_ecef({lat_deg * kPi / 180, lon_deg * kPi / 180, 80.0});
+        const Eigen::Vector3d enu = r * (p - o);
+        *x = enu.x();
+        *y = enu.y();
+    };
+    ut::sim::DriveOptions d;
+    d.rate_hz = 5.0;
+    d.duration_s = 4.0;
+    const auto states = ut::sim::follow_trajectory(truth, ut::gnss::GpsTime{1900, 1000.0}, d, from_lonlat);
+    ASSERT_EQ(states.size(), 20u);
+    for (std::size_t k = 0; k < states.size(); ++k) {
+        const double s = 10.0 * 0.2 * static_cast<double>(k) / std::sqrt(2.0);
+        EXPECT_NEAR(states[k].pos_m.x(), s, 0.01) << k;
+        EXPECT_NEAR(states[k].pos_m.y(), s, 0.01) << k;
+        EXPECT_NEAR(states[k].ellipsoidal_height_m, 80.0, 0.01) << k;
+        EXPECT_NEAR(states[k].heading_deg, 45.0, 0.05) << k;
+        EXPECT_NEAR(states[k].speed_m_s, 10.0, 0.01) << k;
+    }
+    // Past its end the trajectory cannot be followed: a message, not a made-up position.
+    d.duration_s = 6.0;
+    EXPECT_THROW(ut::sim::follow_trajectory(truth, ut::gnss::GpsTime{1900, 1000.0}, d, from_lonlat),
+                 std::runtime_error);
+}
+
+}  // namespace
