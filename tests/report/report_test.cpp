@@ -6,7 +6,9 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
+#include "replay_data.hpp"
 #include "report.hpp"
 #include "test_files.hpp"
 
@@ -160,6 +162,33 @@ TEST(Report, TinyReplayGivesTheHandComputedNumbers) {
         EXPECT_EQ(line.size(), width) << line;
     }
     EXPECT_GE(table_lines, 6);
+}
+
+TEST(Report, FdeExclusionsAreCountedPerMode) {
+    const std::string replay = ut_report_test::make_temp_dir("replay_fde");
+    const std::string out = ut_report_test::make_temp_dir("out_fde") + "/report";
+    std::string csv = std::string(kEpochsHeader).substr(0, std::string(kEpochsHeader).size() - 1) +
+                      ",hpl_classic_m,test_passed,test_statistic,test_threshold,fde_excluded\n";
+    csv += "2300,1000.000,standard,ok,48.8,2.3,40,8,5.0,9,,,,7,1,0,0,1,1,4,1,3.2,18.5,2\n";
+    csv += "2300,1001.000,standard,ok,48.8,2.3,40,8,5.0,9,,,,7,1,0,0,1,1,4,1,3.2,18.5,0\n";
+    csv += "2300,1002.000,standard,ok,48.8,2.3,40,8,5.0,9,,,,7,1,0,0,1,1,4,1,3.2,18.5,1\n";
+    csv += "2300,1003.000,standard,integrity_failed,,,,,,,,,,,,,,,,,,,,\n";
+    csv += "2300,1000.000,probabilistic,ok,48.8,2.3,40,8,5.0,9,12.0,10.0,9.0,7,2,0,0,2,2,4,1,3.2,18.5,0\n";
+    ut_report_test::write_text(replay + "/epochs.csv", csv);
+    ut_report::ReportOptions opt;
+    opt.replay_dir = replay;
+    opt.out_dir = out;
+    std::ostringstream log;
+    ut_report::run_report(opt, log);
+    const std::string summary = ut_report_test::read_text(out + "/summary.csv");
+    const auto std_row = summary_row(summary, "standard");
+    EXPECT_EQ(field(std_row, "epochs"), 4);
+    EXPECT_EQ(field(std_row, "solved"), 3);
+    EXPECT_EQ(field(std_row, "fde_exclusions"), 3);
+    EXPECT_EQ(field(std_row, "fde_epochs"), 2);
+    EXPECT_EQ(field(std_row, "integrity_failed"), 1);
+    EXPECT_EQ(field(summary_row(summary, "probabilistic"), "fde_exclusions"), 0);
+    EXPECT_NE(ut_report_test::read_text(out + "/report.md").find("FDE excl."), std::string::npos);
 }
 
 TEST(Report, ExtraEpochsJoinTheAccuracyTableWithAvailabilityOverTheReplayEpochs) {
@@ -352,3 +381,50 @@ TEST(MarkdownTable, PadsEveryColumnToOneWidth) {
 }
 
 }  // namespace
+
+TEST(Report, RowsWithImplausibleValuesOrModeNamesAreDroppedAndCounted) {
+    const std::string replay = ut_report_test::make_temp_dir("hostile");
+    std::string csv = tiny_epochs_csv();
+    csv += "2300,1007.000,standard,ok,48.8,2.3,40,8,-5.0,9,,,,7,1,0,0,1,1\n";     // negative HPL
+    csv += "2300,1008.000,standard,ok,48.8,2.3,40,8,1e308,9,,,,7,1,0,0,1,1\n";    // HPL 1e308
+    csv += "2300,1009.000,-5,ok,48.8,2.3,40,8,5.0,9,,,,7,1,0,0,1,1\n";            // mode "-5"
+    csv += "2300,1010.000,standard,ok,48.8,2.3,40,8,5.0,9,,,,7,1,0,0,1e308,1\n";  // error 1e308
+    ut_report_test::write_text(replay + "/epochs.csv", csv);
+    ut_report::EpochRejects rejects;
+    const auto epochs = ut_report::load_epochs(replay + "/epochs.csv", &rejects);
+    EXPECT_EQ(epochs.size(), 9u);  // the 9 rows of tiny_epochs_csv()
+    EXPECT_EQ(rejects.bad_value, 3);
+    EXPECT_EQ(rejects.bad_mode, 1);
+    EXPECT_NE(rejects.summary().find("row 11"), std::string::npos) << rejects.summary();
+
+    ut_report::ReportOptions opt;
+    opt.replay_dir = replay;
+    opt.out_dir = ut_report_test::make_temp_dir("hostile_out") + "/report";
+    std::ostringstream log;
+    ut_report::run_report(opt, log);
+    EXPECT_NE(log.str().find("4 rows dropped"), std::string::npos) << log.str();
+    const std::string summary = ut_report_test::read_text(opt.out_dir + "/summary.csv");
+    EXPECT_EQ(summary.find("\n-5,"), std::string::npos) << summary;
+    EXPECT_EQ(field(summary_row(summary, "standard"), "epochs"), 7);
+}
+
+TEST(Report, OutputFolderIsReplacedOnlyWhenItIsAnEarlierReport) {
+    const std::string replay = ut_report_test::make_temp_dir("replay_again");
+    ut_report_test::write_text(replay + "/epochs.csv", tiny_epochs_csv());
+    ut_report::ReportOptions opt;
+    opt.replay_dir = replay;
+    const std::string parent = ut_report_test::make_temp_dir("reports");
+    opt.out_dir = parent + "/r";
+    std::ostringstream log;
+    ut_report::run_report(opt, log);
+    ut_report::run_report(opt, log);  // an earlier report is replaced
+    EXPECT_TRUE(ut_report_test::file_exists(opt.out_dir + "/report.md"));
+    EXPECT_TRUE(ut_report_test::file_exists(opt.out_dir + "/.urbantrench-output"));
+    // A folder of someone's own files is not written into.
+    opt.out_dir = parent + "/mine";
+    ASSERT_EQ(::mkdir(opt.out_dir.c_str(), 0700), 0);
+    ut_report_test::write_text(opt.out_dir + "/thesis.md", "mine");
+    EXPECT_THROW(ut_report::run_report(opt, log), std::runtime_error);
+    EXPECT_FALSE(ut_report_test::file_exists(opt.out_dir + "/report.md"));
+    EXPECT_EQ(ut_report_test::read_text(opt.out_dir + "/thesis.md"), "mine");
+}

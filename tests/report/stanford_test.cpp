@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <cairo.h>
+#include <sys/stat.h>
 #include <gtest/gtest.h>
 
 #include "stanford.hpp"
@@ -270,3 +271,39 @@ TEST(Percentile, LinearInterpolationBetweenClosestRanks) {
 }
 
 }  // namespace
+
+TEST(StanfordFiles, AutomaticRangeOfAWideSpreadWidensTheBinInsteadOfFailing) {
+    // The Berlin replay's standard mode reaches kilometres: 0.5 m bins would need far
+    // more than 4000 per axis.
+    const std::string dir = ut_report_test::make_temp_dir("autorange");
+    std::vector<ErrorPlPair> pairs;
+    for (int i = 0; i < 1000; ++i) pairs.push_back({5.0 * i, 6.0 * i});  // up to 5994 m
+    ut_report::StanfordOptions opt;
+    opt.axis_max_m = 0.0;  // auto
+    opt.bin_m = 0.5;
+    const ut_report::StanfordResult r = ut_report::write_stanford(pairs, opt, dir + "/x");
+    // 99.9th percentile of max(PE, PL): 5988.006 m, times 1.05 = 6287 m, rounded up to a nice value.
+    EXPECT_GE(r.axis_max_m, 6287.0);
+    EXPECT_LE(r.axis_max_m / r.bin_m, 1000.0 + 1e-9);
+    EXPECT_GT(r.bin_m, 0.5);
+    EXPECT_EQ(r.counts.total(), 1000);
+    EXPECT_TRUE(ut_report_test::file_exists(dir + "/x.png"));
+    EXPECT_NE(ut_report_test::read_text(dir + "/x_regions.json").find("\"bin_m\": " +
+                                                                       ut_report::format_fixed(r.bin_m, 3)),
+              std::string::npos);
+    // A range and a bin both given explicitly stay the user's to fix.
+    opt.axis_max_m = 10000.0;
+    EXPECT_THROW(ut_report::write_stanford(pairs, opt, dir + "/y"), std::runtime_error);
+}
+
+TEST(StanfordFiles, OutputsThatAreNotRegularFilesAreRefused) {
+    const std::string dir = ut_report_test::make_temp_dir("devout");
+    ut_report::StanfordOptions opt;
+    // "/dev/null" as a stem would write /dev/null.png: a folder named like the PNG instead.
+    ASSERT_EQ(::mkdir((dir + "/x.png").c_str(), 0700), 0);
+    EXPECT_THROW(ut_report::write_stanford({{1.0, 2.0}}, opt, dir + "/x"), std::runtime_error);
+    EXPECT_THROW(ut_report::write_file_atomic("/dev/null", "x"), std::runtime_error);
+    struct stat st {};
+    ASSERT_EQ(::lstat("/dev/null", &st), 0);
+    EXPECT_TRUE(S_ISCHR(st.st_mode));
+}

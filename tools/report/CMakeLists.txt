@@ -12,7 +12,7 @@ add_library(utrench_report STATIC
   src/replay_data.cpp
   src/report.cpp)
 target_include_directories(utrench_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(utrench_report PUBLIC PkgConfig::UT_REPORT_CAIRO PRIVATE PkgConfig::UT_REPORT_FONTCONFIG)
+target_link_libraries(utrench_report PUBLIC PkgConfig::UT_REPORT_CAIRO urbantrench_safeio PRIVATE PkgConfig::UT_REPORT_FONTCONFIG)
 ut_project_warnings(utrench_report)
 
 add_executable(utrench-stanford src/stanford_main.cpp)
@@ -27,7 +27,7 @@ ut_project_warnings(utrench-report)
 if(TARGET urbantrench_gnss)
   add_library(utrench_rtkpos STATIC src/rtklib_pos.cpp src/table_io.cpp)
   target_include_directories(utrench_rtkpos PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(utrench_rtkpos PUBLIC urbantrench_gnss Eigen3::Eigen)
+  target_link_libraries(utrench_rtkpos PUBLIC urbantrench_gnss Eigen3::Eigen urbantrench_safeio)
   ut_project_warnings(utrench_rtkpos)
   add_executable(utrench-rtkpos src/rtkpos_main.cpp)
   target_link_libraries(utrench-rtkpos PRIVATE utrench_rtkpos)

@@ -6,6 +6,8 @@
 #include <iostream>
 #include <string>
 
+#include "urbantrench_tools/safe_output.hpp"
+
 namespace ut_report {
 
 // A bad command line: its message, then the usage, exit status 2.
@@ -13,11 +15,13 @@ struct Fatal {
     std::string message;
 };
 
-// main() of a tool: returns run(argc, argv), after calling done() on that normal return (e.g.
+// main() of a tool: installs the signal cleanup, returns run(argc, argv), after calling done() on that normal return (e.g.
 // to free caches); a Fatal prints "tool: message" and the usage (2), any other exception
 // "tool: error: what" (1).
 template <typename Run, typename Done>
 int guarded_main(const char *tool, const char *usage, int argc, char **argv, Run run, Done done) {
+    // A SIGINT/SIGTERM removes the temporary files and folders of the outputs (exit 130/143).
+    ut::io::install_signal_cleanup();
     try {
         const int rc = run(argc, argv);
         done();

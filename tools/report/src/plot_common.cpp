@@ -115,12 +115,13 @@ void draw_text_vertical(cairo_t *cr, const std::string &text, double x, double y
 void write_png_and_svg(const std::string &png_path, const std::string &svg_path, int width_px, int height_px,
                        const std::function<void(cairo_t *)> &draw) {
     {
+        // Before the surface exists: a refused path throws, and nothing is left to free.
+        const std::string temp = temp_path_beside(png_path);
         cairo_surface_t *surface = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width_px, height_px);
         cairo_t *cr = cairo_create(surface);
         draw(cr);
         const cairo_status_t draw_status = cairo_status(cr);
         cairo_destroy(cr);
-        const std::string temp = temp_path_beside(png_path);
         const cairo_status_t write_status = draw_status == CAIRO_STATUS_SUCCESS
                                                 ? cairo_surface_write_to_png(surface, temp.c_str())
                                                 : draw_status;

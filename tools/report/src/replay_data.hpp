@@ -17,11 +17,32 @@ struct EpochRecord {
     std::string status;
     double hpl_m, vpl_m, utpl_3d_m, utpl_h_m, utpl_v_m;
     double err_h_m, err_u_m, err_3d_m;
+    int fde_excluded = 0;  // satellites the mode's FDE excluded (0 where the column is absent)
     bool solved() const { return status == "ok"; }
 };
 
-// Throws std::runtime_error naming the file when a required column is missing.
-std::vector<EpochRecord> load_epochs(const std::string &epochs_csv_path);
+// An error or protection level beyond 10,000 km bounds nothing on Earth: a row carrying
+// one (or a negative one) is dropped, not drawn.
+constexpr double kMaxPlausibleM = 1.0e7;
+
+// Rows load_epochs() dropped, by reason; `first` quotes the first of them.
+struct EpochRejects {
+    long long bad_mode = 0;   // empty, or not a name (letter first, then letters, digits, "-_.")
+    long long bad_value = 0;  // a PL or error negative or above kMaxPlausibleM
+    long long bad_time = 0;   // week outside 0..9999 or tow outside [0, 604800)
+    std::string first;
+    long long total() const { return bad_mode + bad_value + bad_time; }
+    // "N rows dropped: ..." for a warning; "" when none was.
+    std::string summary() const;
+};
+
+// True for a mode name a report can show: a letter, then letters, digits, '-', '_', '.'
+// (40 characters at most).
+bool valid_mode_name(const std::string &mode);
+
+// Throws std::runtime_error naming the file when a required column is missing. Rows with
+// an invalid mode, value or time are dropped and counted in *rejects (may be NULL).
+std::vector<EpochRecord> load_epochs(const std::string &epochs_csv_path, EpochRejects *rejects = nullptr);
 
 enum class ErrorComponent { kHorizontal, kVertical, k3d };
 enum class PlKind { kHpl, kVpl, kUtplH, kUtplV, kUtpl3d };

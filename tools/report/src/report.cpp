@@ -14,6 +14,7 @@
 
 #include "cdf_plot.hpp"
 #include "plot_common.hpp"
+#include "urbantrench_tools/safe_output.hpp"
 
 namespace ut_report {
 
@@ -133,8 +134,11 @@ ModeStats compute_mode_stats(const std::vector<EpochRecord> &epochs, const std::
     for (const EpochRecord &e : epochs) {
         if (e.mode != mode) continue;
         ++s.epochs;
+        if (e.status == "integrity_failed") ++s.integrity_failed;
         if (!e.solved()) continue;
         ++s.solved;
+        s.fde_exclusions += e.fde_excluded;
+        if (e.fde_excluded > 0) ++s.fde_epochs;
         if (std::isfinite(e.err_h_m)) h.push_back(e.err_h_m);
         if (std::isfinite(e.err_3d_m)) e3.push_back(e.err_3d_m);
     }
@@ -306,10 +310,17 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
     const std::string epochs_path = opt.replay_dir + "/epochs.csv";
     if (!file_exists(epochs_path))
         throw std::runtime_error(epochs_path + ": not found (is --replay a utrench-replay output folder?)");
-    const std::vector<EpochRecord> epochs = load_epochs(epochs_path);
+    EpochRejects rejects;
+    const std::vector<EpochRecord> epochs = load_epochs(epochs_path, &rejects);
+    if (rejects.total() > 0) warn(epochs_path + ": " + rejects.summary());
     if (epochs.empty()) throw std::runtime_error(epochs_path + ": no epochs");
-    make_dirs(opt.out_dir);
-    const std::string out = opt.out_dir + "/";
+    // The report's files are built in a temp folder put in place at the end, so a reader
+    // never sees a report of two runs, and a folder that is not a report is not written into.
+    const auto slash = opt.out_dir.find_last_of('/');
+    if (slash != std::string::npos && slash > 0) make_dirs(opt.out_dir.substr(0, slash));
+    ut::io::AtomicDir out_folder;
+    if (const std::string e = out_folder.open(opt.out_dir); !e.empty()) throw std::runtime_error(e);
+    const std::string out = out_folder.temp_path() + "/";
 
     std::vector<ModeStats> stats;
     for (const std::string &mode : modes_in(epochs)) stats.push_back(compute_mode_stats(epochs, mode, opt));
@@ -337,7 +348,10 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
         if (!file_exists(path)) throw std::runtime_error(path + ": not found (--extra-epochs)");
         std::vector<EpochRecord> kept;
         long long outside = 0;
-        for (const EpochRecord &e : load_epochs(path)) {
+        EpochRejects extra_rejects;
+        const std::vector<EpochRecord> extra = load_epochs(path, &extra_rejects);
+        if (extra_rejects.total() > 0) warn(path + ": " + extra_rejects.summary());
+        for (const EpochRecord &e : extra) {
             if (is_replay_epoch(epoch_s(e)))
                 kept.push_back(e);
             else
@@ -524,7 +538,7 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
             csv << "," << p << "_epochs," << p << "_available," << p << "_mi_rate," << p << "_hmi_rate," << p
                 << "_pl_epochs," << p << "_pl50_m," << p << "_pl95_m," << p << "_pl_below_al";
         }
-        csv << "\n";
+        csv << ",fde_exclusions,fde_epochs,integrity_failed\n";
         for (const ModeStats &s : all_stats) {
             csv << s.mode << ',' << s.epochs << ',' << s.solved << ',' << format_fixed(s.availability, 6)
                 << ',' << s.with_truth;
@@ -537,7 +551,7 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
                     << c->pl_epochs << ',' << csv_number(c->pl50_m, 3) << ',' << csv_number(c->pl95_m, 3)
                     << ',' << csv_number(c->pl_below_al, 6);
             }
-            csv << "\n";
+            csv << ',' << s.fde_exclusions << ',' << s.fde_epochs << ',' << s.integrity_failed << "\n";
         }
         write_file_atomic(out + "summary.csv", csv.str());
 
@@ -612,11 +626,17 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
             rows.push_back({s.mode, std::to_string(s.epochs), std::to_string(s.solved),
                             pct(s.availability, 1), metres(s.h50), metres(s.h68), metres(s.h95),
                             metres(s.hmax), metres(s.e3d50), metres(s.e3d68), metres(s.e3d95),
-                            metres(s.e3dmax)});
+                            metres(s.e3dmax), std::to_string(s.fde_exclusions), std::to_string(s.fde_epochs),
+                            std::to_string(s.integrity_failed)});
         }
         md << markdown_table({"mode", "epochs", "solved", "avail.", "H 50", "H 68", "H 95", "H max", "3D 50",
-                              "3D 68", "3D 95", "3D max"},
-                             rows, {false, true, true, true, true, true, true, true, true, true, true, true});
+                              "3D 68", "3D 95", "3D max", "FDE excl.", "FDE epochs", "integrity failed"},
+                             rows,
+                             {false, true, true, true, true, true, true, true, true, true, true, true, true, true,
+                              true});
+        md << "\nFDE excl.: satellites the mode's fault detection and exclusion left out, summed over its "
+              "solved epochs; FDE epochs: solved epochs with at least one; integrity failed: epochs whose "
+              "residual test still failed after the allowed exclusions (not counted as solved).\n";
     }
     if (!extra_lines.empty()) {
         md << "\nOther solvers, in the accuracy table and the CDFs only (no protection level); their "
@@ -685,7 +705,8 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
     if (!diagrams.empty()) {
         md << "\n### Stanford diagrams\n\n";
         md << "Error on x, protection level on y, log colour of the epoch count per " << tick_label(opt.bin_m)
-           << " m bin; epochs beyond the axes are drawn on the edge and counted in their true region. "
+           << " m bin (wider where an automatic range needed it: see each diagram's `bin_m`); epochs beyond "
+              "the axes are drawn on the edge and counted in their true region. "
               "Region counts of each diagram are in `<name>_regions.csv` and `.json`.\n";
         for (const Diagram &d : diagrams) {
             md << "\n#### " << d.mode << ": " << d.caption << "\n\n";
@@ -756,7 +777,8 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
     md << ".\n";
     if (!opt.credit.empty()) md << "\n---\n\n" << opt.credit << "\n";
     write_file_atomic(out + "report.md", md.str());
-    log << "utrench-report: wrote " << out << "report.md (" << stats.size() << " modes, " << diagrams.size()
+    if (const std::string e = out_folder.commit(); !e.empty()) throw std::runtime_error(e);
+    log << "utrench-report: wrote " << opt.out_dir << "/report.md (" << stats.size() << " modes, " << diagrams.size()
         << " Stanford diagrams" << (have_confusion ? ", confusion matrix" : "") << ")\n";
     return warnings;
 }

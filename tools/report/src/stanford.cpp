@@ -435,8 +435,9 @@ std::string regions_json(const RegionCounts &counts, const StanfordOptions &opti
     return out.str();
 }
 
-StanfordResult write_stanford(const std::vector<ErrorPlPair> &pairs, const StanfordOptions &options,
+StanfordResult write_stanford(const std::vector<ErrorPlPair> &pairs, const StanfordOptions &requested,
                               const std::string &stem) {
+    StanfordOptions options = requested;
     if (!(options.alert_limit_m > 0.0)) throw std::runtime_error("alert limit must be > 0 m");
     if (!(options.bin_m > 0.0)) throw std::runtime_error("bin size must be > 0 m");
     if (options.width_px < 200 || options.height_px < 200 || options.width_px > 10000 ||
@@ -463,8 +464,18 @@ StanfordResult write_stanford(const std::vector<ErrorPlPair> &pairs, const Stanf
                                   " m");
         axis = widened;
     }
-    if (axis / options.bin_m > 4000.0)
-        throw std::runtime_error("bin size too small for the axis range (> 4000 bins)");
+    if (axis / options.bin_m > kMaxStanfordBins) {
+        // An automatic range follows the data, so the bin follows the range; a range and a
+        // bin both given are the user's to fix.
+        if (requested.axis_max_m > 0.0)
+            throw std::runtime_error("bin size too small for the axis range (> 4000 bins)");
+        // 1000 bins: still finer than the pixels of the plot, and a quarter of the cost.
+        const double wider = nice_ceiling(axis / 1000.0);
+        result.warnings.push_back("automatic range " + tick_label(axis) + " m needs more than 4000 bins of " +
+                                  tick_label(options.bin_m) + " m; using bins of " + tick_label(wider) + " m");
+        options.bin_m = wider;
+    }
+    result.bin_m = options.bin_m;
     result.axis_max_m = axis;
     const Histogram hist = bin_pairs(pairs, axis, options.bin_m);
     result.beyond_axes = hist.beyond;

@@ -56,9 +56,14 @@ struct StanfordOptions {
     long long no_solution_epochs = 0;  // epochs without a position or PL, noted on the plot
 };
 
+// Bins per axis at most: beyond, the histogram costs more than the picture can show.
+constexpr double kMaxStanfordBins = 4000.0;
+
 struct StanfordResult {
     RegionCounts counts;
     double axis_max_m = 0.0;    // the range actually drawn
+    double bin_m = 0.0;         // the bin actually used: for an automatic range that would need more
+                                // than kMaxStanfordBins, widened to about 1000 bins per axis
     long long beyond_axes = 0;  // epochs drawn clamped on the edge
     long long max_bin_count = 0;
     std::vector<std::string> warnings;

@@ -122,7 +122,8 @@ int run(int argc, char **argv) {
         const std::size_t ce = t.column(error_col), cp = t.column(pl_col);
         for (std::size_t r = 0; r < t.row_count(); ++r) {
             const double e = t.number(r, ce), p = t.number(r, cp);
-            if (!std::isfinite(e) || !std::isfinite(p) || e < 0.0 || p < 0.0) {
+            if (!std::isfinite(e) || !std::isfinite(p) || e < 0.0 || p < 0.0 || e > kMaxPlausibleM ||
+                p > kMaxPlausibleM) {
                 ++skipped;
                 continue;
             }
@@ -131,7 +132,7 @@ int run(int argc, char **argv) {
         if (opt.title.empty()) opt.title = "Stanford diagram";
         if (skipped > 0)
             std::cerr << "utrench-stanford: warning: " << skipped
-                      << " rows skipped (empty or negative value)\n";
+                      << " rows skipped (empty, negative or implausible (> 1e7 m) value)\n";
     } else {
         if (mode.empty()) throw Fatal{"--epochs needs --mode"};
         ErrorComponent component;
@@ -141,7 +142,10 @@ int run(int argc, char **argv) {
         if (!pl_arg.empty() && !parse_pl_kind(pl_arg, &pl)) throw Fatal{"unknown --pl '" + pl_arg + "'"};
         if (!al_given) opt.alert_limit_m = default_alert_limit_m(component);
         const std::string path = is_directory(epochs_path) ? epochs_path + "/epochs.csv" : epochs_path;
-        const PairSelection sel = select_pairs(load_epochs(path), mode, component, pl);
+        if (!valid_mode_name(mode)) throw Fatal{"--mode '" + mode + "' is not a mode name"};
+        EpochRejects rejects;
+        const PairSelection sel = select_pairs(load_epochs(path, &rejects), mode, component, pl);
+        if (rejects.total() > 0) std::cerr << "utrench-stanford: warning: " << path << ": " << rejects.summary() << "\n";
         if (sel.mode_epochs == 0) throw Fatal{path + ": no epochs of mode '" + mode + "'"};
         pairs = sel.pairs;
         opt.no_solution_epochs = sel.no_solution;

@@ -1,5 +1,7 @@
 #include "table_io.hpp"
 
+#include "urbantrench_tools/safe_output.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -114,30 +116,32 @@ double CsvTable::number(std::size_t row, std::size_t col) const {
 }
 
 std::string temp_path_beside(const std::string &final_path) {
-    return final_path + ".tmp." + std::to_string(static_cast<long>(::getpid()));
+    std::string target;
+    if (const std::string e = ut::io::check_output_path(final_path, &target); !e.empty())
+        throw std::runtime_error(e);
+    const auto slash = target.find_last_of('/');
+    const std::string temp = (slash == std::string::npos ? std::string() : target.substr(0, slash + 1)) + "." +
+                             target.substr(slash == std::string::npos ? 0 : slash + 1) + ".tmp" +
+                             std::to_string(static_cast<long>(::getpid()));
+    if (!ut::io::register_temp(temp)) throw std::runtime_error("too many temporary files open for " + final_path);
+    return temp;
 }
 
 void commit_temp_file(const std::string &temp_path, const std::string &final_path) {
-    if (std::rename(temp_path.c_str(), final_path.c_str()) != 0) {
-        const std::string why = std::strerror(errno);
-        std::remove(temp_path.c_str());
-        throw std::runtime_error("cannot rename " + temp_path + " to " + final_path + ": " + why);
-    }
+    std::string target;
+    std::string refused = ut::io::check_output_path(final_path, &target);
+    if (refused.empty() && std::rename(temp_path.c_str(), target.c_str()) != 0)
+        refused = "cannot rename " + temp_path + " to " + target + ": " + std::strerror(errno);
+    if (!refused.empty()) std::remove(temp_path.c_str());
+    ut::io::unregister_temp(temp_path);
+    if (!refused.empty()) throw std::runtime_error(refused);
 }
 
 void write_file_atomic(const std::string &path, const std::string &content) {
-    const std::string temp = temp_path_beside(path);
-    {
-        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-        if (!out) throw std::runtime_error("cannot write " + temp + ": " + std::strerror(errno));
-        out << content;
-        out.flush();
-        if (!out) {
-            std::remove(temp.c_str());
-            throw std::runtime_error("write failed on " + temp);
-        }
-    }
-    commit_temp_file(temp, path);
+    ut::io::AtomicFile out;
+    if (const std::string e = out.open(path); !e.empty()) throw std::runtime_error(e);
+    out.stream() << content;
+    if (const std::string e = out.commit(); !e.empty()) throw std::runtime_error(e);
 }
 
 double percentile(std::vector<double> values, double p) {

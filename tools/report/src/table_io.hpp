@@ -35,12 +35,17 @@ class CsvTable {
 };
 
 // Writes the file through a temporary in the same folder and rename(), so a reader never
-// sees half a file. Throws std::runtime_error on failure (the temporary is removed).
+// sees half a file (ut::io::AtomicFile). Throws std::runtime_error on failure (the temporary
+// is removed), and for a path that is not a regular file or a new name (a device, FIFO,
+// socket, folder); a symlink to a regular file is replaced at its target.
 void write_file_atomic(const std::string &path, const std::string &content);
 
-// A temporary path in the folder of `final_path`, for writers (Cairo) that want a file name.
+// A temporary path beside `final_path` (at its link target for a symlink), registered for
+// removal on SIGINT/SIGTERM, for writers (Cairo) that want a file name. Throws
+// std::runtime_error when final_path may not be replaced (see write_file_atomic).
 std::string temp_path_beside(const std::string &final_path);
-// rename(temp, final); throws std::runtime_error (and removes temp) on failure.
+// Renames temp onto final_path's target and unregisters it; throws std::runtime_error (and
+// removes temp) on failure.
 void commit_temp_file(const std::string &temp_path, const std::string &final_path);
 
 // Percentile by linear interpolation between closest ranks (Hyndman & Fan type 7, the
