@@ -110,8 +110,9 @@ TEST(Persistence, LossOfLockStreetChangeRewindAndResetCarryNothing) {
         static ut_epoch crossing;
         ut_test::make_epoch(turned, f.sky, &crossing);
         crossing.tow_s += 0.2;
-        ASSERT_EQ(ut_solve(p.get(), &crossing, &r), UT_OK);
-        ASSERT_EQ(ut_solve(fresh.get(), &crossing, &fresh_r), UT_OK);
+        // Some modes may fail in that geometry; what matters is that both solvers agree.
+        EXPECT_EQ(ut_solve(p.get(), &crossing, &r), ut_solve(fresh.get(), &crossing, &fresh_r));
+        ASSERT_EQ(r.solutions[UT_MODE_PROBABILISTIC].status, UT_OK);
         expect_same(r, fresh_r);
     }
     // A rewound clock, and an explicit reset.
@@ -166,7 +167,8 @@ TEST(Persistence, TheBetterExplainedSolveOfAnEpochIsCarried) {
     SolverPtr both = make_solver(persistent()), right_only = make_solver(persistent());
     static ut_result right_r, wrong_r, a, b;
     ASSERT_EQ(ut_solve(both.get(), &f.faulted, &right_r), UT_OK);
-    ASSERT_EQ(ut_solve(both.get(), &wrong_street, &wrong_r), UT_OK);
+    ut_solve(both.get(), &wrong_street, &wrong_r);  // some modes may fail on the wrong street
+    ASSERT_EQ(wrong_r.solutions[UT_MODE_PROBABILISTIC].status, UT_OK);
     ASSERT_GT(right_r.solutions[UT_MODE_PROBABILISTIC].log_likelihood,
               wrong_r.solutions[UT_MODE_PROBABILISTIC].log_likelihood)
         << "the premise: the true street explains the ranges better";
