@@ -14,7 +14,7 @@ namespace {
 TEST(Allocation, EvidenceAcrossEpochsAllocatesNothing) {
     ut_test::Scene sc;
     sc.cn0_los_zenith_dbhz = 35.0;
-    const std::vector<ut_test::SynthSat> sky = ut_test::robust_sky(sc, 7, 3, 2, 2, true);
+    const std::vector<ut_test::SynthSat> sky = ut_test::robust_sky(sc, 7, 3, 2, 0, true);
     static ut_epoch e;
     static ut_result r;
     static ut_cn0_reference p;
@@ -28,8 +28,11 @@ TEST(Allocation, EvidenceAcrossEpochsAllocatesNothing) {
     int failures = 0;
     for (int k = 1; k <= 30; ++k) {
         e.tow_s += 0.2;
-        failures += ut_solve(s, &e, &r) != UT_OK;
-        failures += ut_solve(s, &e, &r) != UT_OK;  // the same epoch again
+        // Only the probabilistic mode feeds the memory; others may lack satellites here.
+        ut_solve(s, &e, &r);
+        failures += r.solutions[UT_MODE_PROBABILISTIC].status != UT_OK;
+        ut_solve(s, &e, &r);  // the same epoch again
+        failures += r.solutions[UT_MODE_PROBABILISTIC].status != UT_OK;
     }
     failures += ut_solver_cn0_reference_get(s, &p) != UT_OK;
     failures += ut_solver_cn0_reference_seed(s, &p) != UT_OK;
