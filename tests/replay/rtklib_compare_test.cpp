@@ -11,6 +11,7 @@
 #include <iostream>
 
 #include "replay_test_util.hpp"
+#include "ut/gnss/rinex_nav.hpp"
 #include "ut/gnss/rinex_obs.hpp"
 
 using namespace ut_test;
@@ -79,7 +80,9 @@ bool compare(const std::string &obs, const std::vector<std::string> &navs, const
     std::snprintf(mask, sizeof mask, "%g", mask_deg);
     const std::string replay_cmd = std::string("'") + UT_REPLAY_EXE + "' --obs '" + obs + "'" +
                                    nav_args_replay +
-                                   " --mode standard --weights rtklib --quiet --no-progress --systems " +
+                                   // RAIM off on both sides: no residual test, no exclusion.
+                                   " --mode standard --weights rtklib --set integrity_monitoring=0"
+                                   " --quiet --no-progress --systems " +
                                    systems + " --elevation-mask-deg " + mask + " -o '" + dir + "/replay'";
     // RTKLIB has no Klobuchar switch per file: without it, give replay no coefficients either.
     if (run_command(replay_cmd + (iono ? "" : " --no-klobuchar")) != 0) {
@@ -337,3 +340,84 @@ TEST(RtklibCompare, SimulatedMultiGnssRinex3AtHongKong) {
     run_command("rm -rf '" + dir + "'");
 }
 #endif
+
+namespace {
+
+std::string corpus_file(const std::string &name) {
+    const char *env = std::getenv("UT_DATA_DIR");
+    return std::string(env && *env ? env : UT_DATA_DIR) + "/rinex-corpus/" + name;
+}
+
+// What RTKLIB read, from its level-4 trace: the satellite number of each navigation
+// record it decoded ("decode_eph" GPS, "decode_geph" GLONASS, sat = 32 + slot) and the
+// time of each observation epoch.
+struct RtklibRecords {
+    std::vector<int> eph_sats, geph_sats;
+    std::vector<std::string> epoch_times;
+};
+
+bool rtklib_records(const std::string &obs, const std::string &nav, RtklibRecords *out) {
+    const std::string dir = make_temp_dir("rtktrace");
+    const std::string cmd = std::string("'") + UT_RNX2RTKP + "' -x 4 -o '" + dir + "/o.pos' '" + obs + "' '" + nav +
+                            "' > /dev/null 2>&1";
+    run_command(cmd);
+    std::ifstream in(dir + "/o.pos.trace");
+    if (!in) return false;
+    std::string line;
+    while (std::getline(in, line)) {
+        const auto sat_of = [&](const char *tag) {
+            const auto p = line.find("sat=");
+            return line.find(tag) != std::string::npos && p != std::string::npos ? std::atoi(line.c_str() + p + 4)
+                                                                                  : -1;
+        };
+        if (int s = sat_of("decode_eph:"); s > 0) out->eph_sats.push_back(s);
+        if (int s = sat_of("decode_geph:"); s > 0) out->geph_sats.push_back(s);
+        const auto t = line.find("decode_obsepoch: time=");
+        if (t != std::string::npos && line.find("flag=0") != std::string::npos)
+            out->epoch_times.push_back(line.substr(t + 22, 23));
+    }
+    run_command("rm -rf '" + dir + "'");
+    return true;
+}
+
+}  // namespace
+
+// On RTKLIB's own test files the readers keep exactly the records RTKLIB decodes, in the
+// same order, and the standard solution on the clean 2005 pair is RTKLIB's to the millimetre.
+TEST(RtklibCompare, RinexCorpusRecordForRecordAndPositionToTheMillimetre) {
+    if (!have_rtklib()) GTEST_SKIP() << "rnx2rtkp not found (Debian package rtklib): comparison skipped";
+    const std::string obs = corpus_file("07590920.05o");
+    if (!file_exists(obs)) GTEST_SKIP() << "rinex corpus not found under UT_DATA_DIR";
+    for (const char *name : {"07590920.05n", "brdc3050.12n", "brdc3050.12g", "brdc0910.09g"}) {
+        RtklibRecords rtk;
+        ASSERT_TRUE(rtklib_records(obs, corpus_file(name), &rtk)) << name;
+        ut::gnss::Diagnostics diag;
+        const ut::gnss::NavData nav = ut::gnss::read_rinex_nav(corpus_file(name), &diag);
+        std::vector<int> eph, geph;
+        for (const auto &e : nav.kepler) eph.push_back(e.sat.prn);
+        for (const auto &g : nav.glonass) geph.push_back(32 + g.sat.prn);
+        EXPECT_EQ(eph, rtk.eph_sats) << name << "\n" << diag.summary();
+        EXPECT_EQ(geph, rtk.geph_sats) << name << "\n" << diag.summary();
+        EXPECT_GT(eph.size() + geph.size(), 100u) << name;
+    }
+    RtklibRecords rtk;
+    ASSERT_TRUE(rtklib_records(obs, corpus_file("07590920.05n"), &rtk));
+    const ut::gnss::ObsFile o = ut::gnss::read_rinex_obs(obs);
+    ASSERT_EQ(o.epochs.size(), rtk.epoch_times.size());
+    for (std::size_t i = 0; i < o.epochs.size(); ++i) {
+        int y, mo, da, h, mi;
+        double s;
+        gps_to_calendar(o.epochs[i].time.week, o.epochs[i].time.tow_s, &y, &mo, &da, &h, &mi, &s);
+        char t[32];
+        std::snprintf(t, sizeof t, "%04d/%02d/%02d %02d:%02d:%06.3f", y, mo, da, h, mi, s);
+        EXPECT_EQ(t, rtk.epoch_times[i]) << "epoch " << i;
+    }
+    Comparison c;
+    ASSERT_TRUE(compare(obs, {corpus_file("07590920.05n")}, "G", true, 10.0, &c));
+    report("RTKLIB 07590920.05o/.05n", c);
+    EXPECT_EQ(c.common, 120u);
+    // Measured: median 0.5 mm, max 2.0 mm; epochs.csv carries heights to the millimetre
+    // and rnx2rtkp's xyz to 0.1 mm, so the millimetre is what the files can show.
+    EXPECT_LE(c.median_3d_m, 0.001);
+    EXPECT_LE(c.max_3d_m, 0.003);
+}
