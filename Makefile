@@ -6,7 +6,7 @@ export UT_DATA_DIR
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_COMMON = -DUT_DATA_DIR=$(abspath $(UT_DATA_DIR))
 
-.PHONY: deps demo test build-release build-test clean
+.PHONY: deps demo test build-release build-test clean fuzz
 
 deps:
 	@./scripts/install-deps
@@ -25,6 +25,13 @@ build-test: deps
 test: build-test
 	cd build/test && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  ctest --output-on-failure -j $(JOBS) --timeout 900
+
+# Longer fuzzing than make test's short runs: every fuzz test FUZZ_REPEAT times in a row,
+# each run starting from the corpus the previous ones grew in the build tree (minutes).
+FUZZ_REPEAT ?= 20
+fuzz: build-test
+	cd build/test && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  ctest --output-on-failure -R fuzz --repeat until-fail:$(FUZZ_REPEAT) --timeout 900
 
 clean:
 	rm -rf build
