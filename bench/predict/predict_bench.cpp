@@ -28,7 +28,7 @@ struct City {
 };
 
 const City &city() {
-    static const City c = [] {
+    static const City built = [] {
         City c;
         std::mt19937_64 rng(3);
         std::uniform_real_distribution<double> h(12.0, 40.0);
@@ -73,7 +73,7 @@ const City &city() {
         }
         return c;
     }();
-    return c;
+    return built;
 }
 
 void BM_TrenchPrediction(benchmark::State &state) {
