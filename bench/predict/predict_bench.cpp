@@ -121,9 +121,9 @@ void BM_RayTraceFull(benchmark::State &state) {
     std::vector<int> visible;
     ut::sim::SatelliteRays rays;
     std::int64_t sats = 0;
-    // A tenth of the stations: the full trace is slow, its rate per item is what counts.
+    // One station in 60: the full trace is slow, its rate per item is what counts.
     for (auto _ : state)
-        for (std::size_t i = 0; i < c.antennas.size(); i += 10) {
+        for (std::size_t i = 0; i < c.antennas.size(); i += 60) {
             ut::sim::visible_facades(c.scene, c.antennas[i], opt, &visible);
             for (const auto &sky : c.skies) {
                 for (const auto &s : sky) ut::sim::trace_satellite(c.scene, c.antennas[i], visible, direction(s), opt, &rays);
