@@ -1,6 +1,6 @@
 // Cost of each mode per epoch against one standard WLS solve of the same epoch, measured in
 // the same run: the "ratio_to_standard" counter of every benchmark is its CPU time divided
-// by that of a standard-only solver on the same epoch, the two interleaved in blocks of 64
+// by that of a plain standard-only solver (no integrity monitoring) on the same epoch, the two interleaved in blocks of 64
 // solves so that both see the same machine (a shared machine's load drifts within seconds,
 // which separate benchmarks would put into the ratio).
 // Enumeration at n = 8, 10, 12 uncertain satellites against the closed form.
@@ -39,10 +39,11 @@ double cpu_ns() {
     return 1e9 * static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec);
 }
 
-ut_solver *make_solver(unsigned modes, ut_mixture_method method) {
+ut_solver *make_solver(unsigned modes, ut_mixture_method method, bool monitored = true) {
     ut_solver_config c = ut_solver_config_default();
     c.modes = modes;
     c.mixture = method;
+    c.integrity_monitoring = monitored ? 1 : 0;
     ut_solver *s = nullptr;
     return ut_solver_create(&c, nullptr, &s) == UT_OK ? s : nullptr;
 }
@@ -50,14 +51,19 @@ ut_solver *make_solver(unsigned modes, ut_mixture_method method) {
 // The benchmark's own time is the mode's; after every block of kBlock timed solves, as many
 // standard-only solves of the same epoch run with the timer paused, and both blocks' CPU
 // time is summed for the ratio.
-void ratio(benchmark::State &state, unsigned modes, ut_mixture_method method) {
+// The reference is the plain standard solve (no integrity monitoring): what "one standard
+// solve" cost before the monitor, so that each ratio says what the mode and its monitor add.
+// fault_m: added to one satellite's range, so that the monitor excludes it and solves again.
+void ratio(benchmark::State &state, unsigned modes, ut_mixture_method method, bool monitored = true,
+           double fault_m = 0.0) {
     constexpr int kBlock = 64;
     const int n = static_cast<int>(state.range(0));
     static ut_epoch e;
     static ut_result r, r_std;
     make_sky_epoch(n, &e);
-    ut_solver *s = make_solver(modes, method);
-    ut_solver *s_std = make_solver(UT_MODE_BIT(UT_MODE_STANDARD), UT_MIXTURE_CLOSED_FORM);
+    e.sats[n / 2].pseudorange_m += fault_m;
+    ut_solver *s = make_solver(modes, method, monitored);
+    ut_solver *s_std = make_solver(UT_MODE_BIT(UT_MODE_STANDARD), UT_MIXTURE_CLOSED_FORM, false);
     if (s == nullptr || s_std == nullptr) {
         state.SkipWithError("create failed");
         ut_solver_destroy(s);
@@ -83,7 +89,11 @@ void ratio(benchmark::State &state, unsigned modes, ut_mixture_method method) {
     }
     state.counters["ratio_to_standard"] = std_ns > 0.0 ? mode_ns / std_ns : NAN;
     for (int m = 0; m < UT_NUM_MODES; ++m)
-        if (modes & UT_MODE_BIT(m)) state.counters["gn_iterations"] = r.solutions[m].iterations;
+        if (modes & UT_MODE_BIT(m)) {
+            state.counters["gn_iterations"] = r.solutions[m].iterations;
+            state.counters["fde_excluded"] = r.solutions[m].integrity.num_excluded;
+            state.counters["fault_modes"] = r.solutions[m].integrity.num_fault_modes;
+        }
     ut_solver_destroy(s);
     ut_solver_destroy(s_std);
 }
@@ -101,6 +111,18 @@ void BM_Corrected(benchmark::State &s) {
 void BM_ProbabilisticUtpl(benchmark::State &s) {
     ratio(s, UT_MODE_BIT(UT_MODE_PROBABILISTIC), UT_MIXTURE_CLOSED_FORM);
 }
+// The parts: the plain standard solve against itself (the ratios' noise), the standard solve
+// with its monitor, the probabilistic epoch without the monitor, and with a fault that makes
+// the monitor exclude a satellite and solve again.
+void BM_StandardUnmonitored(benchmark::State &s) {
+    ratio(s, UT_MODE_BIT(UT_MODE_STANDARD), UT_MIXTURE_CLOSED_FORM, false);
+}
+void BM_ProbabilisticUnmonitored(benchmark::State &s) {
+    ratio(s, UT_MODE_BIT(UT_MODE_PROBABILISTIC), UT_MIXTURE_CLOSED_FORM, false);
+}
+void BM_ProbabilisticOneFault(benchmark::State &s) {
+    ratio(s, UT_MODE_BIT(UT_MODE_PROBABILISTIC), UT_MIXTURE_CLOSED_FORM, true, 500.0);
+}
 void BM_AllModes(benchmark::State &s) {
     ratio(s, UT_MODES_ALL, UT_MIXTURE_CLOSED_FORM);
 }
@@ -109,6 +131,9 @@ BENCHMARK(BM_Standard)->Arg(8)->Arg(16)->Arg(32);
 BENCHMARK(BM_LosOnly)->Arg(8)->Arg(16)->Arg(32);
 BENCHMARK(BM_Corrected)->Arg(8)->Arg(16)->Arg(32);
 BENCHMARK(BM_ProbabilisticUtpl)->Arg(8)->Arg(16)->Arg(32);
+BENCHMARK(BM_StandardUnmonitored)->Arg(8)->Arg(16)->Arg(32);
+BENCHMARK(BM_ProbabilisticUnmonitored)->Arg(8)->Arg(16)->Arg(32);
+BENCHMARK(BM_ProbabilisticOneFault)->Arg(16)->Arg(32);
 BENCHMARK(BM_AllModes)->Arg(8)->Arg(16)->Arg(32);
 
 // The enumeration's worst case through ut_solve: n satellites, every limit the configuration

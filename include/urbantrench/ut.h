@@ -81,6 +81,15 @@ typedef enum ut_status {
     UT_ERR_NO_MAP = 309,                  /* a map-based mode was requested on a solver without a map */
     UT_ERR_SIGMA_NOT_POSITIVE = 310,      /* a satellite's sigma_m is <= 0 (NaN selects the weight model) */
     UT_ERR_TIME_OUT_OF_RANGE = 311,       /* gps_week < 0 or time of week outside [0, 604800) s */
+    UT_ERR_INTEGRITY_FAILED = 312,        /* the residual test still fails after max_exclusions: the
+                                             position is given (for diagnosis) but must not be used */
+    UT_ERR_INTEGRITY_UNAVAILABLE = 313,   /* solved, but nothing bounds it: no redundancy to test, or
+                                             the unmonitored fault probability exceeds the risk budget;
+                                             the position is given, the protection levels are NaN */
+    UT_ERR_COVARIANCE_NOT_FINITE = 314,   /* the covariance or a protection level came out NaN, infinite
+                                             or not positive (weights so unequal that the normal matrix
+                                             lost rank) */
+    UT_ERR_SIGMA_OUT_OF_RANGE = 315,      /* a satellite's sigma_m outside [1e-3, 1e5] m */
 
     /* 9xx: internal */
     UT_ERR_OUT_OF_MEMORY = 900,
@@ -434,19 +443,51 @@ ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, d
  * Default values calibrated on simulated drives, the C/N0 reference's and the persistence's
  * on the real Berlin drive (docs/calibration.md).
  *
- * Integrity (trench-model.md section 4), on each mode's covariance C rotated to ENU:
- *   HPL = k_hpl * sqrt((C_EE + C_NN)/2 + sqrt(((C_EE - C_NN)/2)^2 + C_EN^2)), VPL = k_vpl * sqrt(C_UU)
- *   UTPL_3D = k_utpl * sqrt(lambda_max(Sigma)), UTPL_H = k_utpl * sqrt(lambda_max(Sigma_EN)),
- *   UTPL_V = k_utpl * sqrt(Sigma_UU), with Sigma the total covariance of the hypothesis
- *   mixture, sum_h w_h [P_h + (x_h - xbar)(x_h - xbar)^T] (for the single-hypothesis modes
- *   Sigma = C). HPL/VPL use the WLS covariance (H^T W H)^-1 of the mode's own rows and
- *   weights (probabilistic: the shared mean rows and the de-weighted weights), i.e. the
- *   open-sky reading of that geometry.
- *   With utpl_variance_factor, Sigma is multiplied by max(1, chi2 / dof), chi2 the weighted
- *   sum of the post-fit residuals less their expected corrections, dof = rows - unknowns
- *   (the a-posteriori unit variance): an epoch whose residuals the weights do not explain
- *   (real receivers in real streets err more than any calibrated model) gets a wider UTPL,
- *   never a narrower one. HPL/VPL stay the textbook ones.
+ * Integrity (docs/integrity.md), in every mode, on its converged rows:
+ *   Residual test: T = sum w_i r_i^2 over the mode's rows (r the post-fit residual less the
+ *   state's expected correction, w the row's weight, taken as the inverse of its error
+ *   variance), dof = rows - unknowns; failed when T > chi2^-1(1 - false_alarm_prob; dof).
+ *   Separation tests: for each fault mode k (each satellite left out; each pair among the 12
+ *   satellites of the largest prior when P(>= 2 faults) > max_unmonitored_prob), the subset
+ *   solution by down-dating the all-in-view normal equations (Sherman-Morrison for one,
+ *   the down-dated normal matrix for a pair, no new iteration), its separation D_k from the
+ *   all-in-view solution per ENU axis and the separation's sigma s_ss,k; detected when
+ *   |D_k| > K_fa s_ss,k on an axis, K_fa = Q^-1(false_alarm_prob / (6 N_modes)).
+ *   Exclusion: on a detection, the row with the largest t_i^2 + 2 ln(p_i / (1 - p_i)) (t the
+ *   normalised residual r sqrt(w / (1 - w g^T C g)), p the fault prior below) is left out
+ *   and the mode solved again from its own starting point, at most max_exclusions times;
+ *   excluded satellites are UT_SAT_EXCLUDED_FDE. Still detected after that: the mode's
+ *   status is UT_ERR_INTEGRITY_FAILED. No redundancy (dof = 0), or an unmonitored fault
+ *   probability that uses up the budget: UT_ERR_INTEGRITY_UNAVAILABLE. Both keep the
+ *   position and covariance (for diagnosis) and set the protection levels to NaN.
+ *   Fault priors, per satellite and epoch, independent: p_i = sat_fault_prob in the standard
+ *   mode; in the trench modes p_i = sat_fault_prob + nlos_fault_prob (1 - P(state)), P(state)
+ *   the geometry-and-C/N0 probability of the state the mode gives the satellite (LOS for the
+ *   LOS-only and probabilistic rows, the decided state for the corrected ones): a satellite
+ *   the map says is probably reflected carries more fault risk than a clear one. A mode of
+ *   the satellites S has probability prod_{i not in S}(1 - p_i) prod_{i in S} p_i;
+ *   P_unmonitored = P(any fault) - sum of the monitored modes' (and of modes whose subset
+ *   loses the position).
+ *   Protection level per axis a (east and north with integrity_risk_h_prob / 2 each, up with
+ *   integrity_risk_v_prob, each less its share of P_unmonitored): the smallest PL with
+ *     2 Q(PL / s_0) + sum_k p_k Q((PL - K_fa s_ss,k) / s_k) <= budget,
+ *   s_0 and s_k the all-in-view and subset sigmas of the axis, each multiplied by
+ *   sqrt(max(1, T / dof)) when utpl_variance_factor is set (residuals larger than the weights
+ *   say widen every bound; never narrow it), solved by bisection to 1 mm. HPL = sqrt(PL_E^2 +
+ *   PL_N^2), VPL = PL_U. Assumptions: faults independent between satellites and epochs (real
+ *   streets correlate them in time), at most the monitored modes at once beyond P_unmonitored,
+ *   Gaussian errors of the weights' variance (scaled by the factor) otherwise, no bias.
+ *   hpl_m/vpl_m: these levels with the uniform prior sat_fault_prob (every mode).
+ *   UTPL: the paper's hypothesis bound and the fault bound together,
+ *     UTPL_H = max(k_utpl sqrt(lambda_max(Sigma_EN)), HPL with the mode's priors),
+ *     UTPL_V = max(k_utpl sqrt(Sigma_UU), VPL with them), UTPL_3D = max(k_utpl
+ *     sqrt(lambda_max(Sigma)), sqrt(HPL^2 + VPL^2)),
+ *   Sigma the total covariance of the hypothesis mixture, sum_h w_h [P_h + (x_h - xbar)(x_h -
+ *   xbar)^T] (single-hypothesis modes: the WLS covariance), times the same factor.
+ *   hpl_classic_m / vpl_classic_m: the textbook open-sky levels k_hpl sqrt((C_EE + C_NN)/2 +
+ *   sqrt(((C_EE - C_NN)/2)^2 + C_EN^2)) and k_vpl sqrt(C_UU) of the WLS covariance C.
+ *   Defaults (false_alarm_prob, risks 1e-3 per epoch: a car's navigation, not an aircraft's
+ *   approach; fault priors) as set in docs/integrity.md, where the real drive checks them.
  * The per-satellite street results (classification, probabilities, extra paths, facade) are
  * given at one report position (ut_result.report_mode).
  */
@@ -564,6 +605,23 @@ typedef struct ut_solver_config {
     double persistence_max_turn_deg;  /* a street axis turning more is another street: nothing
                                          carried, (0, 90]. Default 20 */
     ut_state_decision state_decision; /* LOS-only and corrected states. Default UT_DECISION_EVIDENCE */
+    /* Integrity monitoring, every mode (see "Integrity" above). */
+    int32_t integrity_monitoring;     /* non-zero: residual test, exclusion and solution-separation levels.
+                                         0: none of them (the plain solution: hpl/vpl are the classic
+                                         levels, UTPL the mixture's alone, no status 312/313); for
+                                         comparisons and cost measurements, not for navigation. Default 1 */
+    int32_t max_exclusions;           /* satellites fault detection may exclude per mode, [0, 8]; 0 tests
+                                         without excluding. Default 4 */
+    double false_alarm_prob;          /* P_FA of the residual test, and shared by the separation tests,
+                                         (0, 0.1]. Default 1e-3 */
+    double integrity_risk_h_prob;     /* horizontal integrity risk budget per epoch, (0, 0.1]. Default 1e-3 */
+    double integrity_risk_v_prob;     /* vertical, (0, 0.1]. Default 1e-3 */
+    double sat_fault_prob;            /* prior probability, per satellite and epoch, of a range error no
+                                         model covers, [1e-9, 0.1]. Default 1e-3 */
+    double nlos_fault_prob;           /* trench modes: the prior grows by this times the probability that
+                                         the mode's state of the satellite is wrong, [0, 0.5]. Default 0.01 */
+    double max_unmonitored_prob;      /* satellite pairs become fault modes when P(>= 2 faults) exceeds
+                                         this, (0, 0.1]. Default 1e-4 */
 } ut_solver_config;
 
 /** The defaults listed above. Never fails. */
@@ -631,7 +689,8 @@ typedef enum ut_sat_use {
     UT_SAT_EXCLUDED_BELOW_MASK = 3,  /* elevation at the rough fix below elevation_mask_deg */
     UT_SAT_EXCLUDED_REFLECTED = 4,   /* LOS-only mode: classified as one or two reflections */
     UT_SAT_EXCLUDED_BLOCKED = 5,     /* LOS-only and corrected modes: classified as blocked */
-    UT_SAT_NOT_SOLVED = 6            /* the mode did not run or failed */
+    UT_SAT_NOT_SOLVED = 6,           /* the mode did not run or failed */
+    UT_SAT_EXCLUDED_FDE = 7          /* excluded by the mode's fault detection and exclusion */
 } ut_sat_use;
 
 /** A facade plane at the reflection: a point on it and the plane's facing direction. */
@@ -663,6 +722,23 @@ typedef struct ut_sat_result {
                                       or fixed reference at its elevation); NaN below the mask */
 } ut_sat_result;
 
+/** What the integrity monitor did for one mode's solution (see Integrity). */
+typedef struct ut_integrity {
+    int32_t test_run;            /* 1: rows exceeded unknowns, so the residual test ran */
+    int32_t test_passed;         /* 1: the last solution passed the residual test and every separation test */
+    int32_t dof;                 /* rows - unknowns of the last solution */
+    int32_t num_excluded;        /* satellites FDE excluded (their use is UT_SAT_EXCLUDED_FDE) */
+    double test_statistic;       /* sum of w r^2 over the rows, r the post-fit residual less the
+                                    expected correction */
+    double test_threshold;       /* chi-square quantile at 1 - false_alarm_prob for dof; NaN if not run */
+    double variance_factor;      /* max(1, statistic / dof), applied to the PLs' sigmas (1 when
+                                    utpl_variance_factor is 0) */
+    int32_t num_fault_modes;     /* single satellites, and pairs where the priors call for them */
+    int32_t separation_detected; /* 1: a subset solution lay beyond its threshold */
+    double p_unmonitored;        /* fault probability no fault mode covers (of the UTPL's priors) */
+    double reserved[4];          /* zero */
+} ut_integrity;
+
 typedef struct ut_solution {
     ut_status status;            /* UT_OK, or why this mode has no solution (then the rest is NaN) */
     double ecef_m[3];
@@ -672,7 +748,8 @@ typedef struct ut_solution {
     double clock_m[UT_NUM_CONSTELLATIONS]; /* receiver clock times c per constellation; NaN if absent */
     int num_used;                /* satellites with a row */
     int iterations;              /* Gauss-Newton iterations */
-    double hpl_m, vpl_m;         /* standard (open sky) protection levels */
+    double hpl_m, vpl_m;         /* solution-separation protection levels of the mode's rows with the
+                                    uniform prior sat_fault_prob (see Integrity); NaN unless UT_OK */
     double utpl_3d_m, utpl_h_m, utpl_v_m;
     /* Log-likelihood (nats) of the post-fit residuals under the mode's model: sum over used
        satellites of log N(res; 0, sigma^2) (single-state modes) or of
@@ -680,6 +757,9 @@ typedef struct ut_solution {
        (probabilistic). Comparable between candidate streets of one epoch (same satellites,
        probabilistic mode), which is what it is for. NaN when not solved. */
     double log_likelihood;
+    /* The textbook K-sigma levels of before: k_hpl / k_vpl times the WLS sigmas (see Integrity). */
+    double hpl_classic_m, vpl_classic_m;
+    ut_integrity integrity;      /* what the monitor concluded (NaN/0 when the mode did not solve) */
 } ut_solution;
 
 typedef struct ut_result {

@@ -69,6 +69,14 @@ extern "C" const char *ut_status_str(ut_status status) {
             return "a satellite sigma is not positive";
         case UT_ERR_TIME_OUT_OF_RANGE:
             return "GPS week or time of week out of range";
+        case UT_ERR_INTEGRITY_FAILED:
+            return "the residual test still fails after the allowed exclusions: do not use this solution";
+        case UT_ERR_INTEGRITY_UNAVAILABLE:
+            return "solved, but no protection level bounds it (no redundancy, or too much unmonitored fault risk)";
+        case UT_ERR_COVARIANCE_NOT_FINITE:
+            return "the covariance or a protection level is not finite and positive";
+        case UT_ERR_SIGMA_OUT_OF_RANGE:
+            return "a satellite sigma is outside [1e-3, 1e5] m";
         case UT_ERR_OUT_OF_MEMORY:
             return "out of memory";
         case UT_ERR_INTERNAL:

@@ -82,27 +82,45 @@ double exceedance(const Workspace &ws, int num_modes, int axis, double k_fa, dou
     return total;
 }
 
-// The smallest x with exceedance(x) <= budget, by bisection between bounds that bracket it:
-// each of the N + 1 terms below budget / (N + 1) (upper), one term alone at budget (lower).
+// The smallest x with exceedance(x) <= budget. Bracket: the fault-free term alone at the
+// budget below; above, every fault term at most budget / (N + 1) (one quantile for all, at
+// the largest prior) and the fault-free one too. Then false position on the log of the
+// exceedance (Illinois), which is smooth and monotone there: a few evaluations to 1 mm.
 double axis_pl(const Workspace &ws, int num_modes, int axis, double k_fa, double scale, double sigma0,
                double budget) {
     const double terms = num_modes + 1.0;
-    double hi = sigma0 * normal_tail_inverse(budget / (2.0 * terms));
+    double p_max = 0.0;
+    for (int m = 0; m < num_modes; ++m) p_max = std::fmax(p_max, ws.modes[m].prob);
     double lo = sigma0 * normal_tail_inverse(budget / 2.0);
+    double hi = sigma0 * normal_tail_inverse(budget / (2.0 * terms));
+    const double z = p_max > budget / terms ? normal_tail_inverse(budget / (terms * p_max)) : 0.0;
     for (int m = 0; m < num_modes; ++m) {
         const FaultMode &fm = ws.modes[m];
         if (!(fm.prob > 0.0)) continue;
-        const double s = scale * fm.sigma_enu[axis];
-        const double t = k_fa * scale * fm.sigma_ss[axis];
-        const double share = budget / terms;
-        hi = std::fmax(hi, t + (fm.prob > share ? s * normal_tail_inverse(share / fm.prob) : 0.0));
-        if (fm.prob > budget) lo = std::fmax(lo, t + s * normal_tail_inverse(budget / fm.prob));
+        hi = std::fmax(hi, k_fa * scale * fm.sigma_ss[axis] + z * scale * fm.sigma_enu[axis]);
     }
     if (lo > hi) lo = 0.0;
+    const double log_budget = std::log(budget);
+    auto g = [&](double x) {
+        return std::log(std::fmax(exceedance(ws, num_modes, axis, k_fa, scale, sigma0, x), 1e-300)) - log_budget;
+    };
+    double g_lo = g(lo), g_hi = g(hi);
+    if (!(g_lo > 0.0)) return lo;
+    int side = 0;
     // 1 mm, or 1e-6 of the level: finer than anything the bound's inputs know.
     for (int it = 0; it < 60 && hi - lo > std::fmax(1e-3, 1e-6 * hi); ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (exceedance(ws, num_modes, axis, k_fa, scale, sigma0, mid) > budget ? lo : hi) = mid;
+        double x = hi - g_hi * (hi - lo) / (g_hi - g_lo);
+        if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
+        const double gx = g(x);
+        if (gx > 0.0) {
+            lo = x, g_lo = gx;
+            if (side == -1) g_hi *= 0.5;
+            side = -1;
+        } else {
+            hi = x, g_hi = gx;
+            if (side == 1) g_lo *= 0.5;
+            side = 1;
+        }
     }
     return hi;
 }
@@ -246,7 +264,6 @@ bool monitor(const Rows &rows, const Eigen::Matrix3d &enu, const Settings &st, W
             taken[best] = true;
             chosen[num_chosen++] = best;
         }
-        bool skip[kMaxSatellites] = {false};
         for (int a = 0; a < num_chosen; ++a) {
             for (int b = a + 1; b < num_chosen; ++b) {
                 const int k = chosen[a], l = chosen[b];
@@ -254,30 +271,39 @@ bool monitor(const Rows &rows, const Eigen::Matrix3d &enu, const Settings &st, W
                 fm.sat[0] = k;
                 fm.sat[1] = l;
                 fm.prob = 0.0;
-                skip[k] = skip[l] = true;
-                Mat nk;
+                Mat nk = normal;
+                nk.noalias() -= rows.weight[k] * rows.rows[k] * rows.rows[k].transpose();
+                nk.noalias() -= rows.weight[l] * rows.rows[l] * rows.rows[l].transpose();
                 bool touched_k[kMaxUnknowns];
-                normal_matrix(rows, skip, &nk, touched_k);
-                skip[k] = skip[l] = false;
+                for (int c = 0; c < kMaxUnknowns; ++c) touched_k[c] = touched[c];
+                const int clock_k = clock_of(rows.rows[k]), clock_l = clock_of(rows.rows[l]);
+                const int left_k = clock_k >= 0 ? rows_per_clock[clock_k] - 1 - (clock_l == clock_k ? 1 : 0) : 1;
+                const int left_l = clock_l >= 0 ? rows_per_clock[clock_l] - 1 - (clock_l == clock_k ? 1 : 0) : 1;
+                if (clock_k >= 0 && left_k == 0) touched_k[clock_k] = false;
+                if (clock_l >= 0 && left_l == 0) touched_k[clock_l] = false;
+                for (int c = 3; c < kMaxUnknowns; ++c)
+                    if (!touched_k[c]) nk.row(c).setZero(), nk.col(c).setZero(), nk(c, c) = 1.0;
                 const Eigen::LDLT<Mat> f_k(nk);
                 bool ok = f_k.info() == Eigen::Success && f_k.vectorD().minCoeff() > 1e-12 * nk.diagonal().maxCoeff();
                 Vec rhs = -(rows.weight[k] * rows.residual[k]) * rows.rows[k] -
                           (rows.weight[l] * rows.residual[l]) * rows.rows[l];
                 for (int c = 3; c < kMaxUnknowns; ++c)
                     if (!touched_k[c]) rhs(c) = 0.0;
-                Mat ck;
+                // Only the position block of the subset covariance and the step are needed.
+                Eigen::Matrix<double, kMaxUnknowns, 3> ck3;
+                Vec dx = Vec::Zero();
                 if (ok) {
-                    ck = f_k.solve(Mat::Identity());
-                    ok = ck.allFinite();
+                    ck3 = f_k.solve(Mat::Identity().leftCols<3>());
+                    dx = f_k.solve(rhs);
+                    ok = ck3.allFinite() && dx.allFinite();
                 }
                 if (!ok) {
                     for (int ax = 0; ax < 3; ++ax)
                         fm.sep_enu[ax] = 0.0, fm.sigma_enu[ax] = INFINITY, fm.sigma_ss[ax] = 0.0;
                     continue;
                 }
-                const Vec dx = ck * rhs;
                 const Vec3 sep = enu * dx.head<3>();
-                const Eigen::Matrix3d ck_enu = enu * ck.topLeftCorner<3, 3>() * enu.transpose();
+                const Eigen::Matrix3d ck_enu = enu * ck3.topRows<3>() * enu.transpose();
                 for (int ax = 0; ax < 3; ++ax) {
                     fm.sep_enu[ax] = sep(ax);
                     fm.sigma_enu[ax] = std::sqrt(std::fmax(ck_enu(ax, ax), cov_enu(ax, ax)));

@@ -15,7 +15,10 @@
 #include "core/angles.hpp"
 #include "core/geodesy.hpp"
 #include "evidence/epoch_memory.hpp"
+#include "integrity/fde.hpp"
+#include "integrity/monitor.hpp"
 #include "integrity/protection.hpp"
+#include "integrity/statistics.hpp"
 #include "solve/atmosphere.hpp"
 #include "solve/mixture.hpp"
 #include "trench/trench.hpp"
@@ -94,6 +97,9 @@ struct ModeOutput {
     int used;
     double log_likelihood;   // of the post-fit residuals (ut_solution.log_likelihood)
     double variance_factor;  // applied to total_cov (utpl_variance_factor)
+    ut::integrity::Outcome fde;       // the monitor with the UTPL's priors (evidence in the trench modes)
+    ut::integrity::Result uniform;    // the same rows with the uniform prior, for hpl/vpl
+    bool fde_excluded[kMaxSatellites];
 };
 
 // A C caller may put any int in an enum field; reading such a value as the C++ enum is
@@ -165,6 +171,14 @@ ut_solver_config default_config() {
     c.persistence_max_gap_s = 1.5;
     c.persistence_max_turn_deg = 20.0;
     c.state_decision = UT_DECISION_EVIDENCE;
+    c.integrity_monitoring = 1;
+    c.max_exclusions = 4;
+    c.false_alarm_prob = 1e-3;
+    c.integrity_risk_h_prob = 1e-3;
+    c.integrity_risk_v_prob = 1e-3;
+    c.sat_fault_prob = 1e-3;
+    c.nlos_fault_prob = 0.01;
+    c.max_unmonitored_prob = 1e-4;
     return c;
 }
 
@@ -217,6 +231,12 @@ bool config_valid(const ut_solver_config &c) {
     if (!in(c.persistence_max_turn_deg, 0.0, 90.0) || c.persistence_max_turn_deg <= 0.0) return false;
     if (enum_value(c.state_decision) != UT_DECISION_EVIDENCE &&
         enum_value(c.state_decision) != UT_DECISION_GEOMETRY)
+        return false;
+    if (c.max_exclusions < 0 || c.max_exclusions > 8) return false;
+    auto prob = [&](double v, double lo, double hi) { return in(v, lo, hi) && v > 0.0; };
+    if (!prob(c.false_alarm_prob, 0.0, 0.1) || !prob(c.integrity_risk_h_prob, 0.0, 0.1) ||
+        !prob(c.integrity_risk_v_prob, 0.0, 0.1) || !in(c.sat_fault_prob, 1e-9, 0.1) ||
+        !in(c.nlos_fault_prob, 0.0, 0.5) || !prob(c.max_unmonitored_prob, 0.0, 0.1))
         return false;
     return true;
 }
@@ -283,6 +303,13 @@ struct ut_solver {
     int row_sat[kMaxSatellites];
     ut::solve::StateRow states[kMaxSatellites][kNumStates];
     ModeOutput out[UT_NUM_MODES];
+    // Integrity: the mode being solved's exclusions, its rows' post-fit residuals and fault
+    // priors, the chi-square thresholds by degrees of freedom, the fault modes.
+    bool *excluded;  // the current mode's ModeOutput::fde_excluded
+    double post_residual[kMaxSatellites];
+    double fault_prob[kMaxSatellites];
+    double chi2_threshold[kMaxSatellites + 1];
+    ut::integrity::Workspace monitor_ws;
     Street street;
     bool has_street;
     double lateral_var_m2;
@@ -634,7 +661,7 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, double convergence_m, Mod
         int n = 0;
         for (int i = 0; i < s.num_sats; ++i) {
             const SatInput &si = s.sats[i];
-            if (!si.usable) continue;
+            if (!si.usable || s.excluded[i]) continue;
             SatGeometry &g = s.geo[i];
             evaluate_geometry(s, i, r, offset, &g);
             const double clock = x(si.clock_col);
@@ -754,6 +781,7 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, double convergence_m, Mod
                 const double res = s.prefit[k] - s.rows[k].dot(mix.dx);
                 double expected = 0.0;
                 for (int st = 0; st < kNumStates; ++st) expected += s.prob[k][st] * s.mean[k][st];
+                s.post_residual[k] = res - expected;
                 chi2 += s.weight[k] * sqr(res - expected);
                 if (kind != Kind::Probabilistic) {
                     ll += -0.5 * sqr(res) / s.noise_var[k] - 0.5 * std::log(2.0 * ut::kPi * s.noise_var[k]);
@@ -782,6 +810,104 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, double convergence_m, Mod
     return UT_ERR_NOT_CONVERGED;
 }
 
+// The prior probability of a fault on each row: a uniform one for what no model covers, and
+// in the trench modes more where the evidence doubts the state the mode gave the satellite
+// (LOS for the LOS-only and probabilistic rows, the decided state for the corrected ones).
+void fault_priors(ut_solver &s, Kind kind, const Vec &x, int num_rows) {
+    const ut_solver_config &c = s.cfg;
+    const double offset = s.has_street ? lateral_offset(s.street, x.head<3>()) : 0.0;
+    for (int k = 0; k < num_rows; ++k) {
+        double p = c.sat_fault_prob;
+        if (kind != Kind::Standard && s.has_street && c.nlos_fault_prob > 0.0) {
+            const int i = s.row_sat[k];
+            int state = kStateLos;
+            double prior[kNumStates];
+            if (kind == Kind::Probabilistic) {
+                for (int q = 0; q < kNumStates; ++q) prior[q] = s.trench[i].prior[q];
+            } else {
+                SatTrench t;
+                trench_probabilities(s, s.geo[i], offset, s.sats[i], &t);
+                for (int q = 0; q < kNumStates; ++q) prior[q] = t.prior[q];
+                const ut_path path = s.det_state[i].path;
+                state = path == UT_PATH_ONE_REFLECTION ? kStateOne
+                        : path == UT_PATH_TWO_REFLECTIONS ? kStateTwo
+                                                          : kStateLos;
+            }
+            p += c.nlos_fault_prob * std::fmax(0.0, 1.0 - prior[state]);
+        }
+        s.fault_prob[k] = std::fmin(p, 0.5);
+    }
+}
+
+ut::integrity::Settings monitor_settings(const ut_solver &s) {
+    ut::integrity::Settings st;
+    st.chi2_threshold = s.chi2_threshold;
+    st.false_alarm_prob = s.cfg.false_alarm_prob;
+    st.integrity_risk_h = s.cfg.integrity_risk_h_prob;
+    st.integrity_risk_v = s.cfg.integrity_risk_v_prob;
+    st.max_unmonitored_prob = s.cfg.max_unmonitored_prob;
+    st.variance_factor = s.cfg.utpl_variance_factor != 0;
+    return st;
+}
+
+// One mode as fault detection and exclusion sees it: every solve starts again from the
+// mode's own starting point, without the satellites excluded so far.
+class ModeProblem final : public ut::integrity::Problem {
+public:
+    ModeProblem(ut_solver &s, Kind kind, const Vec &x0, double convergence_m, ModeOutput *out)
+        : s_(s), kind_(kind), x0_(x0), convergence_m_(convergence_m), out_(out) {}
+    ut_status solve() override {
+        const ut_status st = gauss_newton(s_, kind_, x0_, convergence_m_, out_);
+        if (st == UT_OK) fault_priors(s_, kind_, out_->x, out_->used);
+        return st;
+    }
+    ut::integrity::Rows rows() override {
+        ut::integrity::Rows r;
+        r.num_rows = out_->used;
+        r.rows = s_.rows;
+        r.weight = s_.weight;
+        r.residual = s_.post_residual;
+        r.fault_prob = s_.fault_prob;
+        return r;
+    }
+    Eigen::Matrix3d enu() override {
+        const ut::Geodetic g = ut::ecef_to_geodetic(out_->x.head<3>());
+        return ut::ecef_to_enu_rotation(g.lat_rad, g.lon_rad);
+    }
+    void exclude_row(int row) override { out_->fde_excluded[s_.row_sat[row]] = true; }
+
+private:
+    ut_solver &s_;
+    Kind kind_;
+    Vec x0_;
+    double convergence_m_;
+    ModeOutput *out_;
+};
+
+// A mode's solution with its residual test, exclusions and protection levels.
+ut_status solve_mode(ut_solver &s, Kind kind, const Vec &x0, double convergence_m, ModeOutput *out) {
+    for (int i = 0; i < kMaxSatellites; ++i) out->fde_excluded[i] = false;
+    s.excluded = out->fde_excluded;
+    if (!s.cfg.integrity_monitoring) {
+        out->fde = ut::integrity::Outcome();
+        out->uniform = ut::integrity::Result();
+        return out->fde.status = gauss_newton(s, kind, x0, convergence_m, out);
+    }
+    ModeProblem problem(s, kind, x0, convergence_m, out);
+    const ut::integrity::Settings st = monitor_settings(s);
+    out->fde = ut::integrity::solve_with_fde(problem, st, s.cfg.max_exclusions, &s.monitor_ws);
+    if (out->fde.status != UT_OK) return out->fde.status;
+    out->uniform = out->fde.monitor;
+    if (kind != Kind::Standard) {
+        double uniform[kMaxSatellites];
+        for (int k = 0; k < out->used; ++k) uniform[k] = s.cfg.sat_fault_prob;
+        ut::integrity::Rows r = problem.rows();
+        r.fault_prob = uniform;
+        ut::integrity::protection_levels(r, st, &s.monitor_ws, &out->uniform);
+    }
+    return UT_OK;
+}
+
 // Every hypothesis with its own rows (image rows per state), one Gauss-Newton step from
 // the closed-form solution, which is already within millimetres of each hypothesis' own
 // linearisation point for the small corrections involved.
@@ -793,7 +919,7 @@ ut_status enumerate_from(ut_solver &s, ModeOutput *out) {
     int n = 0;
     for (int i = 0; i < s.num_sats; ++i) {
         const SatInput &si = s.sats[i];
-        if (!si.usable) continue;
+        if (!si.usable || s.excluded[i]) continue;
         SatGeometry &g = s.geo[i];
         evaluate_geometry(s, i, r, offset, &g);
         // The probabilities and weights the closed form froze, so that the two methods
@@ -840,7 +966,25 @@ void nan_solution(ut_solution *sol, ut_status status) {
     sol->num_used = 0;
     sol->iterations = 0;
     sol->hpl_m = sol->vpl_m = sol->utpl_3d_m = sol->utpl_h_m = sol->utpl_v_m = kNaN;
+    sol->hpl_classic_m = sol->vpl_classic_m = kNaN;
     sol->log_likelihood = kNaN;
+    std::memset(&sol->integrity, 0, sizeof sol->integrity);
+    sol->integrity.test_statistic = sol->integrity.test_threshold = sol->integrity.variance_factor = kNaN;
+    sol->integrity.p_unmonitored = kNaN;
+}
+
+void fill_integrity(const ut::integrity::Outcome &o, ut_integrity *in) {
+    const ut::integrity::Result &r = o.monitor;
+    in->test_run = r.test_run ? 1 : 0;
+    in->test_passed = r.test_passed && !r.separation_detected ? 1 : 0;
+    in->dof = r.dof;
+    in->num_excluded = o.num_excluded;
+    in->test_statistic = r.statistic;
+    in->test_threshold = r.threshold;
+    in->variance_factor = r.variance_factor;
+    in->num_fault_modes = r.num_modes;
+    in->separation_detected = r.separation_detected ? 1 : 0;
+    in->p_unmonitored = r.p_unmonitored;
 }
 
 void fill_solution(const ut_solver &s, const ModeOutput &m, ut_solution *sol) {
@@ -853,6 +997,10 @@ void fill_solution(const ut_solver &s, const ModeOutput &m, ut_solution *sol) {
     const ut::Geodetic geo = ut::ecef_to_geodetic(r);
     if (!(std::fabs(geo.height_m) <= 1e5)) {
         nan_solution(sol, UT_ERR_POSITION_NOT_NEAR_EARTH);
+        return;
+    }
+    if (!m.total_cov.allFinite() || !m.wls_cov.allFinite()) {
+        nan_solution(sol, UT_ERR_COVARIANCE_NOT_FINITE);
         return;
     }
     sol->status = UT_OK;
@@ -874,8 +1022,44 @@ void fill_solution(const ut_solver &s, const ModeOutput &m, ut_solution *sol) {
     sol->num_used = m.used;
     sol->iterations = m.iterations;
     sol->log_likelihood = m.log_likelihood;
-    ut::integrity::standard_protection(wls_enu, s.cfg.k_hpl, s.cfg.k_vpl, &sol->hpl_m, &sol->vpl_m);
-    ut::integrity::utpl(total_enu, s.cfg.k_utpl, &sol->utpl_3d_m, &sol->utpl_h_m, &sol->utpl_v_m);
+    ut::integrity::standard_protection(wls_enu, s.cfg.k_hpl, s.cfg.k_vpl, &sol->hpl_classic_m,
+                                       &sol->vpl_classic_m);
+    double u3 = kNaN, uh = kNaN, uv = kNaN;
+    ut::integrity::utpl(total_enu, s.cfg.k_utpl, &u3, &uh, &uv);
+    fill_integrity(m.fde, &sol->integrity);
+    if (!s.cfg.integrity_monitoring) {
+        sol->integrity.test_run = 0;
+        sol->integrity.test_statistic = sol->integrity.test_threshold = sol->integrity.p_unmonitored = kNaN;
+        sol->integrity.variance_factor = m.variance_factor;
+        sol->hpl_m = sol->hpl_classic_m;
+        sol->vpl_m = sol->vpl_classic_m;
+        sol->utpl_h_m = uh;
+        sol->utpl_v_m = uv;
+        sol->utpl_3d_m = u3;
+        return;
+    }
+    const ut::integrity::Result &ev = m.fde.monitor;
+    sol->hpl_m = m.uniform.hpl_m;
+    sol->vpl_m = m.uniform.vpl_m;
+    // The hypotheses' spread (the paper's UTPL) and the faults the mode does not model.
+    sol->utpl_h_m = std::fmax(uh, ev.hpl_m);
+    sol->utpl_v_m = std::fmax(uv, ev.vpl_m);
+    sol->utpl_3d_m = std::fmax(u3, std::hypot(ev.hpl_m, ev.vpl_m));
+    ut_status status = UT_OK;
+    if (m.fde.failed)
+        status = UT_ERR_INTEGRITY_FAILED;
+    else if (!ev.test_run || !ev.pl_available || !m.uniform.pl_available)
+        status = UT_ERR_INTEGRITY_UNAVAILABLE;
+    const double pls[] = {sol->hpl_m, sol->vpl_m, sol->utpl_h_m, sol->utpl_v_m, sol->utpl_3d_m,
+                          sol->hpl_classic_m, sol->vpl_classic_m};
+    if (status == UT_OK)
+        for (double v : pls)
+            if (!(v > 0.0) || !std::isfinite(v)) status = UT_ERR_COVARIANCE_NOT_FINITE;
+    if (status != UT_OK) {
+        // The position stays for diagnosis; nothing bounds it.
+        sol->status = status;
+        sol->hpl_m = sol->vpl_m = sol->utpl_3d_m = sol->utpl_h_m = sol->utpl_v_m = kNaN;
+    }
 }
 
 ut_status validate_epoch(const ut_solver_config &c, const ut_epoch &e) {
@@ -905,6 +1089,10 @@ ut_status validate_epoch(const ut_solver_config &c, const ut_epoch &e) {
     }
     for (size_t i = 0; i < e.num_satellites; ++i)
         if (!std::isnan(e.sats[i].sigma_m) && !(e.sats[i].sigma_m > 0.0)) return UT_ERR_SIGMA_NOT_POSITIVE;
+    // Weights 1e16 apart already cost the normal matrix most of its digits.
+    for (size_t i = 0; i < e.num_satellites; ++i)
+        if (!std::isnan(e.sats[i].sigma_m) && (e.sats[i].sigma_m < 1e-3 || e.sats[i].sigma_m > 1e5))
+            return UT_ERR_SIGMA_OUT_OF_RANGE;
     for (size_t i = 0; i < e.num_satellites; ++i) {
         const double radius_m =
             Vec3(e.sats[i].sat_ecef_m[0], e.sats[i].sat_ecef_m[1], e.sats[i].sat_ecef_m[2]).norm();
@@ -1077,7 +1265,8 @@ void report_satellites(ut_solver &s, const ut_epoch &e, const Vec3 &r, bool reus
         if (!s.has_street) continue;
         SatGeometry g;
         SatTrench t;
-        if (reuse_probabilistic && si.usable) {
+        // A satellite the probabilistic FDE excluded kept the geometry of an earlier solve.
+        if (reuse_probabilistic && si.usable && !s.out[UT_MODE_PROBABILISTIC].fde_excluded[i]) {
             g = s.geo[i];
             t = s.trench[i];
         } else {
@@ -1221,8 +1410,8 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
     // a step below kStartStepM leaves it within |step|^2 / range (< 1 mm) of the converged one.
     constexpr double kStartStepM = 100.0;
     const bool std_wanted = (c.modes & UT_MODE_BIT(UT_MODE_STANDARD)) != 0;
-    std_out.status = gauss_newton(s, Kind::Standard, start_vector(e),
-                                  std_wanted ? c.convergence_m : kStartStepM, &std_out);
+    std_out.status =
+        solve_mode(s, Kind::Standard, start_vector(e), std_wanted ? c.convergence_m : kStartStepM, &std_out);
     s.has_street = has_street_ok;
     const Vec start = std_out.status == UT_OK ? std_out.x : start_vector(e);
     s.lateral_var_m2 = sqr(c.lateral_sigma_m);
@@ -1231,7 +1420,8 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
         s.lateral_var_m2 += n.dot(std_out.wls_cov.topLeftCorner<3, 3>() * n);
     }
     for (int i = 0; i < s.num_sats; ++i)
-        if (s.sats[i].usable && std_out.status == UT_OK) res->sats[i].use[UT_MODE_STANDARD] = UT_SAT_USED;
+        if (s.sats[i].usable && std_out.status == UT_OK)
+            res->sats[i].use[UT_MODE_STANDARD] = std_out.fde_excluded[i] ? UT_SAT_EXCLUDED_FDE : UT_SAT_USED;
 
     const Kind kinds[UT_NUM_MODES] = {Kind::Standard, Kind::LosOnly, Kind::Corrected, Kind::Probabilistic};
     s.hypotheses = 0;
@@ -1255,7 +1445,7 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
             continue;
         }
         const Vec &x0 = m != UT_MODE_CORRECTED && corrected_ok ? s.out[UT_MODE_CORRECTED].x : start;
-        mo.status = gauss_newton(s, kinds[m], x0, c.convergence_m, &mo);
+        mo.status = solve_mode(s, kinds[m], x0, c.convergence_m, &mo);
         if (m == UT_MODE_CORRECTED) corrected_ok = mo.status == UT_OK;
         if (!wanted) continue;
         if (mo.status == UT_OK && kinds[m] == Kind::Probabilistic && c.mixture == UT_MIXTURE_ENUMERATION)
@@ -1264,6 +1454,10 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
         for (int i = 0; i < s.num_sats; ++i) {
             if (!s.sats[i].usable) continue;
             ut_sat_use use = UT_SAT_USED_MIXTURE;
+            if (mo.fde_excluded[i]) {
+                res->sats[i].use[m] = UT_SAT_EXCLUDED_FDE;
+                continue;
+            }
             if (kinds[m] != Kind::Probabilistic) {
                 const ut_path p = s.det_state[i].path;
                 if (p == UT_PATH_BLOCKED)
@@ -1332,6 +1526,11 @@ ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut
         s->num_sats = 0;
         s->tan_half_ramp_los = std::tan(0.5 * c.ramp_width_los_deg * ut::kRadPerDeg);
         s->tan_half_ramp_reflection = std::tan(0.5 * c.ramp_width_reflection_deg * ut::kRadPerDeg);
+        s->excluded = s->out[UT_MODE_STANDARD].fde_excluded;
+        for (int i = 0; i < kMaxSatellites; ++i) s->excluded[i] = false;
+        s->chi2_threshold[0] = kNaN;
+        for (int dof = 1; dof <= kMaxSatellites; ++dof)
+            s->chi2_threshold[dof] = ut::integrity::chi2_upper_quantile(c.false_alarm_prob, dof);
         s->cn0_settings = {c.cn0_los_zenith_dbhz, c.cn0_los_rolloff_db, c.cn0_ref_prior_weight,
                            c.cn0_ref_quantile, c.cn0_ref_time_constant_s};
         s->persistence = {c.persistence_weight, c.persistence_time_constant_s, c.persistence_max_gap_s,

@@ -5,6 +5,7 @@
 #include <dirent.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <iostream>
 
 #include "replay_test_util.hpp"
@@ -82,7 +83,11 @@ TEST_F(BerlinReplay, WithoutMapOnlyStandardRunsAndTheOthersSaySo) {
     EXPECT_EQ(status_count["los-only"]["no_map"], 1375);
     EXPECT_EQ(status_count["corrected"]["no_map"], 1375);
     EXPECT_EQ(status_count["probabilistic"]["no_map"], 1375);
-    EXPECT_EQ(status_count["standard"]["ok"], 1375);
+    // Standard solves every epoch; its integrity monitor may refuse a few of them (a residual
+    // test that exclusions cannot mend, or nothing left to test with), which it says.
+    std::map<std::string, int> &standard = status_count["standard"];
+    EXPECT_EQ(standard["ok"] + standard["integrity_failed"] + standard["integrity_unavailable"], 1375);
+    EXPECT_GT(standard["ok"], 1300);
     for (const auto &r : rows)
         for (const auto &kv : r) EXPECT_EQ(kv.second.find("nan"), std::string::npos) << kv.first;
 }
@@ -103,9 +108,10 @@ TEST_F(BerlinReplay, ErrorsMatchTheGroundTruthRecomputedHere) {
     }
     ASSERT_GT(truth.size(), 1000u);
     std::vector<double> h;
-    int checked = 0;
+    int checked = 0, solved = 0;
     for (const auto &r : read_csv(out_ + "/epochs.csv")) {
         if (r.at("mode") != "standard" || r.at("status") != "ok") continue;
+        ++solved;
         const auto it = truth.find(std::llround(std::stod(r.at("tow_s")) * 10.0));
         if (it == truth.end() || r.at("err_3d_m").empty()) continue;
         double p[3];
@@ -132,7 +138,9 @@ TEST_F(BerlinReplay, ErrorsMatchTheGroundTruthRecomputedHere) {
         found = true;
         EXPECT_NEAR(std::stod(r.at("h50_m")), median, 0.5);
         EXPECT_EQ(r.at("epochs"), "1375");
-        EXPECT_EQ(r.at("availability"), "1.0000");
+        char availability[16];
+        std::snprintf(availability, sizeof availability, "%.4f", solved / 1375.0);
+        EXPECT_EQ(r.at("availability"), availability);
     }
     EXPECT_TRUE(found);
 }

@@ -26,6 +26,7 @@ ut_solver_config geometry_only() {
     c.cn0_evidence = 0;
     c.residual_evidence = 0;
     c.state_decision = UT_DECISION_GEOMETRY;
+    c.integrity_monitoring = 0;  // the evidence alone: no exclusion moves the report point
     return c;
 }
 
@@ -62,6 +63,7 @@ TEST(Evidence, PriorFloorAndCn0FollowBayesRule) {
     b.cn0_los_rolloff_db = 12.0;
     b.cn0_sigma_db = 3.5;
     b.cn0_reflection_loss_db = 7.0;
+    b.cn0_reference_learned = 0;  // the configured curve, whose Bayes rule is worked out below
     SolverPtr sa = make_solver(a), sb = make_solver(b);
     ut_result ra, rb;
     ASSERT_EQ(ut_solve(sa.get(), &e, &ra), UT_OK);
@@ -134,6 +136,9 @@ TEST(Evidence, ResidualsRejectAGrossErrorTheTrenchCallsLos) {
     ut_solver_config off = ut_solver_config_default();
     off.residual_evidence = 0;
     off.modes = UT_MODE_BIT(UT_MODE_PROBABILISTIC) | UT_MODE_BIT(UT_MODE_STANDARD);
+    // The residual evidence alone (fault exclusion would take the satellite out before it
+    // has a say: tests/integrity covers that).
+    off.integrity_monitoring = 0;
     ut_solver_config on = off;
     on.residual_evidence = 1;
     SolverPtr s_off = make_solver(off), s_on = make_solver(on);

@@ -124,11 +124,18 @@ TEST_F(InvalidInput, TooFewSatellites) {
 TEST_F(InvalidInput, TooFewForOneModeOnly) {
     // Three LOS satellites and a few reflected ones: enough for the standard solution, not
     // for the LOS-only one.
+    // Unmonitored, so that the standard solution keeps the reflected satellites.
     std::vector<ut_test::SynthSat> sky = ut_test::robust_sky(sc_, 3, 4, 0, 0, false);
     ut_test::make_epoch(sc_, sky, &e_);
+    ut_solver_config c = ut_solver_config_default();
+    c.integrity_monitoring = 0;
+    c.state_decision = UT_DECISION_GEOMETRY;  // exactly the three the geometry calls LOS
+    ut_solver_destroy(s_);
+    ASSERT_EQ(ut_solver_create(&c, nullptr, &s_), UT_OK);
     EXPECT_EQ(solve(), UT_ERR_TOO_FEW_SATELLITES);
     EXPECT_EQ(r_.solutions[UT_MODE_STANDARD].status, UT_OK);
     EXPECT_EQ(r_.solutions[UT_MODE_LOS_ONLY].status, UT_ERR_TOO_FEW_SATELLITES);
+
 }
 
 TEST_F(InvalidInput, AllBelowHorizon) {

@@ -30,6 +30,9 @@ TEST(Protection, HandComputedGeometry) {
     for (size_t i = 0; i < e.num_satellites; ++i) e.sats[i].sigma_m = 1.0;
     ut_solver_config c = ut_solver_config_default();
     c.modes = UT_MODE_BIT(UT_MODE_STANDARD);
+    // The textbook levels: without the monitor, hpl/vpl are the classic ones and the UTPL
+    // is the covariance's alone (tests/integrity checks the solution-separation levels).
+    c.integrity_monitoring = 0;
     ut_solver *s = nullptr;
     ASSERT_EQ(ut_solver_create(&c, nullptr, &s), UT_OK);
     static ut_result r;
@@ -44,6 +47,18 @@ TEST(Protection, HandComputedGeometry) {
     EXPECT_NEAR(sol.utpl_3d_m, 13.818900, kTolM);
     EXPECT_NEAR(sol.utpl_h_m, 5.045949, kTolM);
     EXPECT_NEAR(sol.utpl_v_m, 13.818900, kTolM);
+    EXPECT_NEAR(sol.hpl_classic_m, 5.045949, kTolM);
+    EXPECT_NEAR(sol.vpl_classic_m, 11.918242, kTolM);
+    // Monitored, the classic levels are unchanged and kept beside the new ones.
+    c.integrity_monitoring = 1;
+    ut_solver *m = nullptr;
+    ASSERT_EQ(ut_solver_create(&c, nullptr, &m), UT_OK);
+    ASSERT_EQ(ut_solve(m, &e, &r), UT_OK);
+    EXPECT_NEAR(r.solutions[UT_MODE_STANDARD].hpl_classic_m, 5.045949, kTolM);
+    EXPECT_NEAR(r.solutions[UT_MODE_STANDARD].vpl_classic_m, 11.918242, kTolM);
+    EXPECT_EQ(r.solutions[UT_MODE_STANDARD].integrity.dof, 1);
+    EXPECT_EQ(r.solutions[UT_MODE_STANDARD].integrity.test_run, 1);
+    ut_solver_destroy(m);
     // Modes not requested say so.
     EXPECT_EQ(r.solutions[UT_MODE_PROBABILISTIC].status, UT_ERR_INVALID_MODE);
     ut_solver_destroy(s);

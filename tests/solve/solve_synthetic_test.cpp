@@ -72,6 +72,11 @@ void check_corrected(double offset_m, ut_state_decision decision) {
     // Without the probabilistic mode the per-satellite report is at the corrected solution.
     c.modes = UT_MODE_BIT(UT_MODE_STANDARD) | UT_MODE_BIT(UT_MODE_LOS_ONLY) | UT_MODE_BIT(UT_MODE_CORRECTED);
     c.state_decision = decision;
+    c.integrity_monitoring = 0;  // the standard bias as the geometry predicts it, nothing excluded
+    // The scene's C/N0 follows the configured curve; a single epoch gives a learned reference
+    // no data, and capped at 1 nat the C/N0 cannot steer the evidence decision from the
+    // biased standard start.
+    c.cn0_reference_learned = 0;
     SolverPtr s = make_solver(c);
     ut_result r;
     ASSERT_EQ(ut_solve(s.get(), &e, &r), UT_OK);
@@ -139,6 +144,7 @@ TEST(Synthetic, SharpProbabilisticEqualsCorrected) {
         c.prior_floor = 0.0;
         c.cn0_evidence = 0;
         c.residual_evidence = 0;
+        c.integrity_monitoring = 0;  // the two modes' models alone
         for (ut_mixture_method method : {UT_MIXTURE_CLOSED_FORM, UT_MIXTURE_ENUMERATION}) {
             c.mixture = method;
             SolverPtr s = make_solver(c);
@@ -288,6 +294,7 @@ TEST(Synthetic, CorrectedConvergesWhereTheEstimateLeavesTheTrench) {
         ut_solver_config c = ut_solver_config_default();
         c.antenna_height_m = sc.antenna_height_m;
         c.state_decision = d;
+        c.integrity_monitoring = 0;  // the premise needs the standard solution with every satellite
         SolverPtr s = make_solver(c);
         ut_result r;
         ut_solve(s.get(), &e, &r);

@@ -71,6 +71,10 @@ const char *status_token(ut_status s) {
         UT_TOKEN(UT_ERR_NO_MAP, "no_map")
         UT_TOKEN(UT_ERR_SIGMA_NOT_POSITIVE, "sigma_not_positive")
         UT_TOKEN(UT_ERR_TIME_OUT_OF_RANGE, "time_out_of_range")
+        UT_TOKEN(UT_ERR_INTEGRITY_FAILED, "integrity_failed")
+        UT_TOKEN(UT_ERR_INTEGRITY_UNAVAILABLE, "integrity_unavailable")
+        UT_TOKEN(UT_ERR_COVARIANCE_NOT_FINITE, "covariance_not_finite")
+        UT_TOKEN(UT_ERR_SIGMA_OUT_OF_RANGE, "sigma_out_of_range")
         UT_TOKEN(UT_ERR_OUT_OF_MEMORY, "out_of_memory")
         UT_TOKEN(UT_ERR_INTERNAL, "internal")
 #undef UT_TOKEN
@@ -207,6 +211,7 @@ bool apply_solver_setting(const std::string &key, double value, ut_solver_config
         {"residual_evidence", nullptr, &cfg->residual_evidence},
         {"residual_sigma_scale", &cfg->residual_sigma_scale, nullptr},
         {"utpl_variance_factor", nullptr, &cfg->utpl_variance_factor},
+        {"integrity_monitoring", nullptr, &cfg->integrity_monitoring},
         {"max_exclusions", nullptr, &cfg->max_exclusions},
         {"false_alarm_prob", &cfg->false_alarm_prob, nullptr},
         {"integrity_risk_h_prob", &cfg->integrity_risk_h_prob, nullptr},

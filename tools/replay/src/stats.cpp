@@ -22,7 +22,12 @@ void ModeStats::add_bounds(const double pl_m[5], double err_h, double err_u, dou
         if (!std::isfinite(pl_m[i]) || !std::isfinite(err[i])) continue;
         ++bounded_checks[i];
         if (pl_m[i] < err[i]) ++bound_failures[i];
+        if (pl_m[i] < alert_limit_m) {
+            ++pl_below_alert[i];
+            if (err[i] >= alert_limit_m) ++hazardous[i];
+        }
     }
+    if (std::isfinite(err_h)) max_error_h_ok_m = std::fmax(max_error_h_ok_m, err_h);
 }
 
 }  // namespace ut::replay

@@ -17,6 +17,16 @@ struct ModeStats {
     long bounded_checks[5] = {0, 0, 0, 0, 0};  // hpl, vpl, utpl_h, utpl_v, utpl_3d: epochs checked
     long bound_failures[5] = {0, 0, 0, 0, 0};  // ... where the PL was below the error
 
+    // At the alert limit (alert_limit_m): epochs whose PL is below it (the PL is available
+    // for a service with that limit), and hazardous ones among them (error >= the limit).
+    long pl_below_alert[5] = {0, 0, 0, 0, 0};
+    long hazardous[5] = {0, 0, 0, 0, 0};
+    double max_error_h_ok_m = 0.0;  // largest horizontal error of a solution reported UT_OK
+    long fde_exclusions = 0;        // satellites excluded by FDE, summed over epochs
+    long integrity_failed = 0;      // epochs UT_ERR_INTEGRITY_FAILED
+    long integrity_unavailable = 0; // epochs UT_ERR_INTEGRITY_UNAVAILABLE
+    double alert_limit_m = 40.0;
+
     // The PLs in the order above against err_h, |err_u|, err_h, |err_u|, err_3d.
     void add_bounds(const double pl_m[5], double err_h, double err_u, double err_3d);
 };

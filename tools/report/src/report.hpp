@@ -59,6 +59,9 @@ struct ModeStats {
     long long with_truth = 0;   // solved epochs with err_h
     // Percentiles (table_io's percentile(): linear interpolation) of err_h / err_3d, in m.
     double h50, h68, h95, hmax, e3d50, e3d68, e3d95, e3dmax;
+    long long fde_exclusions = 0;        // satellites excluded by the mode's FDE, over its solved epochs
+    long long fde_epochs = 0;            // solved epochs with at least one such exclusion
+    long long integrity_failed = 0;      // epochs with status integrity_failed
     std::vector<PlCheck> checks;  // hpl/h, vpl/v, utpl_h/h, utpl_v/v, utpl_3d/3d
     const PlCheck *check(PlKind k) const;
 };
