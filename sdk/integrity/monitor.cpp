@@ -28,11 +28,10 @@ int clock_of(const Vec &row) {
 
 // N = sum w g g^T with a unit diagonal on the unknowns no row touches (their covariance is
 // then reported as zero), as the solver's own normal equations are padded.
-void normal_matrix(const Rows &r, const bool *skip, Mat *n, bool touched[kMaxUnknowns]) {
+void normal_matrix(const Rows &r, Mat *n, bool touched[kMaxUnknowns]) {
     n->setZero();
     for (int c = 0; c < kMaxUnknowns; ++c) touched[c] = c < 3;
     for (int k = 0; k < r.num_rows; ++k) {
-        if (skip != nullptr && skip[k]) continue;
         const Vec &g = r.rows[k];
         n->noalias() += r.weight[k] * g * g.transpose();
         const int c = clock_of(g);
@@ -130,14 +129,12 @@ double axis_pl(const Workspace &ws, int num_modes, int axis, double k_fa, double
 bool protection_levels(const Rows &rows, const Settings &st, Workspace *ws, Result *out) {
     const FaultOdds f = fault_odds(rows);
     double monitored = 0.0;  // probability of the monitored fault modes
-    double unsolvable = 0.0;
     for (int m = 0; m < out->num_modes; ++m) {
         FaultMode &fm = ws->modes[m];
         double p = f.p_none * f.odds[fm.sat[0]];
         if (fm.sat[1] >= 0) p *= f.odds[fm.sat[1]];
         // A subset that cannot be solved (it loses the position) monitors nothing.
         if (!std::isfinite(fm.sigma_enu[0])) {
-            unsolvable += p;
             fm.prob = 0.0;
             continue;
         }
@@ -146,7 +143,6 @@ bool protection_levels(const Rows &rows, const Settings &st, Workspace *ws, Resu
     }
     const double p_faulty = 1.0 - f.p_none;
     out->p_unmonitored = std::fmax(0.0, p_faulty - monitored);
-    (void)unsolvable;
     out->pl_available = false;
     out->hpl_m = out->vpl_m = NAN;
     if (!out->test_run) return true;  // nothing checks the residuals: no bound
@@ -176,7 +172,7 @@ bool monitor(const Rows &rows, const Eigen::Matrix3d &enu, const Settings &st, W
     const int n = rows.num_rows;
     Mat normal;
     bool touched[kMaxUnknowns];
-    normal_matrix(rows, nullptr, &normal, touched);
+    normal_matrix(rows, &normal, touched);
     int unknowns = 0;
     int rows_per_clock[kMaxUnknowns] = {0};
     for (int c = 0; c < kMaxUnknowns; ++c) unknowns += touched[c] ? 1 : 0;
