@@ -305,14 +305,17 @@ std::string AtomicFile::open(const std::string &path, const std::string &temp_su
     const bool existed = stat(target_.c_str(), &st) == 0;
     // A stale temp of a dead process with our pid is ours to replace.
     (void)unlink(tmp_.c_str());
+    // Registered before it exists: a signal between the two must still find it.
+    if (!register_temp(tmp_))
+        return "cannot register temporary file " + tmp_ + " for cleanup (too many open outputs)";
     const int fd = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, mode);
-    if (fd < 0) return "cannot create " + tmp_ + ": " + errno_text(errno);
+    if (fd < 0) {
+        const std::string err = "cannot create " + tmp_ + ": " + errno_text(errno);
+        unregister_temp(tmp_);
+        return err;
+    }
     if (existed) (void)fchmod(fd, st.st_mode & 07777);
     close(fd);
-    if (!register_temp(tmp_)) {
-        (void)unlink(tmp_.c_str());
-        return "cannot register temporary file " + tmp_ + " for cleanup (too many open outputs)";
-    }
     active_ = true;
     if (open_stream) {
         out_.open(tmp_, std::ios::out | std::ios::trunc | std::ios::binary);
@@ -397,10 +400,13 @@ std::string AtomicDir::open(const std::string &path) {
     if (auto err = check_output_dir(target_); !err.empty()) return err;
     tmp_ = temp_sibling(target_, "");
     if (!remove_tree(tmp_)) return "cannot remove stale temporary folder " + tmp_;
-    if (mkdir(tmp_.c_str(), 0777) != 0) return "cannot create folder " + tmp_ + ": " + errno_text(errno);
-    if (!register_temp_dir(tmp_)) {
-        (void)rmdir(tmp_.c_str());
+    // Registered before it exists: a signal between the two must still find it.
+    if (!register_temp_dir(tmp_))
         return "cannot register temporary folder " + tmp_ + " for cleanup (too many open outputs)";
+    if (mkdir(tmp_.c_str(), 0777) != 0) {
+        const std::string err = "cannot create folder " + tmp_ + ": " + errno_text(errno);
+        unregister_temp(tmp_);
+        return err;
     }
     active_ = true;
     std::ofstream marker(path_for(kOutputMarker), std::ios::out | std::ios::trunc);
