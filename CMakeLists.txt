@@ -1,5 +1,13 @@
 cmake_minimum_required(VERSION 3.16)
-project(UrbanTrench VERSION 0.1.0 LANGUAGES C CXX)
+# The version is the public header's (UT_VERSION_MAJOR/MINOR/PATCH), so that the library's
+# SONAME, the package version and ut_version_number() cannot disagree.
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/urbantrench/ut.h" ut_version_lines
+     REGEX "^#define UT_VERSION_(MAJOR|MINOR|PATCH) +[0-9]+")
+foreach(part MAJOR MINOR PATCH)
+  string(REGEX MATCH "UT_VERSION_${part} +([0-9]+)" _ "${ut_version_lines}")
+  set(ut_version_${part} "${CMAKE_MATCH_1}")
+endforeach()
+project(UrbanTrench VERSION ${ut_version_MAJOR}.${ut_version_MINOR}.${ut_version_PATCH} LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -18,6 +26,7 @@ option(UT_BUILD_TESTS "Build the tests" ON)
 option(UT_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(UT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(UT_WERROR "Treat warnings in project code as errors" OFF)
+option(UT_BUILD_SHARED "Also build the SDK as a shared library (liburbantrench.so.MAJOR, UrbanTrench::sdk_shared)" ON)
 
 include(GNUInstallDirs)
 include(cmake/UtWarnings.cmake)
@@ -74,5 +83,20 @@ install(FILES "${PROJECT_BINARY_DIR}/UrbanTrenchConfig.cmake"
 # sets, which the package config includes when they are installed.
 install(EXPORT UrbanTrenchTargets NAMESPACE UrbanTrench::
         DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/UrbanTrench" COMPONENT sdk)
+# pkg-config for builds that are not CMake: Libs has the shared library when it is built,
+# Libs.private (pkg-config --static) what the static archive needs, the C++ runtime included.
+set(UT_PC_PRIVATE_LIBS "-lsqlite3 -lpthread")
+foreach(lib ${UT_CXX_RUNTIME_LIBS})
+  string(APPEND UT_PC_PRIVATE_LIBS " -l${lib}")
+endforeach()
+if(UT_BUILD_SHARED)
+  set(UT_PC_LIBS "")
+else()
+  set(UT_PC_LIBS " ${UT_PC_PRIVATE_LIBS}")
+endif()
+file(RELATIVE_PATH UT_PC_PREFIX_FROM_PCDIR "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
+string(REGEX REPLACE "/$" "" UT_PC_PREFIX_FROM_PCDIR "${UT_PC_PREFIX_FROM_PCDIR}")
+configure_file(cmake/urbantrench.pc.in "${PROJECT_BINARY_DIR}/urbantrench.pc" @ONLY)
+install(FILES "${PROJECT_BINARY_DIR}/urbantrench.pc" DESTINATION "${CMAKE_INSTALL_LIBDIR}/pkgconfig" COMPONENT sdk)
 install(DIRECTORY include/urbantrench DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}" COMPONENT sdk)
 install(DIRECTORY schema/ DESTINATION "${CMAKE_INSTALL_DATADIR}/urbantrench/schema" COMPONENT sdk)

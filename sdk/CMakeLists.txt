@@ -1,17 +1,48 @@
 # The SDK links only Eigen and SQLite. Every .cpp under sdk/ belongs to it, so that
 # each part (trench, map, solve, integrity) can add files without touching this list.
 file(GLOB_RECURSE UT_SDK_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
-add_library(urbantrench_sdk ${UT_SDK_SOURCES})
+# Static: the tests and tools link it and reach the SDK's internals (sdk/*.hpp).
+add_library(urbantrench_sdk STATIC ${UT_SDK_SOURCES})
 add_library(UrbanTrench::sdk ALIAS urbantrench_sdk)
+# Only what ut.h marks UT_API is public; everything else is hidden (ut.h "Binary compatibility").
 set_target_properties(urbantrench_sdk PROPERTIES OUTPUT_NAME urbantrench EXPORT_NAME sdk
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+  C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_include_directories(urbantrench_sdk
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(urbantrench_sdk PRIVATE Eigen3::Eigen SQLite::SQLite3 Threads::Threads)
+# The archive is C++: a C-only consumer (linked by the C compiler driver) needs the C++
+# runtime too. It is what the C++ driver links beyond the C driver (GCC: stdc++ and m),
+# carried by the target (and by urbantrench.pc), so that find_package users need nothing more.
+set(UT_CXX_RUNTIME_LIBS ${CMAKE_CXX_IMPLICIT_LINK_LIBRARIES})
+if(CMAKE_C_IMPLICIT_LINK_LIBRARIES)
+  list(REMOVE_ITEM UT_CXX_RUNTIME_LIBS ${CMAKE_C_IMPLICIT_LINK_LIBRARIES})
+endif()
+list(REMOVE_DUPLICATES UT_CXX_RUNTIME_LIBS)
+set(UT_CXX_RUNTIME_LIBS "${UT_CXX_RUNTIME_LIBS}" PARENT_SCOPE)
+target_link_libraries(urbantrench_sdk INTERFACE ${UT_CXX_RUNTIME_LIBS})
 target_compile_definitions(urbantrench_sdk PRIVATE EIGEN_MPL2_ONLY)
 ut_project_warnings(urbantrench_sdk)
 # The map reader checks maps against schema/trench_map.sql, embedded at build time.
-include(${CMAKE_CURRENT_SOURCE_DIR}/map/schema.cmake)
+include(${CMAKE_CURRENT_LIST_DIR}/map/schema.cmake)
 install(TARGETS urbantrench_sdk EXPORT UrbanTrenchTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk)
+
+# UT_BUILD_SHARED: liburbantrench.so.MAJOR from the same objects (whole archive), exporting
+# only the ut_* functions (hidden visibility plus a version script), UrbanTrench::sdk_shared.
+if(UT_BUILD_SHARED)
+  add_library(urbantrench_sdk_shared SHARED ${CMAKE_CURRENT_SOURCE_DIR}/shared_library.c)
+  add_library(UrbanTrench::sdk_shared ALIAS urbantrench_sdk_shared)
+  set_target_properties(urbantrench_sdk_shared PROPERTIES OUTPUT_NAME urbantrench EXPORT_NAME sdk_shared
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR} LINKER_LANGUAGE CXX
+    LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/urbantrench.map)
+  target_include_directories(urbantrench_sdk_shared
+    INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(urbantrench_sdk_shared PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,urbantrench_sdk>"
+    SQLite::SQLite3 Threads::Threads)
+  target_link_options(urbantrench_sdk_shared PRIVATE
+    "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/urbantrench.map" "LINKER:--no-undefined")
+  install(TARGETS urbantrench_sdk_shared EXPORT UrbanTrenchTargets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk NAMELINK_COMPONENT sdk)
+endif()
