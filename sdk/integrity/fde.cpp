@@ -7,14 +7,13 @@ Outcome solve_with_fde(Problem &problem, const Settings &settings, int max_exclu
     for (;;) {
         o.status = problem.solve();
         if (o.status != UT_OK) return o;
-        if (!monitor(problem.rows(), problem.enu(), settings, ws, &o.monitor)) {
+        const bool may_exclude = o.num_excluded < max_exclusions;
+        if (!monitor(problem.rows(), problem.enu(), settings, ws, &o.monitor, may_exclude)) {
             o.status = UT_ERR_COVARIANCE_NOT_FINITE;
             return o;
         }
-        const bool detected = !o.monitor.test_passed || o.monitor.separation_detected;
-        if (!detected) return o;
-        if (o.num_excluded >= max_exclusions || o.monitor.exclusion_candidate < 0) {
-            o.failed = true;
+        if (!will_exclude(o.monitor, may_exclude)) {
+            o.failed = !o.monitor.test_passed || o.monitor.separation_detected;
             return o;
         }
         problem.exclude_row(o.monitor.exclusion_candidate);

@@ -67,26 +67,33 @@ double multi_fault_prob(const FaultOdds &f) {
     return std::fmax(0.0, 1.0 - f.p_none * (1.0 + f.sum_odds));
 }
 
-// sum_k p_k Q((x - T_k) / s_k) + 2 Q(x / s0) on one axis.
+// E(x) = sum_k p_k Q((x - T_k) / s_k) + 2 Q(x / s0) on one axis, and its slope dE/dx.
 double exceedance(const Workspace &ws, int num_modes, int axis, double k_fa, double scale, double sigma0,
-                  double x) {
-    double total = 2.0 * normal_tail(x / sigma0);
+                  double x, double *slope) {
+    double phi = 0.0;
+    double total = 2.0 * normal_tail_fast(x / sigma0, &phi);
+    double d = -2.0 * phi / sigma0;
     for (int m = 0; m < num_modes; ++m) {
         const FaultMode &fm = ws.modes[m];
         if (!(fm.prob > 0.0)) continue;
         const double s = scale * fm.sigma_enu[axis];
-        const double t = k_fa * scale * fm.sigma_ss[axis];
-        total += fm.prob * normal_tail((x - t) / s);
+        const double z = (x - k_fa * scale * fm.sigma_ss[axis]) / s;
+        total += fm.prob * normal_tail_fast(z, &phi);
+        d -= fm.prob * phi / s;
     }
+    *slope = d;
     return total;
 }
 
-// The smallest x with exceedance(x) <= budget. Bracket: the fault-free term alone at the
-// budget below; above, every fault term at most budget / (N + 1) (one quantile for all, at
-// the largest prior) and the fault-free one too. Then false position on the log of the
-// exceedance (Illinois), which is smooth and monotone there: a few evaluations to 1 mm.
+// The smallest x with E(x) <= budget. Bracket: the fault-free term alone at the budget
+// below; above, every fault term at most budget / (N + 1) (one quantile for all, at the
+// largest prior) and the fault-free one too, so E(hi) <= budget without evaluating it.
+// Then Newton on g = ln E - ln budget, bisecting whenever a step leaves the bracket. Each
+// term's log is concave (the Gaussian tail is log-concave), so from the left the first step
+// overshoots and the next ones come down on the root from above, each iterate a valid
+// level: three to five evaluations to 1 mm where false position took eight.
 double axis_pl(const Workspace &ws, int num_modes, int axis, double k_fa, double scale, double sigma0,
-               double budget) {
+               double budget, double hint) {
     const double terms = num_modes + 1.0;
     double p_max = 0.0;
     for (int m = 0; m < num_modes; ++m) p_max = std::fmax(p_max, ws.modes[m].prob);
@@ -100,33 +107,131 @@ double axis_pl(const Workspace &ws, int num_modes, int axis, double k_fa, double
     }
     if (lo > hi) lo = 0.0;
     const double log_budget = std::log(budget);
-    auto g = [&](double x) {
-        return std::log(std::fmax(exceedance(ws, num_modes, axis, k_fa, scale, sigma0, x), 1e-300)) - log_budget;
+    // g and its slope g' = E' / E at x.
+    auto g = [&](double x, double *slope) {
+        double d_e = 0.0;
+        const double e = exceedance(ws, num_modes, axis, k_fa, scale, sigma0, x, &d_e);
+        *slope = d_e / e;
+        return std::log(std::fmax(e, 1e-300)) - log_budget;
     };
-    double g_lo = g(lo), g_hi = g(hi);
-    if (!(g_lo > 0.0)) return lo;
-    int side = 0;
     // 1 mm, or 1e-6 of the level: finer than anything the bound's inputs know.
-    for (int it = 0; it < 60 && hi - lo > std::fmax(1e-3, 1e-6 * hi); ++it) {
-        double x = hi - g_hi * (hi - lo) / (g_hi - g_lo);
-        if (!(x > lo && x < hi)) x = 0.5 * (lo + hi);
-        const double gx = g(x);
-        if (gx > 0.0) {
-            lo = x, g_lo = gx;
-            if (side == -1) g_hi *= 0.5;
-            side = -1;
-        } else {
-            hi = x, g_hi = gx;
-            if (side == 1) g_lo *= 0.5;
-            side = 1;
-        }
+    const double tol = std::fmax(1e-3, 1e-6 * hi);
+    double slope = 0.0;
+    const double g_lo = g(lo, &slope);
+    if (!(g_lo > 0.0)) return lo;
+    double x = lo, gx = g_lo;
+    // A level of the same modes under other priors starts closer than the bracket's foot.
+    if (hint > lo && hint < hi) {
+        double hint_slope = 0.0;
+        const double g_hint = g(hint, &hint_slope);
+        if (g_hint > 0.0)
+            lo = hint;
+        else
+            hi = hint;
+        x = hint, gx = g_hint, slope = hint_slope;
+    }
+    for (int it = 0; it < 60 && hi - lo > tol; ++it) {
+        // Above the root, the next step is the distance left to it (to second order): done
+        // when that is below the tolerance, with x a valid level.
+        if (!(gx > 0.0) && slope < 0.0 && gx / slope < tol) return x;
+        double next = x - gx / slope;
+        if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+        x = next;
+        gx = g(x, &slope);
+        if (gx > 0.0)
+            lo = x;
+        else
+            hi = x;
     }
     return hi;
 }
 
+// A pair's subset from the rank-two down-date of C (Woodbury), the two-row form of the
+// single modes: with V = [sqrt(w_k) C g_k, sqrt(w_l) C g_l] and the symmetric 2 x 2
+// A = I - V^T C^-1 V = [[d_k, -sqrt(w_k w_l) g_k^T C g_l], [., d_l]],
+// x_kl - x = -V A^-1 (sqrt(w_k) r_k, sqrt(w_l) r_l) and C_kl = C + V A^-1 V^T.
+// False (nothing written) when the pair takes a clock's last rows or A is nearly singular:
+// the caller then refactorises.
+bool pair_by_downdate(const Rows &r, const Eigen::Matrix3d &enu, const Eigen::Matrix3d &cov_enu,
+                      const int rows_per_clock[kMaxUnknowns], int k, int l, const Vec &u_k, const Vec &u_l,
+                      FaultMode *fm) {
+    const int clock_k = clock_of(r.rows[k]), clock_l = clock_of(r.rows[l]);
+    const int same = clock_k >= 0 && clock_k == clock_l ? 1 : 0;
+    if (clock_k >= 0 && rows_per_clock[clock_k] - 1 - same <= 0) return false;
+    if (clock_l >= 0 && rows_per_clock[clock_l] - 1 - same <= 0) return false;
+    const double sk = std::sqrt(r.weight[k]), sl = std::sqrt(r.weight[l]);
+    const double a00 = 1.0 - r.weight[k] * r.rows[k].dot(u_k);
+    const double a11 = 1.0 - r.weight[l] * r.rows[l].dot(u_l);
+    const double a01 = -sk * sl * r.rows[k].dot(u_l);
+    const double det = a00 * a11 - a01 * a01;
+    if (!(a00 > kMinDowndate) || !(a11 > kMinDowndate) || !(det > kMinDowndate)) return false;
+    // A^-1 = [[a11, -a01], [-a01, a00]] / det.
+    const double i00 = a11 / det, i11 = a00 / det, i01 = -a01 / det;
+    const double rk = sk * r.residual[k], rl = sl * r.residual[l];
+    const double c_k = i00 * rk + i01 * rl, c_l = i01 * rk + i11 * rl;  // A^-1 (sqrt(w) r)
+    const Vec3 e_k = sk * (enu * u_k.head<3>()), e_l = sl * (enu * u_l.head<3>());
+    for (int ax = 0; ax < 3; ++ax) {
+        const double extra = i00 * sqr(e_k(ax)) + 2.0 * i01 * e_k(ax) * e_l(ax) + i11 * sqr(e_l(ax));
+        fm->sep_enu[ax] = -(e_k(ax) * c_k + e_l(ax) * c_l);
+        fm->sigma_enu[ax] = std::sqrt(cov_enu(ax, ax) + std::fmax(extra, 0.0));
+        fm->sigma_ss[ax] = std::sqrt(std::fmax(extra, 0.0));
+    }
+    return true;
+}
+
+// A pair's subset from the down-dated normal matrix, refactorised: the general case, for
+// pairs that take a clock's last rows (its column leaves the subset) or nearly lose a unknown.
+void pair_by_refactor(const Rows &rows, const Eigen::Matrix3d &enu, const Mat &normal,
+                      const bool touched[kMaxUnknowns], const int rows_per_clock[kMaxUnknowns],
+                      const Eigen::Matrix3d &cov_enu, int k, int l, FaultMode *fm_out) {
+    FaultMode &fm = *fm_out;
+    Mat nk = normal;
+    nk.noalias() -= rows.weight[k] * rows.rows[k] * rows.rows[k].transpose();
+    nk.noalias() -= rows.weight[l] * rows.rows[l] * rows.rows[l].transpose();
+    bool touched_k[kMaxUnknowns];
+    for (int c = 0; c < kMaxUnknowns; ++c) touched_k[c] = touched[c];
+    const int clock_k = clock_of(rows.rows[k]), clock_l = clock_of(rows.rows[l]);
+    const int left_k = clock_k >= 0 ? rows_per_clock[clock_k] - 1 - (clock_l == clock_k ? 1 : 0) : 1;
+    const int left_l = clock_l >= 0 ? rows_per_clock[clock_l] - 1 - (clock_l == clock_k ? 1 : 0) : 1;
+    if (clock_k >= 0 && left_k == 0) touched_k[clock_k] = false;
+    if (clock_l >= 0 && left_l == 0) touched_k[clock_l] = false;
+    for (int c = 3; c < kMaxUnknowns; ++c)
+        if (!touched_k[c]) nk.row(c).setZero(), nk.col(c).setZero(), nk(c, c) = 1.0;
+    const Eigen::LDLT<Mat> f_k(nk);
+    bool ok = f_k.info() == Eigen::Success && f_k.vectorD().minCoeff() > 1e-12 * nk.diagonal().maxCoeff();
+    Vec rhs = -(rows.weight[k] * rows.residual[k]) * rows.rows[k] -
+              (rows.weight[l] * rows.residual[l]) * rows.rows[l];
+    for (int c = 3; c < kMaxUnknowns; ++c)
+        if (!touched_k[c]) rhs(c) = 0.0;
+    // Only the position block of the subset covariance and the step are needed.
+    Eigen::Matrix<double, kMaxUnknowns, 3> ck3;
+    Vec dx = Vec::Zero();
+    if (ok) {
+        ck3 = f_k.solve(Mat::Identity().leftCols<3>());
+        dx = f_k.solve(rhs);
+        ok = ck3.allFinite() && dx.allFinite();
+    }
+    if (!ok) {
+        for (int ax = 0; ax < 3; ++ax)
+            fm.sep_enu[ax] = 0.0, fm.sigma_enu[ax] = INFINITY, fm.sigma_ss[ax] = 0.0;
+        return;
+    }
+    const Vec3 sep = enu * dx.head<3>();
+    const Eigen::Matrix3d ck_enu = enu * ck3.topRows<3>() * enu.transpose();
+    for (int ax = 0; ax < 3; ++ax) {
+        fm.sep_enu[ax] = sep(ax);
+        fm.sigma_enu[ax] = std::sqrt(std::fmax(ck_enu(ax, ax), cov_enu(ax, ax)));
+        fm.sigma_ss[ax] = std::sqrt(std::fmax(ck_enu(ax, ax) - cov_enu(ax, ax), 0.0));
+    }
+}
+
 }  // namespace
 
-bool protection_levels(const Rows &rows, const Settings &st, Workspace *ws, Result *out) {
+bool will_exclude(const Result &r, bool may_exclude) {
+    return may_exclude && (!r.test_passed || r.separation_detected) && r.exclusion_candidate >= 0;
+}
+
+bool protection_levels(const Rows &rows, const Settings &st, Workspace *ws, Result *out, bool use_hint) {
     const FaultOdds f = fault_odds(rows);
     double monitored = 0.0;  // probability of the monitored fault modes
     for (int m = 0; m < out->num_modes; ++m) {
@@ -145,6 +250,7 @@ bool protection_levels(const Rows &rows, const Settings &st, Workspace *ws, Resu
     out->p_unmonitored = std::fmax(0.0, p_faulty - monitored);
     out->pl_available = false;
     out->hpl_m = out->vpl_m = NAN;
+    if (!use_hint) out->pl_enu_m[0] = out->pl_enu_m[1] = out->pl_enu_m[2] = NAN;
     if (!out->test_run) return true;  // nothing checks the residuals: no bound
     const double total_risk = st.integrity_risk_h + st.integrity_risk_v;
     const double budget_h = st.integrity_risk_h - out->p_unmonitored * st.integrity_risk_h / total_risk;
@@ -157,17 +263,20 @@ bool protection_levels(const Rows &rows, const Settings &st, Workspace *ws, Resu
     double pl[3];
     for (int axis = 0; axis < 3; ++axis) {
         const double budget = axis < 2 ? 0.5 * budget_h : budget_v;
-        pl[axis] = axis_pl(*ws, out->num_modes, axis, k_fa, scale, out->sigma_enu0[axis], budget);
+        const double hint = use_hint ? out->pl_enu_m[axis] : NAN;
+        pl[axis] = axis_pl(*ws, out->num_modes, axis, k_fa, scale, out->sigma_enu0[axis], budget, hint);
+        out->pl_enu_m[axis] = pl[axis];
     }
     out->hpl_m = std::hypot(pl[0], pl[1]);
     out->vpl_m = pl[2];
-    out->pl_available = std::isfinite(out->hpl_m) && std::isfinite(out->vpl_m) && out->hpl_m > 0.0 &&
-                        out->vpl_m > 0.0;
+    out->pl_available =
+        std::isfinite(out->hpl_m) && std::isfinite(out->vpl_m) && out->hpl_m > 0.0 && out->vpl_m > 0.0;
     if (!out->pl_available) out->hpl_m = out->vpl_m = NAN;
     return true;
 }
 
-bool monitor(const Rows &rows, const Eigen::Matrix3d &enu, const Settings &st, Workspace *ws, Result *out) {
+bool monitor(const Rows &rows, const Eigen::Matrix3d &enu, const Settings &st, Workspace *ws, Result *out,
+             bool may_exclude) {
     *out = Result();
     const int n = rows.num_rows;
     Mat normal;
@@ -246,6 +355,13 @@ bool monitor(const Rows &rows, const Eigen::Matrix3d &enu, const Settings &st, W
         if (score > best_score) best_score = score, out->exclusion_candidate = k;
     }
 
+    // A failed global test with a candidate to exclude decides already: the caller excludes
+    // and calls again, so neither the pairs nor the levels of this subset are wanted.
+    if (will_exclude(*out, may_exclude)) {
+        out->num_modes = m;
+        return true;
+    }
+
     // Pairs, when two simultaneous faults are too likely to leave unmonitored: among the
     // satellites of the largest priors, from the down-dated normal matrix of each pair.
     const FaultOdds f = fault_odds(rows);
@@ -260,6 +376,9 @@ bool monitor(const Rows &rows, const Eigen::Matrix3d &enu, const Settings &st, W
             taken[best] = true;
             chosen[num_chosen++] = best;
         }
+        // u = C g for the chosen rows, once: every pair reuses them.
+        Vec u[kMaxPairSatellites];
+        for (int a = 0; a < num_chosen; ++a) u[a] = cov * rows.rows[chosen[a]];
         for (int a = 0; a < num_chosen; ++a) {
             for (int b = a + 1; b < num_chosen; ++b) {
                 const int k = chosen[a], l = chosen[b];
@@ -267,51 +386,14 @@ bool monitor(const Rows &rows, const Eigen::Matrix3d &enu, const Settings &st, W
                 fm.sat[0] = k;
                 fm.sat[1] = l;
                 fm.prob = 0.0;
-                Mat nk = normal;
-                nk.noalias() -= rows.weight[k] * rows.rows[k] * rows.rows[k].transpose();
-                nk.noalias() -= rows.weight[l] * rows.rows[l] * rows.rows[l].transpose();
-                bool touched_k[kMaxUnknowns];
-                for (int c = 0; c < kMaxUnknowns; ++c) touched_k[c] = touched[c];
-                const int clock_k = clock_of(rows.rows[k]), clock_l = clock_of(rows.rows[l]);
-                const int left_k = clock_k >= 0 ? rows_per_clock[clock_k] - 1 - (clock_l == clock_k ? 1 : 0) : 1;
-                const int left_l = clock_l >= 0 ? rows_per_clock[clock_l] - 1 - (clock_l == clock_k ? 1 : 0) : 1;
-                if (clock_k >= 0 && left_k == 0) touched_k[clock_k] = false;
-                if (clock_l >= 0 && left_l == 0) touched_k[clock_l] = false;
-                for (int c = 3; c < kMaxUnknowns; ++c)
-                    if (!touched_k[c]) nk.row(c).setZero(), nk.col(c).setZero(), nk(c, c) = 1.0;
-                const Eigen::LDLT<Mat> f_k(nk);
-                bool ok = f_k.info() == Eigen::Success && f_k.vectorD().minCoeff() > 1e-12 * nk.diagonal().maxCoeff();
-                Vec rhs = -(rows.weight[k] * rows.residual[k]) * rows.rows[k] -
-                          (rows.weight[l] * rows.residual[l]) * rows.rows[l];
-                for (int c = 3; c < kMaxUnknowns; ++c)
-                    if (!touched_k[c]) rhs(c) = 0.0;
-                // Only the position block of the subset covariance and the step are needed.
-                Eigen::Matrix<double, kMaxUnknowns, 3> ck3;
-                Vec dx = Vec::Zero();
-                if (ok) {
-                    ck3 = f_k.solve(Mat::Identity().leftCols<3>());
-                    dx = f_k.solve(rhs);
-                    ok = ck3.allFinite() && dx.allFinite();
-                }
-                if (!ok) {
-                    for (int ax = 0; ax < 3; ++ax)
-                        fm.sep_enu[ax] = 0.0, fm.sigma_enu[ax] = INFINITY, fm.sigma_ss[ax] = 0.0;
-                    continue;
-                }
-                const Vec3 sep = enu * dx.head<3>();
-                const Eigen::Matrix3d ck_enu = enu * ck3.topRows<3>() * enu.transpose();
-                for (int ax = 0; ax < 3; ++ax) {
-                    fm.sep_enu[ax] = sep(ax);
-                    fm.sigma_enu[ax] = std::sqrt(std::fmax(ck_enu(ax, ax), cov_enu(ax, ax)));
-                    fm.sigma_ss[ax] = std::sqrt(std::fmax(ck_enu(ax, ax) - cov_enu(ax, ax), 0.0));
-                }
+                if (pair_by_downdate(rows, enu, cov_enu, rows_per_clock, k, l, u[a], u[b], &fm)) continue;
+                pair_by_refactor(rows, enu, normal, touched, rows_per_clock, cov_enu, k, l, &fm);
             }
         }
     }
     out->num_modes = m;
 
-    if (!protection_levels(rows, st, ws, out)) return false;
-    // The separation tests, on the thresholds the protection levels assumed.
+    // The separation tests, on the thresholds the protection levels assume.
     if (out->test_run) {
         const double scale = std::sqrt(out->variance_factor);
         const double k_fa = normal_tail_inverse(st.false_alarm_prob / (2.0 * 3.0 * (m > 0 ? m : 1)));
@@ -322,7 +404,8 @@ bool monitor(const Rows &rows, const Eigen::Matrix3d &enu, const Settings &st, W
                     out->separation_detected = true;
         }
     }
-    return true;
+    if (will_exclude(*out, may_exclude) || !st.levels) return true;
+    return protection_levels(rows, st, ws, out);
 }
 
 }  // namespace ut::integrity

@@ -2,9 +2,12 @@
 // satellites to exclude when it fails, and solution-separation protection levels (multiple-
 // hypothesis solution separation, as in the baseline advanced-RAIM user algorithm), with the
 // subset solutions obtained by down-dating the all-in-view normal equations (Sherman-Morrison
-// for one satellite, the down-dated 8 x 8 normal matrix for a pair), never by new solves.
+// for one satellite, its rank-two form (Woodbury) for a pair, refactorising the down-dated
+// normal matrix only where a pair takes a clock's last rows), never by new solves.
 // docs/integrity.md has the formulas. Fixed-size workspace: no allocation.
 #pragma once
+
+#include <cmath>
 
 #include <Eigen/Core>
 
@@ -23,10 +26,10 @@ inline constexpr int kMaxFaultModes = kMaxSatellites + kMaxPairSatellites * (kMa
 // One mode's rows at its converged solution.
 struct Rows {
     int num_rows = 0;
-    const Vec *rows = nullptr;          // design rows: -u (3), then 1 in the clock's column
-    const double *weight = nullptr;     // 1/m^2, the inverse of the row's error variance
-    const double *residual = nullptr;   // post-fit residual less the expected correction, m
-    const double *fault_prob = nullptr; // prior probability of a fault on the row, [0, 0.5]
+    const Vec *rows = nullptr;           // design rows: -u (3), then 1 in the clock's column
+    const double *weight = nullptr;      // 1/m^2, the inverse of the row's error variance
+    const double *residual = nullptr;    // post-fit residual less the expected correction, m
+    const double *fault_prob = nullptr;  // prior probability of a fault on the row, [0, 0.5]
 };
 
 struct Settings {
@@ -36,15 +39,16 @@ struct Settings {
     double integrity_risk_v = 1e-3;          // vertical, per epoch
     double max_unmonitored_prob = 1e-4;      // pairs are monitored when P(>= 2 faults) exceeds it
     bool variance_factor = true;             // scale the sigmas by max(1, chi2 / dof)
+    bool levels = true;                      // compute the protection levels (off: test and exclusions only)
 };
 
 // A fault mode: the satellites left out and what leaving them out does.
 struct FaultMode {
-    int sat[2];          // row indices; sat[1] = -1 for a single
-    double prob;         // prior probability of exactly this fault
-    double sep_enu[3];   // subset solution - all-in-view solution, m
-    double sigma_enu[3]; // subset solution's sigma per axis (before the variance factor), m
-    double sigma_ss[3];  // sigma of the separation per axis, m
+    int sat[2];           // row indices; sat[1] = -1 for a single
+    double prob;          // prior probability of exactly this fault
+    double sep_enu[3];    // subset solution - all-in-view solution, m
+    double sigma_enu[3];  // subset solution's sigma per axis (before the variance factor), m
+    double sigma_ss[3];   // sigma of the separation per axis, m
 };
 
 struct Workspace {
@@ -52,12 +56,12 @@ struct Workspace {
 };
 
 struct Result {
-    int num_unknowns = 0;        // 3 + clocks present
-    int dof = 0;                 // rows - unknowns
-    bool test_run = false;       // dof >= 1
-    double statistic = 0.0;      // sum w r^2
-    double threshold = 0.0;      // chi2 quantile at 1 - P_FA
-    bool test_passed = true;     // statistic <= threshold (true when not run)
+    int num_unknowns = 0;              // 3 + clocks present
+    int dof = 0;                       // rows - unknowns
+    bool test_run = false;             // dof >= 1
+    double statistic = 0.0;            // sum w r^2
+    double threshold = 0.0;            // chi2 quantile at 1 - P_FA
+    bool test_passed = true;           // statistic <= threshold (true when not run)
     bool separation_detected = false;  // a separation beyond its threshold
     int exclusion_candidate = -1;      // row to exclude first, -1 when none can be
     double variance_factor = 1.0;
@@ -65,17 +69,28 @@ struct Result {
     double p_unmonitored = 0.0;  // fault probability no mode covers (and subsets that cannot be solved)
     bool pl_available = false;   // hpl/vpl valid: finite, > 0
     double hpl_m = 0.0, vpl_m = 0.0;
+    double pl_enu_m[3] = {NAN, NAN, NAN};    // per-axis levels hpl and vpl are made of, m
     double sigma_enu0[3] = {0.0, 0.0, 0.0};  // all-in-view sigma per axis (after the factor), m
 };
 
 // Runs the residual test, ranks the exclusion candidate, builds the fault modes and the
 // protection levels. enu: rows east, north, up at the solution. Returns false only when the
 // all-in-view normal matrix cannot be factorised or gives a non-finite covariance.
+// may_exclude: the caller excludes the candidate when will_exclude() says so; then the
+// work that only a reported solution needs (the pairs once the global test has failed, the
+// protection levels) is skipped and those fields are left unset.
 bool monitor(const Rows &rows, const Eigen::Matrix3d &enu, const Settings &settings, Workspace *ws,
-             Result *out);
+             Result *out, bool may_exclude = false);
+
+// True when a detection (global test or a separation) has a satellite to exclude and the
+// caller may exclude one more.
+bool will_exclude(const Result &r, bool may_exclude);
 
 // Protection levels for other fault priors over the modes monitor() built (same rows,
 // same separations): one prior per row; modes' priors follow as in monitor().
-bool protection_levels(const Rows &rows, const Settings &settings, Workspace *ws, Result *out);
+// use_hint: out->pl_enu_m holds the levels under the priors monitor() used, a close start
+// for the search (the result does not depend on it beyond the search's 1 mm tolerance).
+bool protection_levels(const Rows &rows, const Settings &settings, Workspace *ws, Result *out,
+                       bool use_hint = false);
 
 }  // namespace ut::integrity

@@ -1,6 +1,7 @@
 #include "integrity/statistics.hpp"
 
 #include <cmath>
+#include <cstddef>
 
 namespace ut::integrity {
 
@@ -13,6 +14,10 @@ double normal_tail(double x) {
     return 0.5 * std::erfc(x / kSqrt2);
 }
 
+double normal_density(double x) {
+    return std::exp(-0.5 * x * x) / kSqrt2Pi;
+}
+
 double normal_tail_inverse(double p) {
     if (!(p > 0.0)) return INFINITY;
     if (!(p < 1.0)) return -INFINITY;
@@ -23,7 +28,7 @@ double normal_tail_inverse(double p) {
     double x = t - (2.515517 + 0.802853 * t + 0.010328 * t * t) /
                        (1.0 + 1.432788 * t + 0.189269 * t * t + 0.001308 * t * t * t);
     for (int k = 0; k < 4; ++k) {
-        const double density = std::exp(-0.5 * x * x) / kSqrt2Pi;
+        const double density = normal_density(x);
         if (!(density > 0.0)) break;
         const double f = normal_tail(x) - p;
         const double step = f / density;  // Newton on -Q: x += (Q - p) / phi

@@ -1,12 +1,45 @@
 // Distribution functions the integrity monitor needs: the Gaussian tail and its inverse,
 // the chi-square quantile. The SDK links only Eigen and SQLite, so they are written here;
-// tests/solve/integrity_statistics_test.cpp checks them against Boost.Math.
+// tests/integrity/statistics_test.cpp checks them against Boost.Math.
 #pragma once
+
+#include <cmath>
+#include <cstddef>
 
 namespace ut::integrity {
 
 // Q(x) = P(N(0,1) > x).
 double normal_tail(double x);
+
+// The standard normal density phi(x).
+double normal_density(double x);
+
+// Q(x) and phi(x) together from one exponential, for the level searches that evaluate
+// hundreds of tails per level: relative error of Q below 1e-9 (scripts/fit-normal-tail
+// made and checks the fit; tests check it against Boost). normal_tail() stays exact.
+// Inline: the loops that call it overlap the independent evaluations.
+namespace detail {
+// R(t) = erfc(x) exp(x^2) / t with t = 1 / (1 + x / 2), highest power first: the degree-14
+// Chebyshev fit printed by scripts/fit-normal-tail.
+inline constexpr double kTailFit[] = {
+    1.8944431434694685e-2,  -1.1143366592672807e-1, 2.4191150758089882e-1,  -1.6040916754978619e-1,
+    -2.357418852888563e-1,  5.1475576379232039e-1,  -3.3215177114294475e-1, 8.6782398778847051e-2,
+    -9.5604948708360229e-2, 2.6206921056040625e-3,  8.2942442686700411e-2,  1.763635403247492e-1,
+    2.4683105282205585e-1,  2.8209481742614014e-1,  2.8209479171672312e-1,
+};
+}  // namespace detail
+
+inline double normal_tail_fast(double x, double *density) {
+    const double a = std::fabs(x) / 1.4142135623730951;  // erfc's argument
+    const double e = std::exp(-a * a);                   // exp(-x^2 / 2)
+    const double t = 1.0 / (1.0 + 0.5 * a);
+    double r = detail::kTailFit[0];
+    for (size_t k = 1; k < sizeof detail::kTailFit / sizeof detail::kTailFit[0]; ++k)
+        r = r * t + detail::kTailFit[k];
+    const double upper = 0.5 * t * r * e;  // Q(|x|)
+    *density = e / 2.5066282746310002;
+    return x >= 0.0 ? upper : (x < 0.0 ? 1.0 - upper : x);  // NaN stays NaN
+}
 
 // Q^-1(p) for p in (0, 1): the x with Q(x) = p. Relative error below 1e-12 in p.
 double normal_tail_inverse(double p);

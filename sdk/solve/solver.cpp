@@ -885,7 +885,10 @@ private:
 };
 
 // A mode's solution with its residual test, exclusions and protection levels.
-ut_status solve_mode(ut_solver &s, Kind kind, const Vec &x0, double convergence_m, ModeOutput *out) {
+// reported: false for the standard solution solved only as the others' start, which needs
+// its exclusions but not its protection levels.
+ut_status solve_mode(ut_solver &s, Kind kind, const Vec &x0, double convergence_m, ModeOutput *out,
+                     bool reported = true) {
     for (int i = 0; i < kMaxSatellites; ++i) out->fde_excluded[i] = false;
     s.excluded = out->fde_excluded;
     if (!s.cfg.integrity_monitoring) {
@@ -894,16 +897,17 @@ ut_status solve_mode(ut_solver &s, Kind kind, const Vec &x0, double convergence_
         return out->fde.status = gauss_newton(s, kind, x0, convergence_m, out);
     }
     ModeProblem problem(s, kind, x0, convergence_m, out);
-    const ut::integrity::Settings st = monitor_settings(s);
+    ut::integrity::Settings st = monitor_settings(s);
+    st.levels = reported;
     out->fde = ut::integrity::solve_with_fde(problem, st, s.cfg.max_exclusions, &s.monitor_ws);
     if (out->fde.status != UT_OK) return out->fde.status;
     out->uniform = out->fde.monitor;
-    if (kind != Kind::Standard) {
+    if (kind != Kind::Standard && reported) {
         double uniform[kMaxSatellites];
         for (int k = 0; k < out->used; ++k) uniform[k] = s.cfg.sat_fault_prob;
         ut::integrity::Rows r = problem.rows();
         r.fault_prob = uniform;
-        ut::integrity::protection_levels(r, st, &s.monitor_ws, &out->uniform);
+        ut::integrity::protection_levels(r, st, &s.monitor_ws, &out->uniform, true);
     }
     return UT_OK;
 }
@@ -1410,8 +1414,8 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
     // a step below kStartStepM leaves it within |step|^2 / range (< 1 mm) of the converged one.
     constexpr double kStartStepM = 100.0;
     const bool std_wanted = (c.modes & UT_MODE_BIT(UT_MODE_STANDARD)) != 0;
-    std_out.status =
-        solve_mode(s, Kind::Standard, start_vector(e), std_wanted ? c.convergence_m : kStartStepM, &std_out);
+    std_out.status = solve_mode(s, Kind::Standard, start_vector(e), std_wanted ? c.convergence_m : kStartStepM,
+                                &std_out, std_wanted);
     s.has_street = has_street_ok;
     const Vec start = std_out.status == UT_OK ? std_out.x : start_vector(e);
     s.lateral_var_m2 = sqr(c.lateral_sigma_m);
@@ -1445,7 +1449,7 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
             continue;
         }
         const Vec &x0 = m != UT_MODE_CORRECTED && corrected_ok ? s.out[UT_MODE_CORRECTED].x : start;
-        mo.status = solve_mode(s, kinds[m], x0, c.convergence_m, &mo);
+        mo.status = solve_mode(s, kinds[m], x0, c.convergence_m, &mo, wanted);
         if (m == UT_MODE_CORRECTED) corrected_ok = mo.status == UT_OK;
         if (!wanted) continue;
         if (mo.status == UT_OK && kinds[m] == Kind::Probabilistic && c.mixture == UT_MIXTURE_ENUMERATION)

@@ -168,6 +168,35 @@ TEST(IntegrityMonitor, PairSubsetsEqualFreshSolvesWhenPriorsCallForThem) {
     for (int m = 13; m < r.num_modes; ++m) expect_mode_matches_fresh(p, ws.modes[m]);
 }
 
+// Pairs that take a clock's last rows (a two-satellite constellation, the lone one) leave
+// the rank-two down-date for a refactorisation: both kinds against fresh solves too.
+TEST(IntegrityMonitor, PairsThatEmptyAClockEqualFreshSolves) {
+    Problem p = make_problem(14, 5u);
+    for (int k : {1, 2}) {  // satellites 1 and 2 alone on clock 6
+        p.rows[k](3) = p.rows[k](4) = 0.0;
+        p.rows[k](6) = 1.0;
+    }
+    for (double &q : p.fault_prob) q = 0.02;
+    p.fault_prob[1] = p.fault_prob[2] = p.fault_prob[13] = 0.05;  // among the pairs' satellites
+    Inputs in = residuals(p);
+    const std::vector<double> chi2 = chi2_table(1e-3);
+    ut::integrity::Settings st;
+    st.chi2_threshold = chi2.data();
+    static ut::integrity::Workspace ws;
+    ut::integrity::Result r;
+    ASSERT_TRUE(ut::integrity::monitor(in.rows, p.enu, st, &ws, &r));
+    const int pairs = ut::integrity::kMaxPairSatellites * (ut::integrity::kMaxPairSatellites - 1) / 2;
+    ASSERT_EQ(r.num_modes, 14 + pairs);
+    int emptying = 0;
+    for (int m = 14; m < r.num_modes; ++m) {
+        const auto &fm = ws.modes[m];
+        const bool both_of_6 = (fm.sat[0] == 1 && fm.sat[1] == 2) || (fm.sat[0] == 2 && fm.sat[1] == 1);
+        if (both_of_6 || fm.sat[0] == 13 || fm.sat[1] == 13) ++emptying;
+        expect_mode_matches_fresh(p, fm);
+    }
+    EXPECT_EQ(emptying, 1 + (ut::integrity::kMaxPairSatellites - 1));
+}
+
 // The protection level of one axis from the fresh subsets, by the documented equation.
 double direct_axis_pl(const Problem &p, const std::vector<std::vector<int>> &modes, const std::vector<double> &prob,
                       int axis, double budget, double p_fa) {

@@ -21,6 +21,26 @@ TEST(IntegrityStatistics, NormalTailAndItsInverseMatchBoost) {
     EXPECT_TRUE(std::isinf(ut::integrity::normal_tail_inverse(0.0)));
 }
 
+TEST(IntegrityStatistics, FastTailAndDensityMatchBoostAcrossTheRange) {
+    const boost::math::normal n;
+    double worst = 0.0;
+    // Up to Q = 1e-300: beyond, the tail is subnormal and has fewer digits to compare.
+    for (int i = -3700; i <= 3700; ++i) {
+        const double x = i / 100.0 + 1e-3;  // off the grid points of the fit's own check
+        double density = 0.0;
+        const double q = ut::integrity::normal_tail_fast(x, &density);
+        const double ref = boost::math::cdf(boost::math::complement(n, x));
+        worst = std::fmax(worst, std::fabs(q / ref - 1.0));
+        // exp(-x^2 / 2) carries the rounding of x^2 / 2 (up to 685 here): 1e-12 relative.
+        EXPECT_NEAR(density / boost::math::pdf(n, x), 1.0, 1e-12) << x;
+    }
+    EXPECT_LT(worst, 1e-9);
+    double density = 0.0;
+    EXPECT_EQ(ut::integrity::normal_tail_fast(60.0, &density), 0.0);
+    EXPECT_EQ(ut::integrity::normal_tail_fast(-60.0, &density), 1.0);
+    EXPECT_TRUE(std::isnan(ut::integrity::normal_tail_fast(NAN, &density)));
+}
+
 TEST(IntegrityStatistics, ChiSquareQuantilesMatchBoostForEveryDegreeOfFreedom) {
     for (int dof = 1; dof <= 64; ++dof) {
         const boost::math::chi_squared chi(dof);
