@@ -7,8 +7,10 @@
 // (facade distances, heights) can be written out by hand.
 #pragma once
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -52,10 +54,14 @@ inline SceneBuilding box(double x0, double y0, double x1, double y1, const std::
 // A fresh temporary folder, removed with its files at destruction.
 class TempDir {
   public:
+    // Throws when no folder can be made (the test then fails): never falls back to a shared
+    // folder that the destructor would empty.
     TempDir() {
-        char tmpl[] = "/tmp/ut_extract_test_XXXXXX";
-        const char *d = ::mkdtemp(tmpl);
-        path_ = d ? d : "/tmp";
+        const char *base = std::getenv("TMPDIR");
+        std::string tmpl = std::string(base && *base ? base : "/tmp") + "/ut_extract_test_XXXXXX";
+        if (::mkdtemp(&tmpl[0]) == nullptr)
+            throw std::runtime_error("cannot create a temporary folder from " + tmpl + ": " + std::strerror(errno));
+        path_ = tmpl;
     }
     ~TempDir() {
         const std::string cmd = "rm -rf '" + path_ + "'";

@@ -28,7 +28,7 @@ TEST(MapExtracted, HelsinkiMapMatchesLikeTheBruteForce) {
     const std::string cmd = std::string("\"") + UT_EXTRACT_EXE + "\" --osm \"" + pbf + "\" -o \"" + map_path +
                             "\" --threads 1 -q > \"" + dir.file("extract.log") + "\" 2>&1";
     if (std::system(cmd.c_str()) != 0 || !std::filesystem::exists(map_path))
-        GTEST_SKIP() << "utrench-extract did not produce a map: "
+        FAIL() << "utrench-extract did not produce a map: "
                      << ut_test::read_text_file(dir.file("extract.log"));
 
     ut_map *map = nullptr;

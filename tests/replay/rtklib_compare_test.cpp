@@ -326,7 +326,7 @@ TEST(RtklibCompare, SimulatedMultiGnssRinex3AtHongKong) {
                     dir + "/sim.log' 2>&1") != 0) {
         const std::string log = read_text(dir + "/sim.log");
         run_command("rm -rf '" + dir + "'");
-        GTEST_SKIP() << "utrench-sim did not run (its command line may have changed): " << log;
+        FAIL() << "utrench-sim did not run: " << log;
     }
     const std::string obs = read_text(dir + "/sim/obs.rnx");
     EXPECT_NE(obs.find("\nE"), std::string::npos);

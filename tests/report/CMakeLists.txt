@@ -4,24 +4,31 @@ if(NOT TARGET utrench-report)
 endif()
 
 # Tests of tools/report: Stanford regions and figures, the report's numbers, the confusion matrix.
+include(${PROJECT_SOURCE_DIR}/tests/common/cli_failure.cmake)
 if(TARGET utrench_report)
   if(TARGET utrench_rtkpos)
     ut_add_gtest(rtkpos_test SOURCES rtkpos_test.cpp LIBS utrench_rtkpos)
-    add_test(NAME report_cli_rtkpos_missing_input
-             COMMAND utrench-rtkpos --pos does-not-exist.pos -o ${CMAKE_CURRENT_BINARY_DIR}/never.csv)
-    set_tests_properties(report_cli_rtkpos_missing_input PROPERTIES WILL_FAIL TRUE)
+    ut_add_cli_failure_test(report_cli_rtkpos_missing_input "does-not-exist[.]pos"
+      $<TARGET_FILE:utrench-rtkpos> --pos does-not-exist.pos -o ${CMAKE_CURRENT_BINARY_DIR}/never.csv)
   endif()
   ut_add_gtest(report_test SOURCES stanford_test.cpp report_test.cpp cdf_test.cpp test_files.cpp LIBS utrench_report)
 
-  # The CLIs must refuse bad input with a message and a non-zero exit, never crash.
-  add_test(NAME report_cli_stanford_missing_input
-           COMMAND utrench-stanford --pairs does-not-exist.csv -o ${CMAKE_CURRENT_BINARY_DIR}/never)
-  add_test(NAME report_cli_stanford_unknown_component
-           COMMAND utrench-stanford --epochs x.csv --mode standard --component sideways -o ${CMAKE_CURRENT_BINARY_DIR}/never)
-  add_test(NAME report_cli_report_missing_replay
-           COMMAND utrench-report --replay does-not-exist -o ${CMAKE_CURRENT_BINARY_DIR}/never_report)
-  set_tests_properties(report_cli_stanford_missing_input report_cli_stanford_unknown_component
-                       report_cli_report_missing_replay PROPERTIES WILL_FAIL TRUE)
+  # The CLIs must refuse bad input with their own message and a non-zero exit, never crash.
+  # The component test reads a real epochs file, so that only the component can be refused.
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/cli_epochs.csv
+       "gps_week,tow_s,mode,status,err_h_m,err_u_m,err_3d_m,hpl_m,vpl_m,utpl_3d_m,utpl_h_m,utpl_v_m\n"
+       "1900,100,standard,ok,3,4,5,10,12,15,11,13\n")
+  ut_add_cli_failure_test(report_cli_stanford_missing_input "does-not-exist[.]csv"
+    $<TARGET_FILE:utrench-stanford> --pairs does-not-exist.csv -o ${CMAKE_CURRENT_BINARY_DIR}/never)
+  ut_add_cli_failure_test(report_cli_stanford_unknown_component "unknown --component 'sideways'"
+    $<TARGET_FILE:utrench-stanford> --epochs ${CMAKE_CURRENT_BINARY_DIR}/cli_epochs.csv --mode standard
+    --component sideways -o ${CMAKE_CURRENT_BINARY_DIR}/never)
+  ut_add_cli_failure_test(report_cli_report_missing_replay "does-not-exist"
+    $<TARGET_FILE:utrench-report> --replay does-not-exist -o ${CMAKE_CURRENT_BINARY_DIR}/never_report)
+  # The same file with a valid component is accepted: the refusal above is the component's.
+  add_test(NAME report_cli_stanford_valid_component
+           COMMAND utrench-stanford --epochs ${CMAKE_CURRENT_BINARY_DIR}/cli_epochs.csv --mode standard
+                   --component horizontal -o ${CMAKE_CURRENT_BINARY_DIR}/cli_stanford)
 endif()
 
 # libFuzzer target for the CSV readers (CsvTable, load_epochs), built with clang++ from
