@@ -105,6 +105,12 @@ Summary run_extraction(const ExtractOptions &opt) {
     meta["param.default_height_rule"] =
         std::isfinite(lo.default_height_m) ? "given" : "median of known heights";
     meta["param.fallback_height_m"] = num(lo.fallback_height_m);
+    {
+        std::string fillers;
+        for (double v : data.unknown_height_values) fillers += (fillers.empty() ? "" : ",") + num(v);
+        meta["param.unknown_height_values"] = fillers.empty() ? "none" : fillers;
+        meta["param.filler_heights"] = std::to_string(data.filler_heights);
+    }
     meta["param.merge_tolerance_m"] = num(lo.merge_tolerance_m);
     meta["param.pieces_merged"] = std::to_string(data.pieces_merged);
     meta["param.road_classes"] = join(lo.road_classes.empty() ? default_road_classes() : lo.road_classes);

@@ -45,6 +45,27 @@ const char *height_source_name(HeightSource source) {
     return "none";
 }
 
+std::vector<double> default_unknown_height_values(const std::string &height_field_name) {
+    if (height_field_name == "render_height") return {3.66};
+    return {};
+}
+
+bool parse_unknown_height_values(const std::string &text, std::vector<double> &values) {
+    values.clear();
+    if (text == "none") return true;
+    size_t start = 0;
+    for (;;) {
+        const size_t comma = text.find(',', start);
+        const std::string item =
+            text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        double v = 0.0;
+        if (!parse_height_m(item, v)) return false;
+        values.push_back(v);
+        if (comma == std::string::npos) return true;
+        start = comma + 1;
+    }
+}
+
 std::vector<std::string> default_road_classes() {
     // OSM highway values a car can drive on, plus the OpenMapTiles classes for the same.
     return {"motorway",      "motorway_link",  "trunk",    "trunk_link",    "primary",      "primary_link",
@@ -279,15 +300,29 @@ struct Reader {
         return srs_store.back().get();
     }
 
+    // The filler heights of the current layer (LayerOptions::unknown_height_values).
+    std::vector<double> fillers;
+
+    void use_fillers(const std::string &height_field_name) {
+        fillers = opt.unknown_height_values ? *opt.unknown_height_values
+                                            : default_unknown_height_values(height_field_name);
+        out.unknown_height_values = fillers;
+    }
+
     // Height attributes from explicit fields and/or OSM tags.
     void read_height(RawBuilding &b, const std::string &height, const std::string &levels,
                      const std::string &min_height) {
         if (!height.empty()) {
             double h = 0;
-            if (parse_height_m(height, h))
-                b.height_m = h;
-            else
+            if (!parse_height_m(height, h)) {
                 warn("building: unparsable height");
+            } else if (std::any_of(fillers.begin(), fillers.end(),
+                                   [h](double v) { return std::fabs(h - v) <= kFillerToleranceM; })) {
+                ++out.filler_heights;
+                warn("building: height equal to a filler value (--unknown-height-values), read as unknown");
+            } else {
+                b.height_m = h;
+            }
         }
         if (!levels.empty()) {
             double l = 0;
@@ -340,6 +375,7 @@ struct Reader {
     }
 
     void read_osm(const std::string &path, const OGRSpatialReference *&srs) {
+        use_fillers("height");  // OSM's height tag: no filler unless given
         // Dataset-level iteration: the OSM driver reads the file once for all layers.
         CPLSetConfigOption("OGR_INTERLEAVED_READING", "YES");
         DatasetPtr ds = open_vector(path, "osm");
@@ -426,6 +462,7 @@ struct Reader {
         OGRFeatureDefn *defn = layer->GetLayerDefn();
         const int h_idx = find_field(defn, opt.height_field, {"height", "render_height", "HEIGHT", "Height"},
                                      "height", desc);
+        use_fillers(h_idx >= 0 ? defn->GetFieldDefn(h_idx)->GetNameRef() : "");
         const int mh_idx =
             find_field(defn, opt.min_height_field, {"min_height", "render_min_height"}, "min height", desc);
         const int l_idx = find_field(defn, opt.levels_field, {"building:levels", "levels", "building_levels"},
@@ -763,7 +800,7 @@ LayerData read_layers(const LayerOptions &opt) {
     GDALAllRegister();
     LayerData out;
     GdalWarningCounter gdal_warnings(out.warnings);
-    Reader rd{opt, out, {}, {}, {}, {}, gdal_warnings};
+    Reader rd{opt, out, {}, {}, {}, {}, gdal_warnings, {}};
     const std::vector<std::string> cls = opt.road_classes.empty() ? default_road_classes() : opt.road_classes;
     rd.classes.insert(cls.begin(), cls.end());
 

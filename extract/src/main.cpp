@@ -41,6 +41,9 @@ const char *kUsage =
     "  --keep-tunnels           keep tunnel roads (default: skipped, no facades underground)\n"
     "Heights:\n"
     "  --storey-height-m X      height per storey for levels (default 3)\n"
+    "  --unknown-height-values A,B  heights meaning \"unknown\" (a source's filler), read as none\n"
+    "                           (default: 3.66 for a render_height field, OpenMapTiles' filler;\n"
+    "                           none: every height is a measurement)\n"
     "  --default-height-m X     height of buildings without one (default: median known height, else 10)\n"
     "  --merge-pieces auto|always|never  merge touching tile pieces of one building (auto: MVT only)\n"
     "  --merge-tolerance-m X    gap closed when merging pieces (default 0.5)\n"
@@ -160,6 +163,12 @@ int main(int argc, char **argv) {
         } else if (a == "--storey-height-m") {
             if (!number(opt.layers.storey_height_m) || opt.layers.storey_height_m <= 0)
                 return usage_error("--storey-height-m needs a number > 0");
+        } else if (a == "--unknown-height-values") {
+            const char *v = value(a.c_str());
+            std::vector<double> fillers;
+            if (!v || !ut::extract::parse_unknown_height_values(v, fillers))
+                return usage_error("--unknown-height-values needs heights like 3.66,4 (metres) or none");
+            opt.layers.unknown_height_values = fillers;
         } else if (a == "--default-height-m") {
             if (!number(opt.layers.default_height_m) || opt.layers.default_height_m <= 0)
                 return usage_error("--default-height-m needs a number > 0");
@@ -207,7 +216,8 @@ int main(int argc, char **argv) {
         return usage_error("give --osm FILE, or both --roads and --buildings");
     if (!opt.layers.osm_path.empty() && (!roads_arg.empty() || !buildings_arg.empty()))
         return usage_error("give either --osm or --roads/--buildings, not both");
-    if (!roads_arg.empty()) ut::extract::split_path_layer(roads_arg, opt.layers.roads_path, opt.layers.roads_layer);
+    if (!roads_arg.empty())
+        ut::extract::split_path_layer(roads_arg, opt.layers.roads_path, opt.layers.roads_layer);
     if (!buildings_arg.empty())
         ut::extract::split_path_layer(buildings_arg, opt.layers.buildings_path, opt.layers.buildings_layer);
     opt.progress = !quiet;

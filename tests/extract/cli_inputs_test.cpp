@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <sstream>
 
 #include "scene.hpp"
 
@@ -211,4 +212,102 @@ TEST_F(ExtractCli, MapHasTheRtreeMetadataAndInputs) {
               "buildings,roads");
     EXPECT_EQ(scalar("SELECT length(sha256) FROM ut_inputs LIMIT 1"), "64");
     GDALClose(ds);
+}
+
+namespace {
+
+// Buildings with a numeric render_height field, as the OpenMapTiles vector tiles have
+// them (float32 values, so 3.66 arrives as 3.6600000858...): left of the road the
+// tiles' filler, right 15 m, one more away from the road at 21 m.
+void write_render_height_buildings(const std::string &path, const std::string &left_height) {
+    auto ring = [](double x0, double y0, double x1, double y1) {
+        std::ostringstream s;
+        s.precision(12);
+        s << "[[[" << kOriginX + x0 << ',' << kOriginY + y0 << "],[" << kOriginX + x1 << ',' << kOriginY + y0
+          << "],[" << kOriginX + x1 << ',' << kOriginY + y1 << "],[" << kOriginX + x0 << ',' << kOriginY + y1
+          << "],[" << kOriginX + x0 << ',' << kOriginY + y0 << "]]]";
+        return s.str();
+    };
+    std::ofstream f(path);
+    f << R"({"type":"FeatureCollection","crs":{"type":"name","properties":{"name":"EPSG:32633"}},"features":[)"
+      << R"({"type":"Feature","properties":{"render_height":)" << left_height
+      << R"(},"geometry":{"type":"Polygon","coordinates":)" << ring(-20, 8, 120, 30) << "}},"
+      << R"({"type":"Feature","properties":{"render_height":15},"geometry":{"type":"Polygon","coordinates":)"
+      << ring(-20, -40, 120, -11) << "}},"
+      << R"({"type":"Feature","properties":{"render_height":21},"geometry":{"type":"Polygon","coordinates":)"
+      << ring(300, 300, 320, 320) << "}}]}";
+}
+
+std::string metadata(const std::string &map, const std::string &key) {
+    std::string v;
+    GDALDataset *ds = static_cast<GDALDataset *>(
+        GDALOpenEx(map.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+    if (!ds) return v;
+    const std::string sql = "SELECT value FROM ut_metadata WHERE key = '" + key + "'";
+    if (OGRLayer *l = ds->ExecuteSQL(sql.c_str(), nullptr, nullptr)) {
+        if (OGRFeature *f = l->GetNextFeature()) {
+            v = f->GetFieldAsString(0);
+            OGRFeature::DestroyFeature(f);
+        }
+        ds->ReleaseResultSet(l);
+    }
+    GDALClose(ds);
+    return v;
+}
+
+}  // namespace
+
+TEST_F(ExtractCli, FillerHeightOfTheVectorTilesIsUnknownNotMeasured) {
+    const std::string b = dir.file("tiles.geojson");
+    write_render_height_buildings(b, "3.6600000858306885");
+    const std::string base = "--roads '" + roads + "' --buildings '" + b + "' -o '" + out + "'";
+    std::string log;
+    // Default for a render_height field: 3.66 is the tiles' "no height, no levels".
+    ASSERT_EQ(run_cli(base, &log), 0) << log;
+    EXPECT_NE(log.find("1  building: height equal to a filler value"), std::string::npos) << log;
+    auto rows = read_arcs(out);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_EQ(rows[0].h_left_source, "default");
+    EXPECT_NEAR(rows[0].h_left_m, 18.0, 1e-9);  // the median of the known 15 and 21
+    EXPECT_EQ(rows[0].h_right_source, "measured");
+    EXPECT_NEAR(rows[0].h_right_m, 15.0, 1e-9);
+    EXPECT_EQ(metadata(out, "param.unknown_height_values"), "3.66");
+    EXPECT_EQ(metadata(out, "param.filler_heights"), "1");
+
+    // none: every height is a measurement.
+    ASSERT_EQ(run_cli(base + " --unknown-height-values none", &log), 0) << log;
+    rows = read_arcs(out);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_EQ(rows[0].h_left_source, "measured");
+    EXPECT_NEAR(rows[0].h_left_m, 3.66, 1e-6);
+    EXPECT_EQ(metadata(out, "param.unknown_height_values"), "none");
+
+    // A given list replaces the default: 15 is unknown, 3.66 a measurement again.
+    ASSERT_EQ(run_cli(base + " --unknown-height-values 15", &log), 0) << log;
+    rows = read_arcs(out);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_EQ(rows[0].h_left_source, "measured");
+    EXPECT_EQ(rows[0].h_right_source, "default");
+    EXPECT_NEAR(rows[0].h_right_m, 0.5 * (3.6600000858306885 + 21.0), 1e-6);
+
+    // A height that is not a filler (3.7 m) stays measured under the default.
+    write_render_height_buildings(b, "3.7");
+    ASSERT_EQ(run_cli(base, &log), 0) << log;
+    rows = read_arcs(out);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_EQ(rows[0].h_left_source, "measured");
+    EXPECT_EQ(log.find("filler value"), std::string::npos) << log;
+}
+
+TEST_F(ExtractCli, FillerListMustBeHeights) {
+    for (const char *bad : {"abc", "3.66,", "-1", "0", ""}) {
+        std::string log;
+        EXPECT_EQ(run_cli("--roads '" + roads + "' --buildings '" + buildings +
+                              "' --unknown-height-values '" + std::string(bad) + "' -o '" + out + "'",
+                          &log),
+                  2)
+            << bad;
+        EXPECT_NE(log.find("--unknown-height-values needs"), std::string::npos) << bad << ": " << log;
+        EXPECT_EQ(file_bytes(out), good_bytes);
+    }
 }

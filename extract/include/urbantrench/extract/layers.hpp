@@ -28,6 +28,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -121,6 +122,12 @@ struct LayerOptions {
     bool skip_tunnels = true;
 
     double storey_height_m = 3.0;
+    // Heights equal (within kFillerToleranceM) to one of these are a source's filler for
+    // "unknown", not a measurement: they are read as no height (then levels, then the
+    // default). Not set: {3.66} when the height comes from a field named render_height
+    // (OpenMapTiles writes 3.66 m, one storey, for a building with neither height nor
+    // levels), none otherwise. Set to an empty list: none.
+    std::optional<std::vector<double>> unknown_height_values;
     // Height for buildings without any usable height; NaN = the median known height
     // of the area's buildings, or fallback_height_m if none is known.
     double default_height_m = std::numeric_limits<double>::quiet_NaN();
@@ -133,6 +140,13 @@ struct LayerOptions {
 
 std::vector<std::string> default_road_classes();
 
+// Tolerance of the filler match: the vector tiles store heights as float32.
+inline constexpr double kFillerToleranceM = 0.005;
+// The fillers used for a height field of this name when none are given (see above).
+std::vector<double> default_unknown_height_values(const std::string &height_field_name);
+// Parses "3.66,4" (metres, each > 0) or "none"; false for anything else.
+bool parse_unknown_height_values(const std::string &text, std::vector<double> &values);
+
 struct LayerData {
     MetricFrame frame;
     std::vector<Building> buildings;
@@ -141,10 +155,12 @@ struct LayerData {
     // "building: unparsable height '3 floors'", "road: empty geometry".
     std::map<std::string, long> warnings;
     // Counters for the summary.
-    long building_features_read = 0;  // source features (or pieces) with a polygon
-    long road_features_read = 0;      // source features kept as roads
-    long pieces_merged = 0;           // pieces that were merged into another footprint
-    double default_height_m = 0.0;    // the default actually used
+    long building_features_read = 0;            // source features (or pieces) with a polygon
+    long road_features_read = 0;                // source features kept as roads
+    long pieces_merged = 0;                     // pieces that were merged into another footprint
+    double default_height_m = 0.0;              // the default actually used
+    std::vector<double> unknown_height_values;  // the fillers actually used
+    long filler_heights = 0;                    // heights read as unknown because they equal a filler
     std::string buildings_driver, roads_driver;
 };
 
