@@ -1,4 +1,4 @@
--- UrbanTrench trench map, layout 1.0.
+-- UrbanTrench trench map, layout 1.1.
 -- A GeoPackage 1.3 file. The GeoPackage core tables (gpkg_spatial_ref_sys,
 -- gpkg_contents, gpkg_geometry_columns) and the R-tree index on ut_arcs.geom are
 -- created by the writer in the standard way; this file is the single source of the
@@ -28,8 +28,8 @@ CREATE TABLE ut_arcs (
   stations          INTEGER NOT NULL CHECK (stations >= 1),     -- casting stations along the arc
   stations_left     INTEGER NOT NULL CHECK (stations_left >= 0),   -- stations that hit a left facade
   stations_right    INTEGER NOT NULL CHECK (stations_right >= 0),
-  h_left_source     TEXT NOT NULL CHECK (h_left_source IN ('measured','levels','parts','default','none')),
-  h_right_source    TEXT NOT NULL CHECK (h_right_source IN ('measured','levels','parts','default','none')),
+  h_left_source     TEXT NOT NULL CHECK (h_left_source IN ('measured','levels','parts','default','none','citygml')),
+  h_right_source    TEXT NOT NULL CHECK (h_right_source IN ('measured','levels','parts','default','none','citygml')),
   -- Added within layout 1.0 (optional for readers): stations that lie inside a footprint
   -- (a passage or a building over the road) and were not cast. coverage_* and the
   -- medians use the other stations - stations_inside.

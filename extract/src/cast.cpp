@@ -154,7 +154,7 @@ struct Station {
 SideProfile aggregate_side(const std::vector<Station> &st, size_t i0, size_t i1, int side, double max_m) {
     SideProfile sp;
     std::vector<double> w, h;
-    std::array<int, 5> votes{{0, 0, 0, 0, 0}};
+    std::array<int, kNumHeightSources> votes{};
     int cast = 0;
     for (size_t i = i0; i < i1; ++i) {
         if (st[i].inside) continue;

@@ -45,7 +45,8 @@ Summary run_extraction(const ExtractOptions &opt) {
     // Before any work: a device, FIFO, socket or folder is not worth minutes of casting.
     const std::string refused = ut::io::check_output_path(opt.output_path, nullptr);
     if (!refused.empty()) throw Error(refused);
-    for (const std::string *in : {&opt.layers.osm_path, &opt.layers.roads_path, &opt.layers.buildings_path})
+    for (const std::string *in :
+         {&opt.layers.osm_path, &opt.layers.roads_path, &opt.layers.buildings_path, &opt.layers.citygml_path})
         if (!in->empty() && same_file(*in, opt.output_path))
             throw Error("the output '" + opt.output_path + "' is also an input; choose another output file");
     Summary sum;
@@ -124,7 +125,10 @@ Summary run_extraction(const ExtractOptions &opt) {
         inputs.push_back({lo.osm_path, "osm"});
     } else {
         inputs.push_back({lo.roads_path, "roads"});
-        inputs.push_back({lo.buildings_path, "buildings"});
+        if (!lo.citygml_path.empty())
+            inputs.push_back({lo.citygml_path, "buildings"});
+        else
+            inputs.push_back({lo.buildings_path, "buildings"});
     }
     t0 = std::chrono::steady_clock::now();
     write_trench_map(opt.output_path, profiles, data.frame, meta, inputs);

@@ -201,7 +201,7 @@ void write_all(const std::string &tmp, const std::vector<ArcProfile> &profiles, 
 
         std::map<std::string, std::string> meta = metadata;
         meta["layout_version_major"] = "1";
-        meta["layout_version_minor"] = "0";
+        meta["layout_version_minor"] = "1";
         meta["metric_crs"] = "EPSG:" + std::to_string(frame.epsg());
         meta["created_utc"] = utc_now();
         meta["software_version"] = UT_SOFTWARE_VERSION;

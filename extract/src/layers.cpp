@@ -19,7 +19,9 @@
 #include <ogr_spatialref.h>
 #include <ogrsf_frmts.h>
 
+#include "arc_ids.hpp"
 #include "attributes.hpp"
+#include "citygml.hpp"
 #include "osm_tags.hpp"
 #include "validate.hpp"
 
@@ -41,6 +43,8 @@ const char *height_source_name(HeightSource source) {
             return "default";
         case HeightSource::none:
             return "none";
+        case HeightSource::citygml:
+            return "citygml";
     }
     return "none";
 }
@@ -159,6 +163,7 @@ struct RawBuilding {
     double levels = std::numeric_limits<double>::quiet_NaN();
     double min_height_m = 0.0;
     bool is_part = false;
+    HeightSource measured_as = HeightSource::measured;  // the source of a given height_m
 };
 
 struct RawRoad {
@@ -507,6 +512,57 @@ struct Reader {
                         " features): not a buildings layer");
     }
 
+    // Buildings and building parts of a CityGML file: one footprint (the union of its
+    // rings) and the eave height above the ground per object (citygml.hpp).
+    void read_citygml_buildings(const std::string &path, const OGRSpatialReference *&srs) {
+        CityGmlRead in = read_citygml(path);
+        out.buildings_driver = "CityGML";
+        for (const auto &kv : in.warnings) out.warnings[kv.first] += kv.second;
+        const std::string srs_text = !in.srs_name.empty() ? in.srs_name : opt.citygml_srs;
+        if (srs_text.empty())
+            throw Error("CityGML file '" + path + "' names no CRS: give it with --citygml-srs (e.g. EPSG:25833)");
+        OGRSpatialReference file_srs;
+        if (file_srs.SetFromUserInput(srs_text.c_str()) != OGRERR_NONE)
+            throw Error("CityGML file '" + path + "': unreadable CRS '" + srs_text + "'");
+        srs = keep_srs(&file_srs, "CityGML file '" + path + "'");
+        if (in.buildings.empty()) throw Error("CityGML file '" + path + "' has no building with a footprint");
+        for (const CityGmlBuilding &cb : in.buildings) {
+            OGRMultiPolygon pieces;
+            for (const CityGmlRing &r : cb.rings) {
+                auto *ring = new OGRLinearRing();
+                for (size_t i = 0; i < r.x.size(); ++i) ring->addPoint(r.x[i], r.y[i]);
+                ring->closeRings();
+                auto *poly = new OGRPolygon();
+                poly->addRingDirectly(ring);
+                GeomPtr valid(poly->MakeValid());
+                delete poly;
+                if (!valid) continue;
+                const auto t = wkbFlatten(valid->getGeometryType());
+                if (t == wkbPolygon) {
+                    pieces.addGeometry(valid.get());
+                } else if (t == wkbMultiPolygon || t == wkbGeometryCollection) {
+                    for (const OGRGeometry *sub : *valid->toGeometryCollection())
+                        if (wkbFlatten(sub->getGeometryType()) == wkbPolygon) pieces.addGeometry(sub);
+                }
+            }
+            GeomPtr footprint(pieces.UnionCascaded());
+            if (!footprint || footprint->IsEmpty()) {
+                warn(std::string(cb.is_part ? "building part" : "building") +
+                     ": CityGML footprint rings do not make an area (skipped)");
+                continue;
+            }
+            RawBuilding b;
+            b.id = arc_id_of_key("citygml:" + cb.gml_id);
+            b.height_m = cb.eave_z - cb.ground_z;
+            b.measured_as = HeightSource::citygml;
+            if (b.height_m > 1000.0) {
+                warn("building: CityGML height above 1000 m (skipped)");
+                continue;
+            }
+            add_building_geometry(std::move(b), footprint.get());
+        }
+    }
+
     void read_roads(const std::string &path, const std::string &layer_name, const OGRSpatialReference *&srs) {
         DatasetPtr ds = open_vector(path, "roads");
         out.roads_driver = driver_name(ds.get());
@@ -632,6 +688,7 @@ struct Footprint {
     bool is_part;
     HeightSource source = HeightSource::default_height;
     int pieces = 1;
+    HeightSource measured_as = HeightSource::measured;
 };
 
 using BPoint = bg::model::point<double, 2, bg::cs::cartesian>;
@@ -806,16 +863,21 @@ LayerData read_layers(const LayerOptions &opt) {
 
     const OGRSpatialReference *b_srs = nullptr, *r_srs = nullptr;
     if (!opt.osm_path.empty()) {
-        if (!opt.buildings_path.empty() || !opt.roads_path.empty())
+        if (!opt.buildings_path.empty() || !opt.roads_path.empty() || !opt.citygml_path.empty())
             throw Error("give either an OSM file or roads and buildings inputs, not both");
         rd.read_osm(opt.osm_path, b_srs);
         r_srs = b_srs;
     } else {
         if (opt.roads_path.empty()) throw Error("no roads input given (--roads PATH[:LAYER] or --osm FILE)");
-        if (opt.buildings_path.empty())
-            throw Error("no buildings input given (--buildings PATH[:LAYER] or --osm FILE)");
+        if (opt.buildings_path.empty() && opt.citygml_path.empty())
+            throw Error("no buildings input given (--buildings PATH[:LAYER], --citygml FILE or --osm FILE)");
+        if (!opt.buildings_path.empty() && !opt.citygml_path.empty())
+            throw Error("give either --buildings or --citygml, not both");
         rd.read_roads(opt.roads_path, opt.roads_layer, r_srs);
-        rd.read_buildings(opt.buildings_path, opt.buildings_layer, b_srs);
+        if (!opt.citygml_path.empty())
+            rd.read_citygml_buildings(opt.citygml_path, b_srs);
+        else
+            rd.read_buildings(opt.buildings_path, opt.buildings_layer, b_srs);
     }
     if (rd.roads.empty()) throw Error("no road lines of the wanted classes in the input");
 
@@ -972,7 +1034,7 @@ LayerData read_layers(const LayerOptions &opt) {
             GeomPtr g = clean_footprint(std::move(b.geom), rd, what);
             if (!g) continue;
             fps.push_back(Footprint{b.id, std::move(g), b.height_m, b.levels, b.min_height_m, b.is_part,
-                                    HeightSource::default_height, 1});
+                                    HeightSource::default_height, 1, b.measured_as});
         }
         if (2 * off_earth > rd.buildings.size())
             throw Error(std::to_string(off_earth) + " of " + std::to_string(rd.buildings.size()) +
@@ -989,7 +1051,7 @@ LayerData read_layers(const LayerOptions &opt) {
     // Own heights first.
     for (auto &f : fps) {
         if (std::isfinite(f.height_m)) {
-            f.source = HeightSource::measured;
+            f.source = f.measured_as;
         } else if (std::isfinite(f.levels)) {
             f.height_m = f.levels * opt.storey_height_m;
             f.source = HeightSource::levels;
@@ -1025,7 +1087,7 @@ LayerData read_layers(const LayerOptions &opt) {
             // A part outside any outline is a building of its own.
             fps[i].source = HeightSource::parts;
         }
-        if (!fps[i].is_part && fps[i].source != HeightSource::measured && std::isfinite(tallest_part[i])) {
+        if (!fps[i].is_part && fps[i].source != fps[i].measured_as && std::isfinite(tallest_part[i])) {
             fps[i].height_m = tallest_part[i];
             fps[i].source = HeightSource::parts;
         }

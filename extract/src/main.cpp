@@ -32,6 +32,9 @@ const char *kUsage =
     "building:parts\n"
     "  --roads PATH[:LAYER]     road lines (default layer: the only one, or transportation/roads/lines)\n"
     "  --buildings PATH[:LAYER] building footprints (default layer: the only one, or building/buildings)\n"
+    "  --citygml FILE           buildings from a CityGML (1.0/2.0, LoD1/LoD2) model instead: a footprint\n"
+    "                           and the eave height per building and building part, source citygml\n"
+    "  --citygml-srs CRS        the CityGML file's CRS when it names none (e.g. EPSG:25833)\n"
     "  --height-field NAME      numeric height (default: height, render_height)\n"
     "  --min-height-field NAME  facade bottom height (default: min_height, render_min_height)\n"
     "  --levels-field NAME      storey count (default: building:levels, levels)\n"
@@ -140,6 +143,14 @@ int main(int argc, char **argv) {
             const char *v = value("--buildings");
             if (!v) return usage_error("--buildings needs PATH[:LAYER]");
             buildings_arg = v;
+        } else if (a == "--citygml") {
+            const char *v = value("--citygml");
+            if (!v) return usage_error("--citygml needs a CityGML file");
+            opt.layers.citygml_path = v;
+        } else if (a == "--citygml-srs") {
+            const char *v = value("--citygml-srs");
+            if (!v) return usage_error("--citygml-srs needs a CRS (e.g. EPSG:25833)");
+            opt.layers.citygml_srs = v;
         } else if (a == "-o" || a == "--output") {
             const char *v = value("-o");
             if (!v) return usage_error("-o needs a file name");
@@ -212,10 +223,13 @@ int main(int argc, char **argv) {
         }
     }
     if (opt.output_path.empty()) return usage_error("no output given (-o MAP.gpkg)");
-    if (opt.layers.osm_path.empty() && (roads_arg.empty() || buildings_arg.empty()))
-        return usage_error("give --osm FILE, or both --roads and --buildings");
-    if (!opt.layers.osm_path.empty() && (!roads_arg.empty() || !buildings_arg.empty()))
-        return usage_error("give either --osm or --roads/--buildings, not both");
+    const bool has_buildings = !buildings_arg.empty() || !opt.layers.citygml_path.empty();
+    if (!buildings_arg.empty() && !opt.layers.citygml_path.empty())
+        return usage_error("give either --buildings or --citygml, not both");
+    if (opt.layers.osm_path.empty() && (roads_arg.empty() || !has_buildings))
+        return usage_error("give --osm FILE, or --roads and --buildings (or --citygml)");
+    if (!opt.layers.osm_path.empty() && (!roads_arg.empty() || has_buildings))
+        return usage_error("give either --osm or --roads/--buildings/--citygml, not both");
     if (!roads_arg.empty())
         ut::extract::split_path_layer(roads_arg, opt.layers.roads_path, opt.layers.roads_layer);
     if (!buildings_arg.empty())

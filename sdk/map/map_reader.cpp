@@ -201,12 +201,17 @@ bool column_count(sqlite3_stmt *st, int col, int64_t *value) {
     return true;
 }
 
+// A height source is a word of 1 to 32 lower-case letters or '_'; words beyond those of
+// layout 1.1 ("measured", "levels", "parts", "default", "none", "citygml") are accepted,
+// as a later minor may add sources (schema/README.md) and the SDK does not act on them.
 bool column_height_source(sqlite3_stmt *st, int col) {
     if (sqlite3_column_type(st, col) != SQLITE_TEXT) return false;
     const char *text = reinterpret_cast<const char *>(sqlite3_column_text(st, col));
-    for (const char *known : {"measured", "levels", "parts", "default", "none"})
-        if (text != nullptr && std::strcmp(text, known) == 0) return true;
-    return false;
+    if (text == nullptr || text[0] == '\0') return false;
+    int n = 0;
+    for (; text[n] != '\0'; ++n)
+        if (n >= 32 || !((text[n] >= 'a' && text[n] <= 'z') || text[n] == '_')) return false;
+    return true;
 }
 
 bool column_text_or_null(sqlite3_stmt *st, int col) {

@@ -7,7 +7,7 @@ if(NOT GDAL_FOUND)
   find_package(GDAL REQUIRED)
 endif()
 ut_add_gtest(extract_test
-  SOURCES scenes_test.cpp cli_inputs_test.cpp layers_test.cpp real_data_test.cpp brute_force_test.cpp
+  SOURCES scenes_test.cpp cli_inputs_test.cpp layers_test.cpp real_data_test.cpp brute_force_test.cpp citygml_test.cpp
           robustness_test.cpp validate_test.cpp output_safety_test.cpp
   LIBS urbantrench_extract GDAL::GDAL)
 target_include_directories(extract_test PRIVATE ${PROJECT_SOURCE_DIR}/extract/src)

@@ -412,8 +412,7 @@ TEST_F(MapOpen, OutOfRangeCountsLengthsAndSourcesAreCorrupt) {
           "UPDATE ut_arcs SET stations_right = -3", "UPDATE ut_arcs SET stations_inside = -1",
           "UPDATE ut_arcs SET stations_left = 11", "UPDATE ut_arcs SET stations_inside = 11",
           "UPDATE ut_arcs SET stations_inside = 2",  // 9 left hits of 10 - 2 cast stations
-          "UPDATE ut_arcs SET stations_right = NULL", "UPDATE ut_arcs SET h_left_source = 'guessed'",
-          "UPDATE ut_arcs SET h_right_source = ''", "UPDATE ut_arcs SET h_right_source = NULL",
+          "UPDATE ut_arcs SET stations_right = NULL", "UPDATE ut_arcs SET h_right_source = ''", "UPDATE ut_arcs SET h_right_source = NULL",
           "UPDATE ut_arcs SET h_left_source = 3", "UPDATE ut_arcs SET name = x'00ff'",
           "UPDATE ut_arcs SET road_class = x'01'"}) {
         MapOptions o;
@@ -425,6 +424,9 @@ TEST_F(MapOpen, OutOfRangeCountsLengthsAndSourcesAreCorrupt) {
     for (const char *sql : {"UPDATE ut_arcs SET stations = 1, stations_left = 1, stations_right = 0",
                             "UPDATE ut_arcs SET stations_inside = 1", "UPDATE ut_arcs SET name = NULL",
                             "UPDATE ut_arcs SET h_left_source = 'parts', h_right_source = 'none'",
+                            "UPDATE ut_arcs SET h_left_source = 'citygml'",
+                            // A source a later minor may add (schema/README.md): not corrupt.
+                            "UPDATE ut_arcs SET h_left_source = 'guessed'",
                             "UPDATE ut_arcs SET length_m = 1e-3"}) {
         MapOptions o;
         o.extra_sql = arcs_without_constraints();
