@@ -8,6 +8,8 @@ endif()
 find_package(Boost 1.66 REQUIRED)
 # CityGML buildings (--citygml): Debian's libcitygml-dev (scripts/install-deps).
 find_package(citygml CONFIG REQUIRED)
+# CityJSON buildings (--cityjson): Debian's nlohmann-json3-dev (header only).
+find_package(nlohmann_json 3 CONFIG REQUIRED)
 
 # The map's SQL is the single source of the project tables: embed it at build time so
 # the installed binary does not need the source tree.
@@ -30,6 +32,8 @@ add_library(urbantrench_extract
   src/validate.cpp
   src/layers.cpp
   src/citygml.cpp
+  src/cityjson.cpp
+  src/model3d.cpp
   src/arcs.cpp
   src/cast.cpp
   src/gpkg_writer.cpp
@@ -53,7 +57,7 @@ foreach(src ${ut_safeio_sources})
   target_sources(urbantrench_extract PRIVATE "${src}")
 endforeach()
 target_include_directories(urbantrench_extract PRIVATE ${ut_safeio_dir}/include)
-target_link_libraries(urbantrench_extract PRIVATE GDAL::GDAL Boost::headers citygml::citygml Threads::Threads)
+target_link_libraries(urbantrench_extract PRIVATE GDAL::GDAL Boost::headers citygml::citygml nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(urbantrench_extract PRIVATE UT_SOFTWARE_VERSION="${PROJECT_VERSION}")
 ut_project_warnings(urbantrench_extract)
 

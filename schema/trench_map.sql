@@ -28,8 +28,8 @@ CREATE TABLE ut_arcs (
   stations          INTEGER NOT NULL CHECK (stations >= 1),     -- casting stations along the arc
   stations_left     INTEGER NOT NULL CHECK (stations_left >= 0),   -- stations that hit a left facade
   stations_right    INTEGER NOT NULL CHECK (stations_right >= 0),
-  h_left_source     TEXT NOT NULL CHECK (h_left_source IN ('measured','levels','parts','default','none','citygml')),
-  h_right_source    TEXT NOT NULL CHECK (h_right_source IN ('measured','levels','parts','default','none','citygml')),
+  h_left_source     TEXT NOT NULL CHECK (h_left_source IN ('measured','levels','parts','default','none','citygml','cityjson')),
+  h_right_source    TEXT NOT NULL CHECK (h_right_source IN ('measured','levels','parts','default','none','citygml','cityjson')),
   -- Added within layout 1.0 (optional for readers): stations that lie inside a footprint
   -- (a passage or a building over the road) and were not cast. coverage_* and the
   -- medians use the other stations - stations_inside.

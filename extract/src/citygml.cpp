@@ -47,17 +47,6 @@ class CountingLogger final : public citygml::CityGMLLogger {
 };
 #pragma GCC diagnostic pop
 
-// The rings of one thematic kind of a building.
-struct Surfaces {
-    std::vector<const std::vector<TVec3d> *> ground, roof, wall, solid;
-};
-
-double plan_area(const std::vector<TVec3d> &v) {
-    double a = 0.0;
-    for (size_t i = 0, j = v.size() - 1; i < v.size(); j = i++) a += (v[j].x - v[i].x) * (v[j].y + v[i].y);
-    return 0.5 * std::fabs(a);
-}
-
 bool finite_ring(const std::vector<TVec3d> &v) {
     if (v.size() < 3) return false;
     for (const TVec3d &p : v)
@@ -65,53 +54,33 @@ bool finite_ring(const std::vector<TVec3d> &v) {
     return true;
 }
 
-void collect(const citygml::Geometry &g, std::vector<const std::vector<TVec3d> *> &out, long &bad) {
+void collect(const citygml::Geometry &g, std::vector<Model3dRing> &out, long &bad) {
     for (unsigned i = 0; i < g.getPolygonsCount(); ++i) {
         const auto poly = g.getPolygon(i);
         if (!poly || !poly->exteriorRing()) continue;
         const std::vector<TVec3d> &v = poly->exteriorRing()->getVertices();
-        if (finite_ring(v))
-            out.push_back(&v);
-        else
+        if (!finite_ring(v)) {
             ++bad;
+            continue;
+        }
+        Model3dRing r;
+        for (const TVec3d &p : v) r.push_back({p.x, p.y, p.z});
+        out.push_back(std::move(r));
     }
     for (unsigned i = 0; i < g.getGeometriesCount(); ++i) collect(g.getGeometry(i), out, bad);
 }
 
-void collect_object(const citygml::CityObject &o, std::vector<const std::vector<TVec3d> *> &out, long &bad) {
+void collect_object(const citygml::CityObject &o, std::vector<Model3dRing> &out, long &bad) {
     for (unsigned i = 0; i < o.getGeometriesCount(); ++i) collect(o.getGeometry(i), out, bad);
 }
 
-double weighted_median(std::vector<std::pair<double, double>> v) {  // (value, weight)
-    std::sort(v.begin(), v.end());
-    double total = 0.0;
-    for (const auto &p : v) total += p.second;
-    double run = 0.0;
-    for (const auto &p : v) {
-        run += p.second;
-        if (run >= 0.5 * total) return p.first;
-    }
-    return v.empty() ? std::numeric_limits<double>::quiet_NaN() : v.back().first;
-}
-
-double median(std::vector<double> v) {
-    if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-    std::sort(v.begin(), v.end());
-    const size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-constexpr double kMinPlanAreaM2 = 0.01;  // below: a vertical surface seen from above
-
 struct Walker {
-    CityGmlRead &out;
+    Model3dRead &out;
     long bad_rings = 0;
-
-    void warn(const std::string &reason) { ++out.warnings[reason]; }
 
     // A Building or BuildingPart: its own surfaces, its parts as buildings of their own.
     void building(const citygml::CityObject &o, bool is_part) {
-        Surfaces s;
+        Model3dSurfaces s;
         collect_object(o, s.solid, bad_rings);
         for (unsigned i = 0; i < o.getChildCityObjectsCount(); ++i) {
             const citygml::CityObject &c = o.getChildCityObject(i);
@@ -136,73 +105,24 @@ struct Walker {
         finish(o, is_part, s);
     }
 
-    void finish(const citygml::CityObject &o, bool is_part, const Surfaces &s) {
-        const char *what = is_part ? "building part" : "building";
-        CityGmlBuilding b;
-        b.gml_id = o.getId();
-        b.is_part = is_part;
-        b.from_surfaces = !s.ground.empty() || !s.roof.empty();
+    void finish(const citygml::CityObject &o, bool is_part, const Model3dSurfaces &s) {
         // libcitygml keys attributes by the lower-cased qualified name.
         std::string mh = o.getAttribute("bldg:measuredheight");
         if (mh.empty()) mh = o.getAttribute("measuredheight");
+        double measured = -1.0;
         if (!mh.empty()) {
             char *end = nullptr;
             const double v = std::strtod(mh.c_str(), &end);
-            if (end != mh.c_str() && std::isfinite(v) && v > 0.0) b.measured_height_m = v;
+            if (end != mh.c_str() && std::isfinite(v) && v > 0.0) measured = v;
         }
-        // Footprint rings: ground surfaces, else the roofs' shadow, else the solid's
-        // non-vertical polygons (LoD1: its bottom and top).
-        const auto &foot = !s.ground.empty() ? s.ground : (!s.roof.empty() ? s.roof : s.solid);
-        for (const auto *v : foot) {
-            if (plan_area(*v) < kMinPlanAreaM2) continue;
-            CityGmlRing r;
-            for (const TVec3d &p : *v) r.x.push_back(p.x), r.y.push_back(p.y);
-            b.rings.push_back(std::move(r));
-        }
-        if (b.rings.empty()) {
-            if (s.solid.empty() && s.wall.empty() && s.ground.empty() && s.roof.empty())
-                return;  // e.g. LoD0 only
-            warn(std::string(what) + ": no ground, roof or solid polygon to make a footprint of (skipped)");
-            return;
-        }
-        // Heights.
-        double z_min = std::numeric_limits<double>::infinity(), z_max = -z_min;
-        for (const auto *group : {&s.ground, &s.roof, &s.wall, &s.solid})
-            for (const auto *v : *group)
-                for (const TVec3d &p : *v) z_min = std::min(z_min, p.z), z_max = std::max(z_max, p.z);
-        if (!s.ground.empty()) {
-            std::vector<double> zs;
-            for (const auto *v : s.ground)
-                for (const TVec3d &p : *v) zs.push_back(p.z);
-            b.ground_z = median(zs);
-        } else {
-            b.ground_z = z_min;
-        }
-        if (!s.roof.empty()) {
-            std::vector<std::pair<double, double>> lows;
-            double ridge = -std::numeric_limits<double>::infinity();
-            for (const auto *v : s.roof) {
-                double low = std::numeric_limits<double>::infinity();
-                for (const TVec3d &p : *v) low = std::min(low, p.z), ridge = std::max(ridge, p.z);
-                lows.emplace_back(low, std::max(plan_area(*v), kMinPlanAreaM2));
-            }
-            b.eave_z = weighted_median(lows);
-            b.ridge_z = ridge;
-        } else {
-            b.eave_z = b.ridge_z = z_max;  // LoD1: a flat-topped block
-        }
-        if (!(b.eave_z - b.ground_z > 0.0)) {
-            warn(std::string(what) + ": roof not above the ground (skipped)");
-            return;
-        }
-        out.buildings.push_back(std::move(b));
+        add_model3d_building(o.getId(), is_part, measured, s, &out);
     }
 };
 
 }  // namespace
 
-CityGmlRead read_citygml(const std::string &path) {
-    CityGmlRead out;
+Model3dRead read_citygml(const std::string &path) {
+    Model3dRead out;
     citygml::ParserParams params;
     params.objectsMask = COT::COT_Building | COT::COT_BuildingPart | COT::COT_WallSurface |
                          COT::COT_RoofSurface | COT::COT_GroundSurface | COT::COT_ClosureSurface;

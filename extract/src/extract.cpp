@@ -46,7 +46,8 @@ Summary run_extraction(const ExtractOptions &opt) {
     const std::string refused = ut::io::check_output_path(opt.output_path, nullptr);
     if (!refused.empty()) throw Error(refused);
     for (const std::string *in :
-         {&opt.layers.osm_path, &opt.layers.roads_path, &opt.layers.buildings_path, &opt.layers.citygml_path})
+         {&opt.layers.osm_path, &opt.layers.roads_path, &opt.layers.buildings_path, &opt.layers.citygml_path,
+          &opt.layers.cityjson_path})
         if (!in->empty() && same_file(*in, opt.output_path))
             throw Error("the output '" + opt.output_path + "' is also an input; choose another output file");
     Summary sum;
@@ -127,6 +128,8 @@ Summary run_extraction(const ExtractOptions &opt) {
         inputs.push_back({lo.roads_path, "roads"});
         if (!lo.citygml_path.empty())
             inputs.push_back({lo.citygml_path, "buildings"});
+        else if (!lo.cityjson_path.empty())
+            inputs.push_back({lo.cityjson_path, "buildings"});
         else
             inputs.push_back({lo.buildings_path, "buildings"});
     }

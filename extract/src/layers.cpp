@@ -22,6 +22,7 @@
 #include "arc_ids.hpp"
 #include "attributes.hpp"
 #include "citygml.hpp"
+#include "cityjson.hpp"
 #include "osm_tags.hpp"
 #include "validate.hpp"
 
@@ -45,6 +46,8 @@ const char *height_source_name(HeightSource source) {
             return "none";
         case HeightSource::citygml:
             return "citygml";
+        case HeightSource::cityjson:
+            return "cityjson";
     }
     return "none";
 }
@@ -512,23 +515,26 @@ struct Reader {
                         " features): not a buildings layer");
     }
 
-    // Buildings and building parts of a CityGML file: one footprint (the union of its
-    // rings) and the eave height above the ground per object (citygml.hpp).
-    void read_citygml_buildings(const std::string &path, const OGRSpatialReference *&srs) {
-        CityGmlRead in = read_citygml(path);
-        out.buildings_driver = "CityGML";
+    // Buildings and building parts of a 3D city model (CityGML or CityJSON): one footprint
+    // (the union of its rings) and the eave height above the ground per object (model3d.hpp).
+    void read_model3d_buildings(const std::string &path, bool is_citygml, const OGRSpatialReference *&srs) {
+        const char *format = is_citygml ? "CityGML" : "CityJSON";
+        Model3dRead in = is_citygml ? read_citygml(path) : read_cityjson(path);
+        out.buildings_driver = format;
         for (const auto &kv : in.warnings) out.warnings[kv.first] += kv.second;
-        const std::string srs_text = !in.srs_name.empty() ? in.srs_name : opt.citygml_srs;
-        if (srs_text.empty())
-            throw Error("CityGML file '" + path + "' names no CRS: give it with --citygml-srs (e.g. EPSG:25833)");
+        const std::string desc = std::string(format) + " file '" + path + "'";
+        const std::string srs_text = !in.srs_name.empty() ? in.srs_name : opt.model_srs;
+        if (srs_text.empty()) throw Error(desc + " names no CRS: give it with --model-srs (e.g. EPSG:25833)");
         OGRSpatialReference file_srs;
         if (file_srs.SetFromUserInput(srs_text.c_str()) != OGRERR_NONE)
-            throw Error("CityGML file '" + path + "': unreadable CRS '" + srs_text + "'");
-        srs = keep_srs(&file_srs, "CityGML file '" + path + "'");
-        if (in.buildings.empty()) throw Error("CityGML file '" + path + "' has no building with a footprint");
-        for (const CityGmlBuilding &cb : in.buildings) {
+            throw Error(desc + ": unreadable CRS '" + srs_text + "'");
+        // A compound CRS (EPSG:7415, RD New + NAP): only its horizontal part places footprints.
+        if (file_srs.IsCompound()) file_srs.StripVertical();
+        srs = keep_srs(&file_srs, desc);
+        if (in.buildings.empty()) throw Error(desc + " has no building with a footprint");
+        for (const Model3dBuilding &cb : in.buildings) {
             OGRMultiPolygon pieces;
-            for (const CityGmlRing &r : cb.rings) {
+            for (const Model3dFootprintRing &r : cb.rings) {
                 auto *ring = new OGRLinearRing();
                 for (size_t i = 0; i < r.x.size(); ++i) ring->addPoint(r.x[i], r.y[i]);
                 ring->closeRings();
@@ -547,16 +553,16 @@ struct Reader {
             }
             GeomPtr footprint(pieces.UnionCascaded());
             if (!footprint || footprint->IsEmpty()) {
-                warn(std::string(cb.is_part ? "building part" : "building") +
-                     ": CityGML footprint rings do not make an area (skipped)");
+                warn(std::string(cb.is_part ? "building part" : "building") + ": " + format +
+                     " footprint rings do not make an area (skipped)");
                 continue;
             }
             RawBuilding b;
-            b.id = arc_id_of_key("citygml:" + cb.gml_id);
+            b.id = arc_id_of_key(std::string(format) + ":" + cb.id);
             b.height_m = cb.eave_z - cb.ground_z;
-            b.measured_as = HeightSource::citygml;
+            b.measured_as = is_citygml ? HeightSource::citygml : HeightSource::cityjson;
             if (b.height_m > 1000.0) {
-                warn("building: CityGML height above 1000 m (skipped)");
+                warn(std::string("building: ") + format + " height above 1000 m (skipped)");
                 continue;
             }
             add_building_geometry(std::move(b), footprint.get());
@@ -863,19 +869,22 @@ LayerData read_layers(const LayerOptions &opt) {
 
     const OGRSpatialReference *b_srs = nullptr, *r_srs = nullptr;
     if (!opt.osm_path.empty()) {
-        if (!opt.buildings_path.empty() || !opt.roads_path.empty() || !opt.citygml_path.empty())
+        if (!opt.buildings_path.empty() || !opt.roads_path.empty() || !opt.citygml_path.empty() ||
+            !opt.cityjson_path.empty())
             throw Error("give either an OSM file or roads and buildings inputs, not both");
         rd.read_osm(opt.osm_path, b_srs);
         r_srs = b_srs;
     } else {
         if (opt.roads_path.empty()) throw Error("no roads input given (--roads PATH[:LAYER] or --osm FILE)");
-        if (opt.buildings_path.empty() && opt.citygml_path.empty())
-            throw Error("no buildings input given (--buildings PATH[:LAYER], --citygml FILE or --osm FILE)");
-        if (!opt.buildings_path.empty() && !opt.citygml_path.empty())
-            throw Error("give either --buildings or --citygml, not both");
+        const int sources = !opt.buildings_path.empty() + !opt.citygml_path.empty() + !opt.cityjson_path.empty();
+        if (sources == 0)
+            throw Error("no buildings input given (--buildings PATH[:LAYER], --citygml, --cityjson or --osm)");
+        if (sources > 1) throw Error("give one of --buildings, --citygml and --cityjson, not several");
         rd.read_roads(opt.roads_path, opt.roads_layer, r_srs);
         if (!opt.citygml_path.empty())
-            rd.read_citygml_buildings(opt.citygml_path, b_srs);
+            rd.read_model3d_buildings(opt.citygml_path, true, b_srs);
+        else if (!opt.cityjson_path.empty())
+            rd.read_model3d_buildings(opt.cityjson_path, false, b_srs);
         else
             rd.read_buildings(opt.buildings_path, opt.buildings_layer, b_srs);
     }

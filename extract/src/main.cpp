@@ -34,7 +34,9 @@ const char *kUsage =
     "  --buildings PATH[:LAYER] building footprints (default layer: the only one, or building/buildings)\n"
     "  --citygml FILE           buildings from a CityGML (1.0/2.0, LoD1/LoD2) model instead: a footprint\n"
     "                           and the eave height per building and building part, source citygml\n"
-    "  --citygml-srs CRS        the CityGML file's CRS when it names none (e.g. EPSG:25833)\n"
+    "  --cityjson FILE          buildings from a CityJSON (1.0/1.1/2.0) model instead, the same way,\n"
+    "                           source cityjson (the highest LoD up to 2.x of each object)\n"
+    "  --model-srs CRS          the 3D model's CRS when the file names none (e.g. EPSG:25833)\n"
     "  --height-field NAME      numeric height (default: height, render_height)\n"
     "  --min-height-field NAME  facade bottom height (default: min_height, render_min_height)\n"
     "  --levels-field NAME      storey count (default: building:levels, levels)\n"
@@ -147,10 +149,14 @@ int main(int argc, char **argv) {
             const char *v = value("--citygml");
             if (!v) return usage_error("--citygml needs a CityGML file");
             opt.layers.citygml_path = v;
-        } else if (a == "--citygml-srs") {
-            const char *v = value("--citygml-srs");
-            if (!v) return usage_error("--citygml-srs needs a CRS (e.g. EPSG:25833)");
-            opt.layers.citygml_srs = v;
+        } else if (a == "--cityjson") {
+            const char *v = value("--cityjson");
+            if (!v) return usage_error("--cityjson needs a CityJSON file");
+            opt.layers.cityjson_path = v;
+        } else if (a == "--model-srs" || a == "--citygml-srs") {
+            const char *v = value(a.c_str());
+            if (!v) return usage_error(a + " needs a CRS (e.g. EPSG:25833)");
+            opt.layers.model_srs = v;
         } else if (a == "-o" || a == "--output") {
             const char *v = value("-o");
             if (!v) return usage_error("-o needs a file name");
@@ -223,13 +229,13 @@ int main(int argc, char **argv) {
         }
     }
     if (opt.output_path.empty()) return usage_error("no output given (-o MAP.gpkg)");
-    const bool has_buildings = !buildings_arg.empty() || !opt.layers.citygml_path.empty();
-    if (!buildings_arg.empty() && !opt.layers.citygml_path.empty())
-        return usage_error("give either --buildings or --citygml, not both");
-    if (opt.layers.osm_path.empty() && (roads_arg.empty() || !has_buildings))
-        return usage_error("give --osm FILE, or --roads and --buildings (or --citygml)");
-    if (!opt.layers.osm_path.empty() && (!roads_arg.empty() || has_buildings))
-        return usage_error("give either --osm or --roads/--buildings/--citygml, not both");
+    const int building_sources =
+        !buildings_arg.empty() + !opt.layers.citygml_path.empty() + !opt.layers.cityjson_path.empty();
+    if (building_sources > 1) return usage_error("give one of --buildings, --citygml and --cityjson");
+    if (opt.layers.osm_path.empty() && (roads_arg.empty() || building_sources == 0))
+        return usage_error("give --osm FILE, or --roads and --buildings (or --citygml, --cityjson)");
+    if (!opt.layers.osm_path.empty() && (!roads_arg.empty() || building_sources > 0))
+        return usage_error("give either --osm or --roads with a buildings input, not both");
     if (!roads_arg.empty())
         ut::extract::split_path_layer(roads_arg, opt.layers.roads_path, opt.layers.roads_layer);
     if (!buildings_arg.empty())

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "citygml.hpp"
+#include "cityjson.hpp"
 #include "scene.hpp"
 #include "urbantrench/extract/extract.hpp"
 #include "urbantrench/extract/layers.hpp"
@@ -108,13 +109,13 @@ std::string street_model(const std::string &srs = kSrs) {
     return city_model(member("house", srs, house) + member("block", srs, block));
 }
 
-const ux::CityGmlBuilding *find(const ux::CityGmlRead &r, const std::string &id) {
+const ux::Model3dBuilding *find(const ux::Model3dRead &r, const std::string &id) {
     for (const auto &b : r.buildings)
-        if (b.gml_id == id) return &b;
+        if (b.id == id) return &b;
     return nullptr;
 }
 
-double ring_area(const ux::CityGmlRing &r) {
+double ring_area(const ux::Model3dFootprintRing &r) {
     double a = 0.0;
     for (size_t i = 0, j = r.x.size() - 1; i < r.x.size(); j = i++)
         a += (r.x[j] - r.x[i]) * (r.y[j] + r.y[i]);
@@ -127,7 +128,7 @@ TEST(CityGml, EaveRidgeGroundAndPartsOfHandWrittenBuildings) {
     TempDir dir;
     const std::string path = dir.file("street.gml");
     std::ofstream(path) << street_model();
-    const ux::CityGmlRead r = ux::read_citygml(path);
+    const ux::Model3dRead r = ux::read_citygml(path);
     EXPECT_EQ(r.srs_name, kSrs);
     ASSERT_EQ(r.buildings.size(), 3u);
     const auto *house = find(r, "house"), *part = find(r, "part"), *block = find(r, "block");
@@ -193,10 +194,10 @@ TEST(CityGml, MissingMixedAndBrokenInputAreClearErrors) {
         return "";
     };
     std::ofstream(dir.file("m.gml")) << street_model("");  // no srsName anywhere
-    EXPECT_NE(message().find("--citygml-srs"), std::string::npos);
-    opt.citygml_srs = "EPSG:25833";
+    EXPECT_NE(message().find("--model-srs"), std::string::npos);
+    opt.model_srs = "EPSG:25833";
     EXPECT_EQ(message(), "");
-    opt.citygml_srs.clear();
+    opt.model_srs.clear();
     {
         std::string mixed = street_model();
         const auto at = mixed.rfind(kSrs);
@@ -223,13 +224,13 @@ TEST(CityGml, BerlinLod2TileHeightsAgreeWithTheModelsMeasuredHeight) {
     const std::string data = env && *env ? env : UT_DATA_DIR;
     const std::string path = data + "/citygml/berlin-lod2-3900-5820/3900_5820.gml";
     if (!std::ifstream(path)) GTEST_SKIP() << "no " << path << " (set UT_DATA_DIR)";
-    const ux::CityGmlRead r = ux::read_citygml(path);
+    const ux::Model3dRead r = ux::read_citygml(path);
     EXPECT_EQ(r.srs_name, "urn:ogc:def:crs:EPSG::25833");
     ASSERT_EQ(r.buildings.size(), 75u);
     std::vector<double> diff;
     for (const auto &b : r.buildings) {
-        EXPECT_LE(b.eave_z, b.ridge_z + 1e-9) << b.gml_id;
-        EXPECT_GT(b.eave_z, b.ground_z) << b.gml_id;
+        EXPECT_LE(b.eave_z, b.ridge_z + 1e-9) << b.id;
+        EXPECT_GT(b.eave_z, b.ground_z) << b.id;
         if (b.measured_height_m > 0.0)
             diff.push_back(std::fabs(b.ridge_z - b.ground_z - b.measured_height_m));
     }
@@ -290,4 +291,157 @@ TEST(CityGml, BerlinStreetsFromOsmAndFromTheLod2ModelShareTheirFacades) {
         "|.| median %.2f m, p90 %.2f m\n",
         dw.size(), at(dw, 0.5), at(dw, 0.9), at(dh, 0.5), at(adh, 0.5), at(adh, 0.9));
     EXPECT_LT(at(dw, 0.5), 1.0);  // the same walls
+}
+
+namespace {
+
+// The street of street_model() as CityJSON 2.0 (millimetre integer vertices): the house an
+// LoD2.2 Solid with semantic surfaces (and an LoD1.2 alternative that must not be used), its
+// part a BuildingPart child, the block an LoD1.2 Solid without semantics.
+std::string street_cityjson(const std::string &reference = "https://www.opengis.net/def/crs/EPSG/0/25833",
+                            const std::string &bad_index = "") {
+    std::vector<Pt> verts;
+    auto v = [&](double x, double y, double z) {
+        verts.push_back({x, y, z});
+        return verts.size() - 1;
+    };
+    // A box's surfaces as index rings: ground, roof(s), 4 walls; gable along x when z2 > z1.
+    auto box = [&](double x0, double y0, double x1, double y1, double z0, double z1, double z2,
+                   bool semantic) {
+        const double ym = 0.5 * (y0 + y1);
+        std::vector<std::pair<std::string, std::vector<size_t>>> f;
+        f.push_back({"GroundSurface", {v(x0, y0, z0), v(x0, y1, z0), v(x1, y1, z0), v(x1, y0, z0)}});
+        if (z2 > z1) {
+            f.push_back({"RoofSurface", {v(x0, y0, z1), v(x1, y0, z1), v(x1, ym, z2), v(x0, ym, z2)}});
+            f.push_back({"RoofSurface", {v(x0, ym, z2), v(x1, ym, z2), v(x1, y1, z1), v(x0, y1, z1)}});
+        } else {
+            f.push_back({"RoofSurface", {v(x0, y0, z1), v(x1, y0, z1), v(x1, y1, z1), v(x0, y1, z1)}});
+        }
+        f.push_back({"WallSurface", {v(x0, y0, z0), v(x1, y0, z0), v(x1, y0, z1), v(x0, y0, z1)}});
+        f.push_back({"WallSurface", {v(x1, y0, z0), v(x1, y1, z0), v(x1, y1, z1), v(x1, y0, z1)}});
+        f.push_back({"WallSurface", {v(x1, y1, z0), v(x0, y1, z0), v(x0, y1, z1), v(x1, y1, z1)}});
+        f.push_back({"WallSurface", {v(x0, y1, z0), v(x0, y0, z0), v(x0, y0, z1), v(x0, y1, z1)}});
+        std::ostringstream b, sem;
+        b << "[[";
+        sem << "[[";
+        for (size_t i = 0; i < f.size(); ++i) {
+            b << (i ? "," : "") << "[[";
+            for (size_t k = 0; k < f[i].second.size(); ++k) b << (k ? "," : "") << f[i].second[k];
+            b << "]]";
+            const int type = f[i].first == "GroundSurface" ? 0 : f[i].first == "RoofSurface" ? 1 : 2;
+            sem << (i ? "," : "") << type;
+        }
+        b << "]]";
+        sem << "]]";
+        std::string g = R"({"type":"Solid","lod":")" + std::string(semantic ? "2.2" : "1.2") +
+                        R"(","boundaries":)" + b.str();
+        if (semantic)
+            g +=
+                R"(,"semantics":{"surfaces":[{"type":"GroundSurface"},{"type":"RoofSurface"},{"type":"WallSurface"}],"values":)" +
+                sem.str() + "}";
+        return g + "}";
+    };
+    const std::string house = box(-20, 8, 120, 20, 34, 46, 52, true);
+    const std::string house_lod1 = box(-20, 8, 120, 20, 34, 70, 70, false);  // wrong on purpose
+    const std::string part = box(-20, 20, 120, 40, 34, 60, 60, true);
+    const std::string block = box(-20, -40, 120, -11, 34, 49, 49, false);
+    std::ostringstream j;
+    j << R"({"type":"CityJSON","version":"2.0","transform":{"scale":[0.001,0.001,0.001],"translate":[)" << kX
+      << ',' << kY << R"(,0]},"metadata":{"referenceSystem":")" << reference << R"("},"CityObjects":{)"
+      << R"("house":{"type":"Building","attributes":{"measuredHeight":18},"children":["part"],"geometry":[)"
+      << house_lod1 << ',' << house << "]},"
+      << R"("part":{"type":"BuildingPart","parents":["house"],"geometry":[)" << part << "]},"
+      << R"("block":{"type":"Building","geometry":[)" << block << "]}" << (bad_index.empty() ? "" : ",")
+      << (bad_index.empty()
+              ? ""
+              : R"("broken":{"type":"Building","geometry":[{"type":"MultiSurface","lod":"2","boundaries":[[[0,1,)" +
+                    bad_index + "]]]}]}")
+      << R"(},"vertices":[)";
+    for (size_t i = 0; i < verts.size(); ++i)
+        j << (i ? "," : "") << '[' << std::llround(verts[i].x * 1000) << ','
+          << std::llround(verts[i].y * 1000) << ',' << std::llround(verts[i].z * 1000) << ']';
+    j << "]}";
+    return j.str();
+}
+
+}  // namespace
+
+TEST(CityJson, SameStreetAsTheCityGmlFileSameBuildings) {
+    TempDir dir;
+    std::ofstream(dir.file("street.json")) << street_cityjson();
+    const ux::Model3dRead r = ux::read_cityjson(dir.file("street.json"));
+    EXPECT_EQ(r.srs_name, "EPSG:25833");
+    ASSERT_EQ(r.buildings.size(), 3u);
+    const auto *house = find(r, "house"), *part = find(r, "part"), *block = find(r, "block");
+    ASSERT_TRUE(house && part && block);
+    EXPECT_NEAR(house->eave_z - house->ground_z, 12.0, 1e-9);  // LoD2.2 chosen over the LoD1.2 box
+    EXPECT_NEAR(house->ridge_z - house->ground_z, 18.0, 1e-9);
+    EXPECT_DOUBLE_EQ(house->measured_height_m, 18.0);
+    EXPECT_TRUE(part->is_part);
+    EXPECT_NEAR(part->eave_z - part->ground_z, 26.0, 1e-9);
+    EXPECT_FALSE(block->from_surfaces);
+    EXPECT_NEAR(block->eave_z - block->ground_z, 15.0, 1e-9);
+    ASSERT_EQ(house->rings.size(), 1u);
+    EXPECT_NEAR(ring_area(house->rings[0]), 140.0 * 12.0, 1e-3);
+
+    // Through the extractor: the same per-side heights as from CityGML, source cityjson.
+    std::ofstream(dir.file("street.gml")) << street_model();
+    write_roads(dir.file("roads.gpkg"), {SceneRoad{{{0, 0}, {100, 0}}}});
+    ux::LayerOptions opt;
+    opt.roads_path = dir.file("roads.gpkg");
+    opt.cityjson_path = dir.file("street.json");
+    const ux::LayerData from_json = ux::read_layers(opt);
+    opt.cityjson_path.clear();
+    opt.citygml_path = dir.file("street.gml");
+    const ux::LayerData from_gml = ux::read_layers(opt);
+    EXPECT_EQ(from_json.buildings_driver, "CityJSON");
+    const auto arcs = ux::split_roads(from_json.roads);
+    const auto pj = ux::cast_arcs(arcs, from_json.buildings, ux::CastOptions{});
+    const auto pg = ux::cast_arcs(arcs, from_gml.buildings, ux::CastOptions{});
+    ASSERT_EQ(pj.size(), 1u);
+    EXPECT_EQ(pj[0].left.source, ux::HeightSource::cityjson);
+    EXPECT_NEAR(pj[0].left.height_m, pg[0].left.height_m, 1e-9);
+    EXPECT_NEAR(pj[0].right.height_m, pg[0].right.height_m, 1e-9);
+    EXPECT_NEAR(pj[0].left.width_m, pg[0].left.width_m, 1e-3);  // millimetre vertices
+}
+
+TEST(CityJson, BadInputIsCountedOrAClearError) {
+    TempDir dir;
+    // A vertex index out of range: that object's ring is counted and skipped, the rest read.
+    std::ofstream(dir.file("bad_index.json"))
+        << street_cityjson("https://www.opengis.net/def/crs/EPSG/0/25833", "999999");
+    const ux::Model3dRead r = ux::read_cityjson(dir.file("bad_index.json"));
+    EXPECT_EQ(r.buildings.size(), 3u);
+    long counted = 0;
+    for (const auto &kv : r.warnings)
+        if (kv.first.find("bad vertex index") != std::string::npos) counted += kv.second;
+    EXPECT_EQ(counted, 1);
+    // 1.0-style URN and a compound CRS name are read as EPSG codes.
+    std::ofstream(dir.file("urn.json")) << street_cityjson("urn:ogc:def:crs:EPSG::7415");
+    EXPECT_EQ(ux::read_cityjson(dir.file("urn.json")).srs_name, "EPSG:7415");
+    auto error_of = [&](const std::string &text) -> std::string {
+        std::ofstream(dir.file("e.json")) << text;
+        try {
+            (void)ux::read_cityjson(dir.file("e.json"));
+        } catch (const ux::Error &e) {
+            return e.what();
+        }
+        return "";
+    };
+    const std::string whole = street_cityjson();
+    EXPECT_NE(error_of(whole.substr(0, whole.size() / 2)).find("not JSON"), std::string::npos);
+    EXPECT_NE(error_of(R"({"type":"FeatureCollection","features":[]})").find("not CityJSON"),
+              std::string::npos);
+    EXPECT_NE(error_of(R"({"type":"CityJSON","version":"2.0","CityObjects":{}})").find("vertices"),
+              std::string::npos);
+    EXPECT_NE(
+        error_of(
+            R"({"type":"CityJSON","version":"2.0","transform":{"scale":"x"},"vertices":[],"CityObjects":{}})")
+            .find("transform"),
+        std::string::npos);
+    // Types that are not what the format says are skipped, not a crash.
+    EXPECT_EQ(
+        error_of(
+            R"({"type":"CityJSON","version":"2.0","vertices":[[0,0,0]],"CityObjects":{"a":{"type":"Building","geometry":[{"type":"Solid","lod":2,"boundaries":"no"}]},"b":7}})"),
+        "");
 }

@@ -59,8 +59,8 @@ using Ring = std::vector<XY>;
 // height: the area's median known height or the fallback constant), "none"
 // (only used for open arc sides in the map, never for a building).
 // Where a height came from, best-founded first (ties between sources go to the earlier).
-enum class HeightSource { citygml, measured, levels, parts, default_height, none };
-inline constexpr std::size_t kNumHeightSources = 6;
+enum class HeightSource { citygml, cityjson, measured, levels, parts, default_height, none };
+inline constexpr std::size_t kNumHeightSources = 7;
 const char *height_source_name(HeightSource source);
 
 // One building footprint (one polygon; a multipolygon source feature gives several
@@ -114,10 +114,11 @@ struct LayerOptions {
     // conventional one ("building"/"transportation", "multipolygons"/"lines").
     std::string buildings_path, buildings_layer;
     std::string roads_path, roads_layer;
-    // ... or buildings from a CityGML file (LoD1/LoD2, 1.0/2.0) instead of buildings_path:
-    // a footprint and an eave height per bldg:Building and bldg:BuildingPart, height source
-    // "citygml". citygml_srs (e.g. "EPSG:25833") is used when the file names no CRS.
-    std::string citygml_path, citygml_srs;
+    // ... or buildings from a 3D city model instead of buildings_path: a CityGML file
+    // (LoD1/LoD2, 1.0/2.0) or a CityJSON file (1.0/1.1/2.0), a footprint and an eave height
+    // per Building and BuildingPart, height source "citygml" / "cityjson". model_srs (e.g.
+    // "EPSG:25833") is used when the file names no CRS.
+    std::string citygml_path, cityjson_path, model_srs;
 
     // Field names; empty = automatic (height: "height", "render_height"; min height:
     // "min_height", "render_min_height"; levels: "building:levels", "levels";

@@ -1,0 +1,232 @@
+#include "cityjson.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "urbantrench/extract/layers.hpp"
+
+namespace ut {
+namespace extract {
+
+namespace {
+
+using json = nlohmann::json;
+
+struct Vertices {
+    std::vector<Model3dPoint> points;
+};
+
+// "https://www.opengis.net/def/crs/EPSG/0/7415" (1.1, 2.0) or "urn:ogc:def:crs:EPSG::7415"
+// (1.0) as "EPSG:7415"; anything else as written.
+std::string srs_of(const std::string &reference) {
+    static const std::regex url(R"(EPSG/[^/]*/([0-9]+)\s*$)"), urn(R"(EPSG:[^:]*:([0-9]+)\s*$)");
+    std::smatch m;
+    if (std::regex_search(reference, m, url) || std::regex_search(reference, m, urn))
+        return "EPSG:" + m[1].str();
+    return reference;
+}
+
+// The level of detail as a number ("2.2" -> 2.2, 2 -> 2); NaN when absent or odd.
+double lod_of(const json &g) {
+    const auto it = g.find("lod");
+    if (it == g.end()) return NAN;
+    if (it->is_number()) return it->get<double>();
+    if (it->is_string()) {
+        char *end = nullptr;
+        const std::string s = it->get<std::string>();
+        const double v = std::strtod(s.c_str(), &end);
+        return end != s.c_str() ? v : NAN;
+    }
+    return NAN;
+}
+
+struct GeometryReader {
+    const Vertices &vertices;
+    long bad_rings = 0;
+
+    // One surface: [ring][vertex index]; its exterior ring goes to the group of its semantic.
+    void surface(const json &rings, const json *semantic_type, Model3dSurfaces &s) {
+        if (!rings.is_array() || rings.empty() || !rings[0].is_array()) {
+            ++bad_rings;
+            return;
+        }
+        Model3dRing ring;
+        for (const json &index : rings[0]) {
+            if (!index.is_number_integer() || index.get<long long>() < 0 ||
+                index.get<long long>() >= static_cast<long long>(vertices.points.size())) {
+                ++bad_rings;
+                return;
+            }
+            ring.push_back(vertices.points[static_cast<size_t>(index.get<long long>())]);
+        }
+        if (ring.size() < 3) {
+            ++bad_rings;
+            return;
+        }
+        const std::string type =
+            semantic_type && semantic_type->is_string() ? semantic_type->get<std::string>() : "";
+        if (type == "GroundSurface")
+            s.ground.push_back(std::move(ring));
+        else if (type == "RoofSurface")
+            s.roof.push_back(std::move(ring));
+        else if (type == "WallSurface" || type == "ClosureSurface")
+            s.wall.push_back(std::move(ring));
+        else
+            s.solid.push_back(std::move(ring));
+    }
+
+    // The semantic surface type of values[...] (an index into surfaces, or null).
+    static const json *semantic(const json *surfaces, const json *value) {
+        if (!surfaces || !value || !value->is_number_integer()) return nullptr;
+        const long long k = value->get<long long>();
+        if (k < 0 || k >= static_cast<long long>(surfaces->size())) return nullptr;
+        const json &surf = (*surfaces)[static_cast<size_t>(k)];
+        const auto it = surf.find("type");
+        return it == surf.end() ? nullptr : &*it;
+    }
+
+    // boundaries nested `depth` levels above the surfaces (0: MultiSurface, 1: Solid,
+    // 2: MultiSolid), with the matching nesting of semantic values.
+    void nested(const json &boundaries, const json *values, const json *surfaces, int depth,
+                Model3dSurfaces &s) {
+        if (!boundaries.is_array()) {
+            ++bad_rings;
+            return;
+        }
+        for (size_t i = 0; i < boundaries.size(); ++i) {
+            const json *v = values && values->is_array() && i < values->size() ? &(*values)[i] : nullptr;
+            if (depth == 0)
+                surface(boundaries[i], semantic(surfaces, v), s);
+            else
+                nested(boundaries[i], v, surfaces, depth - 1, s);
+        }
+    }
+
+    void geometry(const json &g, Model3dSurfaces &s) {
+        const std::string type = g.value("type", "");
+        int depth = -1;
+        if (type == "MultiSurface" || type == "CompositeSurface") depth = 0;
+        if (type == "Solid") depth = 1;
+        if (type == "MultiSolid" || type == "CompositeSolid") depth = 2;
+        if (depth < 0) return;  // points, lines, templates: no facade
+        const auto b = g.find("boundaries");
+        if (b == g.end()) {
+            ++bad_rings;
+            return;
+        }
+        const json *values = nullptr, *surfaces = nullptr;
+        const auto sem = g.find("semantics");
+        if (sem != g.end() && sem->is_object()) {
+            const auto v = sem->find("values"), su = sem->find("surfaces");
+            if (v != sem->end()) values = &*v;
+            if (su != sem->end() && su->is_array()) surfaces = &*su;
+        }
+        nested(*b, values, surfaces, depth, s);
+    }
+};
+
+}  // namespace
+
+Model3dRead read_cityjson(const std::string &path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error("cannot open CityJSON file '" + path + "'");
+    const json doc = json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (doc.is_discarded()) throw Error("CityJSON file '" + path + "' is not JSON (damaged or cut short?)");
+    if (!doc.is_object() || doc.value("type", "") != "CityJSON")
+        throw Error("'" + path + "' is JSON but not CityJSON (no \"type\": \"CityJSON\")");
+    Model3dRead out;
+    const std::string version =
+        doc.contains("version") && doc["version"].is_string() ? doc["version"].get<std::string>() : "";
+    if (version.empty() || (version[0] != '1' && version[0] != '2'))
+        ++out.warnings["cityjson: version '" + version + "' not 1.x or 2.x, read as 2.0"];
+    // Vertices, with the transform of 1.1 and 2.0 (optional in 1.0).
+    double scale[3] = {1, 1, 1}, translate[3] = {0, 0, 0};
+    try {
+        if (doc.contains("transform")) {
+            const json &t = doc["transform"];
+            for (int k = 0; k < 3; ++k)
+                scale[k] = t.at("scale").at(k).get<double>(),
+                translate[k] = t.at("translate").at(k).get<double>();
+        }
+    } catch (const json::exception &) {
+        throw Error("CityJSON file '" + path + "': unreadable \"transform\"");
+    }
+    Vertices vertices;
+    const auto vs = doc.find("vertices");
+    if (vs == doc.end() || !vs->is_array())
+        throw Error("CityJSON file '" + path + "' has no \"vertices\" array");
+    vertices.points.reserve(vs->size());
+    long bad_vertices = 0;
+    for (const json &v : *vs) {
+        Model3dPoint p{NAN, NAN, NAN};
+        if (v.is_array() && v.size() >= 3 && v[0].is_number() && v[1].is_number() && v[2].is_number())
+            p = {v[0].get<double>() * scale[0] + translate[0], v[1].get<double>() * scale[1] + translate[1],
+                 v[2].get<double>() * scale[2] + translate[2]};
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) ++bad_vertices;
+        vertices.points.push_back(p);
+    }
+    if (bad_vertices > 0) out.warnings["cityjson: vertex not three finite numbers"] += bad_vertices;
+    if (doc.contains("metadata") && doc["metadata"].is_object()) {
+        const json &m = doc["metadata"];
+        const auto rs = m.find("referenceSystem");
+        if (rs != m.end() && rs->is_string()) out.srs_name = srs_of(rs->get<std::string>());
+    }
+    const auto objects = doc.find("CityObjects");
+    if (objects == doc.end() || !objects->is_object())
+        throw Error("CityJSON file '" + path + "' has no \"CityObjects\"");
+    GeometryReader reader{vertices};
+    for (auto it = objects->begin(); it != objects->end(); ++it) {
+        const json &o = it.value();
+        if (!o.is_object()) continue;
+        const std::string type = o.value("type", "");
+        if (type != "Building" && type != "BuildingPart") continue;
+        const auto geoms = o.find("geometry");
+        if (geoms == o.end() || !geoms->is_array() || geoms->empty()) continue;  // a parent of parts
+        // The highest level of detail up to 2.x: LoD3 facades add nothing a street trench
+        // uses and cost more; several LoDs of one object are alternatives, not parts.
+        const json *best = nullptr;
+        double best_lod = -1.0;
+        for (const json &g : *geoms) {
+            const double lod = lod_of(g);
+            if (!(lod < 3.0) || !(lod >= 1.0)) continue;
+            if (lod > best_lod) best = &g, best_lod = lod;
+        }
+        if (!best) continue;  // LoD0 or LoD3 only
+        double measured = -1.0;
+        if (o.contains("attributes") && o["attributes"].is_object()) {
+            const auto mh = o["attributes"].find("measuredHeight");
+            if (mh != o["attributes"].end() && mh->is_number() && mh->get<double>() > 0.0)
+                measured = mh->get<double>();
+        }
+        Model3dSurfaces s;
+        try {
+            reader.geometry(*best, s);
+        } catch (const json::exception &) {
+            ++out.warnings["cityjson: malformed geometry (object skipped)"];
+            continue;
+        }
+        // A ring with a bad vertex is dropped by the bad-vertex NaN check below.
+        for (auto *group : {&s.ground, &s.roof, &s.wall, &s.solid}) {
+            const auto bad = std::remove_if(group->begin(), group->end(), [](const Model3dRing &r) {
+                for (const Model3dPoint &p : r)
+                    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) return true;
+                return false;
+            });
+            reader.bad_rings += static_cast<long>(group->end() - bad);
+            group->erase(bad, group->end());
+        }
+        add_model3d_building(it.key(), type == "BuildingPart", measured, s, &out);
+    }
+    if (reader.bad_rings > 0)
+        out.warnings["cityjson: ring with a bad vertex index or too few vertices (skipped)"] +=
+            reader.bad_rings;
+    return out;
+}
+
+}  // namespace extract
+}  // namespace ut
