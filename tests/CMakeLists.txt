@@ -13,7 +13,15 @@ function(ut_add_gtest name)
 endfunction()
 
 # Each part of the project keeps its tests in a folder of its own with its own CMakeLists.txt.
+# UT_TEST_DIRS, when set, names the only folders to build (the ARM build: the SDK's own).
+set(UT_TEST_DIRS "" CACHE STRING "Test folders to build (empty: all)")
 file(GLOB ut_test_dirs LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*")
+if(UT_TEST_DIRS)
+  set(ut_test_dirs)
+  foreach(dir ${UT_TEST_DIRS})
+    list(APPEND ut_test_dirs "${CMAKE_CURRENT_SOURCE_DIR}/${dir}")
+  endforeach()
+endif()
 list(SORT ut_test_dirs)
 foreach(dir ${ut_test_dirs})
   if(IS_DIRECTORY "${dir}" AND EXISTS "${dir}/CMakeLists.txt")

@@ -13,7 +13,8 @@ endif()
 # files. Each runs briefly as a test on the seeds in fuzz_seeds/ (blobs and small maps cut
 # from a map utrench-extract made of the Helsinki extract), copied to the build tree.
 find_program(UT_CLANGXX NAMES clang++ clang++-14)
-if(UT_CLANGXX)
+# Host fuzzers: not in a cross build, whose tests run on the target.
+if(UT_CLANGXX AND NOT CMAKE_CROSSCOMPILING)
   get_target_property(ut_map_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
   set(ut_map_fuzz_flags -std=c++17 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
       -fno-sanitize-recover=undefined -DEIGEN_MPL2_ONLY -I${PROJECT_SOURCE_DIR}/sdk
@@ -51,6 +52,6 @@ if(UT_CLANGXX)
   add_test(NAME map_fuzz_file
     COMMAND ${CMAKE_CURRENT_BINARY_DIR}/fuzz_map_file -runs=3000 -max_total_time=10 -timeout=10
             -rss_limit_mb=2048 -max_len=65536 ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus/file)
-else()
+elseif(NOT CMAKE_CROSSCOMPILING)
   message(STATUS "clang++ not found: the map reader fuzz targets are not built")
 endif()
