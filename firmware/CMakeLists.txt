@@ -1,0 +1,68 @@
+# The SDK core for bare-metal firmware: trench geometry, solver, integrity, evidence; no
+# SQLite, no map reader. Built with -fno-exceptions -fno-rtti; the solver allocates once
+# in ut_solver_create() and never after (solve_epoch_test.cpp checks it).
+#
+#   cmake -S firmware -B build/armeabi -DCMAKE_TOOLCHAIN_FILE=../cmake/toolchains/arm-none-eabi.cmake
+#   cmake --build build/armeabi -j2 && (cd build/armeabi && ctest --output-on-failure)
+#
+# docs/firmware.md: the target, sizes, stack, and what is left.
+cmake_minimum_required(VERSION 3.16)
+project(UrbanTrenchFirmware LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+set(CMAKE_C_FLAGS_RELEASE "-O2 -DNDEBUG")
+
+get_filename_component(UT_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/.." ABSOLUTE)
+include(${UT_ROOT}/cmake/UtWarnings.cmake)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# The core: every source of these parts of sdk/ (map/ is the SQLite reader and its index).
+set(UT_CORE_PARTS core trench solve integrity evidence)
+set(UT_CORE_SOURCES)
+foreach(part ${UT_CORE_PARTS})
+  file(GLOB part_sources CONFIGURE_DEPENDS "${UT_ROOT}/sdk/${part}/*.cpp")
+  list(APPEND UT_CORE_SOURCES ${part_sources})
+endforeach()
+add_library(urbantrench_core STATIC ${UT_CORE_SOURCES} map_none.cpp)
+target_include_directories(urbantrench_core PUBLIC ${UT_ROOT}/include PRIVATE ${UT_ROOT}/sdk)
+target_link_libraries(urbantrench_core PRIVATE Eigen3::Eigen)
+target_compile_definitions(urbantrench_core PRIVATE EIGEN_MPL2_ONLY)
+set(UT_FIRMWARE_CXX_FLAGS -fno-exceptions -fno-rtti -fno-threadsafe-statics -ffunction-sections -fdata-sections)
+target_compile_options(urbantrench_core PRIVATE ${UT_FIRMWARE_CXX_FLAGS} -fstack-usage
+  "SHELL:-include ${CMAKE_CURRENT_SOURCE_DIR}/no_exceptions.hpp")
+ut_project_warnings(urbantrench_core)
+
+# One epoch, solved on the target: the noise-free synthetic scene of tests/solve (truth
+# known), run under qemu-arm as a semihosting program (newlib's rdimon).
+add_executable(solve_epoch_test solve_epoch_test.cpp)
+target_include_directories(solve_epoch_test PRIVATE ${UT_ROOT}/tests ${UT_ROOT}/sdk)
+target_link_libraries(solve_epoch_test PRIVATE urbantrench_core Eigen3::Eigen m)
+target_compile_options(solve_epoch_test PRIVATE ${UT_FIRMWARE_CXX_FLAGS})
+target_link_options(solve_epoch_test PRIVATE --specs=rdimon.specs -Wl,--gc-sections
+  -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,-Map=solve_epoch_test.map)
+add_test(NAME firmware.solve_one_epoch COMMAND solve_epoch_test)
+set_tests_properties(firmware.solve_one_epoch PROPERTIES TIMEOUT 300)
+
+# The smallest program that solves: what the core adds to a firmware image (--gc-sections
+# keeps only what ut_solve reaches), against the same program without the SDK calls.
+foreach(variant size_probe size_baseline)
+  add_executable(${variant} size_probe.cpp)
+  target_link_libraries(${variant} PRIVATE urbantrench_core m)
+  target_compile_options(${variant} PRIVATE ${UT_FIRMWARE_CXX_FLAGS})
+  target_link_options(${variant} PRIVATE --specs=nosys.specs --specs=nano.specs -Wl,--gc-sections
+    -Wl,-Map=${variant}.map)
+endforeach()
+target_compile_definitions(size_probe PRIVATE UT_SIZE_PROBE_SOLVE=1)
+if(CMAKE_SIZE)
+  add_custom_target(firmware_size ALL
+    COMMAND ${CMAKE_SIZE} -t $<TARGET_FILE:urbantrench_core>
+    COMMAND ${CMAKE_SIZE} $<TARGET_FILE:size_baseline> $<TARGET_FILE:size_probe>
+    DEPENDS urbantrench_core size_probe size_baseline VERBATIM)
+endif()
+enable_testing()
