@@ -34,6 +34,8 @@ add_library(urbantrench_extract
   src/citygml.cpp
   src/cityjson.cpp
   src/model3d.cpp
+  src/report.cpp
+  src/height_map.cpp
   src/arcs.cpp
   src/cast.cpp
   src/gpkg_writer.cpp

@@ -8,6 +8,9 @@
 #include <unistd.h>
 
 #include "urbantrench/extract/extract.hpp"
+
+#include "height_map.hpp"
+#include "report.hpp"
 #include "urbantrench_tools/safe_output.hpp"
 
 namespace ut {
@@ -45,6 +48,20 @@ Summary run_extraction(const ExtractOptions &opt) {
     // Before any work: a device, FIFO, socket or folder is not worth minutes of casting.
     const std::string refused = ut::io::check_output_path(opt.output_path, nullptr);
     if (!refused.empty()) throw Error(refused);
+    if (!opt.report_path.empty()) {
+        const std::string bad_report = ut::io::check_output_path(opt.report_path, nullptr);
+        if (!bad_report.empty()) throw Error("--report: " + bad_report);
+        if (same_file(opt.report_path, opt.output_path) || opt.report_path == opt.output_path)
+            throw Error("--report names the map itself; choose another file");
+    }
+    if (!opt.height_map_path.empty()) {
+        const std::string bad = ut::io::check_output_path(opt.height_map_path, nullptr);
+        if (!bad.empty()) throw Error("--height-map: " + bad);
+        if (same_file(opt.height_map_path, opt.output_path) || opt.height_map_path == opt.output_path ||
+            opt.height_map_path == opt.report_path)
+            throw Error("--height-map names another output; choose another file");
+        if (!(opt.height_map_cell_m > 0.0)) throw Error("--height-map-cell-m must be > 0");
+    }
     for (const std::string *in :
          {&opt.layers.osm_path, &opt.layers.roads_path, &opt.layers.buildings_path, &opt.layers.citygml_path,
           &opt.layers.cityjson_path})
@@ -136,6 +153,17 @@ Summary run_extraction(const ExtractOptions &opt) {
     t0 = std::chrono::steady_clock::now();
     write_trench_map(opt.output_path, profiles, data.frame, meta, inputs);
     sum.seconds_write = seconds_since(t0);
+    if (!opt.report_path.empty()) {
+        ut::io::AtomicFile report;
+        std::string err = report.open(opt.report_path);
+        if (err.empty()) {
+            report.stream() << quality_report_json(opt, sum, data, profiles);
+            err = report.commit();
+        }
+        if (!err.empty()) throw Error("the map was written, but not the report: " + err);
+    }
+    if (!opt.height_map_path.empty()) write_height_map(opt.height_map_path, data.buildings, data.frame,
+                                                       opt.height_map_cell_m);
     return sum;
 }
 

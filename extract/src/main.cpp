@@ -62,6 +62,11 @@ const char *kUsage =
     "Output:\n"
     "  -o, --output FILE.gpkg   the trench map; written to a temp file, then renamed (a symlink to a\n"
     "                           file: its target is replaced; a device, FIFO or folder: refused)\n"
+    "  --report FILE.json      the map's quality report: heights by source, coverage, open and\n"
+    "                           default sides, width/height spreads, sides that disagree with themselves\n"
+    "  --height-map FILE.tif   the building heights used (band 1, m) and the facade cells (band 2)\n"
+    "                           as a GeoTIFF in the map's metric CRS\n"
+    "  --height-map-cell-m X    its cell size (default 1)\n"
     "  -q, --quiet              no progress bar and no summary\n"
     "  --version, -h/--help\n";
 
@@ -157,6 +162,17 @@ int main(int argc, char **argv) {
             const char *v = value(a.c_str());
             if (!v) return usage_error(a + " needs a CRS (e.g. EPSG:25833)");
             opt.layers.model_srs = v;
+        } else if (a == "--height-map") {
+            const char *v = value("--height-map");
+            if (!v) return usage_error("--height-map needs a file name (GeoTIFF)");
+            opt.height_map_path = v;
+        } else if (a == "--height-map-cell-m") {
+            if (!number(opt.height_map_cell_m) || !(opt.height_map_cell_m > 0))
+                return usage_error("--height-map-cell-m needs a number > 0");
+        } else if (a == "--report") {
+            const char *v = value("--report");
+            if (!v) return usage_error("--report needs a file name (JSON)");
+            opt.report_path = v;
         } else if (a == "-o" || a == "--output") {
             const char *v = value("-o");
             if (!v) return usage_error("-o needs a file name");

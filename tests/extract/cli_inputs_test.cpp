@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "scene.hpp"
 
 using namespace ut_test;
@@ -310,4 +312,105 @@ TEST_F(ExtractCli, FillerListMustBeHeights) {
         EXPECT_NE(log.find("--unknown-height-values needs"), std::string::npos) << bad << ": " << log;
         EXPECT_EQ(file_bytes(out), good_bytes);
     }
+}
+
+TEST_F(ExtractCli, QualityReportAgreesWithARecountOfTheMap) {
+    // Left: two facades 8 m and 20 m from the road (one median cannot describe that side);
+    // right: a building without a height (default); a second road with nothing beside it.
+    write_roads(roads, {SceneRoad{{{0, 0}, {100, 0}}}, SceneRoad{{{0, 300}, {100, 300}}}});
+    write_buildings(buildings, {box(-20, 8, 50, 30, "21"), box(50, 20, 120, 40, "21"), box(-20, -40, 120, -11, ""),
+                                box(500, 500, 520, 520, "9")});
+    const std::string report = dir.file("quality.json");
+    std::string log;
+    ASSERT_EQ(run_cli("--roads '" + roads + "' --buildings '" + buildings + "' -o '" + out + "' --report '" +
+                          report + "' -q",
+                      &log),
+              0)
+        << log;
+    std::ifstream in(report);
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    ASSERT_FALSE(j.is_discarded()) << "the report is not JSON";
+    // The recount, from the map's own columns.
+    long open = 0, defaults = 0, disagree = 0, sides = 0;
+    GDALDataset *ds = static_cast<GDALDataset *>(
+        GDALOpenEx(out.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+    ASSERT_NE(ds, nullptr);
+    OGRLayer *l = ds->GetLayerByName("ut_arcs");
+    for (auto &f : *l) {
+        for (const char *side : {"left", "right"}) {
+            ++sides;
+            const std::string s = side;
+            if (f->GetFieldAsInteger(("stations_" + s).c_str()) == 0) {
+                ++open;
+                continue;
+            }
+            if (std::string(f->GetFieldAsString(("h_" + s + "_source").c_str())) == "default") ++defaults;
+            if (f->GetFieldAsDouble(("w_" + s + "_spread_m").c_str()) > 4.0 ||
+                f->GetFieldAsDouble(("h_" + s + "_spread_m").c_str()) > 4.0)
+                ++disagree;
+        }
+    }
+    GDALClose(ds);
+    EXPECT_EQ(sides, 4);
+    EXPECT_EQ(open, 2);
+    EXPECT_EQ(defaults, 1);
+    EXPECT_EQ(disagree, 1);
+    EXPECT_EQ(j["sides"]["count"], sides);
+    EXPECT_EQ(j["sides"]["open"], open);
+    EXPECT_EQ(j["sides"]["default_height"], defaults);
+    EXPECT_EQ(j["sides"]["disagreeing"]["count"], disagree);
+    EXPECT_EQ(j["sides"]["disagreeing"]["width"], 1);
+    EXPECT_EQ(j["arcs"]["count"], 2);
+    EXPECT_EQ(j["arcs"]["with_a_default_height_side"], 1);
+    EXPECT_EQ(j["buildings"]["height_sources"]["measured"], 3);
+    EXPECT_EQ(j["buildings"]["height_sources"]["default"], 1);
+    EXPECT_DOUBLE_EQ(j["buildings"]["default_height_m"].get<double>(), 21.0);  // median of 21, 21, 9
+    // A report path that cannot be written is refused before any work, the map untouched.
+    std::ofstream(out, std::ios::binary) << good_bytes;
+    expect_fatal("--roads '" + roads + "' --buildings '" + buildings + "' --report '" + dir.path() + "'",
+                 "--report");
+}
+
+TEST_F(ExtractCli, HeightMapHasTheFootprintsHeightsAndFacadeCells) {
+    // 21 m left (y 8..30), 15 m right (y -40..-11), and a 40 m tower overlapping the left one.
+    write_buildings(buildings, {box(-20, 8, 120, 30, "21"), box(-20, -40, 120, -11, "15"), box(40, 12, 60, 26, "40")});
+    const std::string tif = dir.file("heights.tif");
+    std::string log;
+    ASSERT_EQ(run_cli("--roads '" + roads + "' --buildings '" + buildings + "' -o '" + out + "' --height-map '" + tif +
+                          "' -q",
+                      &log),
+              0)
+        << log;
+    GDALDataset *ds = static_cast<GDALDataset *>(GDALOpen(tif.c_str(), GA_ReadOnly));
+    ASSERT_NE(ds, nullptr);
+    EXPECT_STREQ(ds->GetDriver()->GetDescription(), "GTiff");
+    ASSERT_EQ(ds->GetRasterCount(), 2);
+    OGRSpatialReference srs(ds->GetProjectionRef());
+    EXPECT_EQ(std::string(srs.GetAuthorityCode(nullptr) ? srs.GetAuthorityCode(nullptr) : ""), "32633");
+    double gt[6];
+    ASSERT_EQ(ds->GetGeoTransform(gt), CE_None);
+    EXPECT_DOUBLE_EQ(gt[1], 1.0);
+    // Value of band b at scene point (x, y).
+    auto at = [&](int band, double x, double y) {
+        const int col = static_cast<int>(std::floor((kOriginX + x - gt[0]) / gt[1]));
+        const int row = static_cast<int>(std::floor((kOriginY + y - gt[3]) / gt[5]));
+        float v = -1.0f;
+        if (ds->GetRasterBand(band)->RasterIO(GF_Read, col, row, 1, 1, &v, 1, 1, GDT_Float32, 0, 0) != CE_None)
+            return -2.0f;
+        return v;
+    };
+    EXPECT_FLOAT_EQ(at(1, 10.5, 20.5), 21.0f);
+    EXPECT_FLOAT_EQ(at(1, 50.5, 20.5), 40.0f);  // the taller where they overlap
+    EXPECT_FLOAT_EQ(at(1, 10.5, -20.5), 15.0f);
+    EXPECT_FLOAT_EQ(at(1, 10.5, 0.5), 0.0f);   // the street
+    // The facades at y = 8 and y = -11 lie on cell edges: a cell on one side of each is marked.
+    EXPECT_TRUE(at(2, 10.5, 8.2) == 1.0f || at(2, 10.5, 7.8) == 1.0f);
+    EXPECT_TRUE(at(2, 10.5, -11.2) == 1.0f || at(2, 10.5, -10.8) == 1.0f);
+    EXPECT_FLOAT_EQ(at(2, 10.5, 20.5), 0.0f);  // inside, not a facade
+    EXPECT_FLOAT_EQ(at(2, 10.5, 3.5), 0.0f);   // the street
+    GDALClose(ds);
+    // A folder as the raster's path is refused before any work, the map untouched.
+    std::ofstream(out, std::ios::binary) << good_bytes;
+    expect_fatal("--roads '" + roads + "' --buildings '" + buildings + "' --height-map '" + dir.path() + "'",
+                 "--height-map");
 }

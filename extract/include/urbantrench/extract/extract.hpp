@@ -99,6 +99,11 @@ struct ExtractOptions {
     LayerOptions layers;
     CastOptions cast;
     std::string output_path;
+    // Optional: the map's quality report as JSON (report.cpp), written atomically after the map.
+    std::string report_path;
+    // Optional: the building height raster and facade mask as a GeoTIFF (height_map.hpp).
+    std::string height_map_path;
+    double height_map_cell_m = 1.0;
     bool progress = false;  // draw a progress bar on stderr
 };
 
