@@ -36,6 +36,7 @@ add_library(urbantrench_extract
   src/model3d.cpp
   src/report.cpp
   src/height_map.cpp
+  src/height_raster.cpp
   src/arcs.cpp
   src/cast.cpp
   src/gpkg_writer.cpp

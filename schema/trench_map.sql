@@ -28,8 +28,8 @@ CREATE TABLE ut_arcs (
   stations          INTEGER NOT NULL CHECK (stations >= 1),     -- casting stations along the arc
   stations_left     INTEGER NOT NULL CHECK (stations_left >= 0),   -- stations that hit a left facade
   stations_right    INTEGER NOT NULL CHECK (stations_right >= 0),
-  h_left_source     TEXT NOT NULL CHECK (h_left_source IN ('measured','levels','parts','default','none','citygml','cityjson')),
-  h_right_source    TEXT NOT NULL CHECK (h_right_source IN ('measured','levels','parts','default','none','citygml','cityjson')),
+  h_left_source     TEXT NOT NULL CHECK (h_left_source IN ('measured','levels','parts','default','none','citygml','cityjson','raster')),
+  h_right_source    TEXT NOT NULL CHECK (h_right_source IN ('measured','levels','parts','default','none','citygml','cityjson','raster')),
   -- Added within layout 1.0 (optional for readers): stations that lie inside a footprint
   -- (a passage or a building over the road) and were not cast. coverage_* and the
   -- medians use the other stations - stations_inside.
@@ -47,7 +47,7 @@ CREATE TABLE ut_metadata (
 -- The input files the map was made from.
 CREATE TABLE ut_inputs (
   path       TEXT NOT NULL,
-  role       TEXT NOT NULL,      -- 'osm', 'roads', 'buildings'
+  role       TEXT NOT NULL,      -- 'osm', 'roads', 'buildings', 'heights' (a height raster, 1.1)
   size_bytes INTEGER NOT NULL,
   sha256     TEXT NOT NULL
 );

@@ -64,7 +64,7 @@ Summary run_extraction(const ExtractOptions &opt) {
     }
     for (const std::string *in :
          {&opt.layers.osm_path, &opt.layers.roads_path, &opt.layers.buildings_path, &opt.layers.citygml_path,
-          &opt.layers.cityjson_path})
+          &opt.layers.cityjson_path, &opt.layers.height_raster_path, &opt.layers.dsm_path, &opt.layers.dtm_path})
         if (!in->empty() && same_file(*in, opt.output_path))
             throw Error("the output '" + opt.output_path + "' is also an input; choose another output file");
     Summary sum;
@@ -150,6 +150,9 @@ Summary run_extraction(const ExtractOptions &opt) {
         else
             inputs.push_back({lo.buildings_path, "buildings"});
     }
+    for (const std::string *raster : {&lo.height_raster_path, &lo.dsm_path, &lo.dtm_path})
+        if (!raster->empty()) inputs.push_back({*raster, "heights"});
+    meta["param.height_raster_heights"] = std::to_string(data.raster_heights);
     t0 = std::chrono::steady_clock::now();
     write_trench_map(opt.output_path, profiles, data.frame, meta, inputs);
     sum.seconds_write = seconds_since(t0);

@@ -23,6 +23,7 @@
 #include "attributes.hpp"
 #include "citygml.hpp"
 #include "cityjson.hpp"
+#include "height_raster.hpp"
 #include "osm_tags.hpp"
 #include "validate.hpp"
 
@@ -48,6 +49,8 @@ const char *height_source_name(HeightSource source) {
             return "citygml";
         case HeightSource::cityjson:
             return "cityjson";
+        case HeightSource::raster:
+            return "raster";
     }
     return "none";
 }
@@ -1064,6 +1067,21 @@ LayerData read_layers(const LayerOptions &opt) {
         } else if (std::isfinite(f.levels)) {
             f.height_m = f.levels * opt.storey_height_m;
             f.source = HeightSource::levels;
+        }
+    }
+    // A height raster replaces the attributes' heights (not a 3D model's).
+    if (!opt.height_raster_path.empty() || !opt.dsm_path.empty()) {
+        const HeightRaster raster(opt.height_raster_path, opt.dsm_path, opt.dtm_path, metric);
+        for (auto &f : fps) {
+            if (f.measured_as == HeightSource::citygml || f.measured_as == HeightSource::cityjson) continue;
+            const double h = raster.facade_height_m(*f.geom);
+            if (!std::isfinite(h)) {
+                rd.warn("building: too few valid height raster samples, attribute height kept");
+                continue;
+            }
+            f.height_m = h;
+            f.source = f.measured_as = HeightSource::raster;
+            ++out.raster_heights;
         }
     }
     // Parts over an outline without a measured height: the tallest part wins.

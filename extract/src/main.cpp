@@ -36,6 +36,9 @@ const char *kUsage =
     "                           and the eave height per building and building part, source citygml\n"
     "  --cityjson FILE          buildings from a CityJSON (1.0/1.1/2.0) model instead, the same way,\n"
     "                           source cityjson (the highest LoD up to 2.x of each object)\n"
+    "  --height-raster FILE     facade heights from an nDSM (any GDAL raster): the median of samples\n"
+    "                           1 m inside each wall, every 2 m; source raster (not for 3D models)\n"
+    "  --dsm FILE --dtm FILE    the same from a surface model and its terrain model (DSM - DTM)\n"
     "  --model-srs CRS          the 3D model's CRS when the file names none (e.g. EPSG:25833)\n"
     "  --height-field NAME      numeric height (default: height, render_height)\n"
     "  --min-height-field NAME  facade bottom height (default: min_height, render_min_height)\n"
@@ -158,6 +161,11 @@ int main(int argc, char **argv) {
             const char *v = value("--cityjson");
             if (!v) return usage_error("--cityjson needs a CityJSON file");
             opt.layers.cityjson_path = v;
+        } else if (a == "--height-raster" || a == "--dsm" || a == "--dtm") {
+            const char *v = value(a.c_str());
+            if (!v) return usage_error(a + " needs a raster file");
+            (a == "--height-raster" ? opt.layers.height_raster_path
+                                    : a == "--dsm" ? opt.layers.dsm_path : opt.layers.dtm_path) = v;
         } else if (a == "--model-srs" || a == "--citygml-srs") {
             const char *v = value(a.c_str());
             if (!v) return usage_error(a + " needs a CRS (e.g. EPSG:25833)");
@@ -245,6 +253,10 @@ int main(int argc, char **argv) {
         }
     }
     if (opt.output_path.empty()) return usage_error("no output given (-o MAP.gpkg)");
+    if (!opt.layers.height_raster_path.empty() && (!opt.layers.dsm_path.empty() || !opt.layers.dtm_path.empty()))
+        return usage_error("give --height-raster (an nDSM) or --dsm with --dtm, not both");
+    if (opt.layers.dsm_path.empty() != opt.layers.dtm_path.empty())
+        return usage_error("--dsm and --dtm go together (or give an nDSM with --height-raster)");
     const int building_sources =
         !buildings_arg.empty() + !opt.layers.citygml_path.empty() + !opt.layers.cityjson_path.empty();
     if (building_sources > 1) return usage_error("give one of --buildings, --citygml and --cityjson");

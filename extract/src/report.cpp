@@ -50,6 +50,7 @@ std::string quality_report_json(const ExtractOptions &opt, const Summary &sum, c
     r["buildings"] = {{"count", sum.buildings},
                       {"height_sources", counts(sum.building_height_sources)},
                       {"filler_heights_read_as_unknown", data.filler_heights},
+                      {"heights_from_the_height_raster", data.raster_heights},
                       {"default_height_m", sum.default_height_m},
                       {"default_height_rule",
                        std::isfinite(opt.layers.default_height_m) ? "given" : "median of known heights"}};

@@ -202,7 +202,7 @@ bool column_count(sqlite3_stmt *st, int col, int64_t *value) {
 }
 
 // A height source is a word of 1 to 32 lower-case letters or '_'; words beyond those of
-// layout 1.1 ("measured", "levels", "parts", "default", "none", "citygml", "cityjson") are accepted,
+// layout 1.1 ("measured", "levels", "parts", "default", "none", "citygml", "cityjson", "raster") are accepted,
 // as a later minor may add sources (schema/README.md) and the SDK does not act on them.
 bool column_height_source(sqlite3_stmt *st, int col) {
     if (sqlite3_column_type(st, col) != SQLITE_TEXT) return false;

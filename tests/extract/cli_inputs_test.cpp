@@ -414,3 +414,64 @@ TEST_F(ExtractCli, HeightMapHasTheFootprintsHeightsAndFacadeCells) {
     expect_fatal("--roads '" + roads + "' --buildings '" + buildings + "' --height-map '" + dir.path() + "'",
                  "--height-map");
 }
+
+namespace {
+
+// A copy of band 1 of src as a one-band Float32 GeoTIFF, each cell mapped by f(col, row, v).
+template <class F>
+void derive_raster(const std::string &src, const std::string &dst, F f) {
+    GDALDataset *in = static_cast<GDALDataset *>(GDALOpen(src.c_str(), GA_ReadOnly));
+    ASSERT_NE(in, nullptr);
+    const int nx = in->GetRasterXSize(), ny = in->GetRasterYSize();
+    std::vector<float> v(static_cast<size_t>(nx) * ny);
+    ASSERT_EQ(in->GetRasterBand(1)->RasterIO(GF_Read, 0, 0, nx, ny, v.data(), nx, ny, GDT_Float32, 0, 0), CE_None);
+    GDALDataset *out = GetGDALDriverManager()->GetDriverByName("GTiff")->Create(dst.c_str(), nx, ny, 1, GDT_Float32, nullptr);
+    ASSERT_NE(out, nullptr);
+    double gt[6];
+    in->GetGeoTransform(gt);
+    out->SetGeoTransform(gt);
+    out->SetProjection(in->GetProjectionRef());
+    for (int r = 0; r < ny; ++r)
+        for (int c = 0; c < nx; ++c) v[static_cast<size_t>(r) * nx + c] = f(c, r, v[static_cast<size_t>(r) * nx + c]);
+    ASSERT_EQ(out->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, nx, ny, v.data(), nx, ny, GDT_Float32, 0, 0), CE_None);
+    GDALClose(out);
+    GDALClose(in);
+}
+
+}  // namespace
+
+TEST_F(ExtractCli, HeightRasterGivesTheFacadeHeightsRobustToASpike) {
+    // First run: the heights as attributes, written as a height map; its band 1 with other
+    // heights (x 1.5) is the nDSM of the second run, whose side heights must follow it.
+    const std::string base = "--roads '" + roads + "' --buildings '" + buildings + "' -o '" + out + "' -q";
+    std::string log;
+    ASSERT_EQ(run_cli(base + " --height-map '" + dir.file("h.tif") + "'", &log), 0) << log;
+    derive_raster(dir.file("h.tif"), dir.file("ndsm.tif"), [](int c, int, float v) {
+        return v * 1.5f + (c % 37 == 0 && v > 0 ? 60.0f : 0.0f);  // and a mast every 37 columns
+    });
+    ASSERT_EQ(run_cli(base + " --height-raster '" + dir.file("ndsm.tif") + "' --report '" + dir.file("q.json") + "'",
+                      &log),
+              0)
+        << log;
+    auto rows = read_arcs(out);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_EQ(rows[0].h_left_source, "raster");
+    EXPECT_NEAR(rows[0].h_left_m, 31.5, 1e-4);  // 21 x 1.5, the masts outvoted
+    EXPECT_NEAR(rows[0].h_right_m, 22.5, 1e-4);
+    // The same from a DSM on a terrain 34 m up and its DTM.
+    derive_raster(dir.file("ndsm.tif"), dir.file("dsm.tif"), [](int, int, float v) { return v + 34.0f; });
+    derive_raster(dir.file("ndsm.tif"), dir.file("dtm.tif"), [](int, int, float) { return 34.0f; });
+    ASSERT_EQ(run_cli(base + " --dsm '" + dir.file("dsm.tif") + "' --dtm '" + dir.file("dtm.tif") + "'", &log), 0)
+        << log;
+    rows = read_arcs(out);
+    ASSERT_EQ(rows.size(), 1u);
+    EXPECT_EQ(rows[0].h_right_source, "raster");
+    EXPECT_NEAR(rows[0].h_right_m, 22.5, 1e-4);
+    // Bad rasters and options: clear errors, the map untouched.
+    std::ofstream(out, std::ios::binary) << good_bytes;
+    std::ofstream(dir.file("not.tif")) << "not a raster";
+    expect_fatal("--roads '" + roads + "' --buildings '" + buildings + "' --height-raster '" + dir.file("not.tif") + "'",
+                 "not a raster");
+    EXPECT_EQ(run_cli(base + " --dsm '" + dir.file("dsm.tif") + "'", &log), 2);
+    EXPECT_NE(log.find("--dsm and --dtm go together"), std::string::npos) << log;
+}

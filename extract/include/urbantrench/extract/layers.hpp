@@ -59,8 +59,8 @@ using Ring = std::vector<XY>;
 // height: the area's median known height or the fallback constant), "none"
 // (only used for open arc sides in the map, never for a building).
 // Where a height came from, best-founded first (ties between sources go to the earlier).
-enum class HeightSource { citygml, cityjson, measured, levels, parts, default_height, none };
-inline constexpr std::size_t kNumHeightSources = 7;
+enum class HeightSource { citygml, cityjson, raster, measured, levels, parts, default_height, none };
+inline constexpr std::size_t kNumHeightSources = 8;
 const char *height_source_name(HeightSource source);
 
 // One building footprint (one polygon; a multipolygon source feature gives several
@@ -119,6 +119,10 @@ struct LayerOptions {
     // per Building and BuildingPart, height source "citygml" / "cityjson". model_srs (e.g.
     // "EPSG:25833") is used when the file names no CRS.
     std::string citygml_path, cityjson_path, model_srs;
+    // Facade heights from a height raster for footprints of any source but a 3D model: an
+    // nDSM (heights above ground), or a DSM with its DTM. Where a footprint has enough valid
+    // samples (height_raster.hpp) the raster's height replaces the attribute's; source "raster".
+    std::string height_raster_path, dsm_path, dtm_path;
 
     // Field names; empty = automatic (height: "height", "render_height"; min height:
     // "min_height", "render_min_height"; levels: "building:levels", "levels";
@@ -169,6 +173,7 @@ struct LayerData {
     double default_height_m = 0.0;              // the default actually used
     std::vector<double> unknown_height_values;  // the fillers actually used
     long filler_heights = 0;                    // heights read as unknown because they equal a filler
+    long raster_heights = 0;                    // footprints whose height came from the height raster
     std::string buildings_driver, roads_driver;
 };
 
