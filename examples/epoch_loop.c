@@ -44,6 +44,7 @@ static void read_receiver(int k, double lat_deg, double lon_deg, double h_m, ut_
     const double lat = lat_deg * PI / 180.0, lon = lon_deg * PI / 180.0;
     size_t i;
     geodetic_to_ecef(lat_deg, lon_deg, h_m, rx);
+    ut_epoch_init(e, sizeof *e); /* sets struct_size: see "Binary compatibility" in ut.h */
     e->gps_week = 2400;
     e->tow_s = 302400.0 + 0.2 * k;
     e->rough_lat_deg = lat_deg + 0.0001; /* a rough fix ~11 m off */

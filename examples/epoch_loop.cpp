@@ -26,7 +26,7 @@ void fill_epoch(ut_epoch &e) {
                           (n + h_m) * std::cos(lat) * std::sin(lon), (n * (1 - e2) + h_m) * std::sin(lat)};
     const double az_el[][2] = {{10, 70}, {100, 45}, {190, 60}, {280, 40},
                                {45, 25}, {135, 18}, {225, 30}, {315, 22}};
-    std::memset(&e, 0, sizeof e);
+    ut_epoch_init(&e, sizeof e);
     e.gps_week = 2400;
     e.tow_s = 1000.0;
     e.rough_lat_deg = lat_deg;

@@ -39,6 +39,11 @@ if(UT_BUILD_SHARED)
     LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/urbantrench.map)
   target_include_directories(urbantrench_sdk_shared
     INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  # ut.h's UT_API: dllimport for users of the DLL on Windows (nothing elsewhere).
+  target_compile_definitions(urbantrench_sdk_shared INTERFACE UT_SHARED)
+  if(WIN32)
+    target_compile_definitions(urbantrench_sdk PRIVATE UT_BUILDING_SHARED)
+  endif()
   target_link_libraries(urbantrench_sdk_shared PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,urbantrench_sdk>"
     SQLite::SQLite3 Threads::Threads)
   target_link_options(urbantrench_sdk_shared PRIVATE

@@ -242,6 +242,8 @@ void BM_MixtureEnumeration(benchmark::State &state) {
     in.num_sats = n, in.states = pr.states, in.noise_var = pr.noise;
     in.prune_weight = 0.0;
     in.max_hypotheses = 1ull << 40;
+    static us::EnumerationWorkspace workspace;  // as the solver's: no allocation in the loop
+    in.workspace = &workspace;
     us::MixtureResult out;
     long count = 0;
     const double t0 = cpu_ns();

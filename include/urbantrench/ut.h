@@ -15,6 +15,61 @@
  *    ut_solver_create(), the per-epoch functions allocate no heap memory.
  *  - Geodetic coordinates are WGS84 (EPSG:4326 / ellipsoidal heights); Cartesian
  *    coordinates are WGS84 ECEF in metres.
+ *
+ * Binary compatibility (what a program built against this header may rely on when the
+ * library under it is updated within the same UT_VERSION_MAJOR):
+ *  - Every enumeration at the API is a fixed-width integer type (ut_status, ut_path, ut_mode,
+ *    ...: int32_t); the enum types (ut_status_code, ut_path_code, ...) only name the constants.
+ *    So no struct's layout depends on the compiler's enum size (-fshort-enums, other ABIs):
+ *    tests/abi compiles the header with and without -fshort-enums and compares every sizeof.
+ *  - Structs the caller fills and that may grow (ut_solver_config, ut_epoch) start with
+ *    uint32_t struct_size, the caller's sizeof of the struct. Set it with the struct's init
+ *    function (ut_solver_config_init(), ut_epoch_init()), or to sizeof yourself after zeroing
+ *    the struct. The library reads only the fields that fit within struct_size; a field that
+ *    does not fit (a caller built against an older header) gets its default, the one its
+ *    comment names (for ut_epoch: zero, NaN where the comment says "NaN when unknown").
+ *    Fields are only ever appended. Refused with UT_ERR_STRUCT_VERSION, before anything else
+ *    is read: struct_size 0, smaller than the struct's first version (UT_*_SIZE_V1), larger
+ *    than UT_STRUCT_SIZE_MAX, or larger than this library's sizeof with a non-zero byte in the
+ *    part it does not know (a field of a newer header that this library would ignore: newer
+ *    fields are zero when unused, so a zeroed tail is accepted).
+ *  - Every other struct (outputs, array elements such as ut_satellite_obs, ut_trench) has a
+ *    fixed size for the whole major version. Where growth is likely it carries reserved
+ *    fields: the library writes them as zero, and a caller must leave them zero in what it
+ *    passes in (ut_satellite_obs, ut_arc, the epoch's street override), else
+ *    UT_ERR_STRUCT_VERSION ("zero": all bits zero, as memset or = {0} leave them).
+ *    New outputs go into reserved fields or new functions; anything else is a new major.
+ *  - Sizes (bytes) on LP64 targets (x86-64, aarch64; tests/abi checks these numbers against
+ *    the compiler, with and without -fshort-enums). On ILP32 targets size_t is 4 bytes.
+ *        ut_trench 32, ut_classification 40, ut_map_info 96, ut_match 184, ut_arc 128,
+ *        ut_solver_config 488, ut_satellite_obs 80, ut_epoch 5368, ut_facade 40,
+ *        ut_sat_result 200, ut_integrity 88, ut_solution 432, ut_result 14840,
+ *        ut_cn0_reference 768, ut_gnss_reflecting_plane 32,
+ *        ut_gnss_single_sat_correction 88, ut_gnss_measurement_corrections 5744
+ *  - Only the functions below (all marked UT_API) are exported; the shared library
+ *    (liburbantrench.so.MAJOR, CMake option UT_BUILD_SHARED) hides everything else.
+ *    UT_VERSION_NUMBER is the header's version; ut_version_number() the library's: a program
+ *    may refuse to run when their majors differ, or when the library's is below the header's
+ *    (a newer header's functions and fields are unknown to an older library).
+ *
+ * Resources (measured by tests/abi/resources_test.cpp on each build, so the figures cannot go
+ * stale; x86-64, GCC 12, RelWithDebInfo; docs/abi.md has the method and more figures):
+ *  - Stack: ut_solve() needs at most UT_SOLVE_STACK_BYTES_MAX bytes of the caller's stack:
+ *    the deepest use found by painting a thread's stack over every mode, both mixture methods,
+ *    both probability forms and state decisions, the monitor with exclusions, with a map
+ *    match and with an override, at UT_MAX_SATELLITES satellites of five constellations,
+ *    rounded up. The test fails if the measurement exceeds it or falls below half of it.
+ *    Measured: 13,935 bytes with the closed form (the default), 29,007 with
+ *    UT_MIXTURE_ENUMERATION (its depth-first walk recurses once per satellite with more than
+ *    one possible state; its partial sums live in the solver's heap workspace).
+ *  - Heap: ut_solver_create() takes about UT_SOLVER_HEAP_BYTES (the test allows 10 %), a
+ *    fixed workspace for
+ *    UT_MAX_SATELLITES satellites (about UT_SOLVER_HEAP_BYTES / 64 per satellite slot, the
+ *    same whatever the epoch's count; ut_solve() allocates nothing). ut_map_open() and
+ *    ut_map_from_arcs() keep
+ *    about 120 bytes per arc, 56 per vertex, 56 per (segment, 100 m grid cell) pair and 4 per
+ *    grid cell of the bounding box: measured 345 bytes per arc of two-vertex 100 m arcs in a
+ *    grid city (more for longer or bent arcs: 377-881 per arc on extracted city maps).
  */
 #ifndef URBANTRENCH_UT_H
 #define URBANTRENCH_UT_H
@@ -26,12 +81,45 @@
 extern "C" {
 #endif
 
+/* UT_API marks the exported functions (default visibility; dllexport/dllimport on Windows,
+   where UT_SHARED must be defined by users of the DLL). */
+#if defined(_WIN32) || defined(__CYGWIN__)
+#  if defined(UT_BUILDING_SHARED)
+#    define UT_API __declspec(dllexport)
+#  elif defined(UT_SHARED)
+#    define UT_API __declspec(dllimport)
+#  else
+#    define UT_API
+#  endif
+#elif defined(__GNUC__) || defined(__clang__)
+#  define UT_API __attribute__((visibility("default")))
+#else
+#  define UT_API
+#endif
+
 #define UT_VERSION_MAJOR 0
 #define UT_VERSION_MINOR 1
 #define UT_VERSION_PATCH 0
+/** The header's version as one number, MAJOR * 1000000 + MINOR * 1000 + PATCH (0.1.0: 1000). */
+#define UT_VERSION_NUMBER (UT_VERSION_MAJOR * 1000000 + UT_VERSION_MINOR * 1000 + UT_VERSION_PATCH)
 
-/** Version of the SDK as "MAJOR.MINOR.PATCH"; a static string, never NULL. */
-const char *ut_version(void);
+/** Largest struct_size accepted (see "Binary compatibility"). */
+#define UT_STRUCT_SIZE_MAX 65536u
+
+/** Worst-case stack of ut_solve() and heap of one solver, in bytes (see "Resources"). */
+#define UT_SOLVE_STACK_BYTES_MAX 40960u /* 40 KiB */
+#define UT_SOLVER_HEAP_BYTES 294912u     /* 288 KiB */
+
+/** Version of the library as "MAJOR.MINOR.PATCH"; a static string, never NULL. */
+UT_API const char *ut_version(void);
+
+/**
+ * Version of the library as UT_VERSION_NUMBER computes it (the library's, which may differ
+ * from the header the caller was compiled with). Never fails. Check at start-up:
+ *     if (ut_version_number() / 1000000 != UT_VERSION_MAJOR || ut_version_number() < UT_VERSION_NUMBER)
+ *         refuse("liburbantrench is not the version this program was built for");
+ */
+UT_API int32_t ut_version_number(void);
 
 /* ------------------------------------------------------------------------- */
 /* Status codes                                                              */
@@ -44,7 +132,8 @@ const char *ut_version(void);
  *   3xx  solve (the epoch cannot produce a position)
  *   9xx  internal (out of memory, a bug caught at the API boundary)
  */
-typedef enum ut_status {
+typedef int32_t ut_status; /* one of ut_status_code */
+typedef enum ut_status_code {
     UT_OK = 0,
 
     /* 1xx: arguments */
@@ -59,6 +148,10 @@ typedef enum ut_status {
     UT_ERR_DISTANCE_NOT_POSITIVE = 108,   /* a search distance <= 0 */
     UT_ERR_UNKNOWN_CONSTELLATION = 109,   /* a constellation value outside ut_constellation */
     UT_ERR_INVALID_MODE = 110,            /* a mode value outside ut_mode */
+    UT_ERR_STRUCT_VERSION = 111,          /* a struct the library cannot read: struct_size 0, below
+                                             the first version, above UT_STRUCT_SIZE_MAX, or a
+                                             non-zero byte the library does not know (beyond its
+                                             sizeof, or a reserved field); see "Binary compatibility" */
 
     /* 2xx: map */
     UT_ERR_MAP_NOT_FOUND = 200,           /* the file does not exist or cannot be opened for reading */
@@ -94,10 +187,10 @@ typedef enum ut_status {
     /* 9xx: internal */
     UT_ERR_OUT_OF_MEMORY = 900,
     UT_ERR_INTERNAL = 999                 /* an unexpected error inside the SDK (a bug: please report) */
-} ut_status;
+} ut_status_code;
 
 /** A short English description of status; never NULL ("unknown status" for a value not listed). */
-const char *ut_status_str(ut_status status);
+UT_API const char *ut_status_str(ut_status status);
 
 /* ------------------------------------------------------------------------- */
 /* Trench geometry                                                           */
@@ -115,12 +208,13 @@ typedef struct ut_trench {
 } ut_trench;
 
 /** The signal path the trench model predicts for one satellite. */
-typedef enum ut_path {
+typedef int32_t ut_path; /* one of ut_path_code */
+typedef enum ut_path_code {
     UT_PATH_LOS = 0,             /* direct line of sight */
     UT_PATH_ONE_REFLECTION = 1,  /* one specular reflection on the opposite facade */
     UT_PATH_TWO_REFLECTIONS = 2, /* opposite facade, then the satellite-side facade */
     UT_PATH_BLOCKED = 3          /* no modelled path */
-} ut_path;
+} ut_path_code;
 
 typedef struct ut_classification {
     ut_path path;
@@ -159,7 +253,7 @@ typedef struct ut_classification {
  *     if (ut_classify(&t, 0.0, 1.5, 0.0, 90.0, 30.0, &c) == UT_OK && c.path == UT_PATH_ONE_REFLECTION)
  *         corrected_range_m = pseudorange_m - c.extra_path_m;
  */
-ut_status ut_classify(const ut_trench *trench, double street_azimuth_deg, double antenna_height_m,
+UT_API ut_status ut_classify(const ut_trench *trench, double street_azimuth_deg, double antenna_height_m,
                       double lateral_offset_m, double sat_azimuth_deg, double sat_elevation_deg,
                       ut_classification *out);
 
@@ -233,10 +327,59 @@ typedef struct ut_map ut_map;
  *     ut_status s = ut_map_open("helsinki.gpkg", &map);
  *     if (s != UT_OK) fprintf(stderr, "map: %s\n", ut_status_str(s));
  */
-ut_status ut_map_open(const char *path, ut_map **map);
+UT_API ut_status ut_map_open(const char *path, ut_map **map);
 
-/** Closes a map; NULL is accepted and ignored. */
-void ut_map_close(ut_map *map);
+/**
+ * One arc of a map the caller keeps in its own storage (firmware flash, a flat blob, a
+ * database of its own), for ut_map_from_arcs(): the attributes of one ut_arcs row of
+ * schema/trench_map.sql and its polyline. An array element: fixed size for the major version.
+ */
+typedef struct ut_arc {
+    int64_t arc_id;            /* unique within the map */
+    int64_t source_id;         /* the source feature id (e.g. the OSM way id), 0 if unknown */
+    ut_trench trench;          /* widths > 0, heights >= 0, finite; left/right relative to the vertex order */
+    double coverage_left;      /* share of the arc's stations that found a left facade, [0, 1] */
+    double coverage_right;     /* [0, 1] */
+    double w_left_spread_m;    /* robust spreads along the arc, >= 0 and finite */
+    double w_right_spread_m;
+    double h_left_spread_m;
+    double h_right_spread_m;
+    const double *lon_lat_deg; /* num_vertices (longitude, latitude) pairs, WGS84 degrees, in the
+                                  digitised order; read during the call only */
+    uint32_t num_vertices;     /* 2 .. 10,000 */
+    uint32_t reserved0;        /* must be zero */
+    double reserved[2];        /* must be zero */
+} ut_arc;
+
+/**
+ * Makes a map from arcs the caller holds, with no file and no SQLite: the same checks, the
+ * same index and the same answers as ut_map_open() on a GeoPackage of the same arcs (every
+ * query function, and ut_solver_create(), take it alike). The arcs and their vertices are
+ * copied: the caller's arrays may be freed or reused once this returns. The map's layout
+ * version (ut_map_info) is the one this SDK reads.
+ *
+ *  arcs      num_arcs arcs, any order (the map holds them in arc_id order, as a file's).
+ *  map       receives the handle (NULL on failure); close it with ut_map_close().
+ *
+ * Returns UT_OK, or: UT_ERR_NULL_ARGUMENT (map NULL, arcs NULL with num_arcs > 0, or an arc's
+ * lon_lat_deg NULL), UT_ERR_MAP_EMPTY (num_arcs 0), UT_ERR_STRUCT_VERSION (an arc's reserved
+ * fields not zero), UT_ERR_MAP_CORRUPT (an attribute outside its range or not finite, a
+ * longitude outside [-180, 180] or latitude outside [-90, 90] or NaN, fewer than two distinct
+ * vertices after dropping consecutive repeats, more than 10,000 vertices, a segment over 5 km
+ * or a length over 50 km, two arcs with one arc_id), UT_ERR_OUT_OF_MEMORY. Memory: as
+ * ut_map_open()'s, plus a sort index of num_arcs words during the call.
+ *
+ * Example:
+ *     const double line[] = {24.9384, 60.1699, 24.9402, 60.1702};
+ *     ut_arc a = {0};
+ *     a.arc_id = 1; a.trench.w_left_m = a.trench.w_right_m = 9.0;
+ *     a.trench.h_left_m = a.trench.h_right_m = 20.0; a.lon_lat_deg = line; a.num_vertices = 2;
+ *     if (ut_map_from_arcs(&a, 1, &map) == UT_OK) ... ut_map_close(map);
+ */
+UT_API ut_status ut_map_from_arcs(const ut_arc *arcs, size_t num_arcs, ut_map **map);
+
+/** Closes a map (from ut_map_open() or ut_map_from_arcs()); NULL is accepted and ignored. */
+UT_API void ut_map_close(ut_map *map);
 
 /** Summary of an open map. */
 typedef struct ut_map_info {
@@ -244,10 +387,11 @@ typedef struct ut_map_info {
     int layout_version_major;
     int layout_version_minor;
     double min_lat_deg, min_lon_deg, max_lat_deg, max_lon_deg; /* bounding box of the arcs' vertices */
+    double reserved[6];        /* zero */
 } ut_map_info;
 
 /** Fills *info. Returns UT_OK or UT_ERR_NULL_ARGUMENT (map or info NULL). */
-ut_status ut_map_info_get(const ut_map *map, ut_map_info *info);
+UT_API ut_status ut_map_info_get(const ut_map *map, ut_map_info *info);
 
 /**
  * One arc matched to a position. Geometry: each segment between two vertices is the
@@ -281,6 +425,7 @@ typedef struct ut_match {
     double w_right_spread_m;
     double h_left_spread_m;
     double h_right_spread_m;
+    double reserved[2];        /* zero (and zero in an epoch's street_override) */
 } ut_match;
 
 /**
@@ -314,7 +459,7 @@ typedef struct ut_match {
  *     if (ut_map_match(map, 60.1699, 24.9384, heading_deg, 30.0, &m) == UT_OK)
  *         ut_classify(&m.trench, m.street_azimuth_deg, 1.5, m.lateral_offset_m, az, el, &c);
  */
-ut_status ut_map_match(const ut_map *map, double lat_deg, double lon_deg, double heading_deg,
+UT_API ut_status ut_map_match(const ut_map *map, double lat_deg, double lon_deg, double heading_deg,
                        double max_distance_m, ut_match *match);
 
 /**
@@ -330,7 +475,7 @@ ut_status ut_map_match(const ut_map *map, double lat_deg, double lon_deg, double
  * matches is NULL with capacity > 0. Allocates nothing: the caller's array is the only
  * working memory (cost grows with capacity times the segments within reach).
  */
-ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, double heading_deg,
+UT_API ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, double heading_deg,
                             double max_distance_m, ut_match *matches, size_t capacity, size_t *count);
 
 /* ------------------------------------------------------------------------- */
@@ -495,45 +640,55 @@ ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, d
 #define UT_MAX_SATELLITES 64
 
 /** GNSS constellations. Values outside this list are rejected (UT_ERR_UNKNOWN_CONSTELLATION). */
-typedef enum ut_constellation {
+typedef int32_t ut_constellation; /* one of ut_constellation_code */
+typedef enum ut_constellation_code {
     UT_CONSTELLATION_GPS = 0,
     UT_CONSTELLATION_GLONASS = 1,
     UT_CONSTELLATION_GALILEO = 2,
     UT_CONSTELLATION_BEIDOU = 3,
     UT_CONSTELLATION_QZSS = 4
-} ut_constellation;
+} ut_constellation_code;
 #define UT_NUM_CONSTELLATIONS 5
 
 /** Solution modes; a configuration selects them with a bitmask of UT_MODE_BIT(mode). */
-typedef enum ut_mode {
+typedef int32_t ut_mode; /* one of ut_mode_code */
+typedef enum ut_mode_code {
     UT_MODE_STANDARD = 0,
     UT_MODE_LOS_ONLY = 1,
     UT_MODE_CORRECTED = 2,
     UT_MODE_PROBABILISTIC = 3
-} ut_mode;
+} ut_mode_code;
 #define UT_NUM_MODES 4
 #define UT_MODE_BIT(mode) (1u << (mode))
 #define UT_MODES_ALL 0xFu
 
 /** How P0/P1/P2 depend on the elevation around the trench's boundaries. */
-typedef enum ut_prob_form {
+typedef int32_t ut_prob_form; /* one of ut_prob_form_code */
+typedef enum ut_prob_form_code {
     UT_PROB_RAMP = 0,      /* linear ramps of configured widths (deg) */
     UT_PROB_NORMAL_CDF = 1 /* normal CDF, width from the arc's spreads + lateral uncertainty */
-} ut_prob_form;
+} ut_prob_form_code;
 
 /** How the LOS-only and corrected modes decide each satellite's state (see Solver). */
-typedef enum ut_state_decision {
+typedef int32_t ut_state_decision; /* one of ut_state_decision_code */
+typedef enum ut_state_decision_code {
     UT_DECISION_EVIDENCE = 0, /* most probable state under geometry, C/N0 and residuals */
     UT_DECISION_GEOMETRY = 1  /* the trench geometry alone (the paper's deterministic model) */
-} ut_state_decision;
+} ut_state_decision_code;
 
 /** How the probabilistic mode averages the hypotheses. */
-typedef enum ut_mixture_method {
+typedef int32_t ut_mixture_method; /* one of ut_mixture_method_code */
+typedef enum ut_mixture_method_code {
     UT_MIXTURE_CLOSED_FORM = 0, /* O(n), one shared linearisation */
     UT_MIXTURE_ENUMERATION = 1  /* every hypothesis with its own rows, pruned by mass */
-} ut_mixture_method;
+} ut_mixture_method_code;
+
+/* A configuration is versioned by struct_size (see "Binary compatibility"); fields missing
+   from an older caller's struct take the defaults listed here. */
+#define UT_SOLVER_CONFIG_SIZE_V1 488u
 
 typedef struct ut_solver_config {
+    uint32_t struct_size;             /* sizeof(ut_solver_config) of the caller; ut_solver_config_init sets it */
     unsigned modes;                   /* bitmask of UT_MODE_BIT(); non-zero, <= UT_MODES_ALL. Default all */
     double elevation_mask_deg;        /* [0, 90). Default 5 */
     double sigma0_m;                  /* zenith pseudorange sigma at good C/N0, > 0. Default 2 */
@@ -624,8 +779,23 @@ typedef struct ut_solver_config {
                                          this, (0, 0.1]. Default 1e-4 */
 } ut_solver_config;
 
-/** The defaults listed above. Never fails. */
-ut_solver_config ut_solver_config_default(void);
+/**
+ * Writes the defaults listed above into *config, which the caller declares struct_size bytes
+ * large (pass sizeof *config): zeroes those bytes, fills the fields this library knows and
+ * sets config->struct_size to the smaller of struct_size and this library's
+ * sizeof(ut_solver_config) (so a caller built against a newer header can see, in
+ * struct_size, which of its fields the library will read).
+ * Returns UT_OK, UT_ERR_NULL_ARGUMENT (config NULL), or UT_ERR_STRUCT_VERSION (struct_size
+ * below UT_SOLVER_CONFIG_SIZE_V1 or above UT_STRUCT_SIZE_MAX; nothing written).
+ */
+UT_API ut_status ut_solver_config_init(ut_solver_config *config, size_t struct_size);
+
+/** The defaults listed above (inline: ut_solver_config_init() with this header's sizeof). */
+static inline ut_solver_config ut_solver_config_default(void) {
+    ut_solver_config c;
+    (void)ut_solver_config_init(&c, sizeof c);
+    return c;
+}
 
 /** A solver: the configuration, an optional map and the workspace of ut_solve(). Opaque. */
 typedef struct ut_solver ut_solver;
@@ -638,14 +808,15 @@ typedef struct ut_solver ut_solver;
  *              owned: it must outlive the solver.
  *  solver      receives the handle (NULL on failure); free it with ut_solver_destroy().
  *
- * Returns UT_OK, or UT_ERR_NULL_ARGUMENT (solver NULL), UT_ERR_INVALID_CONFIG (a field
- * outside its range, or a NaN), UT_ERR_OUT_OF_MEMORY.
+ * Returns UT_OK, or UT_ERR_NULL_ARGUMENT (solver NULL), UT_ERR_STRUCT_VERSION (config's
+ * struct_size refused, see "Binary compatibility"), UT_ERR_INVALID_CONFIG (a field outside
+ * its range, or a NaN), UT_ERR_OUT_OF_MEMORY.
  * Threads: one solver per thread (ut_solve writes the solver's workspace).
  */
-ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut_solver **solver);
+UT_API ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut_solver **solver);
 
 /** Destroys a solver; NULL is accepted and ignored. */
-void ut_solver_destroy(ut_solver *solver);
+UT_API void ut_solver_destroy(ut_solver *solver);
 
 /** One tracked satellite of an epoch. */
 typedef struct ut_satellite_obs {
@@ -658,10 +829,15 @@ typedef struct ut_satellite_obs {
     double cn0_dbhz;        /* NaN when unknown */
     int iono_corrected;     /* non-zero: the ionosphere is already removed from pseudorange_m */
     int tropo_corrected;    /* non-zero: the troposphere is already removed */
+    double reserved[2];     /* must be zero (UT_ERR_STRUCT_VERSION otherwise) */
 } ut_satellite_obs;
+
+/* An epoch is versioned by struct_size (see "Binary compatibility"). */
+#define UT_EPOCH_SIZE_V1 5368u
 
 /** One epoch; caller-owned, fixed capacity. */
 typedef struct ut_epoch {
+    uint32_t struct_size;    /* sizeof(ut_epoch) of the caller; ut_epoch_init sets it */
     int gps_week;            /* >= 0 */
     double tow_s;            /* time of week of reception, [0, 604800) */
     double rough_lat_deg;    /* rough fix: starting point, mask, weights, map matching */
@@ -681,8 +857,19 @@ typedef struct ut_epoch {
     ut_match street_override;
 } ut_epoch;
 
+/**
+ * Empties *epoch, which the caller declares struct_size bytes large (pass sizeof *epoch):
+ * zeroes those bytes, sets heading_deg and every satellite's sigma_m and cn0_dbhz to NaN
+ * (unknown), num_satellites and use_street_override to 0, and struct_size to the smaller of
+ * struct_size and this library's sizeof(ut_epoch). Returns UT_OK, UT_ERR_NULL_ARGUMENT, or
+ * UT_ERR_STRUCT_VERSION (struct_size below UT_EPOCH_SIZE_V1 or above UT_STRUCT_SIZE_MAX;
+ * nothing written). Allocates nothing.
+ */
+UT_API ut_status ut_epoch_init(ut_epoch *epoch, size_t struct_size);
+
 /** What a mode did with a satellite. */
-typedef enum ut_sat_use {
+typedef int32_t ut_sat_use; /* one of ut_sat_use_code */
+typedef enum ut_sat_use_code {
     UT_SAT_USED = 0,                 /* a LOS row */
     UT_SAT_USED_IMAGE = 1,           /* corrected mode: a row from the image satellite */
     UT_SAT_USED_MIXTURE = 2,         /* probabilistic mode: a row averaged over its states */
@@ -691,7 +878,7 @@ typedef enum ut_sat_use {
     UT_SAT_EXCLUDED_BLOCKED = 5,     /* LOS-only and corrected modes: classified as blocked */
     UT_SAT_NOT_SOLVED = 6,           /* the mode did not run or failed */
     UT_SAT_EXCLUDED_FDE = 7          /* excluded by the mode's fault detection and exclusion */
-} ut_sat_use;
+} ut_sat_use_code;
 
 /** A facade plane at the reflection: a point on it and the plane's facing direction. */
 typedef struct ut_facade {
@@ -720,6 +907,7 @@ typedef struct ut_sat_result {
     ut_facade reflecting_facade; /* of the deterministic path (last bounce) */
     double cn0_los_reference_dbhz; /* the LOS C/N0 the evidence expected of this satellite (learned
                                       or fixed reference at its elevation); NaN below the mask */
+    double reserved[2];          /* zero */
 } ut_sat_result;
 
 /** What the integrity monitor did for one mode's solution (see Integrity). */
@@ -760,6 +948,7 @@ typedef struct ut_solution {
     /* The textbook K-sigma levels of before: k_hpl / k_vpl times the WLS sigmas (see Integrity). */
     double hpl_classic_m, vpl_classic_m;
     ut_integrity integrity;      /* what the monitor concluded (NaN/0 when the mode did not solve) */
+    double reserved[4];          /* zero */
 } ut_solution;
 
 typedef struct ut_result {
@@ -778,6 +967,7 @@ typedef struct ut_result {
     ut_sat_result sats[UT_MAX_SATELLITES];
     uint64_t hypotheses_evaluated;     /* probabilistic: hypotheses solved (closed form: 0) */
     double probability_mass_dropped;   /* enumeration: pruned mass, [0, 1] */
+    double reserved[8];                /* zero */
 } ut_result;
 
 /**
@@ -785,12 +975,14 @@ typedef struct ut_result {
  *
  * Input checks, in this order, each failing the whole epoch (every requested mode gets the
  * same status, nothing else is meaningful): UT_ERR_NULL_ARGUMENT (any pointer NULL),
+ * UT_ERR_STRUCT_VERSION (the epoch's struct_size refused, see "Binary compatibility"),
  * UT_ERR_TOO_MANY_SATELLITES (num_satellites > UT_MAX_SATELLITES), UT_ERR_NOT_FINITE
  * (a NaN/inf in the rough fix, a satellite position or pseudorange, a finite-required field of
  * the override, or an infinite heading/sigma/C/N0), UT_ERR_LATITUDE_OUT_OF_RANGE,
  * UT_ERR_POSITION_NOT_NEAR_EARTH (rough height beyond +-100 km), UT_ERR_TIME_OUT_OF_RANGE,
  * UT_ERR_UNKNOWN_CONSTELLATION,
  * UT_ERR_SIGMA_NOT_POSITIVE, UT_ERR_SATELLITE_NOT_IN_ORBIT, UT_ERR_DUPLICATE_SATELLITE,
+ * UT_ERR_STRUCT_VERSION (a satellite's reserved field, or the override's when used, not zero),
  * UT_ERR_WIDTH_NOT_POSITIVE / UT_ERR_HEIGHT_NEGATIVE (override trench), UT_ERR_TOO_FEW_SATELLITES
  * (fewer than 4 satellites in the epoch), UT_ERR_ALL_BELOW_HORIZON (none above the mask).
  *
@@ -817,11 +1009,12 @@ typedef struct ut_result {
  *
  * Example:
  *     ut_solver *s; ut_solver_create(NULL, map, &s);
- *     static ut_epoch e; static ut_result r;  (fill e.sats[0..n) from the receiver)
+ *     static ut_epoch e; static ut_result r;
+ *     ut_epoch_init(&e, sizeof e);  (then fill e.sats[0..n) from the receiver)
  *     if (ut_solve(s, &e, &r), r.solutions[UT_MODE_PROBABILISTIC].status == UT_OK)
  *         use(r.solutions[UT_MODE_PROBABILISTIC].lat_deg, ..., r.solutions[UT_MODE_PROBABILISTIC].utpl_h_m);
  */
-ut_status ut_solve(ut_solver *solver, const ut_epoch *epoch, ut_result *result);
+UT_API ut_status ut_solve(ut_solver *solver, const ut_epoch *epoch, ut_result *result);
 
 /*
  * The result in the shape of Android's GNSS HAL measurement corrections
@@ -848,6 +1041,7 @@ typedef struct ut_gnss_single_sat_correction {
     double excess_path_length_meters;             /* E[Delta] */
     double excess_path_length_uncertainty_meters; /* sqrt(Var Delta) */
     ut_gnss_reflecting_plane reflecting_plane;    /* when HAS_REFLECTING_PLANE */
+    double reserved[2];                           /* zero */
 } ut_gnss_single_sat_correction;
 
 typedef struct ut_gnss_measurement_corrections {
@@ -862,6 +1056,7 @@ typedef struct ut_gnss_measurement_corrections {
     double environment_bearing_uncertainty_degrees; /* config street_azimuth_sigma_deg */
     size_t num_satellites;                          /* only satellites above the mask */
     ut_gnss_single_sat_correction sats[UT_MAX_SATELLITES];
+    double reserved[4];                             /* zero */
 } ut_gnss_measurement_corrections;
 
 /**
@@ -872,7 +1067,7 @@ typedef struct ut_gnss_measurement_corrections {
  * Returns UT_OK, UT_ERR_NULL_ARGUMENT, UT_ERR_INVALID_MODE (mode outside ut_mode), or the
  * mode's own failure status. Allocates nothing.
  */
-ut_status ut_result_to_measurement_corrections(const ut_result *result, ut_mode mode,
+UT_API ut_status ut_result_to_measurement_corrections(const ut_result *result, ut_mode mode,
                                                ut_gnss_measurement_corrections *out);
 
 /* ------------------------------------------------------------------------- */
@@ -934,7 +1129,7 @@ typedef struct ut_cn0_reference {
  *     ut_cn0_reference p;
  *     if (ut_solver_cn0_reference_get(solver, &p) == UT_OK) save(&p, sizeof p);
  */
-ut_status ut_solver_cn0_reference_get(const ut_solver *solver, ut_cn0_reference *out);
+UT_API ut_status ut_solver_cn0_reference_get(const ut_solver *solver, ut_cn0_reference *out);
 
 /**
  * Replaces the learned C/N0 reference by a profile: per constellation and band, weight
@@ -949,14 +1144,14 @@ ut_status ut_solver_cn0_reference_get(const ut_solver *solver, ut_cn0_reference 
  *         p.los_zenith_dbhz[UT_CONSTELLATION_GPS][b] = 38.0, p.weight[UT_CONSTELLATION_GPS][b] = 200.0;
  *     ut_solver_cn0_reference_seed(solver, &p);
  */
-ut_status ut_solver_cn0_reference_seed(ut_solver *solver, const ut_cn0_reference *profile);
+UT_API ut_status ut_solver_cn0_reference_seed(ut_solver *solver, const ut_cn0_reference *profile);
 
 /**
  * Forgets everything carried across epochs: the learned C/N0 reference (back to the prior)
  * and every satellite's remembered state. The next ut_solve() is solved as the first of a
  * drive. Returns UT_OK or UT_ERR_NULL_ARGUMENT. Allocates nothing.
  */
-ut_status ut_solver_reset_evidence(ut_solver *solver);
+UT_API ut_status ut_solver_reset_evidence(ut_solver *solver);
 
 #ifdef __cplusplus
 }

@@ -7,6 +7,10 @@ extern "C" const char *ut_version(void) {
     return UT_STR(UT_VERSION_MAJOR) "." UT_STR(UT_VERSION_MINOR) "." UT_STR(UT_VERSION_PATCH);
 }
 
+extern "C" int32_t ut_version_number(void) {
+    return UT_VERSION_NUMBER;
+}
+
 extern "C" const char *ut_status_str(ut_status status) {
     switch (status) {
         case UT_OK:
@@ -33,6 +37,8 @@ extern "C" const char *ut_status_str(ut_status status) {
             return "unknown constellation";
         case UT_ERR_INVALID_MODE:
             return "unknown solver mode";
+        case UT_ERR_STRUCT_VERSION:
+            return "a struct's struct_size or reserved fields are not of a version this library reads";
         case UT_ERR_MAP_NOT_FOUND:
             return "map file not found or not readable";
         case UT_ERR_MAP_NOT_GEOPACKAGE:

@@ -1,26 +1,58 @@
-// The C API of the trench map: exceptions stop here.
+// The C API of the trench map, except ut_map_open (map_open.cpp, the one that needs SQLite):
+// a build without the GeoPackage reader (firmware) keeps ut_map_from_arcs and the queries.
+// Exceptions stop here.
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <new>
+#include <vector>
 
+#include "core/abi.hpp"
 #include "map/map_data.hpp"
+#include "map/map_handle.hpp"
+#include "map/trench_map_schema.h"
 #include "urbantrench/ut.h"
-
-struct ut_map {
-    ut::map::MapData data;
-};
 
 extern "C" {
 
-ut_status ut_map_open(const char *path, ut_map **map) {
+ut_status ut_map_from_arcs(const ut_arc *arcs, size_t num_arcs, ut_map **map) {
     if (map == nullptr) return UT_ERR_NULL_ARGUMENT;
     *map = nullptr;
-    if (path == nullptr) return UT_ERR_NULL_ARGUMENT;
+    if (arcs == nullptr && num_arcs > 0) return UT_ERR_NULL_ARGUMENT;
+    if (num_arcs == 0) return UT_ERR_MAP_EMPTY;
     try {
+        for (size_t i = 0; i < num_arcs; ++i) {
+            if (arcs[i].lon_lat_deg == nullptr) return UT_ERR_NULL_ARGUMENT;
+            if (arcs[i].reserved0 != 0 || !ut::abi::all_zero(arcs[i].reserved, sizeof arcs[i].reserved))
+                return UT_ERR_STRUCT_VERSION;
+        }
+        // In arc_id order, as the GeoPackage reader reads them: the same arcs make the same map.
+        std::vector<size_t> order(num_arcs);
+        for (size_t i = 0; i < num_arcs; ++i) order[i] = i;
+        std::stable_sort(order.begin(), order.end(),
+                         [arcs](size_t a, size_t b) { return arcs[a].arc_id < arcs[b].arc_id; });
         auto handle = std::make_unique<ut_map>();
-        const ut_status s = ut::map::read_map_file(path, &handle->data);
-        if (s != UT_OK) return s;
-        ut::map::build_index(&handle->data);
+        ut::map::MapData &d = handle->data;
+        d.arcs.reserve(num_arcs);
+        for (size_t k = 0; k < num_arcs; ++k) {
+            const ut_arc &a = arcs[order[k]];
+            if (k > 0 && arcs[order[k - 1]].arc_id == a.arc_id) return UT_ERR_MAP_CORRUPT;
+            ut::map::Arc arc{};
+            arc.arc_id = a.arc_id;
+            arc.source_id = a.source_id;
+            arc.trench = a.trench;
+            arc.coverage_left = a.coverage_left;
+            arc.coverage_right = a.coverage_right;
+            arc.w_left_spread_m = a.w_left_spread_m;
+            arc.w_right_spread_m = a.w_right_spread_m;
+            arc.h_left_spread_m = a.h_left_spread_m;
+            arc.h_right_spread_m = a.h_right_spread_m;
+            const ut_status s = ut::map::append_arc(arc, a.lon_lat_deg, a.num_vertices, &d);
+            if (s != UT_OK) return s;
+        }
+        d.info.layout_version_major = ut::map_schema::kLayoutMajor;
+        d.info.layout_version_minor = ut::map_schema::kLayoutMinor;
+        ut::map::build_index(&d);
         *map = handle.release();
         return UT_OK;
     } catch (const std::bad_alloc &) {

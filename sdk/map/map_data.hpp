@@ -68,6 +68,15 @@ struct MapData {
     double lon_centre_deg = 0;
 };
 
+// The range checks of one arc's attributes (schema/trench_map.sql), whatever its source.
+bool arc_attributes_valid(const Arc &arc);
+
+// Checks and appends one arc (attributes in `arc`, vertices as lon, lat pairs in degrees):
+// consecutive repeats dropped, at least two distinct vertices, at most kMaxArcVertices, lon in
+// [-180, 180], lat in [-90, 90], segment and length limits. UT_ERR_MAP_CORRUPT (nothing
+// appended) or UT_ERR_OUT_OF_MEMORY (more than 2^31 vertices). map_arcs.cpp.
+ut_status append_arc(Arc arc, const double *lon_lat_deg, size_t num_points, MapData *data);
+
 // Reads and checks the file; fills everything but the grid. Allocates (open time only).
 ut_status read_map_file(const char *path, MapData *data);
 

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstddef>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -277,30 +278,13 @@ ut_status read_arcs(sqlite3 *db, MapData *data) {
             return UT_ERR_MAP_CORRUPT;
         if (line.srs_id != kWgs84SrsId) return UT_ERR_MAP_CORRUPT;
 
-        if (data->lat_rad.size() + line.points.size() > UINT32_MAX / 2) return UT_ERR_OUT_OF_MEMORY;
-        arc.first_vertex = static_cast<uint32_t>(data->lat_rad.size());
-        // The index copies a segment into every grid cell of its bounding box, so the
-        // segment and arc limits are what bound one arc's share of memory and open time.
-        Eigen::Vector3d previous_ecef_m = Eigen::Vector3d::Zero();
-        double arc_length_m = 0.0;
-        for (size_t i = 0; i < line.points.size(); ++i) {
-            const LonLat &p = line.points[i];
-            // Repeated vertices make zero-length segments with no direction: drop them.
-            if (i > 0 && p.lon_deg == line.points[i - 1].lon_deg && p.lat_deg == line.points[i - 1].lat_deg)
-                continue;
-            const Eigen::Vector3d ecef_m = geodetic_to_ecef({p.lat_deg * kRadPerDeg, p.lon_deg * kRadPerDeg, 0.0});
-            if (i > 0) {
-                const double chord_m = (ecef_m - previous_ecef_m).norm();
-                arc_length_m += chord_m;
-                if (chord_m > kMaxSegmentLength_m || arc_length_m > kMaxArcLength_m) return UT_ERR_MAP_CORRUPT;
-            }
-            previous_ecef_m = ecef_m;
-            data->lat_rad.push_back(p.lat_deg * kRadPerDeg);
-            data->lon_rad.push_back(p.lon_deg * kRadPerDeg);
-        }
-        arc.num_vertices = static_cast<uint32_t>(data->lat_rad.size()) - arc.first_vertex;
-        if (arc.num_vertices < 2) return UT_ERR_MAP_CORRUPT;
-        data->arcs.push_back(arc);
+        // The vertices, the size limits and the copy: the same for every source (map_arcs.cpp).
+        static_assert(sizeof(LonLat) == 2 * sizeof(double) && offsetof(LonLat, lat_deg) == sizeof(double),
+                      "LonLat is a lon, lat pair of doubles");
+        const ut_status appended =
+            line.points.empty() ? UT_ERR_MAP_CORRUPT
+                                : append_arc(arc, &line.points[0].lon_deg, line.points.size(), data);
+        if (appended != UT_OK) return appended;
     }
     if (rc != SQLITE_DONE) return status_from_sqlite(rc);
     return data->arcs.empty() ? UT_ERR_MAP_EMPTY : UT_OK;

@@ -1,6 +1,7 @@
 #include "solve/mixture.hpp"
 
 #include <cmath>
+#include <memory>
 
 #include <Eigen/Cholesky>
 
@@ -37,6 +38,7 @@ bool factor_ok(const Eigen::LDLT<Mat> &ldlt) {
 
 struct Enumerator {
     const EnumerationInput &in;
+    EnumerationWorkspace &ws;
     int branching[kMaxSatellites];
     int num_branching = 0;
     // best_rest[d]: the largest probability a hypothesis can gain from depth d down.
@@ -75,9 +77,10 @@ struct Enumerator {
         second_moment.noalias() += weight * (cov + dx * dx.transpose());
     }
 
-    void descend(int depth, const Mat &normal, const Vec &rhs, const Mat &meat, double weight) {
+    // Walks the hypotheses below depth; the partial sums of depth are ws.*[depth].
+    void descend(int depth, double weight) {
         if (depth == num_branching) {
-            leaf(normal, rhs, meat, weight);
+            leaf(ws.normal[depth], ws.rhs[depth], ws.meat[depth], weight);
             return;
         }
         const int sat = branching[depth];
@@ -93,10 +96,11 @@ struct Enumerator {
                 continue;
             }
             ++row_updates;
-            Mat n2 = normal, m2 = meat;
-            Vec r2 = rhs;
-            add(state, in.noise_var[sat], n2, r2, m2);
-            descend(depth + 1, n2, r2, m2, w);
+            ws.normal[depth + 1] = ws.normal[depth];
+            ws.meat[depth + 1] = ws.meat[depth];
+            ws.rhs[depth + 1] = ws.rhs[depth];
+            add(state, in.noise_var[sat], ws.normal[depth + 1], ws.rhs[depth + 1], ws.meat[depth + 1]);
+            descend(depth + 1, w);
         }
     }
 };
@@ -148,12 +152,18 @@ bool mixture_closed_form(const SharedMixtureInput &in, bool want_cov, MixtureRes
 }
 
 bool mixture_enumerate(const EnumerationInput &in, MixtureResult *out) {
-    Enumerator e{in, {}, 0, {}, 0, 0, 0, 0, 0.0, 0.0, Vec::Zero(), Mat::Zero()};
+    std::unique_ptr<EnumerationWorkspace> own;
+    EnumerationWorkspace *ws = in.workspace;
+    if (ws == nullptr) ws = (own = std::make_unique<EnumerationWorkspace>()).get();
+    Enumerator e{in, *ws, {}, 0, {}, 0, 0, 0, 0, 0.0, 0.0, Vec::Zero(), Mat::Zero()};
     e.budget = in.max_hypotheses < kMaxHypothesesCeiling ? in.max_hypotheses : kMaxHypothesesCeiling;
     // Satellites with a single possible state contribute the same rows to every hypothesis:
     // add them once instead of at every node.
-    Mat normal = Mat::Zero(), meat = Mat::Zero();
-    Vec rhs = Vec::Zero();
+    Mat &normal = ws->normal[0], &meat = ws->meat[0];
+    Vec &rhs = ws->rhs[0];
+    normal.setZero();
+    meat.setZero();
+    rhs.setZero();
     double base_weight = 1.0;
     for (int i = 0; i < in.num_sats; ++i) {
         int nonzero = 0, only = 0;
@@ -173,7 +183,7 @@ bool mixture_enumerate(const EnumerationInput &in, MixtureResult *out) {
         for (int st = 0; st < kNumStates; ++st) best = std::fmax(best, in.states[e.branching[d]][st].prob);
         e.best_rest[d] = best * e.best_rest[d + 1];
     }
-    e.descend(0, normal, rhs, meat, base_weight);
+    e.descend(0, base_weight);
     out->evaluated = e.evaluated;
     out->row_updates = e.row_updates;
     if (e.solved == 0 || !(e.mass_kept > 0.0)) return false;

@@ -77,6 +77,15 @@ struct EnumerationInput {
     const double *noise_var = nullptr;
     double prune_weight = 0.0;    // drop hypotheses whose probability is below this
     uint64_t max_hypotheses = 0;  // and everything once this many (at most the ceiling) are evaluated
+    struct EnumerationWorkspace *workspace = nullptr;  // null: one is allocated for the call
+};
+
+// The depth-first walk's partial sums, one level per branching satellite, kept out of the
+// stack: on the stack they cost about 4 KB a level, 260 KB at 64 satellites (ut.h "Resources").
+struct EnumerationWorkspace {
+    Mat normal[kMaxSatellites + 1];
+    Mat meat[kMaxSatellites + 1];
+    Vec rhs[kMaxSatellites + 1];
 };
 
 // Every hypothesis h with non-zero probability: dx_h = N_h^-1 b_h,

@@ -6,12 +6,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <limits>
 #include <new>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "core/abi.hpp"
 #include "core/angles.hpp"
 #include "core/geodesy.hpp"
 #include "evidence/epoch_memory.hpp"
@@ -123,6 +125,7 @@ bool finite(double v) {
 ut_solver_config default_config() {
     ut_solver_config c;
     std::memset(&c, 0, sizeof c);
+    c.struct_size = sizeof c;
     c.modes = UT_MODES_ALL;
     c.elevation_mask_deg = 5.0;
     c.sigma0_m = 2.0;
@@ -288,6 +291,8 @@ Street make_street(const ut_match &m, double height_m) {
 struct ut_solver {
     ut_solver_config cfg;
     const ut_map *map;
+    ut_epoch epoch_copy;  // an older caller's epoch, read into this version's layout
+    ut::solve::EnumerationWorkspace enumeration_ws;  // the enumeration's partial sums (off the stack)
     // Per-epoch workspace.
     SatInput sats[kMaxSatellites];
     SatGeometry geo[kMaxSatellites];
@@ -951,6 +956,7 @@ ut_status enumerate_from(ut_solver &s, ModeOutput *out) {
     in.noise_var = s.noise_var;
     in.prune_weight = c.prune_weight;
     in.max_hypotheses = c.max_hypotheses;
+    in.workspace = &s.enumeration_ws;
     ut::solve::MixtureResult mix;
     if (!ut::solve::mixture_enumerate(in, &mix)) return UT_ERR_SINGULAR_GEOMETRY;
     out->x = x + mix.dx;
@@ -1066,6 +1072,12 @@ void fill_solution(const ut_solver &s, const ModeOutput &m, ut_solution *sol) {
     }
 }
 
+// The struct sizes of each version, oldest first (ut.h "Binary compatibility").
+constexpr size_t kConfigVersions[] = {UT_SOLVER_CONFIG_SIZE_V1};
+constexpr size_t kEpochVersions[] = {UT_EPOCH_SIZE_V1};
+static_assert(kConfigVersions[0] == sizeof(ut_solver_config), "a new config field needs a new version size");
+static_assert(kEpochVersions[0] == sizeof(ut_epoch), "a new epoch field needs a new version size");
+
 ut_status validate_epoch(const ut_solver_config &c, const ut_epoch &e) {
     if (e.num_satellites > UT_MAX_SATELLITES) return UT_ERR_TOO_MANY_SATELLITES;
     if (!finite(e.rough_lat_deg) || !finite(e.rough_lon_deg) || !finite(e.rough_height_m) ||
@@ -1106,6 +1118,10 @@ ut_status validate_epoch(const ut_solver_config &c, const ut_epoch &e) {
         for (size_t j = i + 1; j < e.num_satellites; ++j)
             if (e.sats[i].constellation == e.sats[j].constellation && e.sats[i].prn == e.sats[j].prn)
                 return UT_ERR_DUPLICATE_SATELLITE;
+    for (size_t i = 0; i < e.num_satellites; ++i)
+        if (!ut::abi::all_zero(e.sats[i].reserved, sizeof e.sats[i].reserved)) return UT_ERR_STRUCT_VERSION;
+    if (e.use_street_override && !ut::abi::all_zero(e.street_override.reserved, sizeof e.street_override.reserved))
+        return UT_ERR_STRUCT_VERSION;
     if (e.use_street_override) {
         const ut_trench &t = e.street_override.trench;
         if (!(t.w_left_m > 0.0) || !(t.w_right_m > 0.0)) return UT_ERR_WIDTH_NOT_POSITIVE;
@@ -1343,10 +1359,11 @@ void offer_epoch(ut_solver &s, const ut_epoch &e, const ut_result &res) {
     ut::evidence::offer(o, &s.memory);
 }
 
-ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
+ut_status solve_epoch(ut_solver &s, const ut_epoch &caller_epoch, ut_result *res) {
     const ut_solver_config &c = s.cfg;
-    res->gps_week = e.gps_week;
-    res->tow_s = e.tow_s;
+    std::memset(static_cast<void *>(res), 0, sizeof *res);  // reserved fields and unused slots are zero
+    res->gps_week = caller_epoch.gps_week;                 // in every epoch version
+    res->tow_s = caller_epoch.tow_s;
     res->has_street = 0;
     res->street_from_override = 0;
     std::memset(&res->street, 0, sizeof res->street);
@@ -1362,6 +1379,17 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
             if (c.modes & UT_MODE_BIT(m)) nan_solution(&res->solutions[m], st);
         return st;
     };
+    // An epoch of an older version is read into the solver's own copy, defaults for the rest.
+    const ut_epoch *epoch = &caller_epoch;
+    if (ut::abi::struct_size_of(&caller_epoch) != sizeof(ut_epoch)) {
+        std::memset(static_cast<void *>(&s.epoch_copy), 0, sizeof s.epoch_copy);
+        s.epoch_copy.heading_deg = kNaN;
+        const ut_status v = ut::abi::read_versioned(caller_epoch, kEpochVersions, std::size(kEpochVersions),
+                                                    &s.epoch_copy);
+        if (v != UT_OK) return fail_all(v);
+        epoch = &s.epoch_copy;
+    }
+    const ut_epoch &e = *epoch;
     const ut_status input = validate_epoch(c, e);
     if (input != UT_OK) return fail_all(input);
     res->num_satellites = e.num_satellites;
@@ -1512,15 +1540,35 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &e, ut_result *res) {
 
 extern "C" {
 
-ut_solver_config ut_solver_config_default(void) {
-    return default_config();
+ut_status ut_solver_config_init(ut_solver_config *config, size_t struct_size) {
+    if (config == nullptr) return UT_ERR_NULL_ARGUMENT;
+    if (struct_size < UT_SOLVER_CONFIG_SIZE_V1 || struct_size > UT_STRUCT_SIZE_MAX) return UT_ERR_STRUCT_VERSION;
+    const ut_solver_config d = default_config();
+    std::memset(static_cast<void *>(config), 0, struct_size);
+    std::memcpy(static_cast<void *>(config), &d, std::min(struct_size, sizeof d));
+    config->struct_size = static_cast<uint32_t>(std::min(struct_size, sizeof d));
+    return UT_OK;
+}
+
+ut_status ut_epoch_init(ut_epoch *epoch, size_t struct_size) {
+    if (epoch == nullptr) return UT_ERR_NULL_ARGUMENT;
+    if (struct_size < UT_EPOCH_SIZE_V1 || struct_size > UT_STRUCT_SIZE_MAX) return UT_ERR_STRUCT_VERSION;
+    std::memset(static_cast<void *>(epoch), 0, struct_size);
+    epoch->struct_size = static_cast<uint32_t>(std::min(struct_size, sizeof *epoch));
+    epoch->heading_deg = kNaN;
+    for (ut_satellite_obs &o : epoch->sats) o.sigma_m = o.cn0_dbhz = kNaN;
+    return UT_OK;
 }
 
 ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut_solver **solver) {
     if (solver == nullptr) return UT_ERR_NULL_ARGUMENT;
     *solver = nullptr;
     try {
-        const ut_solver_config c = config != nullptr ? *config : default_config();
+        ut_solver_config c = default_config();
+        if (config != nullptr) {
+            const ut_status v = ut::abi::read_versioned(*config, kConfigVersions, std::size(kConfigVersions), &c);
+            if (v != UT_OK) return v;
+        }
         if (!config_valid(c)) return UT_ERR_INVALID_CONFIG;
         ut_solver *s = new (std::nothrow) ut_solver;
         if (s == nullptr) return UT_ERR_OUT_OF_MEMORY;
@@ -1601,10 +1649,12 @@ ut_status ut_result_to_measurement_corrections(const ut_result *result, ut_mode 
     out->environment_bearing_uncertainty_degrees =
         result->has_street ? result->street_azimuth_sigma_deg : kNaN;
     out->num_satellites = 0;
+    std::memset(out->reserved, 0, sizeof out->reserved);
     for (size_t i = 0; i < result->num_satellites && i < UT_MAX_SATELLITES; ++i) {
         const ut_sat_result &sr = result->sats[i];
         if (sr.use[UT_MODE_STANDARD] == UT_SAT_EXCLUDED_BELOW_MASK) continue;
         ut_gnss_single_sat_correction &c = out->sats[out->num_satellites++];
+        std::memset(c.reserved, 0, sizeof c.reserved);
         c.constellation = sr.constellation;
         c.svid = sr.prn;
         c.single_sat_correction_flags = 0;

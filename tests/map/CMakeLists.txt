@@ -1,4 +1,4 @@
-ut_add_gtest(ut_map_test map_open_test.cpp map_match_test.cpp map_bruteforce_test.cpp LIBS SQLite::SQLite3 Eigen3::Eigen)
+ut_add_gtest(ut_map_test map_open_test.cpp map_match_test.cpp map_bruteforce_test.cpp map_from_arcs_test.cpp LIBS SQLite::SQLite3 Eigen3::Eigen)
 # Its own program: it replaces the global operator new to count allocations.
 ut_add_gtest(ut_map_alloc_test map_alloc_test.cpp LIBS SQLite::SQLite3 Eigen3::Eigen)
 # Optional: opens a map made by the extractor from the real data (skips without either).
@@ -23,7 +23,7 @@ if(UT_CLANGXX AND NOT CMAKE_CROSSCOMPILING)
     list(APPEND ut_map_fuzz_flags -isystem ${inc})
   endforeach()
   set(ut_map_fuzz_objs)
-  foreach(src map/gpkg_geometry.cpp map/map_reader.cpp map/map_index.cpp core/geodesy.cpp)
+  foreach(src map/gpkg_geometry.cpp map/map_reader.cpp map/map_arcs.cpp map/map_index.cpp core/geodesy.cpp)
     get_filename_component(stem ${src} NAME_WE)
     set(obj ${CMAKE_CURRENT_BINARY_DIR}/fuzz_obj/${stem}.o)
     add_custom_command(OUTPUT ${obj}

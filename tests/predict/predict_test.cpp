@@ -151,6 +151,7 @@ TEST(PredictEpoch, CountsAndDopAgreeWithClassifyAndATextbookDop) {
 // A noise-free epoch for ut_solve at (kLat, kLon, kHeight_m) from one sky epoch.
 void fill_epoch(const ut::predict::SkyEpoch &sky, const ut::predict::StationStreet &st, ut_epoch *e) {
     *e = ut_epoch{};
+    e->struct_size = sizeof *e;
     e->gps_week = sky.time.week;
     e->tow_s = sky.time.tow_s;
     e->rough_lat_deg = kLat, e->rough_lon_deg = kLon, e->rough_height_m = kHeight_m;

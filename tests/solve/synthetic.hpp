@@ -89,7 +89,7 @@ inline Eigen::Vector3d street_left_normal_enu(double street_azimuth_deg) {
 // value: the trench modes must not use them).
 inline SynthTruth make_epoch(const Scene &sc, const std::vector<SynthSat> &sats, ut_epoch *e,
                              double blocked_error_m = 37.0) {
-    std::memset(e, 0, sizeof *e);
+    ut_epoch_init(e, sizeof *e);
     SynthTruth t;
     t.ecef = llh_to_ecef(sc.lat_deg, sc.lon_deg, sc.height_m);
     const Eigen::Matrix3d enu = enu_basis(sc.lat_deg, sc.lon_deg);

@@ -603,7 +603,7 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
     for (std::size_t ei = 0; ei < total; ++ei) {
         const gnss::ObsEpoch &oe = obs.epochs[ei];
         ut_epoch &e = *epoch;
-        std::memset(&e, 0, sizeof e);
+        ut_epoch_init(&e, sizeof e);
         e.gps_week = oe.time.week;
         e.tow_s = oe.time.tow_s;
         e.heading_deg = std::numeric_limits<double>::quiet_NaN();
