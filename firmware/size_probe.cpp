@@ -37,6 +37,8 @@ int main() {
     const ut_solver_config c = ut_solver_config_default();
     ut_solver *s = nullptr;
     if (ut_solver_create(&c, nullptr, &s) != UT_OK) return 1;
+    // A real epoch's set-up, so that the solve below is linked and reached as a firmware's is.
+    if (ut_epoch_init(&g_epoch, sizeof g_epoch) != UT_OK) return 1;
     const int st = static_cast<int>(ut_solve(s, &g_epoch, &g_result));
     ut_solver_destroy(s);
     return st;

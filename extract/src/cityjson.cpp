@@ -2,7 +2,7 @@
 
 #include <cmath>
 #include <fstream>
-#include <regex>
+#include <cctype>
 #include <string>
 #include <vector>
 
@@ -22,13 +22,17 @@ struct Vertices {
 };
 
 // "https://www.opengis.net/def/crs/EPSG/0/7415" (1.1, 2.0) or "urn:ogc:def:crs:EPSG::7415"
-// (1.0) as "EPSG:7415"; anything else as written.
+// (1.0) as "EPSG:7415": the digits after the last '/' or ':' of a name that mentions EPSG;
+// anything else as written.
 std::string srs_of(const std::string &reference) {
-    static const std::regex url(R"(EPSG/[^/]*/([0-9]+)\s*$)"), urn(R"(EPSG:[^:]*:([0-9]+)\s*$)");
-    std::smatch m;
-    if (std::regex_search(reference, m, url) || std::regex_search(reference, m, urn))
-        return "EPSG:" + m[1].str();
-    return reference;
+    std::string r = reference;
+    while (!r.empty() && std::isspace(static_cast<unsigned char>(r.back()))) r.pop_back();
+    const size_t cut = r.find_last_of("/:");
+    if (r.find("EPSG") == std::string::npos || cut == std::string::npos || cut + 1 == r.size()) return reference;
+    const std::string code = r.substr(cut + 1);
+    for (char c : code)
+        if (!std::isdigit(static_cast<unsigned char>(c))) return reference;
+    return "EPSG:" + code;
 }
 
 // The level of detail as a number ("2.2" -> 2.2, 2 -> 2); NaN when absent or odd.
