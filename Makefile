@@ -23,9 +23,12 @@ build-test: deps
 	cmake -S . -B build/test -DCMAKE_BUILD_TYPE=RelWithDebInfo -DUT_SANITIZE=ON -DUT_WERROR=ON $(CMAKE_COMMON)
 	cmake --build build/test -j $(JOBS)
 
+# Leaks inside third-party libraries the project cannot free: tests/lsan.supp says which and why.
+LSAN_SUPP = LSAN_OPTIONS=suppressions=$(abspath tests/lsan.supp):print_suppressions=0
+
 test: build-test
 	cd build/test && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  ctest --output-on-failure -j $(JOBS) --timeout 900
+	  $(LSAN_SUPP) ctest --output-on-failure -j $(JOBS) --timeout 900
 	$(MAKE) test-arm ARM_HOST_DUMP=build/test/tests/arch/ut_arch_dump
 
 # make test-arm (docs/firmware.md): the SDK and its own tests (trench, map, solve, integrity,
@@ -68,7 +71,7 @@ test-arm: build-arm64 build-armeabi
 FUZZ_REPEAT ?= 20
 fuzz: build-test
 	cd build/test && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-	  ctest --output-on-failure -R fuzz --repeat until-fail:$(FUZZ_REPEAT) --timeout 900
+	  $(LSAN_SUPP) ctest --output-on-failure -R fuzz --repeat until-fail:$(FUZZ_REPEAT) --timeout 900
 
 clean:
 	rm -rf build
