@@ -95,26 +95,19 @@ struct HeightRaster::Impl {
     std::unique_ptr<Grid> top, ground;  // top: nDSM or DSM; ground: DTM or none
 };
 
-HeightRaster::HeightRaster(const std::string &ndsm_path, const std::string &dsm_path,
-                           const std::string &dtm_path, const OGRSpatialReference &metric)
-    : impl_(new Impl) {
-    try {
-        GDALAllRegister();
-        if (!ndsm_path.empty()) {
-            impl_->top = std::make_unique<Grid>(ndsm_path, "--height-raster", metric);
-        } else {
-            impl_->top = std::make_unique<Grid>(dsm_path, "--dsm", metric);
-            impl_->ground = std::make_unique<Grid>(dtm_path, "--dtm", metric);
-        }
-    } catch (...) {
-        delete impl_;
-        throw;
+HeightRaster::HeightRaster(const std::string &ndsm_path, const std::string &dsm_path, const std::string &dtm_path,
+                           const OGRSpatialReference &metric)
+    : impl_(std::make_unique<Impl>()) {
+    GDALAllRegister();
+    if (!ndsm_path.empty()) {
+        impl_->top = std::make_unique<Grid>(ndsm_path, "--height-raster", metric);
+    } else {
+        impl_->top = std::make_unique<Grid>(dsm_path, "--dsm", metric);
+        impl_->ground = std::make_unique<Grid>(dtm_path, "--dtm", metric);
     }
 }
 
-HeightRaster::~HeightRaster() {
-    delete impl_;
-}
+HeightRaster::~HeightRaster() = default;
 
 double HeightRaster::facade_height_m(const OGRGeometry &footprint, long *samples_used) const {
     std::vector<std::pair<double, double>> pts;

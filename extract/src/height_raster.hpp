@@ -3,6 +3,7 @@
 // terrain model, any raster GDAL reads, in any CRS.
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include <ogr_geometry.h>
@@ -34,7 +35,7 @@ class HeightRaster {
 
   private:
     struct Impl;
-    Impl *impl_;
+    std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace extract

@@ -45,10 +45,9 @@ std::string quality_report_json(const ExtractOptions &opt, const Summary &sum, c
     json r;
     r["map"] = opt.output_path;
     r["inputs"] = {{"buildings_driver", data.buildings_driver}, {"roads_driver", data.roads_driver}};
-    std::string fillers;
-    for (double v : data.unknown_height_values) fillers += (fillers.empty() ? "" : ",") + std::to_string(v);
     r["buildings"] = {{"count", sum.buildings},
                       {"height_sources", counts(sum.building_height_sources)},
+                      {"unknown_height_values_m", data.unknown_height_values},
                       {"filler_heights_read_as_unknown", data.filler_heights},
                       {"heights_from_the_height_raster", data.raster_heights},
                       {"default_height_m", sum.default_height_m},
