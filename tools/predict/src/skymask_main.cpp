@@ -36,7 +36,7 @@ const char *kUsage =
     "  --drive                a real drive: --input LIBRSF_INPUT --gt LIBRSF_GT [--labels CSV --nav FILE ...]\n"
     "  --antenna-height-m H   (default 1.5)    --mask-deg D (default 5 city, 10 drive)\n"
     "  --radius-m R           skymask radius (default 500)\n"
-    "  --threads N            (default 2)\n";
+    "  --credit TEXT          data credit printed with the tables\n";
 
 using ut_report::Fatal;
 constexpr double kPi = 3.14159265358979323846;
@@ -80,6 +80,52 @@ const char *kTallyHeader =
 double median_of(std::vector<double> v) {
     if (v.empty()) return NAN;
     return ut::predict::quantile(v, 0.5);
+}
+
+// conf[model][predicted NLOS][reference NLOS], model 0 the trench, 1 the skymask.
+void confusion_table(std::ostream &md, const long conf[2][2][2], const char *ref_los, const char *ref_nlos) {
+    md << "| model | " << ref_los << ", predicted LOS | " << ref_los << ", predicted NLOS | " << ref_nlos
+       << ", predicted LOS | " << ref_nlos << ", predicted NLOS | accuracy | NLOS recall | NLOS precision |\n"
+       << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
+    const char *names[2] = {"trench", "skymask"};
+    for (int k = 0; k < 2; ++k) {
+        const long ll = conf[k][0][0], ln = conf[k][1][0], nl = conf[k][0][1], nn = conf[k][1][1];
+        const double n = double(std::max(1L, ll + ln + nl + nn));
+        md << "| " << names[k] << " | " << ll << " | " << ln << " | " << nl << " | " << nn << " | " << pct(double(ll + nn) / n)
+           << " | " << pct(nl + nn ? double(nn) / double(nl + nn) : NAN) << " | "
+           << pct(ln + nn ? double(nn) / double(ln + nn) : NAN) << " |\n";
+    }
+}
+
+constexpr double kRealNlos_m = 10.0;
+constexpr double kOmegaEarth_rad_s = 7.2921151467e-5;
+constexpr double kSpeedOfLight_m_s = 299792458.0;
+
+// Range from the receiver to the satellite's ECEF position at transmission, with the
+// Earth's rotation during the flight (the Sagnac term).
+double geometric_range_m(const Eigen::Vector3d &sat, const Eigen::Vector3d &rcv) {
+    return (sat - rcv).norm() + kOmegaEarth_rad_s * (sat.x() * rcv.y() - sat.y() * rcv.x()) / kSpeedOfLight_m_s;
+}
+
+// The epoch's receiver clock of one system: the value with the most others within 5 m
+// (ties to the smaller: NLOS only lengthens a range), refined as the mean of those; false
+// when no two agree. The same rule as tools/evidence-fit's consensus_clock.
+bool consensus_clock(const std::vector<double> &values, double *clock_m) {
+    constexpr double kWindow_m = 5.0;
+    double best = 0.0;
+    long best_n = 0;
+    for (const double c : values) {
+        long n = 0;
+        for (const double v : values) n += std::fabs(v - c) <= kWindow_m;
+        if (n > best_n || (n == best_n && c < best)) best = c, best_n = n;
+    }
+    if (best_n < 2) return false;
+    double sum = 0.0;
+    long count = 0;
+    for (const double v : values)
+        if (std::fabs(v - best) <= kWindow_m) sum += v, ++count;
+    *clock_m = sum / static_cast<double>(count);
+    return true;
 }
 
 struct Buildings {
@@ -129,8 +175,9 @@ int run_city(const std::string &map_path, const Buildings &b, const std::vector<
     for (const auto &a : arcs) arc_len[a.arc_id] = ut::predict::polyline_length_m(a.points);
 
     // Classes of station and of disagreement, as the comparison's table names them.
-    Tally all, near_node, mid_arc, inside;
-    long open_side = 0, taller_behind = 0, missed_other = 0, setback = 0, false_other = 0;
+    Tally all, outside, near_node, mid_arc, inside;
+    // Causes of disagreement, [0] mid-arc, [1] near a node.
+    long open_side[2] = {}, taller_behind[2] = {}, missed_other[2] = {}, setback[2] = {}, false_other[2] = {};
     std::vector<double> horizon_diff;  // per station: median |trench el01 - skymask| over the bins
     std::ostringstream csv;
     csv << "arc_id,station,lat_deg,lon_deg,near_node,inside_building,samples,agreement,median_horizon_diff_deg\n";
@@ -159,20 +206,24 @@ int run_city(const std::string &map_path, const Buildings &b, const std::vector<
                 t.add(tl, sl);
                 if (mask.inside_building || tl == sl) continue;
                 const double sky_el = mask.el_deg[static_cast<std::size_t>(ut::sim::skymask_bin(s.az_deg))];
+                const int near = is_near_node ? 1 : 0;
                 if (tl) {
-                    if (el01 <= 0.0) ++open_side;
-                    else if (sky_el > el01 + 10.0) ++taller_behind;
-                    else ++missed_other;
+                    if (el01 <= 0.0) ++open_side[near];
+                    else if (sky_el > el01 + 10.0) ++taller_behind[near];
+                    else ++missed_other[near];
                 } else {
-                    if (sky_el < el01 - 10.0) ++setback;
-                    else ++false_other;
+                    if (sky_el < el01 - 10.0) ++setback[near];
+                    else ++false_other[near];
                 }
             }
         }
         all.merge(t);
-        if (mask.inside_building) inside.merge(t);
-        else if (is_near_node) near_node.merge(t);
-        else mid_arc.merge(t);
+        if (mask.inside_building) {
+            inside.merge(t);
+        } else {
+            outside.merge(t);
+            (is_near_node ? near_node : mid_arc).merge(t);
+        }
         char row[256];
         std::snprintf(row, sizeof row, "%lld,%d,%.7f,%.7f,%d,%d,%ld,%.4f,%.2f\n", static_cast<long long>(st.arc_id),
                       st.index, st.point.lat_deg, st.point.lon_deg, is_near_node ? 1 : 0, mask.inside_building ? 1 : 0,
@@ -183,16 +234,24 @@ int run_city(const std::string &map_path, const Buildings &b, const std::vector<
     ut_report::write_file_atomic(out_dir + "/skymask_city_stations.csv", csv.str());
     std::ostringstream md;
     md << "Trench vs skymask over " << stations.size() << " stations, " << sky.size() << " epochs (" << credit << ")\n\n"
-       << kTallyHeader << tally_row("all", all) << tally_row("mid-arc (>= 15 m from a node)", mid_arc)
+       << kTallyHeader << tally_row("all", all) << tally_row("outside footprints", outside)
+       << tally_row("mid-arc (>= 15 m from a node)", mid_arc)
        << tally_row("near a node (< 15 m)", near_node) << tally_row("inside a footprint (passage)", inside) << "\n";
-    const long missed = open_side + taller_behind + missed_other, false_nlos = setback + false_other;
-    md << "| disagreement (stations outside footprints) | satellite-epochs | share of its kind |\n|---|---:|---:|\n";
+    md << "| disagreement (stations outside footprints) | satellite-epochs | share of its kind | of them near a node | share of all mid-arc samples | share of all near-node samples |\n"
+          "|---|---:|---:|---:|---:|---:|\n";
     auto share = [](long a, long n) { return pct(n ? double(a) / double(n) : NAN); };
-    md << "| trench LOS, skymask NLOS: the trench has no facade on that side (gap, square, open side) | " << open_side << " | " << share(open_side, missed) << " |\n"
-       << "| trench LOS, skymask NLOS: a building over 10 deg above the trench's facade (taller one behind, tower) | " << taller_behind << " | " << share(taller_behind, missed) << " |\n"
-       << "| trench LOS, skymask NLOS: within 10 deg of the facade (height or width off) | " << missed_other << " | " << share(missed_other, missed) << " |\n"
-       << "| trench NLOS, skymask LOS: the real edge over 10 deg below the trench's (set-back facade, gap, square) | " << setback << " | " << share(setback, false_nlos) << " |\n"
-       << "| trench NLOS, skymask LOS: within 10 deg | " << false_other << " | " << share(false_other, false_nlos) << " |\n\n";
+    const long missed = open_side[0] + open_side[1] + taller_behind[0] + taller_behind[1] + missed_other[0] + missed_other[1];
+    const long false_nlos = setback[0] + setback[1] + false_other[0] + false_other[1];
+    auto cause = [&](const char *name, const long c[2], long kind) {
+        md << "| " << name << " | " << c[0] + c[1] << " | " << share(c[0] + c[1], kind) << " | " << share(c[1], c[0] + c[1])
+           << " | " << share(c[0], mid_arc.total()) << " | " << share(c[1], near_node.total()) << " |\n";
+    };
+    cause("trench LOS, skymask NLOS: the trench has no facade on that side (gap, square, open side)", open_side, missed);
+    cause("trench LOS, skymask NLOS: a building over 10 deg above the trench's facade (taller one behind, tower)", taller_behind, missed);
+    cause("trench LOS, skymask NLOS: within 10 deg of the facade (height or width off)", missed_other, missed);
+    cause("trench NLOS, skymask LOS: the real edge over 10 deg below the trench's (set-back facade, gap, square)", setback, false_nlos);
+    cause("trench NLOS, skymask LOS: within 10 deg", false_other, false_nlos);
+    md << "\n";
     md << "Median over stations of the median |trench el01 - skymask edge| over the 360 azimuth bins: "
        << median_of(horizon_diff) << " deg\n";
     for (const auto &w : warnings) md << "warning " << w.second << " " << w.first << "\n";
@@ -315,34 +374,49 @@ int run_drive(const std::string &map_path, const Buildings &b, const std::string
         *az = std::fmod(std::atan2(d.x(), d.y()) / kRadPerDeg + 360.0, 360.0);
     };
 
-    // Real range errors: pseudorange - range to the truth - the epoch's clock per system
-    // (the median over that system's satellites, at least 3 of them).
+    // Real range errors as docs/calibration.md defines them (tools/evidence-fit): the
+    // pseudorange less the range from the truth with the Earth's rotation during the
+    // flight, less the epoch's clock per system taken as the consensus (the value with the
+    // most satellites within 5 m, refined as their mean; NLOS errors are one-sided, so a
+    // median would carry them into the clock).
     std::map<std::pair<long, int>, std::vector<double>> resid;
     for (const auto &m : meas) {
         const long key = std::lround(m.t_s * 1000.0);
         auto g = gt.find(key);
         if (g == gt.end()) continue;
-        resid[{key, m.system}].push_back(m.pr_m - (m.sat - g->second).norm());
+        resid[{key, m.system}].push_back(m.pr_m - geometric_range_m(m.sat, g->second));
+    }
+    std::map<std::pair<long, int>, double> clock;
+    for (const auto &r : resid) {
+        double c = 0.0;
+        if (consensus_clock(r.second, &c)) clock[r.first] = c;
     }
     GroupStats t_los, t_nlos, s_los, s_nlos, both_los, both_nlos;
     Tally drive_tally;
-    long used = 0;
+    long confusion[2][2][2] = {};  // [model][predicted NLOS][real |error| > 10 m]
+    long used = 0, no_clock = 0;
     for (const auto &m : meas) {
         const long key = std::lround(m.t_s * 1000.0);
-        auto r = resid.find({key, m.system});
-        if (r == resid.end() || r->second.size() < 3) continue;
+        auto c = clock.find({key, m.system});
+        if (c == clock.end()) {
+            ++no_clock;
+            continue;
+        }
         const Site &s = site_at(key);
         if (!s.ok || s.mask.inside_building) continue;
         double az, el;
         azel(s, m.sat, &az, &el);
         if (el < mask_deg) continue;
-        const double err = m.pr_m - (m.sat - gt[key]).norm() - median_of(r->second);
+        const double err = m.pr_m - geometric_range_m(m.sat, gt[key]) - c->second;
         const bool tl = trench_los(s.street, antenna_m, az, el, nullptr);
         const bool sl = ut::sim::skymask_los(s.mask, az, el);
         (tl ? t_los : t_nlos).add(err, m.cn0);
         (sl ? s_los : s_nlos).add(err, m.cn0);
         if (tl == sl) (tl ? both_los : both_nlos).add(err, m.cn0);
         drive_tally.add(tl, sl);
+        const int real_bad = std::fabs(err) > kRealNlos_m;
+        ++confusion[0][tl ? 0 : 1][real_bad];
+        ++confusion[1][sl ? 0 : 1][real_bad];
         ++used;
     }
     std::ostringstream md;
@@ -352,6 +426,10 @@ int run_drive(const std::string &map_path, const Buildings &b, const std::string
        << "|---|---:|---:|---:|---:|\n"
        << t_los.row("trench LOS") << t_nlos.row("trench NLOS") << s_los.row("skymask LOS") << s_nlos.row("skymask NLOS")
        << both_los.row("both LOS") << both_nlos.row("both NLOS") << "\n";
+    md << "Against the real range error (|error| > 10 m taken as NLOS):\n\n";
+    confusion_table(md, confusion, "error <= 10 m", "error > 10 m");
+    if (no_clock) md << "\n" << no_clock << " measurements without a consensus clock (fewer than 2 of their system within 5 m), not used\n";
+    md << "\n";
 
     if (!labels_path.empty()) {
         ut::gnss::EphemerisStore store;
@@ -412,17 +490,8 @@ int run_drive(const std::string &map_path, const Buildings &b, const std::string
             cn0_label[label_nlos].push_back(std::stod(f[28]));
             ++labelled;
         }
-        md << "Labelled satellites (first 31 epochs, " << labelled << " labels used, " << skipped << " without a label, ephemeris or match):\n\n"
-           << "| model | label LOS, predicted LOS | label LOS, predicted NLOS | label NLOS, predicted LOS | label NLOS, predicted NLOS | accuracy | NLOS recall | NLOS precision |\n"
-           << "|---|---:|---:|---:|---:|---:|---:|---:|\n";
-        const char *names[2] = {"trench", "skymask"};
-        for (int k = 0; k < 2; ++k) {
-            const long ll = conf[k][0][0], ln = conf[k][1][0], nl = conf[k][0][1], nn = conf[k][1][1];
-            const double n = double(std::max(1L, ll + ln + nl + nn));
-            md << "| " << names[k] << " | " << ll << " | " << ln << " | " << nl << " | " << nn << " | " << pct(double(ll + nn) / n)
-               << " | " << pct(nl + nn ? double(nn) / double(nl + nn) : NAN) << " | "
-               << pct(ln + nn ? double(nn) / double(ln + nn) : NAN) << " |\n";
-        }
+        md << "Labelled satellites (first 31 epochs, " << labelled << " labels used, " << skipped << " without a label, ephemeris or match):\n\n";
+        confusion_table(md, conf, "label LOS", "label NLOS");
         md << "\nMedian C/N0 of the labelled LOS: " << median_of(cn0_label[0]) << " dB-Hz, NLOS: " << median_of(cn0_label[1])
            << " dB-Hz\n";
     }
@@ -436,7 +505,7 @@ int run_drive(const std::string &map_path, const Buildings &b, const std::string
 
 int run(int argc, char **argv) {
     std::string map_path, out_dir, start_text, input_path, gt_path, labels_path;
-    std::string credit = "map data (c) OpenStreetMap contributors, ODbL";
+    std::string credit;
     std::vector<std::string> nav_paths;
     bool city = false, drive = false, walker = false;
     double duration_h = 24.0, step_s = 300.0, antenna_m = 1.5, mask_deg = NAN, radius_m = 500.0, spacing_m = 0.0;
@@ -489,6 +558,9 @@ int run(int argc, char **argv) {
     if (!(step_s > 0) || !(duration_h > 0) || !(radius_m > 0)) throw Fatal{"--step-s, --duration-h and --radius-m must be > 0"};
     if (!(antenna_m >= 0 && antenna_m <= 10)) throw Fatal{"--antenna-height-m must be in [0, 10]"};
     if (std::isnan(mask_deg)) mask_deg = city ? 5.0 : 10.0;
+    if (credit.empty())
+        credit = city ? "map data (c) OpenStreetMap contributors, ODbL"
+                      : "map data (c) OpenStreetMap contributors, ODbL; drive: smartLoc, TU Chemnitz, CC BY-SA 4.0";
     const Buildings b = load_buildings(layers);
     std::cerr << "utrench-skymask: " << b.data.buildings.size() << " buildings, " << b.scene.facades().size() << " walls\n";
     if (drive) {
