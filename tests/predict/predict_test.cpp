@@ -240,6 +240,40 @@ TEST(PredictEpoch, ProtectionLevelsAgreeWithTheSolverOnANoiseFreeEpoch) {
     std::printf("worst |predicted - solver| / solver UTPL-H: %.3f\n", worst_utpl_rel);
 }
 
+TEST(SolveDop, DegenerateSetsAreUnavailable) {
+    // Five satellites on one cone about the zenith with one clock: the clock and the height
+    // cannot be told apart, so the set must not solve (a DOP, not a number from rounding).
+    std::vector<ut::predict::Row> cone;
+    for (int k = 0; k < 5; ++k) {
+        const double az = 72.0 * k * kDeg, el = 40.0 * kDeg;
+        ut::predict::Row r;
+        r.e = std::cos(el) * std::sin(az), r.n = std::cos(el) * std::cos(az), r.u = std::sin(el);
+        cone.push_back(r);
+    }
+    EXPECT_FALSE(ut::predict::solve_dop(cone.data(), cone.size()).ok);
+    // Fewer rows than unknowns: four satellites, two clocks.
+    std::vector<ut::predict::Row> few(cone.begin(), cone.begin() + 4);
+    few[3].constellation = UT_CONSTELLATION_GALILEO;
+    EXPECT_FALSE(ut::predict::solve_dop(few.data(), few.size()).ok);
+    // A constellation outside the SDK's: refused.
+    std::vector<ut::predict::Row> bad = cone;
+    bad[0].constellation = UT_NUM_CONSTELLATIONS;
+    EXPECT_FALSE(ut::predict::solve_dop(bad.data(), bad.size()).ok);
+    // The cone plus the zenith solves, and its DOP is the textbook one.
+    std::vector<ut::predict::Row> with_zenith = cone;
+    ut::predict::Row z;
+    z.u = 1.0;
+    with_zenith.push_back(z);
+    const auto d = ut::predict::solve_dop(with_zenith.data(), with_zenith.size());
+    ASSERT_TRUE(d.ok);
+    std::vector<SkySat> sats;
+    for (int k = 0; k < 5; ++k) sats.push_back({UT_CONSTELLATION_GPS, 72.0 * k, 40.0});
+    sats.push_back({UT_CONSTELLATION_GPS, 0.0, 90.0});
+    const TestDop t = test_dop(sats);
+    EXPECT_NEAR(d.pdop, t.pdop, kTolDop * t.pdop);
+    EXPECT_NEAR(d.hdop, t.hdop, kTolDop * t.hdop);
+}
+
 TEST(Quantile, InterpolatesAndRanksUnavailableLast) {
     std::vector<double> v = {4, 1, 3, 2};
     EXPECT_DOUBLE_EQ(ut::predict::quantile(v, 0.5), 2.5);

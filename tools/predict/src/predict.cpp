@@ -4,16 +4,12 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Core>
-
 namespace ut::predict {
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadPerDeg = kPi / 180.0;
-constexpr int kMaxUnknowns = 3 + UT_NUM_CONSTELLATIONS;
 
 double sqr(double x) { return x * x; }
 
@@ -26,50 +22,50 @@ double iono_obliquity(double el_rad) {
     return 1.0 + 16.0 * t * t * t;
 }
 
-Row los_row(const SkySat &s, double weight) {
-    const double az = s.az_deg * kRadPerDeg, el = s.el_deg * kRadPerDeg;
-    Row r;
-    r.e = std::cos(el) * std::sin(az);
-    r.n = std::cos(el) * std::cos(az);
-    r.u = std::sin(el);
-    r.constellation = static_cast<int>(s.constellation);
-    r.weight = weight;
-    return r;
-}
-
 }  // namespace
 
 Dop solve_dop(const Row *rows, std::size_t count) {
+    // The normal matrix of (position, one clock per constellation) is [A B; B^T D] with D
+    // diagonal (a row has one clock), so the position block of its inverse is the inverse
+    // of the 3x3 Schur complement S = A - B D^-1 B^T: no general factorisation needed.
     Dop d;
-    int col[UT_NUM_CONSTELLATIONS];
-    for (int &c : col) c = -1;
-    int unknowns = 3;
-    for (std::size_t i = 0; i < count; ++i) {
-        const int c = rows[i].constellation;
-        if (c < 0 || c >= UT_NUM_CONSTELLATIONS) return d;
-        if (col[c] < 0) col[c] = unknowns++;
-    }
-    if (static_cast<int>(count) < unknowns) return d;
-    using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxUnknowns, kMaxUnknowns>;
-    Mat n = Mat::Zero(unknowns, unknowns);
+    double s_ee = 0.0, s_en = 0.0, s_eu = 0.0, s_nn = 0.0, s_nu = 0.0, s_uu = 0.0;
+    double b[UT_NUM_CONSTELLATIONS][3] = {};
+    double w_sum[UT_NUM_CONSTELLATIONS] = {};
+    bool present[UT_NUM_CONSTELLATIONS] = {};
     for (std::size_t i = 0; i < count; ++i) {
         const Row &r = rows[i];
-        // Range derivative: minus the line of sight for the position, 1 for the clock.
-        double g[kMaxUnknowns] = {};
-        g[0] = -r.e, g[1] = -r.n, g[2] = -r.u;
-        g[col[r.constellation]] = 1.0;
-        for (int a = 0; a < unknowns; ++a)
-            for (int b = 0; b < unknowns; ++b) n(a, b) += r.weight * g[a] * g[b];
+        const int c = r.constellation;
+        if (c < 0 || c >= UT_NUM_CONSTELLATIONS) return d;
+        const double w = r.weight;
+        s_ee += w * r.e * r.e, s_en += w * r.e * r.n, s_eu += w * r.e * r.u;
+        s_nn += w * r.n * r.n, s_nu += w * r.n * r.u, s_uu += w * r.u * r.u;
+        // The position columns are minus the line of sight; the sign cancels in B D^-1 B^T.
+        b[c][0] += w * r.e, b[c][1] += w * r.n, b[c][2] += w * r.u;
+        w_sum[c] += w;
+        present[c] = true;
     }
-    const Eigen::LDLT<Mat> ldlt(n);
-    if (ldlt.info() != Eigen::Success) return d;
-    const auto diag = ldlt.vectorD();
-    const double largest = diag.cwiseAbs().maxCoeff();
-    if (!(largest > 0.0) || diag.minCoeff() <= 1e-10 * largest) return d;
-    Mat rhs = Mat::Zero(unknowns, 3);
-    rhs(0, 0) = rhs(1, 1) = rhs(2, 2) = 1.0;
-    const Mat q = ldlt.solve(rhs);
-    d.q_ee = q(0, 0), d.q_nn = q(1, 1), d.q_uu = q(2, 2), d.q_en = q(0, 1);
+    int unknowns = 3;
+    for (int c = 0; c < UT_NUM_CONSTELLATIONS; ++c) {
+        if (!present[c]) continue;
+        ++unknowns;
+        if (!(w_sum[c] > 0.0)) return d;
+        const double k = 1.0 / w_sum[c];
+        s_ee -= k * b[c][0] * b[c][0], s_en -= k * b[c][0] * b[c][1], s_eu -= k * b[c][0] * b[c][2];
+        s_nn -= k * b[c][1] * b[c][1], s_nu -= k * b[c][1] * b[c][2], s_uu -= k * b[c][2] * b[c][2];
+    }
+    if (static_cast<int>(count) < unknowns) return d;
+    // Cofactors of the symmetric S. Singular when a pivot of its LDL^T (s_ee, c_uu / s_ee,
+    // det / c_uu) is negligible against the total weight, the scale of the normal matrix's
+    // diagonal: the rule of a pivoted factorisation of the whole matrix.
+    const double c_ee = s_nn * s_uu - s_nu * s_nu, c_nn = s_ee * s_uu - s_eu * s_eu, c_uu = s_ee * s_nn - s_en * s_en;
+    const double c_en = s_eu * s_nu - s_en * s_uu;
+    const double det = s_ee * c_ee + s_en * c_en + s_eu * (s_en * s_nu - s_nn * s_eu);
+    double w_total = 0.0;
+    for (const double w : w_sum) w_total += w;
+    const double tiny = 1e-10 * w_total;
+    if (!(s_ee > tiny) || !(c_uu > tiny * s_ee) || !(det > tiny * c_uu)) return d;
+    d.q_ee = c_ee / det, d.q_nn = c_nn / det, d.q_uu = c_uu / det, d.q_en = c_en / det;
     if (!(d.q_ee > 0.0 && d.q_nn > 0.0 && d.q_uu > 0.0) || !std::isfinite(d.q_ee + d.q_nn + d.q_uu)) return d;
     d.hdop = std::sqrt(d.q_ee + d.q_nn);
     d.vdop = std::sqrt(d.q_uu);
@@ -90,7 +86,31 @@ double noise_variance_m2(const ut_solver_config &cfg, double el_deg) {
     return var;
 }
 
+void prepare_sky(const SkySat *sats, std::size_t count, const PredictConfig &cfg, std::vector<PreparedSat> *out) {
+    out->clear();
+    for (std::size_t i = 0; i < count; ++i) {
+        const SkySat &s = sats[i];
+        if (s.el_deg < cfg.solver.elevation_mask_deg || s.el_deg <= 0.0 || s.el_deg > 90.0) continue;
+        PreparedSat p;
+        p.sat = s;
+        const double az = s.az_deg * kRadPerDeg, el = s.el_deg * kRadPerDeg;
+        p.sin_az = std::sin(az), p.cos_az = std::cos(az), p.cos_el = std::cos(el);
+        p.e = p.cos_el * p.sin_az;
+        p.n = p.cos_el * p.cos_az;
+        p.u = std::sin(el);
+        p.var_noise_m2 = noise_variance_m2(cfg.solver, s.el_deg);
+        out->push_back(p);
+    }
+}
+
 EpochPrediction predict_epoch(const StationStreet &street, const SkySat *sats, std::size_t count,
+                              const PredictConfig &cfg) {
+    std::vector<PreparedSat> prepared;
+    prepare_sky(sats, count, cfg, &prepared);
+    return predict_epoch(street, prepared.data(), prepared.size(), cfg);
+}
+
+EpochPrediction predict_epoch(const StationStreet &street, const PreparedSat *sats, std::size_t count,
                               const PredictConfig &cfg) {
     const ut_solver_config &sc = cfg.solver;
     EpochPrediction p;
@@ -100,13 +120,14 @@ EpochPrediction predict_epoch(const StationStreet &street, const SkySat *sats, s
     std::size_t n_los = 0, n_all = 0;
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const double street_rad = street.street_azimuth_deg * kRadPerDeg;
+    const double sin_street = std::sin(street_rad), cos_street = std::cos(street_rad);
     // Unit normal of the facades, pointing left of the street direction (east, north).
-    const double left_e = -std::cos(street_rad), left_n = std::sin(street_rad);
+    const double left_e = -cos_street, left_n = sin_street;
     const double f = sc.prior_floor;
     const double lat_var = sqr(sc.lateral_sigma_m);
     for (std::size_t i = 0; i < count && n_all < UT_MAX_SATELLITES; ++i) {
-        const SkySat &s = sats[i];
-        if (s.el_deg < sc.elevation_mask_deg || s.el_deg <= 0.0 || s.el_deg > 90.0) continue;
+        const PreparedSat &ps = sats[i];
+        const SkySat &s = ps.sat;
         ++p.in_view;
         ut_classification c;
         const ut_status st = ut_classify(&street.trench, street.street_azimuth_deg, sc.antenna_height_m,
@@ -115,8 +136,11 @@ EpochPrediction predict_epoch(const StationStreet &street, const SkySat *sats, s
             if (p.status == 0) p.status = static_cast<int>(st);
             continue;
         }
-        const double var_noise = noise_variance_m2(sc, s.el_deg);
-        const Row row = los_row(s, 1.0);
+        const double var_noise = ps.var_noise_m2;
+        Row row;
+        row.e = ps.e, row.n = ps.n, row.u = ps.u;
+        row.constellation = static_cast<int>(s.constellation);
+        row.weight = 1.0;
         all_rows[n_all] = row;
         all_rows[n_all].weight = 1.0 / var_noise;
         switch (c.path) {
@@ -137,9 +161,10 @@ EpochPrediction predict_epoch(const StationStreet &street, const SkySat *sats, s
 
         // The probabilistic mode's geometric prior (ramps around el01 and el12, the floor),
         // and the mean and variance of the range correction over the states.
-        const double beta = (s.az_deg - street.street_azimuth_deg) * kRadPerDeg;
-        const double a = std::fabs(std::sin(beta));
-        const bool on_right = std::sin(beta) > 0.0;
+        // sin(az - street) from the sines and cosines of each.
+        const double sin_beta = ps.sin_az * cos_street - ps.cos_az * sin_street;
+        const double a = std::fabs(sin_beta);
+        const bool on_right = sin_beta > 0.0;
         const double h_opp = (on_right ? street.trench.h_left_m : street.trench.h_right_m) - sc.antenna_height_m;
         const double w_opp = (on_right ? street.trench.w_left_m - street.lateral_offset_m
                                        : street.trench.w_right_m + street.lateral_offset_m);
@@ -168,7 +193,7 @@ EpochPrediction predict_epoch(const StationStreet &street, const SkySat *sats, s
             pb = 1.0 - p0f;
         }
         p0 = p0f;
-        const double cos_el = std::cos(s.el_deg * kRadPerDeg);
+        const double cos_el = ps.cos_el;
         const double d1 = 2.0 * std::fmax(w_opp, 0.0) * cos_el * a;
         const double d2 = 2.0 * w_total * cos_el * a;
         const double kv = sqr(2.0 * cos_el * a);

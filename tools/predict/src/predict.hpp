@@ -66,8 +66,26 @@ double horizontal_semi_axis(const Dop &d);
 // The solver's weight model for a satellite without C/N0 (its variance in m^2).
 double noise_variance_m2(const ut_solver_config &cfg, double el_deg);
 
-// Predicts one epoch at one station. sats: the satellites above the mask.
+// A satellite of a sky with the terms that do not depend on the station, computed once
+// per sky and shared by every station under it (run_prediction), so that what is left per
+// station and satellite is ut_classify and a few products.
+struct PreparedSat {
+    SkySat sat;
+    double e = 0.0, n = 0.0, u = 0.0;  // unit vector from the antenna to the satellite, ENU
+    double sin_az = 0.0, cos_az = 0.0, cos_el = 0.0;
+    double var_noise_m2 = 0.0;  // noise_variance_m2() at its elevation
+};
+
+// The satellites predict_epoch takes (elevation at or above the mask, in (0, 90]) with their
+// station-independent terms, in order; *out is cleared first.
+void prepare_sky(const SkySat *sats, std::size_t count, const PredictConfig &cfg, std::vector<PreparedSat> *out);
+
+// Predicts one epoch at one station. sats: the satellites of the sky (those below the mask
+// are not counted).
 EpochPrediction predict_epoch(const StationStreet &street, const SkySat *sats, std::size_t count,
+                              const PredictConfig &cfg);
+// The same from a prepared sky (prepare_sky with the same cfg): identical results.
+EpochPrediction predict_epoch(const StationStreet &street, const PreparedSat *sats, std::size_t count,
                               const PredictConfig &cfg);
 
 // Quantile of finite-or-infinite values by linear interpolation between order statistics

@@ -93,7 +93,7 @@ RunResult run_prediction(const std::vector<Station> &stations, const std::vector
     // Skies per grid cell: the cell of a station is its position rounded to azel_cell_m.
     const double mask = cfg.solver.elevation_mask_deg;
     std::vector<std::int64_t> cell_of(stations.size(), -1);
-    std::vector<std::vector<std::vector<SkySat>>> cell_sky;  // [cell][epoch]
+    std::vector<std::vector<std::vector<PreparedSat>>> cell_sky;  // [cell][epoch]
     if (opt.azel_cell_m > 0.0 && !stations.empty()) {
         const double lat0 = stations[0].point.lat_deg;
         const double m_per_deg_lat = kEarthRadius_m * kRadPerDeg;
@@ -116,7 +116,11 @@ RunResult run_prediction(const std::vector<Station> &stations, const std::vector
         for (std::size_t c = 0; c < centres.size(); ++c) {
             const LocalFrame frame(centres[c].first, centres[c].second, opt.ground_height_m + cfg.solver.antenna_height_m);
             cell_sky[c].resize(sky.size());
-            for (std::size_t e = 0; e < sky.size(); ++e) frame.sky(sky[e], mask, &cell_sky[c][e]);
+            std::vector<SkySat> sats;
+            for (std::size_t e = 0; e < sky.size(); ++e) {
+                frame.sky(sky[e], mask, &sats);
+                prepare_sky(sats.data(), sats.size(), cfg, &cell_sky[c][e]);
+            }
         }
     }
 
@@ -133,19 +137,25 @@ RunResult run_prediction(const std::vector<Station> &stations, const std::vector
             if (i >= stations.size()) break;
             const Station &st = stations[i];
             const LocalFrame frame(st.point.lat_deg, st.point.lon_deg, opt.ground_height_m + cfg.solver.antenna_height_m);
+            // Without cells each station has its own skies, prepared once for all its offsets.
+            std::vector<std::vector<PreparedSat>> own_sky;
+            if (cell_of[i] < 0) {
+                own_sky.resize(sky.size());
+                for (std::size_t e = 0; e < sky.size(); ++e) {
+                    frame.sky(sky[e], mask, &local);
+                    prepare_sky(local.data(), local.size(), cfg, &own_sky[e]);
+                }
+            }
             for (std::size_t o = 0; o < n_off; ++o) {
                 Unit &u = r.units[i * n_off + o];
                 if (!u.valid) continue;
                 StationStreet street = st.street;
                 street.lateral_offset_m = u.offset_m;
                 for (std::size_t e = 0; e < sky.size(); ++e) {
-                    const std::vector<SkySat> *sats = &local;
-                    if (cell_of[i] >= 0)
-                        sats = &cell_sky[static_cast<std::size_t>(cell_of[i])][e];
-                    else
-                        frame.sky(sky[e], mask, &local);
-                    series[e] = predict_epoch(street, sats->data(), sats->size(), cfg);
-                    evals += static_cast<std::int64_t>(sats->size());
+                    const std::vector<PreparedSat> &sats =
+                        cell_of[i] >= 0 ? cell_sky[static_cast<std::size_t>(cell_of[i])][e] : own_sky[e];
+                    series[e] = predict_epoch(street, sats.data(), sats.size(), cfg);
+                    evals += static_cast<std::int64_t>(sats.size());
                     if (series[e].status != 0) ++warns["satellite the SDK could not classify"];
                 }
                 u.summary = summarise(series, cfg);
