@@ -25,6 +25,9 @@ struct City {
     std::vector<Eigen::Vector3d> antennas;
     std::vector<ut::predict::StationStreet> streets;
     std::vector<std::vector<ut::predict::SkySat>> skies;  // one per epoch
+    // The same skies with their station-independent terms, as run_prediction shares them
+    // between the stations of a cell.
+    std::vector<std::vector<ut::predict::PreparedSat>> prepared;
 };
 
 const City &city() {
@@ -70,6 +73,8 @@ const City &city() {
                     sats.push_back(s);
                 }
             c.skies.push_back(sats);
+            c.prepared.emplace_back();
+            ut::predict::prepare_sky(sats.data(), sats.size(), ut::predict::PredictConfig{}, &c.prepared.back());
         }
         return c;
     }();
@@ -82,7 +87,7 @@ void BM_TrenchPrediction(benchmark::State &state) {
     std::int64_t sats = 0;
     for (auto _ : state)
         for (std::size_t i = 0; i < c.streets.size(); ++i)
-            for (const auto &sky : c.skies) {
+            for (const auto &sky : c.prepared) {
                 benchmark::DoNotOptimize(ut::predict::predict_epoch(c.streets[i], sky.data(), sky.size(), cfg));
                 sats += static_cast<std::int64_t>(sky.size());
             }
@@ -90,6 +95,26 @@ void BM_TrenchPrediction(benchmark::State &state) {
     state.SetLabel("station x epoch x satellite, counts + DOP + HPL + UTPL");
 }
 BENCHMARK(BM_TrenchPrediction)->Unit(benchmark::kMillisecond);
+
+// The LOS/NLOS call alone, what the direct-ray trace below answers: ut_classify per satellite.
+void BM_TrenchClassifyOnly(benchmark::State &state) {
+    const City &c = city();
+    std::int64_t sats = 0;
+    ut_classification out;
+    for (auto _ : state)
+        for (std::size_t i = 0; i < c.streets.size(); ++i)
+            for (const auto &sky : c.skies) {
+                const ut::predict::StationStreet &st = c.streets[i];
+                for (const auto &s : sky) {
+                    ut_classify(&st.trench, st.street_azimuth_deg, 1.5, st.lateral_offset_m, s.az_deg, s.el_deg, &out);
+                    benchmark::DoNotOptimize(out);
+                }
+                sats += static_cast<std::int64_t>(sky.size());
+            }
+    state.SetItemsProcessed(sats);
+    state.SetLabel("station x epoch x satellite, ut_classify (path, extra path, el01, el12)");
+}
+BENCHMARK(BM_TrenchClassifyOnly)->Unit(benchmark::kMillisecond);
 
 Eigen::Vector3d direction(const ut::predict::SkySat &s) {
     const double az = s.az_deg * kDeg, el = s.el_deg * kDeg;
