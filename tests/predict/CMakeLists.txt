@@ -2,4 +2,4 @@
 if(NOT TARGET urbantrench_predict)
   return()
 endif()
-ut_add_gtest(predict_test predict_test.cpp skymask_test.cpp LIBS urbantrench_predict SQLite::SQLite3 Eigen3::Eigen)
+ut_add_gtest(predict_test predict_test.cpp skymask_test.cpp range_error_test.cpp LIBS urbantrench_predict SQLite::SQLite3 Eigen3::Eigen)

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "range_error.hpp"
 #include "run.hpp"
 #include "scene.hpp"
 #include "skymask.hpp"
@@ -97,36 +98,10 @@ void confusion_table(std::ostream &md, const long conf[2][2][2], const char *ref
     }
 }
 
-constexpr double kRealNlos_m = 10.0;
-constexpr double kOmegaEarth_rad_s = 7.2921151467e-5;
-constexpr double kSpeedOfLight_m_s = 299792458.0;
+constexpr double kRealNlos_m = 10.0;  // a real range error beyond this is taken as NLOS
 
-// Range from the receiver to the satellite's ECEF position at transmission, with the
-// Earth's rotation during the flight (the Sagnac term).
-double geometric_range_m(const Eigen::Vector3d &sat, const Eigen::Vector3d &rcv) {
-    return (sat - rcv).norm() + kOmegaEarth_rad_s * (sat.x() * rcv.y() - sat.y() * rcv.x()) / kSpeedOfLight_m_s;
-}
-
-// The epoch's receiver clock of one system: the value with the most others within 5 m
-// (ties to the smaller: NLOS only lengthens a range), refined as the mean of those; false
-// when no two agree. The same rule as tools/evidence-fit's consensus_clock.
-bool consensus_clock(const std::vector<double> &values, double *clock_m) {
-    constexpr double kWindow_m = 5.0;
-    double best = 0.0;
-    long best_n = 0;
-    for (const double c : values) {
-        long n = 0;
-        for (const double v : values) n += std::fabs(v - c) <= kWindow_m;
-        if (n > best_n || (n == best_n && c < best)) best = c, best_n = n;
-    }
-    if (best_n < 2) return false;
-    double sum = 0.0;
-    long count = 0;
-    for (const double v : values)
-        if (std::fabs(v - best) <= kWindow_m) sum += v, ++count;
-    *clock_m = sum / static_cast<double>(count);
-    return true;
-}
+using ut::predict::consensus_clock;
+using ut::predict::geometric_range_m;
 
 struct Buildings {
     ut::extract::LayerData data;
