@@ -5,14 +5,18 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <mutex>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli.hpp"
@@ -37,7 +41,8 @@ const char *kUsage =
     "  --drive                a real drive: --input LIBRSF_INPUT --gt LIBRSF_GT [--labels CSV --nav FILE ...]\n"
     "  --antenna-height-m H   (default 1.5)    --mask-deg D (default 5 city, 10 drive)\n"
     "  --radius-m R           skymask radius (default 500)\n"
-    "  --credit TEXT          data credit printed with the tables\n";
+    "  --credit TEXT          data credit printed with the tables\n"
+    "  --threads N            stations compared in parallel, --city (default 2)\n";
 
 using ut_report::Fatal;
 constexpr double kPi = 3.14159265358979323846;
@@ -138,8 +143,8 @@ bool trench_los(const ut::predict::StationStreet &st, double antenna_m, double a
 
 // ---------------------------------------------------------------------------------------
 int run_city(const std::string &map_path, const Buildings &b, const std::vector<ut::predict::SkyEpoch> &sky,
-             double antenna_m, double mask_deg, double radius_m, double spacing_m, const std::string &out_dir,
-             const std::string &credit) {
+             double antenna_m, double mask_deg, double radius_m, double spacing_m, int threads,
+             const std::string &out_dir, const std::string &credit) {
     ut_map *map = nullptr;
     if (ut_map_open(map_path.c_str(), &map) != UT_OK) throw std::runtime_error("cannot open " + map_path);
     std::map<std::string, long> warnings;
@@ -149,60 +154,95 @@ int run_city(const std::string &map_path, const Buildings &b, const std::vector<
     std::map<std::int64_t, double> arc_len;
     for (const auto &a : arcs) arc_len[a.arc_id] = ut::predict::polyline_length_m(a.points);
 
-    // Classes of station and of disagreement, as the comparison's table names them.
-    Tally all, outside, near_node, mid_arc, inside;
-    // Causes of disagreement, [0] mid-arc, [1] near a node.
-    long open_side[2] = {}, taller_behind[2] = {}, missed_other[2] = {}, setback[2] = {}, false_other[2] = {};
-    std::vector<double> horizon_diff;  // per station: median |trench el01 - skymask| over the bins
-    std::ostringstream csv;
-    csv << "arc_id,station,lat_deg,lon_deg,near_node,inside_building,samples,agreement,median_horizon_diff_deg\n";
-    std::vector<ut::predict::SkySat> sats;
-    for (const auto &st : stations) {
+    // One station's comparison over the whole window; stations are independent, so they
+    // run on a pool and are merged in station order (the output does not depend on it).
+    struct StationResult {
+        Tally t;
+        long causes[5] = {};  // open side, taller behind, missed other, set back, false other
+        bool near_node = false, inside = false;
+        double horizon_diff_deg = 0.0;  // median |trench el01 - skymask| over the bins
+    };
+    auto compare_station = [&](const ut::predict::Station &st, std::vector<ut::predict::SkySat> *sats) {
+        StationResult r;
         const ut::extract::XY xy = b.data.frame.from_lonlat(st.point.lon_deg, st.point.lat_deg);
         const ut::sim::Skymask mask = ut::sim::compute_skymask(b.scene, Eigen::Vector3d(xy.x_m, xy.y_m, antenna_m), radius_m);
-        const double len = arc_len[st.arc_id];
-        const bool is_near_node = std::min(st.along_m, len - st.along_m) < 15.0;
+        const double len = arc_len.at(st.arc_id);
+        r.near_node = std::min(st.along_m, len - st.along_m) < 15.0;
+        r.inside = mask.inside_building;
         std::vector<double> diffs;
         for (int k = 0; k < ut::sim::Skymask::kBins; ++k) {
             double el01 = 0.0;
             trench_los(st.street, antenna_m, k + 0.5, 45.0, &el01);
             diffs.push_back(std::fabs(el01 - mask.el_deg[static_cast<std::size_t>(k)]));
         }
-        const double hd = median_of(diffs);
-        if (!mask.inside_building) horizon_diff.push_back(hd);
+        r.horizon_diff_deg = median_of(diffs);
         const ut::predict::LocalFrame frame(st.point.lat_deg, st.point.lon_deg, antenna_m);
-        Tally t;
         for (const auto &e : sky) {
-            frame.sky(e, mask_deg, &sats);
-            for (const auto &s : sats) {
+            frame.sky(e, mask_deg, sats);
+            for (const auto &s : *sats) {
                 double el01 = 0.0;
                 const bool tl = trench_los(st.street, antenna_m, s.az_deg, s.el_deg, &el01);
                 const bool sl = ut::sim::skymask_los(mask, s.az_deg, s.el_deg);
-                t.add(tl, sl);
+                r.t.add(tl, sl);
                 if (mask.inside_building || tl == sl) continue;
                 const double sky_el = mask.el_deg[static_cast<std::size_t>(ut::sim::skymask_bin(s.az_deg))];
-                const int near = is_near_node ? 1 : 0;
-                if (tl) {
-                    if (el01 <= 0.0) ++open_side[near];
-                    else if (sky_el > el01 + 10.0) ++taller_behind[near];
-                    else ++missed_other[near];
-                } else {
-                    if (sky_el < el01 - 10.0) ++setback[near];
-                    else ++false_other[near];
-                }
+                if (tl)
+                    ++r.causes[el01 <= 0.0 ? 0 : (sky_el > el01 + 10.0 ? 1 : 2)];
+                else
+                    ++r.causes[sky_el < el01 - 10.0 ? 3 : 4];
             }
         }
-        all.merge(t);
-        if (mask.inside_building) {
-            inside.merge(t);
+        return r;
+    };
+    std::vector<StationResult> results(stations.size());
+    {
+        std::atomic<std::size_t> next{0};
+        std::mutex error_mutex;
+        std::exception_ptr error;
+        auto worker = [&]() {
+            std::vector<ut::predict::SkySat> sats;
+            for (std::size_t i = next.fetch_add(1); i < stations.size(); i = next.fetch_add(1)) {
+                try {
+                    results[i] = compare_station(stations[i], &sats);
+                } catch (...) {
+                    std::lock_guard<std::mutex> lock(error_mutex);
+                    if (!error) error = std::current_exception();
+                    next.store(stations.size());
+                }
+            }
+        };
+        std::vector<std::thread> pool;
+        for (int k = 1; k < threads; ++k) pool.emplace_back(worker);
+        worker();
+        for (auto &t : pool) t.join();
+        if (error) std::rethrow_exception(error);
+    }
+
+    // Classes of station and of disagreement, as the comparison's table names them.
+    Tally all, outside, near_node, mid_arc, inside;
+    // Causes of disagreement, [0] mid-arc, [1] near a node.
+    long open_side[2] = {}, taller_behind[2] = {}, missed_other[2] = {}, setback[2] = {}, false_other[2] = {};
+    std::vector<double> horizon_diff;  // per station outside footprints
+    std::ostringstream csv;
+    csv << "arc_id,station,lat_deg,lon_deg,near_node,inside_building,samples,agreement,median_horizon_diff_deg\n";
+    for (std::size_t i = 0; i < stations.size(); ++i) {
+        const auto &st = stations[i];
+        const StationResult &r = results[i];
+        all.merge(r.t);
+        if (r.inside) {
+            inside.merge(r.t);
         } else {
-            outside.merge(t);
-            (is_near_node ? near_node : mid_arc).merge(t);
+            outside.merge(r.t);
+            (r.near_node ? near_node : mid_arc).merge(r.t);
+            horizon_diff.push_back(r.horizon_diff_deg);
+            const int near = r.near_node ? 1 : 0;
+            open_side[near] += r.causes[0], taller_behind[near] += r.causes[1], missed_other[near] += r.causes[2];
+            setback[near] += r.causes[3], false_other[near] += r.causes[4];
         }
         char row[256];
         std::snprintf(row, sizeof row, "%lld,%d,%.7f,%.7f,%d,%d,%ld,%.4f,%.2f\n", static_cast<long long>(st.arc_id),
-                      st.index, st.point.lat_deg, st.point.lon_deg, is_near_node ? 1 : 0, mask.inside_building ? 1 : 0,
-                      t.total(), t.agreement(), hd);
+                      st.index, st.point.lat_deg, st.point.lon_deg, r.near_node ? 1 : 0, r.inside ? 1 : 0, r.t.total(),
+                      r.t.agreement(), r.horizon_diff_deg);
         csv << row;
     }
     std::filesystem::create_directories(out_dir);
@@ -484,6 +524,7 @@ int run(int argc, char **argv) {
     std::vector<std::string> nav_paths;
     bool city = false, drive = false, walker = false;
     double duration_h = 24.0, step_s = 300.0, antenna_m = 1.5, mask_deg = NAN, radius_m = 500.0, spacing_m = 0.0;
+    int threads = 2;
     std::string systems = "GREC";
     ut::extract::LayerOptions layers;
     for (int i = 1; i < argc; ++i) {
@@ -521,6 +562,11 @@ int run(int argc, char **argv) {
         else if (a == "--mask-deg") mask_deg = num();
         else if (a == "--radius-m") radius_m = num();
         else if (a == "--credit") credit = val();
+        else if (a == "--threads") {
+            const double t = num();
+            if (!(t >= 1 && t <= 256) || t != std::floor(t)) throw Fatal{"--threads must be an integer in [1, 256]"};
+            threads = static_cast<int>(t);
+        }
         else if (a == "-h" || a == "--help") {
             std::cout << kUsage;
             return 0;
@@ -567,7 +613,7 @@ int run(int argc, char **argv) {
         long missing = 0;
         sky = ut::predict::sky_from_nav(store, sys, start, duration_h * 3600.0, step_s, &missing);
     }
-    return run_city(map_path, b, sky, antenna_m, mask_deg, radius_m, spacing_m, out_dir, credit);
+    return run_city(map_path, b, sky, antenna_m, mask_deg, radius_m, spacing_m, threads, out_dir, credit);
 }
 
 }  // namespace
