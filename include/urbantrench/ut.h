@@ -42,7 +42,8 @@
  *  - Sizes (bytes) on LP64 targets (x86-64, aarch64; tests/abi checks these numbers against
  *    the compiler, with and without -fshort-enums). On ILP32 targets size_t is 4 bytes.
  *        ut_trench 32, ut_classification 40, ut_map_info 96, ut_match 184, ut_arc 128,
- *        ut_solver_config 488, ut_satellite_obs 80, ut_epoch 5368, ut_facade 40,
+ *        ut_solver_config 536, ut_satellite_obs 80, ut_satellite_motion 64, ut_epoch 9464,
+ *        ut_prediction 144, ut_facade 40,
  *        ut_sat_result 200, ut_integrity 88, ut_solution 432, ut_result 14840,
  *        ut_cn0_reference 768, ut_gnss_reflecting_plane 32,
  *        ut_gnss_single_sat_correction 88, ut_gnss_measurement_corrections 5744
@@ -98,9 +99,9 @@ extern "C" {
 #endif
 
 #define UT_VERSION_MAJOR 0
-#define UT_VERSION_MINOR 1
+#define UT_VERSION_MINOR 2
 #define UT_VERSION_PATCH 0
-/** The header's version as one number, MAJOR * 1000000 + MINOR * 1000 + PATCH (0.1.0: 1000). */
+/** The header's version as one number, MAJOR * 1000000 + MINOR * 1000 + PATCH (0.2.0: 2000). */
 #define UT_VERSION_NUMBER (UT_VERSION_MAJOR * 1000000 + UT_VERSION_MINOR * 1000 + UT_VERSION_PATCH)
 
 /** Largest struct_size accepted (see "Binary compatibility"). */
@@ -108,7 +109,7 @@ extern "C" {
 
 /** Worst-case stack of ut_solve() and heap of one solver, in bytes (see "Resources"). */
 #define UT_SOLVE_STACK_BYTES_MAX 40960u /* 40 KiB */
-#define UT_SOLVER_HEAP_BYTES 294912u     /* 288 KiB */
+#define UT_SOLVER_HEAP_BYTES 348160u     /* 340 KiB */
 
 /** Version of the library as "MAJOR.MINOR.PATCH"; a static string, never NULL. */
 UT_API const char *ut_version(void);
@@ -183,6 +184,8 @@ typedef enum ut_status_code {
                                              or not positive (weights so unequal that the normal matrix
                                              lost rank) */
     UT_ERR_SIGMA_OUT_OF_RANGE = 315,      /* a satellite's sigma_m outside [1e-3, 1e5] m */
+    UT_ERR_NO_SOLUTION_YET = 316,         /* ut_solver_predict: no epoch solved since the solver was
+                                             created or its evidence reset */
 
     /* 9xx: internal */
     UT_ERR_OUT_OF_MEMORY = 900,
@@ -686,6 +689,7 @@ typedef enum ut_mixture_method_code {
 /* A configuration is versioned by struct_size (see "Binary compatibility"); fields missing
    from an older caller's struct take the defaults listed here. */
 #define UT_SOLVER_CONFIG_SIZE_V1 488u
+#define UT_SOLVER_CONFIG_SIZE_V2 536u
 
 typedef struct ut_solver_config {
     uint32_t struct_size;             /* sizeof(ut_solver_config) of the caller; ut_solver_config_init sets it */
@@ -777,6 +781,21 @@ typedef struct ut_solver_config {
                                          the mode's state of the satellite is wrong, [0, 0.5]. Default 0.01 */
     double max_unmonitored_prob;      /* satellite pairs become fault modes when P(>= 2 faults) exceeds
                                          this, (0, 0.1]. Default 1e-4 */
+    /* Version 2 (UT_SOLVER_CONFIG_SIZE_V2): motion and carrier ("Motion and carrier smoothing"). */
+    int32_t velocity_estimation;      /* non-zero: a velocity from the epoch's pseudorange rates
+                                         (ut_epoch.motion) after the positions. Default 1 */
+    int32_t carrier_smoothing;        /* non-zero: Hatch filter of the code by the carrier for
+                                         satellites judged LOS at the previous epoch. Default 0 */
+    double carrier_smoothing_window_s;/* the filter's window: weight of the new code 1 / min(n,
+                                         window / dt), > 0. Default 20 */
+    double carrier_slip_threshold_m;  /* a change of code minus carrier beyond this between two epochs
+                                         restarts the filter (an undeclared slip, or a new path), > 0.
+                                         Default 10 */
+    double range_rate_sigma_mps;      /* sigma of a LOS pseudorange rate at good C/N0, scaled like
+                                         the pseudorange's (elevation and C/N0), > 0. Default 0.2 */
+    double prediction_accel_sigma_mps2;/* the prediction's acceleration noise (a car's), >= 0. Default 2 */
+    double prediction_speed_sigma_mps;/* the speed sigma a prediction assumes when the epoch it starts
+                                         from had no velocity, >= 0. Default 15 */
 } ut_solver_config;
 
 /**
@@ -832,8 +851,32 @@ typedef struct ut_satellite_obs {
     double reserved[2];     /* must be zero (UT_ERR_STRUCT_VERSION otherwise) */
 } ut_satellite_obs;
 
+/* Flags of ut_satellite_motion. */
+#define UT_MOTION_RANGE_RATE 1u    /* pseudorange_rate_mps and sat_velocity_ecef_mps are given */
+#define UT_MOTION_CARRIER 2u       /* carrier_range_m is given */
+#define UT_MOTION_CARRIER_RESET 4u /* the carrier is not continuous with the previous epoch's (loss
+                                      of lock, a cycle slip, RINEX LLI bit 0, Android's ADR reset
+                                      or cycle-slip state): the smoothing restarts */
+#define UT_MOTION_FLAGS_ALL 7u
+
+/** Motion and carrier of one tracked satellite (ut_epoch.motion, same index as sats). */
+typedef struct ut_satellite_motion {
+    uint32_t flags;                  /* UT_MOTION_* bits; 0: nothing below is given. Others:
+                                        UT_ERR_STRUCT_VERSION */
+    uint32_t reserved0;              /* must be zero */
+    double sat_velocity_ecef_mps[3]; /* satellite velocity at transmission, ECEF (m/s), finite */
+    double pseudorange_rate_mps;     /* -wavelength * Doppler (m/s), with the satellite clock drift
+                                        removed (+ c * drift), as the clock bias is from the
+                                        pseudorange; finite, |.| <= 1e4 */
+    double carrier_range_m;          /* accumulated carrier phase times wavelength (m), any constant
+                                        offset, continuous while UT_MOTION_CARRIER_RESET is clear;
+                                        finite */
+    double reserved[2];              /* must be zero */
+} ut_satellite_motion;
+
 /* An epoch is versioned by struct_size (see "Binary compatibility"). */
 #define UT_EPOCH_SIZE_V1 5368u
+#define UT_EPOCH_SIZE_V2 9464u /* adds motion[] */
 
 /** One epoch; caller-owned, fixed capacity. */
 typedef struct ut_epoch {
@@ -855,6 +898,9 @@ typedef struct ut_epoch {
        are copied to the result untouched. */
     int use_street_override;
     ut_match street_override;
+    /* Version 2: per satellite (motion[i] belongs to sats[i]), what the receiver's Doppler and
+       carrier tracking say; all zero (ut_epoch_init) when it gives neither. */
+    ut_satellite_motion motion[UT_MAX_SATELLITES];
 } ut_epoch;
 
 /**
@@ -967,7 +1013,12 @@ typedef struct ut_result {
     ut_sat_result sats[UT_MAX_SATELLITES];
     uint64_t hypotheses_evaluated;     /* probabilistic: hypotheses solved (closed form: 0) */
     double probability_mass_dropped;   /* enumeration: pruned mass, [0, 1] */
-    double reserved[8];                /* zero */
+    /* The receiver's velocity (East, North, Up, m/s) at the report position, from the
+       pseudorange rates (see "Motion and carrier smoothing"); NaN when velocity_estimation is
+       off or fewer than 5 satellites carry a rate. */
+    double velocity_enu_mps[3];
+    double velocity_sigma_h_mps;       /* sqrt of the horizontal covariance's trace; NaN likewise */
+    double reserved[4];                /* zero */
 } ut_result;
 
 /**
@@ -1147,11 +1198,84 @@ UT_API ut_status ut_solver_cn0_reference_get(const ut_solver *solver, ut_cn0_ref
 UT_API ut_status ut_solver_cn0_reference_seed(ut_solver *solver, const ut_cn0_reference *profile);
 
 /**
- * Forgets everything carried across epochs: the learned C/N0 reference (back to the prior)
- * and every satellite's remembered state. The next ut_solve() is solved as the first of a
- * drive. Returns UT_OK or UT_ERR_NULL_ARGUMENT. Allocates nothing.
+ * Forgets everything carried across epochs: the learned C/N0 reference (back to the prior),
+ * every satellite's remembered state, the carrier smoothing and the last solution the
+ * prediction starts from. The next ut_solve() is solved as the first of a drive. Returns
+ * UT_OK or UT_ERR_NULL_ARGUMENT. Allocates nothing.
  */
 UT_API ut_status ut_solver_reset_evidence(ut_solver *solver);
+
+/* ------------------------------------------------------------------------- */
+/* Motion and carrier smoothing                                              */
+/* ------------------------------------------------------------------------- */
+
+/*
+ * Velocity (velocity_estimation, default on). When at least 5 of an epoch's satellites above
+ * the mask carry UT_MOTION_RANGE_RATE, the solver estimates the receiver's velocity and clock
+ * drift (one drift for every constellation) by weighted least squares at the report position:
+ *   rate_i = u_i . (v - v_sat,i) + drift,  u_i the unit vector receiver -> satellite,
+ * with weights 1 / sigma_i^2, sigma_i = range_rate_sigma_mps scaled by elevation and C/N0 as
+ * the pseudorange's sigma, divided by the satellite's LOS probability of the probabilistic
+ * mode when it solved (a reflected signal's Doppler is that of its image, off by up to twice
+ * the speed). Then up to three passes leave out the rate whose normalised residual is the
+ * largest beyond 4 robust sigmas (the scale is the residuals' median absolute deviation,
+ * never below 1, so a receiver noisier than the configured sigma widens it itself).
+ * Result: ut_result.velocity_enu_mps and velocity_sigma_h_mps.
+ *
+ * Prediction (ut_solver_predict): the last epoch's report solution (the mode of
+ * ut_result.report_mode; of the solves of one epoch, the one the evidence carries forward)
+ * moved by its velocity to the time asked, with covariance P + dt^2 V + (dt^2 / 2)^2 a^2 I
+ * (V the velocity's covariance, a = prediction_accel_sigma_mps2); without a velocity, the
+ * position held with prediction_speed_sigma_mps of horizontal speed uncertainty. A rough fix,
+ * a heading and a search radius for the next epoch's map matching that do not depend on the
+ * standard solution's tens of metres.
+ *
+ * Carrier smoothing (carrier_smoothing, default off): per satellite with UT_MOTION_CARRIER,
+ * the Hatch filter
+ *   rho_s(t) = rho(t) / n + (1 - 1 / n) (rho_s(t - dt) + phi(t) - phi(t - dt)),
+ *   n = min(epochs since the restart + 1, carrier_smoothing_window_s / dt),
+ * rho the code, phi carrier_range_m. It restarts on UT_MOTION_CARRIER_RESET, a gap over
+ * persistence_max_gap_s, or a change of rho - phi beyond carrier_slip_threshold_m. The
+ * smoothed code replaces the pseudorange of the satellites the previous epoch judged LOS
+ * (LOS probability >= 0.5 after geometry, persistence and residuals); the others keep their
+ * raw code, whose NLOS bias the filter would only spread over time. Kept like the evidence:
+ * an epoch reads what earlier epochs left, the same epoch solved again reads the same.
+ */
+
+/** Where the receiver will be: ut_solver_predict's output. */
+typedef struct ut_prediction {
+    int32_t gps_week;
+    int32_t from_mode;        /* ut_mode of the solution it starts from */
+    double tow_s;             /* the time predicted for */
+    double age_s;             /* that time less the solution's, >= 0 */
+    double lat_deg, lon_deg, height_m;
+    double sigma_h_m;         /* 1 sigma: sqrt of the horizontal covariance's trace */
+    double sigma_v_m;
+    int32_t has_velocity;     /* 1: the solution had a velocity (below); 0: held in place */
+    int32_t reserved0;        /* zero */
+    double velocity_enu_mps[3]; /* NaN without a velocity */
+    double heading_deg;       /* of the horizontal velocity, clockwise from north, [0, 360); NaN
+                                 below 1 m/s or when the speed is not 3 sigma above zero */
+    double heading_sigma_deg; /* NaN likewise */
+    double reserved[4];       /* zero */
+} ut_prediction;
+
+/**
+ * Predicts the receiver's position at (gps_week, tow_s) from the last solved epoch (see
+ * "Motion and carrier smoothing"). Returns UT_OK, UT_ERR_NULL_ARGUMENT, UT_ERR_NOT_FINITE
+ * (tow_s), UT_ERR_TIME_OUT_OF_RANGE (gps_week < 0, tow_s outside [0, 604800), or the time
+ * before the solution's), or UT_ERR_NO_SOLUTION_YET (nothing solved since the solver was
+ * created or reset). *out is written only on UT_OK. Allocates nothing.
+ *
+ * Example (the next epoch's rough fix and heading):
+ *     ut_prediction p;
+ *     if (ut_solver_predict(s, e.gps_week, e.tow_s, &p) == UT_OK && p.age_s < 5.0) {
+ *         e.rough_lat_deg = p.lat_deg; e.rough_lon_deg = p.lon_deg; e.rough_height_m = p.height_m;
+ *         e.heading_deg = p.heading_deg;
+ *     }
+ */
+UT_API ut_status ut_solver_predict(const ut_solver *solver, int32_t gps_week, double tow_s,
+                                   ut_prediction *out);
 
 #ifdef __cplusplus
 }

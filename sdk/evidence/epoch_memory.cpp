@@ -13,6 +13,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 void forget_satellites(EpochMemory *m) {
     for (auto &per_con : m->sats)
         for (SatMemory &s : per_con) s.time_s = kNaN;
+    for (auto &per_con : m->carrier)
+        for (CarrierMemory &c : per_con) c.time_s = kNaN;
+    m->motion.valid = false;
 }
 
 void commit(const Cn0Settings &cn0, EpochMemory *m) {
@@ -28,6 +31,12 @@ void commit(const Cn0Settings &cn0, EpochMemory *m) {
             added = true;
         }
         if (s.prn < 0 || s.prn >= kMaxPrn) continue;
+        // The filter runs whatever the street; a satellite without a carrier now stops it.
+        CarrierMemory &cm = m->carrier[s.constellation][s.prn];
+        if (s.has_carrier)
+            cm = s.carrier;
+        else
+            cm.time_s = kNaN;
         SatMemory &mem = m->sats[s.constellation][s.prn];
         if (!s.has_prob || !std::isfinite(o.street_az_rad)) {
             mem.time_s = kNaN;
@@ -39,6 +48,7 @@ void commit(const Cn0Settings &cn0, EpochMemory *m) {
         mem.street_cos_az = ca;
     }
     if (added) refresh(cn0, &m->cn0);
+    if (o.motion.valid) m->motion = o.motion;
     m->has_offer = false;
 }
 
@@ -64,6 +74,36 @@ void offer(const EpochOffer &o, EpochMemory *m) {
     if (m->has_offer && m->offer.time_s == o.time_s && !(o.score > m->offer.score)) return;
     std::memcpy(&m->offer, &o, sizeof o);
     m->has_offer = true;
+}
+
+bool carrier_step(const CarrierSettings &c, const CarrierMemory &mem, double time_s, double rho_m,
+                  double carrier_m, bool reset, CarrierMemory *next) {
+    next->time_s = time_s;
+    next->carrier_m = carrier_m;
+    const double dt = time_s - mem.time_s;
+    if (!reset && !std::isnan(mem.time_s) && dt > 0.0 && dt <= c.max_gap_s) {
+        const double predicted = mem.smoothed_m + (carrier_m - mem.carrier_m);
+        if (std::fabs(rho_m - predicted) <= c.slip_threshold_m) {
+            const double cap = c.window_s / dt;
+            next->count = mem.count + 1.0;
+            const double n = next->count < cap ? next->count : (cap > 1.0 ? cap : 1.0);
+            next->smoothed_m = rho_m / n + (1.0 - 1.0 / n) * predicted;
+            return true;
+        }
+    }
+    next->count = 1.0;
+    next->smoothed_m = rho_m;
+    return false;
+}
+
+const CarrierMemory *carrier_of(const EpochMemory &m, int constellation, int prn) {
+    if (prn < 0 || prn >= kMaxPrn || constellation < 0 || constellation >= UT_NUM_CONSTELLATIONS) return nullptr;
+    return &m.carrier[constellation][prn];
+}
+
+const MotionState *latest_motion(const EpochMemory &m) {
+    if (m.has_offer && m.offer.motion.valid) return &m.offer.motion;
+    return m.motion.valid ? &m.motion : nullptr;
 }
 
 bool carried(const PersistenceSettings &p, const EpochMemory &m, int constellation, int prn, double time_s,

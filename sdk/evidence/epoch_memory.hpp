@@ -28,6 +28,40 @@ struct SatMemory {
     double street_sin_az, street_cos_az;  // the street axis it was seen in
 };
 
+// The Hatch filter of one satellite's code (ut.h "Motion and carrier smoothing").
+struct CarrierMemory {
+    double time_s;      // NaN: no filter running
+    double smoothed_m;  // the smoothed code at time_s
+    double carrier_m;   // the carrier range at time_s
+    double count;       // epochs since the restart, the last one included
+};
+
+struct CarrierSettings {
+    bool enabled;
+    double window_s;        // the weight of a new code is 1 / min(count, window_s / dt)
+    double slip_threshold_m;
+    double max_gap_s;       // persistence_max_gap_s
+};
+
+// One satellite's filter step: from what the memory left (mem, may be stopped) to this
+// epoch's state *next; returns whether the filter continued (false: restarted at rho).
+bool carrier_step(const CarrierSettings &c, const CarrierMemory &mem, double time_s, double rho_m,
+                  double carrier_m, bool reset, CarrierMemory *next);
+
+// The solution a prediction starts from (ut_solver_predict), ECEF.
+struct MotionState {
+    bool valid;  // a report solution exists
+    int mode;    // its ut_mode
+    double time_s;
+    int gps_week;
+    double tow_s;
+    double x[3];
+    double cov[3][3];
+    bool has_velocity;
+    double v[3];
+    double vcov[3][3];
+};
+
 // One satellite of an epoch, as the epoch offers it to the memory.
 struct SatOffer {
     int constellation, prn;
@@ -35,6 +69,8 @@ struct SatOffer {
     bool los_judged;  // the geometry and the residuals (not the C/N0) agree it is LOS
     bool has_prob;
     double prob[kNumStates];
+    bool has_carrier;  // carrier holds this epoch's filter state
+    CarrierMemory carrier;
 };
 
 struct EpochOffer {
@@ -43,11 +79,14 @@ struct EpochOffer {
     double street_az_rad;
     int num_sats;
     SatOffer sats[UT_MAX_SATELLITES];
+    MotionState motion;
 };
 
 struct EpochMemory {
     Cn0Reference cn0;
     SatMemory sats[UT_NUM_CONSTELLATIONS][kMaxPrn];
+    CarrierMemory carrier[UT_NUM_CONSTELLATIONS][kMaxPrn];
+    MotionState motion;  // of the last committed epoch with a solution
     bool has_offer;
     EpochOffer offer;
     double current_time_s;  // the epoch being solved; NaN before any
@@ -68,5 +107,12 @@ void offer(const EpochOffer &o, EpochMemory *m);
 // or false (nothing remembered, lock lost, another street).
 bool carried(const PersistenceSettings &p, const EpochMemory &m, int constellation, int prn, double time_s,
              double street_az_rad, double prob[kNumStates], double *share);
+
+// The carrier filter a satellite left, or nullptr (PRN outside [0, kMaxPrn)).
+const CarrierMemory *carrier_of(const EpochMemory &m, int constellation, int prn);
+
+// The newest solution to predict from: this epoch's kept offer if it has one, else the last
+// committed one; nullptr when there is none.
+const MotionState *latest_motion(const EpochMemory &m);
 
 }  // namespace ut::evidence

@@ -4,6 +4,7 @@
 // Everything the epoch needs lives in the solver object, allocated once by
 // ut_solver_create(); matrices are fixed-size Eigen types, so ut_solve() allocates nothing.
 #include <algorithm>
+#include <cstddef>
 #include <cmath>
 #include <cstring>
 #include <iterator>
@@ -65,6 +66,13 @@ struct SatInput {
     double cn0_max_log_ratio;   // its cap, from the reference's confidence
     bool has_carried;           // carried holds the last epoch's probabilities
     double carried[4], carried_share;
+    // Motion (ut_epoch.motion): the pseudorange rate, if given and plausible.
+    bool has_rate;
+    Vec3 sat_velocity;
+    double rate_mps, rate_sigma_mps;
+    // The carrier filter's state after this epoch, and whether the range uses it.
+    bool has_carrier, smoothed;
+    ut::evidence::CarrierMemory carrier;
 };
 
 // Geometry of one satellite at one iterate.
@@ -182,6 +190,13 @@ ut_solver_config default_config() {
     c.sat_fault_prob = 1e-3;
     c.nlos_fault_prob = 0.01;
     c.max_unmonitored_prob = 1e-4;
+    c.velocity_estimation = 1;
+    c.carrier_smoothing = 0;
+    c.carrier_smoothing_window_s = 20.0;
+    c.carrier_slip_threshold_m = 10.0;
+    c.range_rate_sigma_mps = 0.2;
+    c.prediction_accel_sigma_mps2 = 2.0;
+    c.prediction_speed_sigma_mps = 15.0;
     return c;
 }
 
@@ -241,6 +256,10 @@ bool config_valid(const ut_solver_config &c) {
         !prob(c.integrity_risk_v_prob, 0.0, 0.1) || !in(c.sat_fault_prob, 1e-9, 0.1) ||
         !in(c.nlos_fault_prob, 0.0, 0.5) || !prob(c.max_unmonitored_prob, 0.0, 0.1))
         return false;
+    if (!in(c.carrier_smoothing_window_s, 0.0, 1e6) || c.carrier_smoothing_window_s <= 0.0) return false;
+    if (!in(c.carrier_slip_threshold_m, 0.0, 1e6) || c.carrier_slip_threshold_m <= 0.0) return false;
+    if (!in(c.range_rate_sigma_mps, 0.0, 1e3) || c.range_rate_sigma_mps <= 0.0) return false;
+    if (!in(c.prediction_accel_sigma_mps2, 0.0, 1e3) || !in(c.prediction_speed_sigma_mps, 0.0, 1e4)) return false;
     return true;
 }
 
@@ -325,6 +344,7 @@ struct ut_solver {
     // Evidence carried across epochs (sdk/evidence).
     ut::evidence::Cn0Settings cn0_settings;
     ut::evidence::PersistenceSettings persistence;
+    ut::evidence::CarrierSettings carrier_settings;
     ut::evidence::EpochMemory memory;
     ut::evidence::EpochOffer offer;  // this solve's, built in place
     double epoch_time_s;
@@ -1073,10 +1093,15 @@ void fill_solution(const ut_solver &s, const ModeOutput &m, ut_solution *sol) {
 }
 
 // The struct sizes of each version, oldest first (ut.h "Binary compatibility").
-constexpr size_t kConfigVersions[] = {UT_SOLVER_CONFIG_SIZE_V1};
-constexpr size_t kEpochVersions[] = {UT_EPOCH_SIZE_V1};
-static_assert(kConfigVersions[0] == sizeof(ut_solver_config), "a new config field needs a new version size");
-static_assert(kEpochVersions[0] == sizeof(ut_epoch), "a new epoch field needs a new version size");
+constexpr size_t kConfigVersions[] = {UT_SOLVER_CONFIG_SIZE_V1, UT_SOLVER_CONFIG_SIZE_V2};
+constexpr size_t kEpochVersions[] = {UT_EPOCH_SIZE_V1, UT_EPOCH_SIZE_V2};
+static_assert(kConfigVersions[std::size(kConfigVersions) - 1] == sizeof(ut_solver_config),
+              "a new config field needs a new version size");
+static_assert(kEpochVersions[std::size(kEpochVersions) - 1] == sizeof(ut_epoch),
+              "a new epoch field needs a new version size");
+static_assert(offsetof(ut_solver_config, velocity_estimation) == UT_SOLVER_CONFIG_SIZE_V1,
+              "version 2 of the config starts where version 1 ended");
+static_assert(offsetof(ut_epoch, motion) == UT_EPOCH_SIZE_V1, "version 2 of the epoch starts where version 1 ended");
 
 ut_status validate_epoch(const ut_solver_config &c, const ut_epoch &e) {
     if (e.num_satellites > UT_MAX_SATELLITES) return UT_ERR_TOO_MANY_SATELLITES;
@@ -1088,6 +1113,12 @@ ut_status validate_epoch(const ut_solver_config &c, const ut_epoch &e) {
         if (!finite(o.sat_ecef_m[0]) || !finite(o.sat_ecef_m[1]) || !finite(o.sat_ecef_m[2]) ||
             !finite(o.pseudorange_m) || std::isinf(o.sigma_m) || std::isinf(o.cn0_dbhz))
             return UT_ERR_NOT_FINITE;
+        const ut_satellite_motion &m = e.motion[i];
+        if ((m.flags & UT_MOTION_RANGE_RATE) &&
+            (!finite(m.pseudorange_rate_mps) || !finite(m.sat_velocity_ecef_mps[0]) ||
+             !finite(m.sat_velocity_ecef_mps[1]) || !finite(m.sat_velocity_ecef_mps[2])))
+            return UT_ERR_NOT_FINITE;
+        if ((m.flags & UT_MOTION_CARRIER) && !finite(m.carrier_range_m)) return UT_ERR_NOT_FINITE;
     }
     if (e.use_street_override) {
         const ut_match &m = e.street_override;
@@ -1120,6 +1151,12 @@ ut_status validate_epoch(const ut_solver_config &c, const ut_epoch &e) {
                 return UT_ERR_DUPLICATE_SATELLITE;
     for (size_t i = 0; i < e.num_satellites; ++i)
         if (!ut::abi::all_zero(e.sats[i].reserved, sizeof e.sats[i].reserved)) return UT_ERR_STRUCT_VERSION;
+    for (size_t i = 0; i < e.num_satellites; ++i) {
+        const ut_satellite_motion &m = e.motion[i];
+        if ((m.flags & ~UT_MOTION_FLAGS_ALL) != 0 || m.reserved0 != 0 ||
+            !ut::abi::all_zero(m.reserved, sizeof m.reserved))
+            return UT_ERR_STRUCT_VERSION;
+    }
     if (e.use_street_override && !ut::abi::all_zero(e.street_override.reserved, sizeof e.street_override.reserved))
         return UT_ERR_STRUCT_VERSION;
     if (e.use_street_override) {
@@ -1177,6 +1214,32 @@ int prepare_satellites(ut_solver &s, const ut_epoch &e) {
             var = sqr(o.sigma_m);
         }
         double range = o.pseudorange_m;
+        // Motion: the rate (implausible ones, beyond any satellite's, are not used) and the
+        // carrier filter, which runs for every satellite with a carrier; its output replaces
+        // the code of a satellite the last epoch judged LOS.
+        const ut_satellite_motion &mo = e.motion[i];
+        const Vec3 sat_v(mo.sat_velocity_ecef_mps[0], mo.sat_velocity_ecef_mps[1], mo.sat_velocity_ecef_mps[2]);
+        si.has_rate = c.velocity_estimation && (mo.flags & UT_MOTION_RANGE_RATE) &&
+                      std::fabs(mo.pseudorange_rate_mps) <= 1e5 && sat_v.norm() <= 1e5;
+        si.sat_velocity = sat_v;
+        si.rate_mps = mo.pseudorange_rate_mps;
+        si.rate_sigma_mps = c.range_rate_sigma_mps * std::sqrt(var) / c.sigma0_m;
+        si.has_carrier = si.smoothed = false;
+        const int con = static_cast<int>(o.constellation);
+        const ut::evidence::CarrierMemory *cm = ut::evidence::carrier_of(s.memory, con, o.prn);
+        if (s.carrier_settings.enabled && (mo.flags & UT_MOTION_CARRIER) && cm != nullptr) {
+            si.has_carrier = true;
+            const bool continued =
+                ut::evidence::carrier_step(s.carrier_settings, *cm, s.epoch_time_s, o.pseudorange_m,
+                                           mo.carrier_range_m, (mo.flags & UT_MOTION_CARRIER_RESET) != 0,
+                                           &si.carrier);
+            const ut::evidence::SatMemory &sm = s.memory.sats[con][o.prn];
+            const double dt = s.epoch_time_s - sm.time_s;
+            if (continued && dt > 0.0 && dt <= c.persistence_max_gap_s && sm.prob[kStateLos] >= 0.5) {
+                range = si.carrier.smoothed_m;
+                si.smoothed = true;
+            }
+        }
         if (!o.tropo_corrected)
             range -= ut::solve::saastamoinen_delay_m(rough.lat_rad, rough.height_m, ae.elevation_rad);
         if (!o.iono_corrected) {
@@ -1329,7 +1392,7 @@ void prepare_evidence(ut_solver &s, const ut_epoch &e) {
 // This solve's outcome for the memory: each satellite's probabilities without the C/N0
 // (prior, persistence and residuals: what persistence carries), and whether geometry and
 // residuals alone make it LOS (what the C/N0 reference learns from).
-void offer_epoch(ut_solver &s, const ut_epoch &e, const ut_result &res) {
+void build_offer(ut_solver &s, const ut_epoch &e, const ut_result &res) {
     const ut_solver_config &c = s.cfg;
     ut::evidence::EpochOffer &o = s.offer;
     const ut_solution &prob = res.solutions[UT_MODE_PROBABILISTIC];
@@ -1348,6 +1411,8 @@ void offer_epoch(ut_solver &s, const ut_epoch &e, const ut_result &res) {
         so.el_rad = si.el_rad;
         so.cn0_dbhz = si.cn0_dbhz;
         so.los_judged = so.has_prob = false;
+        so.has_carrier = si.has_carrier;
+        so.carrier = si.carrier;
         if (!solved || !si.usable) continue;
         const SatTrench &t = s.trench[i];
         for (int st = 0; st < kNumStates; ++st) so.prob[st] = t.blended[st];
@@ -1356,7 +1421,109 @@ void offer_epoch(ut_solver &s, const ut_epoch &e, const ut_result &res) {
         so.los_judged = c.cn0_reference_learned && t.geo_p0 >= 0.5 &&
                         so.prob[kStateLos] >= c.cn0_ref_los_threshold && finite(si.cn0_dbhz);
     }
-    ut::evidence::offer(o, &s.memory);
+    o.motion.valid = false;
+}
+
+// The receiver velocity and clock drift from the pseudorange rates at the report position r
+// (ut.h "Motion and carrier smoothing"): weighted least squares, rates of probably reflected
+// signals weighted down, then at most three robust exclusions. Writes the result's velocity
+// and the offer's motion.
+void estimate_velocity(ut_solver &s, const Vec3 &r, ut_result *res) {
+    using Mat4 = Eigen::Matrix4d;
+    using Vec4 = Eigen::Vector4d;
+    for (double &v : res->velocity_enu_mps) v = kNaN;
+    res->velocity_sigma_h_mps = kNaN;
+    const ut::evidence::EpochOffer &o = s.offer;
+    Eigen::Matrix<double, 1, 4> rows[kMaxSatellites];
+    double y[kMaxSatellites], w[kMaxSatellites];
+    bool in[kMaxSatellites];
+    int n = 0;
+    int index[kMaxSatellites];
+    for (int i = 0; i < s.num_sats; ++i) {
+        const SatInput &si = s.sats[i];
+        if (!si.usable || !si.has_rate) continue;
+        const Vec3 sat = sagnac_rotated(si.sat_ecef, r);
+        const Vec3 u = (sat - r).normalized();
+        rows[n] << -u.x(), -u.y(), -u.z(), 1.0;
+        y[n] = si.rate_mps - u.dot(si.sat_velocity);
+        double sigma = si.rate_sigma_mps;
+        if (o.sats[i].has_prob) sigma /= std::fmax(o.sats[i].prob[kStateLos], 0.05);
+        w[n] = 1.0 / (sigma * sigma);
+        in[n] = true;
+        index[n] = i;
+        ++n;
+    }
+    (void)index;
+    int used = n;
+    Vec4 sol = Vec4::Zero();
+    Mat4 cov = Mat4::Zero();
+    double factor = 1.0;
+    for (int pass = 0; pass <= 3; ++pass) {
+        if (used < 5) return;
+        Mat4 normal = Mat4::Zero();
+        Vec4 rhs = Vec4::Zero();
+        for (int k = 0; k < n; ++k) {
+            if (!in[k]) continue;
+            normal.noalias() += w[k] * rows[k].transpose() * rows[k];
+            rhs.noalias() += w[k] * y[k] * rows[k].transpose();
+        }
+        const Eigen::LDLT<Mat4> ldlt(normal);
+        if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-12)) return;
+        sol = ldlt.solve(rhs);
+        cov = ldlt.solve(Mat4::Identity());
+        // w-tests (residual over its own sigma with the row's redundancy); the scale is what
+        // the rows other than the worst say of the noise, so that a noisier receiver than
+        // range_rate_sigma_mps widens the threshold itself while one fault does not.
+        double chi2 = 0.0, worst_w2 = -1.0;
+        int worst = -1, m = 0;
+        for (int k = 0; k < n; ++k) {
+            if (!in[k]) continue;
+            ++m;
+            const double res_k = y[k] - rows[k].dot(sol);
+            chi2 += w[k] * res_k * res_k;
+            const double h = w[k] * rows[k].dot(cov * rows[k].transpose());
+            const double w2 = h < 1.0 - 1e-9 ? w[k] * res_k * res_k / (1.0 - h) : 0.0;
+            if (w2 > worst_w2) worst_w2 = w2, worst = k;
+        }
+        factor = std::fmax(1.0, chi2 / (m - 4));
+        if (pass == 3 || m < 6 || worst < 0) break;
+        const double scale2 = std::fmax(1.0, (chi2 - worst_w2) / (m - 5));
+        if (worst_w2 <= 16.0 * scale2) break;
+        in[worst] = false;
+        --used;
+    }
+    if (!sol.allFinite() || !cov.allFinite()) return;
+    const LocalFrame frame = local_frame(r);
+    const Vec3 v_ecef = sol.head<3>();
+    const Eigen::Matrix3d v_cov = factor * cov.topLeftCorner<3, 3>();
+    const Vec3 v_enu = frame.enu * v_ecef;
+    const Eigen::Matrix3d v_cov_enu = frame.enu * v_cov * frame.enu.transpose();
+    for (int k = 0; k < 3; ++k) res->velocity_enu_mps[k] = v_enu(k);
+    res->velocity_sigma_h_mps = std::sqrt(std::fmax(v_cov_enu(0, 0) + v_cov_enu(1, 1), 0.0));
+    ut::evidence::MotionState &ms = s.offer.motion;
+    ms.has_velocity = true;
+    for (int a = 0; a < 3; ++a) {
+        ms.v[a] = v_ecef(a);
+        for (int b = 0; b < 3; ++b) ms.vcov[a][b] = v_cov(a, b);
+    }
+}
+
+// The report solution as the offer's motion state (velocity filled by estimate_velocity).
+void offer_motion(ut_solver &s, const ut_epoch &e, const ut_result &res) {
+    ut::evidence::MotionState &ms = s.offer.motion;
+    ms.valid = false;
+    ms.has_velocity = false;
+    const ut_solution &sol = res.solutions[res.report_mode];
+    if (!(s.cfg.modes & UT_MODE_BIT(res.report_mode)) || sol.status != UT_OK) return;
+    ms.valid = true;
+    ms.mode = static_cast<int>(res.report_mode);
+    ms.time_s = s.epoch_time_s;
+    ms.gps_week = e.gps_week;
+    ms.tow_s = e.tow_s;
+    for (int a = 0; a < 3; ++a) {
+        ms.x[a] = sol.ecef_m[a];
+        for (int b = 0; b < 3; ++b) ms.cov[a][b] = sol.cov_ecef_m2[a][b];
+    }
 }
 
 ut_status solve_epoch(ut_solver &s, const ut_epoch &caller_epoch, ut_result *res) {
@@ -1372,6 +1539,8 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &caller_epoch, ut_result *res
     res->num_satellites = 0;
     res->hypotheses_evaluated = 0;
     res->probability_mass_dropped = 0.0;
+    for (double &v : res->velocity_enu_mps) v = kNaN;
+    res->velocity_sigma_h_mps = kNaN;
     for (int m = 0; m < UT_NUM_MODES; ++m) nan_solution(&res->solutions[m], UT_ERR_INVALID_MODE);
 
     auto fail_all = [&](ut_status st) {
@@ -1531,7 +1700,11 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &caller_epoch, ut_result *res
         }
     }
     const bool reuse = res->report_mode == UT_MODE_PROBABILISTIC && c.mixture == UT_MIXTURE_CLOSED_FORM;
-    offer_epoch(s, e, *res);
+    build_offer(s, e, *res);
+    offer_motion(s, e, *res);
+    if (s.offer.motion.valid)
+        estimate_velocity(s, report, res);
+    ut::evidence::offer(s.offer, &s.memory);
     report_satellites(s, e, report, reuse, res);
     return first_failure;
 }
@@ -1587,6 +1760,8 @@ ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut
                            c.cn0_ref_quantile, c.cn0_ref_time_constant_s};
         s->persistence = {c.persistence_weight, c.persistence_time_constant_s, c.persistence_max_gap_s,
                           c.persistence_max_turn_deg * ut::kRadPerDeg};
+        s->carrier_settings = {c.carrier_smoothing != 0, c.carrier_smoothing_window_s, c.carrier_slip_threshold_m,
+                               c.persistence_max_gap_s};
         ut::evidence::reset(s->cn0_settings, &s->memory);
         s->epoch_time_s = kNaN;
         *solver = s;
@@ -1616,6 +1791,76 @@ ut_status ut_solver_cn0_reference_seed(ut_solver *solver, const ut_cn0_reference
 ut_status ut_solver_reset_evidence(ut_solver *solver) {
     if (solver == nullptr) return UT_ERR_NULL_ARGUMENT;
     ut::evidence::reset(solver->cn0_settings, &solver->memory);
+    return UT_OK;
+}
+
+ut_status ut_solver_predict(const ut_solver *solver, int32_t gps_week, double tow_s, ut_prediction *out) {
+    if (solver == nullptr || out == nullptr) return UT_ERR_NULL_ARGUMENT;
+    if (!std::isfinite(tow_s)) return UT_ERR_NOT_FINITE;
+    if (gps_week < 0 || tow_s < 0.0 || tow_s >= 604800.0) return UT_ERR_TIME_OUT_OF_RANGE;
+    const ut::evidence::MotionState *ms = ut::evidence::latest_motion(solver->memory);
+    if (ms == nullptr) return UT_ERR_NO_SOLUTION_YET;
+    const double dt = gps_week * 604800.0 + tow_s - ms->time_s;
+    if (!(dt >= 0.0)) return UT_ERR_TIME_OUT_OF_RANGE;
+    const ut_solver_config &c = solver->cfg;
+    const Vec3 x(ms->x[0], ms->x[1], ms->x[2]);
+    const LocalFrame frame = local_frame(x);
+    Eigen::Matrix3d p, v_cov = Eigen::Matrix3d::Zero();
+    Vec3 v = Vec3::Zero();
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) p(a, b) = ms->cov[a][b];
+    if (ms->has_velocity) {
+        for (int a = 0; a < 3; ++a) {
+            v(a) = ms->v[a];
+            for (int b = 0; b < 3; ++b) v_cov(a, b) = ms->vcov[a][b];
+        }
+    } else {
+        // Held in place; the speed it may have is horizontal.
+        const Eigen::Matrix3d h = Eigen::Vector3d(1.0, 1.0, 0.0).asDiagonal();
+        v_cov = frame.enu.transpose() * (sqr(c.prediction_speed_sigma_mps) * h) * frame.enu;
+    }
+    const double a2 = sqr(c.prediction_accel_sigma_mps2);
+    const Vec3 xp = x + dt * v;
+    // The velocity's uncertainty now: its own plus the acceleration over dt.
+    const Eigen::Matrix3d v_now = v_cov + dt * dt * a2 * Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d cov = p + dt * dt * v_cov + sqr(0.5 * dt * dt) * a2 * Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d cov_enu = frame.enu * cov * frame.enu.transpose();
+    const Eigen::Matrix3d v_now_enu = frame.enu * v_now * frame.enu.transpose();
+    const ut::Geodetic g = nearby_geodetic(frame, xp);
+    if (!std::isfinite(g.lat_rad) || !std::isfinite(g.lon_rad) || !cov_enu.allFinite())
+        return UT_ERR_NOT_FINITE;
+    ut_prediction r;
+    std::memset(&r, 0, sizeof r);
+    r.gps_week = gps_week;
+    r.tow_s = tow_s;
+    r.from_mode = ms->mode;
+    r.age_s = dt;
+    r.lat_deg = g.lat_rad * ut::kDegPerRad;
+    r.lon_deg = g.lon_rad * ut::kDegPerRad;
+    if (r.lon_deg > 180.0) r.lon_deg -= 360.0;
+    if (r.lon_deg < -180.0) r.lon_deg += 360.0;
+    r.height_m = g.height_m;
+    r.sigma_h_m = std::sqrt(std::fmax(cov_enu(0, 0) + cov_enu(1, 1), 0.0));
+    r.sigma_v_m = std::sqrt(std::fmax(cov_enu(2, 2), 0.0));
+    r.has_velocity = ms->has_velocity ? 1 : 0;
+    r.heading_deg = r.heading_sigma_deg = kNaN;
+    for (double &vv : r.velocity_enu_mps) vv = kNaN;
+    if (ms->has_velocity) {
+        const Vec3 ve = frame.enu * v;
+        for (int k = 0; k < 3; ++k) r.velocity_enu_mps[k] = ve(k);
+        const double speed = std::hypot(ve.x(), ve.y());
+        if (speed >= 1.0) {
+            const Eigen::Vector2d along(ve.x() / speed, ve.y() / speed), across(-along.y(), along.x());
+            const Eigen::Matrix2d vh = v_now_enu.topLeftCorner<2, 2>();
+            const double s_along = std::sqrt(std::fmax(along.dot(vh * along), 0.0));
+            const double s_across = std::sqrt(std::fmax(across.dot(vh * across), 0.0));
+            if (speed > 3.0 * s_along) {
+                r.heading_deg = ut::wrap_360_deg(std::atan2(ve.x(), ve.y()) * ut::kDegPerRad);
+                r.heading_sigma_deg = std::atan2(s_across, speed) * ut::kDegPerRad;
+            }
+        }
+    }
+    *out = r;
     return UT_OK;
 }
 

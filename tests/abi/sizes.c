@@ -9,9 +9,13 @@
 #define UT_PRINT_SIZE(type) printf("%s %lu\n", #type, (unsigned long)sizeof(type))
 
 int main(void) {
-    /* struct_size is the first field of the versioned structs, and the V1 sizes are theirs. */
+    /* struct_size is the first field of the versioned structs; the newest sizes are theirs, and each
+       version's fields start where the previous one ended. */
     if (offsetof(ut_solver_config, struct_size) != 0 || offsetof(ut_epoch, struct_size) != 0) return 1;
-    if (sizeof(ut_solver_config) != UT_SOLVER_CONFIG_SIZE_V1 || sizeof(ut_epoch) != UT_EPOCH_SIZE_V1) return 2;
+    if (sizeof(ut_solver_config) != UT_SOLVER_CONFIG_SIZE_V2 || sizeof(ut_epoch) != UT_EPOCH_SIZE_V2) return 2;
+    if (offsetof(ut_solver_config, velocity_estimation) != UT_SOLVER_CONFIG_SIZE_V1 ||
+        offsetof(ut_epoch, motion) != UT_EPOCH_SIZE_V1)
+        return 4;
     /* Every enum-valued type is a 4-byte integer whatever the enum size. */
     if (sizeof(ut_status) != 4 || sizeof(ut_path) != 4 || sizeof(ut_mode) != 4 ||
         sizeof(ut_constellation) != 4 || sizeof(ut_sat_use) != 4 || sizeof(ut_prob_form) != 4 ||
@@ -24,7 +28,9 @@ int main(void) {
     UT_PRINT_SIZE(ut_arc);
     UT_PRINT_SIZE(ut_solver_config);
     UT_PRINT_SIZE(ut_satellite_obs);
+    UT_PRINT_SIZE(ut_satellite_motion);
     UT_PRINT_SIZE(ut_epoch);
+    UT_PRINT_SIZE(ut_prediction);
     UT_PRINT_SIZE(ut_facade);
     UT_PRINT_SIZE(ut_sat_result);
     UT_PRINT_SIZE(ut_integrity);
