@@ -5,6 +5,10 @@
 #include <dirent.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <map>
 #include <cstdio>
 #include <iostream>
 
@@ -145,6 +149,42 @@ TEST_F(BerlinReplay, ErrorsMatchTheGroundTruthRecomputedHere) {
     EXPECT_TRUE(found);
 }
 
+// The receiver's Doppler gives the solver a velocity (ut_result.velocity_enu_mps, the epochs'
+// vel_* columns); against the ground truth differenced over 0.6 s around each epoch.
+TEST_F(BerlinReplay, DopplerVelocityAgreesWithTheGroundTruth) {
+    ASSERT_EQ(rc_, 0);
+    std::map<long long, std::array<double, 3>> truth;
+    {
+        std::ifstream in(berlin_dir() + "Berlin_Potsdamer_Platz_GT.txt");
+        std::string tag, rest;
+        double t, x, y, z;
+        while (in >> tag >> t >> x >> y >> z) {
+            std::getline(in, rest);
+            truth[std::llround((126641.7 + t) * 10.0)] = {x, y, z};
+        }
+    }
+    std::vector<double> err;
+    for (const auto &r : read_csv(out_ + "/epochs.csv")) {
+        if (r.at("mode") != "standard" || r.at("vel_e_mps").empty()) continue;
+        const long long k = std::llround(std::stod(r.at("tow_s")) * 10.0);
+        const auto a = truth.find(k - 4), b = truth.find(k + 2);
+        if (a == truth.end() || b == truth.end()) continue;
+        const double lat = std::stod(r.at("lat_deg")) * M_PI / 180.0, lon = std::stod(r.at("lon_deg")) * M_PI / 180.0;
+        double d[3];
+        for (int i = 0; i < 3; ++i) d[i] = (b->second[i] - a->second[i]) / 0.6;
+        const double ve = -std::sin(lon) * d[0] + std::cos(lon) * d[1];
+        const double vn = -std::sin(lat) * std::cos(lon) * d[0] - std::sin(lat) * std::sin(lon) * d[1] + std::cos(lat) * d[2];
+        err.push_back(std::hypot(std::stod(r.at("vel_e_mps")) - ve, std::stod(r.at("vel_n_mps")) - vn));
+        EXPECT_GT(std::stod(r.at("vel_sigma_h_mps")), 0.0);
+    }
+    ASSERT_GT(err.size(), 1000u);  // epochs with truth samples 0.4 s before and 0.2 s after
+    std::sort(err.begin(), err.end());
+    const double median = err[err.size() / 2];
+    std::cout << "Berlin Doppler velocity against the truth: median " << median << " m/s over " << err.size()
+              << " epochs\n";
+    EXPECT_LT(median, 1.0);  // a fix-difference velocity at 5 Hz errs by metres per second
+}
+
 TEST_F(BerlinReplay, SatelliteRowsFollowTheContract) {
     ASSERT_EQ(rc_, 0);
     const auto rows = read_csv(out_ + "/satellites.csv");
@@ -168,6 +208,7 @@ TEST(ReplayCli, BadCommandLinesAndMissingFiles) {
     EXPECT_EQ(run_command(replay() + " --bogus > /dev/null 2>&1"), 64);
     EXPECT_EQ(run_command(replay() + " --obs x --nav y > /dev/null 2>&1"), 64);  // no -o
     EXPECT_EQ(run_command(replay() + " --help > /dev/null 2>&1"), 0);
+    EXPECT_EQ(run_command(replay() + " --obs x --nav y --rough-fix sideways -o z > /dev/null 2>&1"), 64);
     const std::string dir = make_temp_dir("replaycli");
     EXPECT_EQ(run_command(replay() + " --obs /nonexistent.obs --nav /nonexistent.nav -o '" + dir +
                           "/o' 2> '" + dir + "/err'"),

@@ -229,6 +229,13 @@ bool apply_solver_setting(const std::string &key, double value, ut_solver_config
         {"persistence_time_constant_s", &cfg->persistence_time_constant_s, nullptr},
         {"persistence_max_gap_s", &cfg->persistence_max_gap_s, nullptr},
         {"persistence_max_turn_deg", &cfg->persistence_max_turn_deg, nullptr},
+        {"velocity_estimation", nullptr, &cfg->velocity_estimation},
+        {"carrier_smoothing", nullptr, &cfg->carrier_smoothing},
+        {"carrier_smoothing_window_s", &cfg->carrier_smoothing_window_s, nullptr},
+        {"carrier_slip_threshold_m", &cfg->carrier_slip_threshold_m, nullptr},
+        {"range_rate_sigma_mps", &cfg->range_rate_sigma_mps, nullptr},
+        {"prediction_accel_sigma_mps2", &cfg->prediction_accel_sigma_mps2, nullptr},
+        {"prediction_speed_sigma_mps", &cfg->prediction_speed_sigma_mps, nullptr},
     };
     if (key == "state_decision") {  // 0 evidence (default), 1 geometry alone (the paper's)
         cfg->state_decision = static_cast<ut_state_decision>(static_cast<int>(value));
@@ -268,6 +275,11 @@ std::string usage() {
            "  --street-tracking on|off  weigh the candidate arcs around the rough fix by how well each\n"
            "                        explains the measurements, with continuity along the drive (default on)\n"
            "  --cn0-offset-db DB    add DB to every C/N0 (replay as a receiver with other C/N0 levels)\n"
+           "  --rough-fix predicted|standard  the next epoch's rough fix and heading: the solver's\n"
+           "                        prediction from its last solution and Doppler velocity (default; where\n"
+           "                        the epoch had no Doppler, as standard), or the last standard fix and\n"
+           "                        the heading of successive standard fixes\n"
+           "  --no-doppler          give the solver no Doppler or carrier (as a receiver without them)\n"
            "  --set FIELD=VALUE     set a numeric ut_solver_config field (e.g. sigma0_m=2); repeatable;\n"
            "                        state_decision=1 decides LOS-only/corrected states by the geometry alone\n"
            "  -o OUTDIR             output folder (created if missing): epochs.csv, satellites.csv,\n"
@@ -362,6 +374,15 @@ std::optional<Options> parse_command_line(int argc, char **argv, std::ostream &o
                 err << "utrench-replay: --cn0-offset-db wants a number of dB in [-60, 60], got '" << v << "'\n";
                 return std::nullopt;
             }
+        } else if (a == "--rough-fix") {
+            if (!value(&v)) return std::nullopt;
+            if (v != "predicted" && v != "standard") {
+                err << "utrench-replay: --rough-fix is predicted or standard, got '" << v << "'\n";
+                return std::nullopt;
+            }
+            o.predicted_rough_fix = v == "predicted";
+        } else if (a == "--no-doppler") {
+            o.use_doppler = false;
         } else if (a == "--street-tracking") {
             if (!value(&v)) return std::nullopt;
             if (v != "on" && v != "off") {
@@ -575,7 +596,7 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
     ecsv << "gps_week,tow_s,mode,status,lat_deg,lon_deg,height_m,num_used,hpl_m,vpl_m,utpl_3d_m,utpl_h_m,"
             "utpl_v_m,"
             "arc_id,err_e_m,err_n_m,err_u_m,err_h_m,err_3d_m,hpl_classic_m,test_passed,test_statistic,"
-            "test_threshold,fde_excluded\n";
+            "test_threshold,fde_excluded,vel_e_mps,vel_n_mps,vel_u_mps,vel_sigma_h_mps\n";
     scsv << "gps_week,tow_s,sat,az_deg,el_deg,cn0_dbhz,trench_path,p_los,p_one,p_two,extra_path_m,used_"
             "standard,p_blocked,cn0_ref_dbhz\n";
 
@@ -650,6 +671,23 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
             u.cn0_dbhz = so.cn0_dbhz + opt.cn0_offset_db;
             u.iono_corrected = 0;  // the solver applies Klobuchar and Saastamoinen at the rough fix
             u.tropo_corrected = 0;
+            // Doppler and carrier of the same signal: pseudorange rate -lambda D with the
+            // satellite's clock drift removed as its bias is from the code; carrier lambda L.
+            if (opt.use_doppler) {
+                ut_satellite_motion &mo = e.motion[e.num_satellites - 1];
+                const int channel = so.sat.system == System::Glonass ? s.glonass_channel : 0;
+                const double lambda_m = kSpeedOfLight_m_s / gnss::reference_frequency_hz(so.sat.system, channel);
+                if (std::isfinite(so.doppler_hz)) {
+                    mo.flags |= UT_MOTION_RANGE_RATE;
+                    mo.pseudorange_rate_mps = -lambda_m * so.doppler_hz + kSpeedOfLight_m_s * s.clock_drift_s_s;
+                    for (int k = 0; k < 3; ++k) mo.sat_velocity_ecef_mps[k] = s.vel_ecef_m_s(k);
+                }
+                if (std::isfinite(so.carrier_phase_cycles)) {
+                    mo.flags |= UT_MOTION_CARRIER;
+                    mo.carrier_range_m = lambda_m * so.carrier_phase_cycles;
+                    if (so.lli & 1) mo.flags |= UT_MOTION_CARRIER_RESET;
+                }
+            }
             sat_names.push_back(so.sat.str());
             double var_eph = 0.0;
             if (so.sat.system == System::Glonass) {
@@ -664,9 +702,21 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
             accuracy_var.push_back(var_eph);
         }
 
-        // Rough fix: the previous standard solution if recent, else a bootstrap.
+        // Rough fix: the solver's prediction from its last solution if recent and moved by a
+        // Doppler velocity, else the previous standard solution if recent, else a bootstrap.
+        // (A prediction without a velocity only holds the last position: on the simulated
+        // drives, which carry no Doppler, that made LOS-only and corrected worse than the
+        // standard fix does; docs/calibration.md step 8.)
+        ut_prediction pred;
+        const bool predicted = opt.predicted_rough_fix &&
+                               ut_solver_predict(solver, oe.time.week, oe.time.tow_s, &pred) == UT_OK &&
+                               pred.age_s <= 10.0 && pred.has_velocity;
         const bool recent = last_fix && std::fabs(oe.time - last_fix_time) <= 10.0;
-        if (recent) {
+        if (predicted) {
+            e.rough_lat_deg = pred.lat_deg;
+            e.rough_lon_deg = pred.lon_deg;
+            e.rough_height_m = std::clamp(pred.height_m, -5000.0, 50000.0);
+        } else if (recent) {
             set_rough(&e, *last_fix);
         } else if (e.num_satellites >= 4) {
             ++bootstraps;
@@ -693,9 +743,12 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
         } else {
             set_rough(&e, centroid_start(e));
         }
-        // Heading from standard fixes at least 1 s apart that moved more than 3 m.
+        // Heading: the prediction's (Doppler velocity), else from standard fixes at least
+        // 1 s apart that moved more than 3 m.
         while (!history.empty() && oe.time - history.front().first > 3.0) history.pop_front();
-        if (history.size() >= 2) {
+        if (predicted && std::isfinite(pred.heading_deg)) {
+            e.heading_deg = pred.heading_deg;
+        } else if (!predicted && history.size() >= 2) {
             const auto &a = history.front();
             const auto &b = history.back();
             if (b.first - a.first >= 1.0) {
@@ -760,7 +813,7 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
             if (mst == UT_ERR_INTEGRITY_FAILED) ++ms.integrity_failed;
             if (mst == UT_ERR_INTEGRITY_UNAVAILABLE) ++ms.integrity_unavailable;
             if (mst != UT_OK) {
-                ecsv << ",,,,,,,,,,,,,,,,,,,,\n";
+                ecsv << ",,,,,,,,,,,,,,,,,,,,,,,,\n";
                 continue;
             }
             ms.fde_exclusions += sol.integrity.num_excluded;
@@ -787,7 +840,9 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
                  << ',' << fmt(err_enu[1], 3) << ',' << fmt(err_enu[2], 3) << ',' << fmt(err_h, 3) << ','
                  << fmt(err_3d, 3) << ',' << fmt(sol.hpl_classic_m, 3) << ',' << sol.integrity.test_passed << ','
                  << fmt(sol.integrity.test_statistic, 3) << ',' << fmt(sol.integrity.test_threshold, 3) << ','
-                 << sol.integrity.num_excluded << '\n';
+                 << sol.integrity.num_excluded << ',' << fmt(r.velocity_enu_mps[0], 3) << ','
+                 << fmt(r.velocity_enu_mps[1], 3) << ',' << fmt(r.velocity_enu_mps[2], 3) << ','
+                 << fmt(r.velocity_sigma_h_mps, 3) << '\n';
             tracks[m].push_back(TrackPoint{oe.time, sol.lat_deg, sol.lon_deg, sol.height_m, sol.num_used,
                                            sol.hpl_m, sol.utpl_h_m, err_h});
         }

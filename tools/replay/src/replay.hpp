@@ -42,6 +42,10 @@ struct Options {
     // --cn0-offset-db: added to every C/N0 read, to replay a drive as a receiver whose
     // C/N0 levels sit elsewhere would have recorded it.
     double cn0_offset_db = 0.0;
+    // --rough-fix: the solver's prediction (ut_solver_predict) or the last standard fix.
+    bool predicted_rough_fix = true;
+    // --no-doppler: the epochs carry no Doppler or carrier (ut_epoch.motion left empty).
+    bool use_doppler = true;
 };
 
 // Applies one --set to a configuration; false (and a message in err) for an unknown
