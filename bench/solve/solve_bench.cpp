@@ -54,14 +54,24 @@ ut_solver *make_solver(unsigned modes, ut_mixture_method method, bool monitored 
 // The reference is the plain standard solve (no integrity monitoring): what "one standard
 // solve" cost before the monitor, so that each ratio says what the mode and its monitor add.
 // fault_m: added to one satellite's range, so that the monitor excludes it and solves again.
+// advance: the epoch's time moves 0.2 s per solve (the evidence carried across epochs commits
+// each time, as on a drive); motion: every satellite also carries a pseudorange rate and a
+// carrier (velocity estimation and carrier smoothing run).
 void ratio(benchmark::State &state, unsigned modes, ut_mixture_method method, bool monitored = true,
-           double fault_m = 0.0) {
+           double fault_m = 0.0, bool advance = false, bool motion = false) {
     constexpr int kBlock = 64;
     const int n = static_cast<int>(state.range(0));
     static ut_epoch e;
     static ut_result r, r_std;
     make_sky_epoch(n, &e);
     e.sats[n / 2].pseudorange_m += fault_m;
+    for (int i = 0; motion && i < n; ++i) {
+        e.motion[i].flags = UT_MOTION_RANGE_RATE | UT_MOTION_CARRIER;
+        e.motion[i].sat_velocity_ecef_mps[0] = 3000.0 * std::cos(1.3 * i);
+        e.motion[i].sat_velocity_ecef_mps[1] = 3000.0 * std::sin(1.3 * i);
+        e.motion[i].pseudorange_rate_mps = 300.0 * std::sin(0.7 * i);
+        e.motion[i].carrier_range_m = e.sats[i].pseudorange_m + 17.0 * i;
+    }
     ut_solver *s = make_solver(modes, method, monitored);
     ut_solver *s_std = make_solver(UT_MODE_BIT(UT_MODE_STANDARD), UT_MIXTURE_CLOSED_FORM, false);
     if (s == nullptr || s_std == nullptr) {
@@ -74,6 +84,7 @@ void ratio(benchmark::State &state, unsigned modes, ut_mixture_method method, bo
     int k = 0;
     double t0 = cpu_ns();
     for (auto _ : state) {
+        if (advance && (e.tow_s += 0.2) >= 604000.0) e.tow_s = 0.0, ++e.gps_week;
         const ut_status st = ut_solve(s, &e, &r);
         benchmark::DoNotOptimize(st);
         benchmark::DoNotOptimize(r.solutions[0].ecef_m[0]);
@@ -123,6 +134,14 @@ void BM_ProbabilisticUnmonitored(benchmark::State &s) {
 void BM_ProbabilisticOneFault(benchmark::State &s) {
     ratio(s, UT_MODE_BIT(UT_MODE_PROBABILISTIC), UT_MIXTURE_CLOSED_FORM, true, 500.0);
 }
+// A drive of the same sky, without and with Doppler and carrier: what velocity estimation
+// and carrier smoothing add.
+void BM_ProbabilisticDrive(benchmark::State &s) {
+    ratio(s, UT_MODE_BIT(UT_MODE_PROBABILISTIC), UT_MIXTURE_CLOSED_FORM, true, 0.0, true, false);
+}
+void BM_ProbabilisticMotion(benchmark::State &s) {
+    ratio(s, UT_MODE_BIT(UT_MODE_PROBABILISTIC), UT_MIXTURE_CLOSED_FORM, true, 0.0, true, true);
+}
 void BM_AllModes(benchmark::State &s) {
     ratio(s, UT_MODES_ALL, UT_MIXTURE_CLOSED_FORM);
 }
@@ -134,6 +153,8 @@ BENCHMARK(BM_ProbabilisticUtpl)->Arg(8)->Arg(16)->Arg(32);
 BENCHMARK(BM_StandardUnmonitored)->Arg(8)->Arg(16)->Arg(32);
 BENCHMARK(BM_ProbabilisticUnmonitored)->Arg(8)->Arg(16)->Arg(32);
 BENCHMARK(BM_ProbabilisticOneFault)->Arg(16)->Arg(32);
+BENCHMARK(BM_ProbabilisticDrive)->Arg(8)->Arg(16)->Arg(32);
+BENCHMARK(BM_ProbabilisticMotion)->Arg(8)->Arg(16)->Arg(32);
 BENCHMARK(BM_AllModes)->Arg(8)->Arg(16)->Arg(32);
 
 // The enumeration's worst case through ut_solve: n satellites, every limit the configuration
