@@ -588,8 +588,8 @@ UT_API ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon
  *   single cue rules a state out. The enumeration uses the same frozen probabilities, so
  *   closed form and enumeration stay consistent; the per-satellite report shows steps
  *   1-3 when it reuses the closed-form state (report_mode PROBABILISTIC), steps 1-2 else.
- * Default values calibrated on simulated drives, the C/N0 reference's and the persistence's
- * on the real Berlin drive (docs/calibration.md).
+ * Default values calibrated on simulated drives; the BLOCKED state's, the C/N0 reference's and
+ * the persistence's on the real Berlin drive (docs/calibration.md).
  *
  * Integrity (docs/integrity.md), in every mode, on its converged rows:
  *   Residual test: T = sum w_i r_i^2 over the mode's rows (r the post-fit residual less the
@@ -718,8 +718,10 @@ typedef struct ut_solver_config {
     double cdf_min_sigma_deg;         /* floor of the CDF widths, > 0. Default 0.5 */
     double lateral_sigma_m;           /* lateral position uncertainty added to the solution's, >= 0.
                                          Default 1 */
-    double blocked_extra_path_mean_m; /* range correction of the BLOCKED state, >= 0. Default 5 */
-    double blocked_extra_path_sigma_m;/* its sigma, > 0. Default 40 */
+    double blocked_extra_path_mean_m; /* range correction of the BLOCKED state, >= 0. Default 34.7:
+                                         the median real range error of the NLOS signals the
+                                         trench gives no path, Berlin drive (docs/calibration.md) */
+    double blocked_extra_path_sigma_m;/* its sigma, > 0. Default 33.6: their 16-84 % half-width */
     int prob_deweight;                /* non-zero: weight 1/(sigma^2 + Var correction). Default 1 */
     ut_mixture_method mixture;        /* Default UT_MIXTURE_CLOSED_FORM */
     double prune_weight;              /* enumeration: drop hypotheses lighter than this (and, unvisited,
@@ -785,7 +787,7 @@ typedef struct ut_solver_config {
     int32_t velocity_estimation;      /* non-zero: a velocity from the epoch's pseudorange rates
                                          (ut_epoch.motion) after the positions. Default 1 */
     int32_t carrier_smoothing;        /* non-zero: Hatch filter of the code by the carrier for
-                                         satellites judged LOS at the previous epoch. Default 0 */
+                                         satellites judged LOS at the previous epoch. Default 1 */
     double carrier_smoothing_window_s;/* the filter's window: weight of the new code 1 / min(n,
                                          window / dt), > 0. Default 20 */
     double carrier_slip_threshold_m;  /* a change of code minus carrier beyond this between two epochs
@@ -1230,7 +1232,7 @@ UT_API ut_status ut_solver_reset_evidence(ut_solver *solver);
  * a heading and a search radius for the next epoch's map matching that do not depend on the
  * standard solution's tens of metres.
  *
- * Carrier smoothing (carrier_smoothing, default off): per satellite with UT_MOTION_CARRIER,
+ * Carrier smoothing (carrier_smoothing, default on): per satellite with UT_MOTION_CARRIER,
  * the Hatch filter
  *   rho_s(t) = rho(t) / n + (1 - 1 / n) (rho_s(t - dt) + phi(t) - phi(t - dt)),
  *   n = min(epochs since the restart + 1, carrier_smoothing_window_s / dt),

@@ -152,8 +152,8 @@ ut_solver_config default_config() {
     c.ramp_width_reflection_deg = 4.0;
     c.cdf_min_sigma_deg = 0.5;
     c.lateral_sigma_m = 1.0;
-    c.blocked_extra_path_mean_m = 5.0;
-    c.blocked_extra_path_sigma_m = 40.0;
+    c.blocked_extra_path_mean_m = 34.7;  // docs/calibration.md: the real Berlin drive
+    c.blocked_extra_path_sigma_m = 33.6;
     c.prob_deweight = 1;
     c.mixture = UT_MIXTURE_CLOSED_FORM;
     c.prune_weight = 1e-9;
@@ -191,7 +191,7 @@ ut_solver_config default_config() {
     c.nlos_fault_prob = 0.01;
     c.max_unmonitored_prob = 1e-4;
     c.velocity_estimation = 1;
-    c.carrier_smoothing = 0;
+    c.carrier_smoothing = 1;
     c.carrier_smoothing_window_s = 20.0;
     c.carrier_slip_threshold_m = 10.0;
     c.range_rate_sigma_mps = 0.2;

@@ -15,9 +15,10 @@ report  The classifier of one or more replay runs (utrench-replay -o DIR, satell
         per predicted state; the predicted extra path against the real excess error.
 fit     The evidence parameters from one time fold of a run: C/N0 loss of NLOS relative to
         the run's own learned LOS reference (never an absolute level), C/N0 spread, the
-        BLOCKED state's mean and spread, the prior floor. Prints them as replay --set
-        arguments.
+        BLOCKED state's mean and spread, the prior floor. Prints those --params names (default
+        the BLOCKED state's) as replay --set arguments.
 score   h50/h95/availability of a run's epochs.csv restricted to one fold.
+velocity  The replay's Doppler velocity against the ground truth differenced in time.
 cn0     From the true errors alone (no solver run): per elevation band, the C/N0 of LOS
         (|error| <= --los-m) and NLOS (|error| > --threshold-m) signals; the NLOS loss and
         the LOS spread are differences within a band, so no absolute level enters; and the
@@ -95,6 +96,42 @@ def cmd_errors(a):
                     w.writerow(["%.2f" % (a.start_tow + t), name, "%.2f" % el, "%.1f" % cn0, err])
                     rows += 1
     print("evidence_fit: %d satellite-epochs written to %s" % (rows, a.output), file=sys.stderr)
+
+
+def cmd_velocity(a):
+    """The replay's Doppler velocity (epochs.csv vel_e/n_mps) against the ground truth
+    differenced over about 0.6 s around each epoch, in the local East-North frame."""
+    times, points = [], []
+    with open(a.truth) as f:
+        for line in f:
+            p = line.split()
+            if p and p[0] == "point3":
+                times.append(a.start_tow + float(p[1]))
+                points.append((float(p[2]), float(p[3]), float(p[4])))
+    dv, dh = [], []
+    with open(a.run + "/epochs.csv") as f:
+        for r in csv.DictReader(f):
+            if r["mode"] != "standard" or not r.get("vel_e_mps"):
+                continue
+            t = float(r["tow_s"])
+            i = bisect.bisect_left(times, t)
+            if i < 2 or i + 1 >= len(times):
+                continue
+            p0, p1, dt = points[i - 2], points[i + 1], times[i + 1] - times[i - 2]
+            x, y, z = points[i]
+            lon = math.atan2(y, x)
+            lat = math.atan2(z, math.hypot(x, y))  # geocentric: a 0.2 deg tilt, 0.3 % of a speed
+            d = [(p1[k] - p0[k]) / dt for k in range(3)]
+            ve = -math.sin(lon) * d[0] + math.cos(lon) * d[1]
+            vn = -math.sin(lat) * math.cos(lon) * d[0] - math.sin(lat) * math.sin(lon) * d[1] + math.cos(lat) * d[2]
+            e, n = float(r["vel_e_mps"]), float(r["vel_n_mps"])
+            dv.append(math.hypot(e - ve, n - vn))
+            if math.hypot(ve, vn) > 3.0:
+                h = math.degrees(math.atan2(e, n) - math.atan2(ve, vn))
+                dh.append(abs((h + 180.0) % 360.0 - 180.0))
+    print("velocity: %d epochs, horizontal error median %.2f m/s, 95th %.2f m/s; heading above 3 m/s: "
+          "%d epochs, median %.1f deg, 95th %.1f deg" %
+          (len(dv), pct(dv, 0.5), pct(dv, 0.95), len(dh), pct(dh, 0.5), pct(dh, 0.95)))
 
 
 def read_errors(path):
@@ -260,8 +297,14 @@ def cmd_fit(a):
           "P(NLOS | geometry LOS) %.2f, P(LOS | geometry NLOS) %.2f" %
           (a.fold, len(los_rel), len(nlos_rel), len(blocked_err), geo_los_nlos / max(geo_los, 1),
            geo_nlos_los / max(geo_nlos, 1)), file=sys.stderr)
-    print("--set cn0_reflection_loss_db=%.1f --set cn0_sigma_db=%.1f --set blocked_extra_path_mean_m=%.1f "
-          "--set blocked_extra_path_sigma_m=%.1f --set prior_floor=%.2f" % (loss, sigma, b_mean, b_sigma, floor))
+    fitted = {"cn0_reflection_loss_db": "%.1f" % loss, "cn0_sigma_db": "%.1f" % sigma,
+              "blocked_extra_path_mean_m": "%.1f" % b_mean, "blocked_extra_path_sigma_m": "%.1f" % b_sigma,
+              "prior_floor": "%.2f" % floor}
+    names = list(fitted) if a.params == "all" else [n.strip() for n in a.params.split(",") if n.strip()]
+    unknown = [n for n in names if n not in fitted]
+    if unknown:
+        sys.exit("evidence_fit: --params: unknown %s (known: %s, or all)" % (", ".join(unknown), ", ".join(fitted)))
+    print(" ".join("--set %s=%s" % (n, fitted[n]) for n in names))
 
 
 def cmd_score(a):
@@ -335,6 +378,13 @@ def main():
     f.add_argument("--run", required=True)
     f.add_argument("--threshold-m", type=float, default=10.0)
     f.add_argument("--fold", choices=("first", "second", "all"), default="all")
+    f.add_argument("--params", default="blocked_extra_path_mean_m,blocked_extra_path_sigma_m",
+                   help="comma list of the parameters to print, or 'all' (default: the BLOCKED state's, "
+                        "the ones the defaults take from real drives; docs/calibration.md says why)")
+    v = sub.add_parser("velocity")
+    v.add_argument("--run", required=True, help="utrench-replay output folder")
+    v.add_argument("--truth", required=True)
+    v.add_argument("--start-tow", type=float, required=True, help="GPS time of week of t = 0")
     s = sub.add_parser("score")
     s.add_argument("--run", required=True)
     s.add_argument("--fold", choices=("first", "second", "all"), default="all")
@@ -345,7 +395,8 @@ def main():
     c.add_argument("--fold", choices=("first", "second", "all"), default="all")
     a = ap.parse_args()
     try:
-        {"errors": cmd_errors, "report": cmd_report, "fit": cmd_fit, "score": cmd_score, "cn0": cmd_cn0}[a.cmd](a)
+        {"errors": cmd_errors, "report": cmd_report, "fit": cmd_fit, "score": cmd_score, "cn0": cmd_cn0,
+         "velocity": cmd_velocity}[a.cmd](a)
     except (OSError, KeyError, ValueError) as ex:
         print("evidence_fit: %s" % ex, file=sys.stderr)
         return 1
