@@ -38,8 +38,10 @@ add_library(urbantrench_extract
   src/height_map.cpp
   src/height_raster.cpp
   src/arcs.cpp
+  src/region.cpp
   src/cast.cpp
   src/gpkg_writer.cpp
+  src/merge.cpp
   src/sha256.cpp
   src/extract.cpp)
 add_library(UrbanTrench::extract ALIAS urbantrench_extract)
@@ -69,9 +71,16 @@ target_link_libraries(utrench-extract PRIVATE urbantrench_extract)
 target_include_directories(utrench-extract PRIVATE src ${ut_safeio_dir}/include)
 ut_project_warnings(utrench-extract)
 
+# Tile maps of one region into one map (extract/README.md, docs/scale.md).
+add_executable(utrench-merge src/merge_main.cpp)
+target_link_libraries(utrench-merge PRIVATE urbantrench_extract)
+target_include_directories(utrench-merge PRIVATE src ${ut_safeio_dir}/include)
+target_compile_definitions(utrench-merge PRIVATE UT_SOFTWARE_VERSION="${PROJECT_VERSION}")
+ut_project_warnings(utrench-merge)
+
 # Its own export set and component, so that installing only the SDK (component sdk)
 # yields a package config that does not refer to extractor files.
-install(TARGETS urbantrench_extract utrench-extract EXPORT UrbanTrenchExtractTargets
+install(TARGETS urbantrench_extract utrench-extract utrench-merge EXPORT UrbanTrenchExtractTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT extract
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT extract
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT extract)

@@ -43,6 +43,24 @@ bool same_file(const std::string &a, const std::string &b) {
 
 }  // namespace
 
+std::vector<InputFile> map_inputs(const LayerOptions &lo) {
+    std::vector<InputFile> inputs;
+    if (!lo.osm_path.empty()) {
+        inputs.push_back({lo.osm_path, "osm"});
+    } else {
+        inputs.push_back({lo.roads_path, "roads"});
+        if (!lo.citygml_path.empty())
+            inputs.push_back({lo.citygml_path, "buildings"});
+        else if (!lo.cityjson_path.empty())
+            inputs.push_back({lo.cityjson_path, "buildings"});
+        else
+            inputs.push_back({lo.buildings_path, "buildings"});
+    }
+    for (const std::string *raster : {&lo.height_raster_path, &lo.dsm_path, &lo.dtm_path})
+        if (!raster->empty()) inputs.push_back({*raster, "heights"});
+    return inputs;
+}
+
 Summary run_extraction(const ExtractOptions &opt) {
     if (opt.output_path.empty()) throw Error("no output path given (-o FILE.gpkg)");
     // Before any work: a device, FIFO, socket or folder is not worth minutes of casting.
@@ -67,6 +85,13 @@ Summary run_extraction(const ExtractOptions &opt) {
           &opt.layers.cityjson_path, &opt.layers.height_raster_path, &opt.layers.dsm_path, &opt.layers.dtm_path})
         if (!in->empty() && same_file(*in, opt.output_path))
             throw Error("the output '" + opt.output_path + "' is also an input; choose another output file");
+    const Region *region = opt.layers.region ? &*opt.layers.region : nullptr;
+    if (region && region->halo_m < opt.cast.max_distance_m)
+        throw Error("the halo (" + num(region->halo_m) + " m) is shorter than the cast (" +
+                    num(opt.cast.max_distance_m) + " m): casts near the edge would miss facades; use --halo-m >= " +
+                    "--max-distance-m");
+    HashCache cache;
+    if (!opt.hash_cache_path.empty()) cache = read_hash_cache(opt.hash_cache_path);
     Summary sum;
     const bool bar = opt.progress && ::isatty(::fileno(stderr));
     if (bar) std::fprintf(stderr, "reading inputs...\n");
@@ -83,7 +108,16 @@ Summary run_extraction(const ExtractOptions &opt) {
         ++sum.building_height_sources[height_source_name(b.height_source)];
 
     t0 = std::chrono::steady_clock::now();
-    const std::vector<Arc> arcs = split_roads(data.roads);
+    std::vector<Arc> arcs = split_roads(data.roads);
+    if (region) {
+        // The tile keeps the arcs it owns; the others (read to split these where a run over
+        // all the data splits them) belong to a neighbour.
+        std::vector<Arc> owned;
+        for (Arc &a : arcs)
+            if (region_owns_arc(*region, a, data.frame)) owned.push_back(std::move(a));
+        sum.arcs_not_owned = arcs.size() - owned.size();
+        arcs = std::move(owned);
+    }
     std::function<void(size_t, size_t)> progress;
     size_t last_drawn = 0;
     if (bar) {
@@ -109,7 +143,7 @@ Summary run_extraction(const ExtractOptions &opt) {
         ++sum.side_height_sources[height_source_name(ap.left.source)];
         ++sum.side_height_sources[height_source_name(ap.right.source)];
     }
-    if (profiles.empty()) throw Error("no arcs to write");
+    if (profiles.empty() && !region) throw Error("no arcs to write");
 
     std::map<std::string, std::string> meta;
     const LayerOptions &lo = opt.layers;
@@ -138,23 +172,23 @@ Summary run_extraction(const ExtractOptions &opt) {
     if (!lo.levels_field.empty()) meta["param.levels_field"] = lo.levels_field;
     if (!lo.road_class_field.empty()) meta["param.road_class_field"] = lo.road_class_field;
     meta["metric_crs_wkt"] = data.frame.wkt();
-    std::vector<InputFile> inputs;
-    if (!lo.osm_path.empty()) {
-        inputs.push_back({lo.osm_path, "osm"});
-    } else {
-        inputs.push_back({lo.roads_path, "roads"});
-        if (!lo.citygml_path.empty())
-            inputs.push_back({lo.citygml_path, "buildings"});
-        else if (!lo.cityjson_path.empty())
-            inputs.push_back({lo.cityjson_path, "buildings"});
-        else
-            inputs.push_back({lo.buildings_path, "buildings"});
+    meta["param.metric_crs_rule"] = lo.metric_epsg > 0 ? "given" : region ? "UTM zone of the region's centre"
+                                                                         : "UTM zone of the roads' bulk";
+    if (region) {
+        // The keys utrench-merge checks: which part of the plane this map owns, how far it read.
+        meta["param.region"] = region->name();
+        meta["param.halo_m"] = num(region->halo_m);
+        std::ostringstream bounds;
+        bounds.precision(17);
+        bounds << region->min_lon_deg << "," << region->min_lat_deg << "," << region->max_lon_deg << ","
+               << region->max_lat_deg;
+        meta["param.region_bounds_deg"] = bounds.str();
+        meta["param.region_arcs"] = std::to_string(profiles.size());
     }
-    for (const std::string *raster : {&lo.height_raster_path, &lo.dsm_path, &lo.dtm_path})
-        if (!raster->empty()) inputs.push_back({*raster, "heights"});
+    const std::vector<InputFile> inputs = map_inputs(lo);
     meta["param.height_raster_heights"] = std::to_string(data.raster_heights);
     t0 = std::chrono::steady_clock::now();
-    write_trench_map(opt.output_path, profiles, data.frame, meta, inputs);
+    write_trench_map(opt.output_path, profiles, data.frame, meta, inputs, opt.hash_cache_path.empty() ? nullptr : &cache);
     sum.seconds_write = seconds_since(t0);
     if (!opt.report_path.empty()) {
         ut::io::AtomicFile report;
@@ -165,7 +199,7 @@ Summary run_extraction(const ExtractOptions &opt) {
         }
         if (!err.empty()) throw Error("the map was written, but not the report: " + err);
     }
-    if (!opt.height_map_path.empty()) write_height_map(opt.height_map_path, data.buildings, data.frame,
+    if (!opt.height_map_path.empty() && !data.buildings.empty()) write_height_map(opt.height_map_path, data.buildings, data.frame,
                                                        opt.height_map_cell_m);
     return sum;
 }

@@ -5,14 +5,18 @@
 #include <cstdio>
 #include <cstring>
 #include <ctime>
+#include <fstream>
+#include <functional>
 #include <sstream>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <gdal_priv.h>
 #include <ogrsf_frmts.h>
+#include <nlohmann/json.hpp>
 
 #include "urbantrench/extract/extract.hpp"
+#include "gpkg_writer.hpp"
 #include "urbantrench_tools/safe_output.hpp"
 #include "ut_schema_sql.hpp"
 
@@ -106,7 +110,7 @@ void remove_temp(const std::string &tmp) {
     std::remove((tmp + "-shm").c_str());
 }
 
-void input_rows(const InputFile &in, std::vector<std::pair<std::string, InputFile>> &rows) {
+void input_files(const InputFile &in, std::vector<std::pair<std::string, InputFile>> &rows) {
     struct stat st;
     if (::stat(in.path.c_str(), &st) != 0)
         throw Error("input '" + in.path + "' vanished before it was hashed");
@@ -127,8 +131,45 @@ void input_rows(const InputFile &in, std::vector<std::pair<std::string, InputFil
     }
 }
 
-void write_all(const std::string &tmp, const std::vector<ArcProfile> &profiles, const MetricFrame &frame,
-               const std::map<std::string, std::string> &metadata, const std::vector<InputFile> &inputs) {
+void write_arcs(OGRLayer &layer, const std::vector<ArcProfile> &profiles, const MetricFrame &frame,
+                GdalErrors &errors) {
+    for (const ArcProfile &ap : profiles) {
+        OGRFeature f(layer.GetLayerDefn());
+        OGRLineString ls;
+        for (const XY &p : ap.arc.points) {
+            double lon = 0, lat = 0;
+            frame.to_lonlat(p, lon, lat);
+            ls.addPoint(lon, lat);
+        }
+        f.SetGeometry(&ls);
+        f.SetField("arc_id", static_cast<GIntBig>(ap.arc.arc_id));
+        f.SetField("source_id", static_cast<GIntBig>(ap.arc.source_id));
+        if (!ap.arc.name.empty()) f.SetField("name", ap.arc.name.c_str());
+        if (!ap.arc.road_class.empty()) f.SetField("road_class", ap.arc.road_class.c_str());
+        f.SetField("length_m", ap.arc.length_m);
+        f.SetField("w_left_m", ap.left.width_m);
+        f.SetField("w_right_m", ap.right.width_m);
+        f.SetField("h_left_m", ap.left.height_m);
+        f.SetField("h_right_m", ap.right.height_m);
+        f.SetField("coverage_left", ap.left.coverage);
+        f.SetField("coverage_right", ap.right.coverage);
+        f.SetField("w_left_spread_m", ap.left.width_spread_m);
+        f.SetField("w_right_spread_m", ap.right.width_spread_m);
+        f.SetField("h_left_spread_m", ap.left.height_spread_m);
+        f.SetField("h_right_spread_m", ap.right.height_spread_m);
+        f.SetField("stations", ap.stations);
+        f.SetField("stations_left", ap.left.hits);
+        f.SetField("stations_right", ap.right.hits);
+        f.SetField("stations_inside", ap.stations_inside);
+        f.SetField("h_left_source", height_source_name(ap.left.source));
+        f.SetField("h_right_source", height_source_name(ap.right.source));
+        if (layer.CreateFeature(&f) != OGRERR_NONE)
+            throw Error("cannot write arc " + std::to_string(ap.arc.arc_id) + ": " + errors.first_failure);
+    }
+}
+
+void write_all(const std::string &tmp, const std::function<void(OGRLayer &)> &write_features,
+               const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows) {
     GdalErrors errors;
     GDALDriver *drv = GetGDALDriverManager()->GetDriverByName("GPKG");
     if (!drv) throw Error("GDAL has no GPKG driver");
@@ -163,46 +204,12 @@ void write_all(const std::string &tmp, const std::vector<ArcProfile> &profiles, 
         OGRLayer *layer = ds->GetLayerByName("ut_arcs");
         if (!layer) throw Error("ut_arcs is not a layer of the new GeoPackage");
         if (ds->StartTransaction() != OGRERR_NONE) throw Error("cannot start a transaction");
-        for (const ArcProfile &ap : profiles) {
-            OGRFeature f(layer->GetLayerDefn());
-            OGRLineString ls;
-            for (const XY &p : ap.arc.points) {
-                double lon = 0, lat = 0;
-                frame.to_lonlat(p, lon, lat);
-                ls.addPoint(lon, lat);
-            }
-            f.SetGeometry(&ls);
-            f.SetField("arc_id", static_cast<GIntBig>(ap.arc.arc_id));
-            f.SetField("source_id", static_cast<GIntBig>(ap.arc.source_id));
-            if (!ap.arc.name.empty()) f.SetField("name", ap.arc.name.c_str());
-            if (!ap.arc.road_class.empty()) f.SetField("road_class", ap.arc.road_class.c_str());
-            f.SetField("length_m", ap.arc.length_m);
-            f.SetField("w_left_m", ap.left.width_m);
-            f.SetField("w_right_m", ap.right.width_m);
-            f.SetField("h_left_m", ap.left.height_m);
-            f.SetField("h_right_m", ap.right.height_m);
-            f.SetField("coverage_left", ap.left.coverage);
-            f.SetField("coverage_right", ap.right.coverage);
-            f.SetField("w_left_spread_m", ap.left.width_spread_m);
-            f.SetField("w_right_spread_m", ap.right.width_spread_m);
-            f.SetField("h_left_spread_m", ap.left.height_spread_m);
-            f.SetField("h_right_spread_m", ap.right.height_spread_m);
-            f.SetField("stations", ap.stations);
-            f.SetField("stations_left", ap.left.hits);
-            f.SetField("stations_right", ap.right.hits);
-            f.SetField("stations_inside", ap.stations_inside);
-            f.SetField("h_left_source", height_source_name(ap.left.source));
-            f.SetField("h_right_source", height_source_name(ap.right.source));
-            if (layer->CreateFeature(&f) != OGRERR_NONE)
-                throw Error("cannot write arc " + std::to_string(ap.arc.arc_id) + ": " +
-                            errors.first_failure);
-        }
+        write_features(*layer);
         errors.check("cannot write arcs");
 
         std::map<std::string, std::string> meta = metadata;
         meta["layout_version_major"] = "1";
         meta["layout_version_minor"] = "1";
-        meta["metric_crs"] = "EPSG:" + std::to_string(frame.epsg());
         meta["created_utc"] = utc_now();
         meta["software_version"] = UT_SOFTWARE_VERSION;
         for (const auto &kv : meta)
@@ -210,18 +217,11 @@ void write_all(const std::string &tmp, const std::vector<ArcProfile> &profiles, 
                  "INSERT INTO ut_metadata (key, value) VALUES (" + sql_quote(kv.first) + ", " +
                      sql_quote(kv.second) + ")",
                  errors, "cannot write metadata");
-        std::vector<std::pair<std::string, InputFile>> rows;
-        for (const InputFile &in : inputs) input_rows(in, rows);
-        for (const auto &r : rows) {
-            struct stat st;
-            ::stat(r.first.c_str(), &st);
+        for (const InputRow &r : rows)
             exec(ds,
-                 "INSERT INTO ut_inputs (path, role, size_bytes, sha256) VALUES (" + sql_quote(r.first) +
-                     ", " + sql_quote(r.second.role) + ", " +
-                     std::to_string(static_cast<long long>(st.st_size)) + ", " +
-                     sql_quote(sha256_file(r.first)) + ")",
+                 "INSERT INTO ut_inputs (path, role, size_bytes, sha256) VALUES (" + sql_quote(r.path) + ", " +
+                     sql_quote(r.role) + ", " + std::to_string(r.size_bytes) + ", " + sql_quote(r.sha256) + ")",
                  errors, "cannot write inputs");
-        }
         if (ds->CommitTransaction() != OGRERR_NONE) throw Error("cannot commit: " + errors.first_failure);
         errors.check("cannot commit");
         // The standard GeoPackage R-tree (rtree_ut_arcs_geom with its triggers), built once
@@ -237,9 +237,79 @@ void write_all(const std::string &tmp, const std::vector<ArcProfile> &profiles, 
 
 }  // namespace
 
+long long mtime_ns_of(const struct stat &st) {
+    return static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL + static_cast<long long>(st.st_mtim.tv_nsec);
+}
+
+std::vector<InputRow> input_rows(const std::vector<InputFile> &inputs, const HashCache *cache) {
+    std::vector<std::pair<std::string, InputFile>> files;
+    for (const InputFile &in : inputs) input_files(in, files);
+    std::vector<InputRow> rows;
+    for (const auto &f : files) {
+        struct stat st;
+        if (::stat(f.first.c_str(), &st) != 0) throw Error("input '" + f.first + "' vanished before it was hashed");
+        const long long size = static_cast<long long>(st.st_size);
+        std::string hash;
+        if (cache) {
+            auto it = cache->find(f.first);
+            if (it != cache->end() && it->second.size_bytes == size && it->second.mtime_ns == mtime_ns_of(st))
+                hash = it->second.sha256;
+        }
+        if (hash.empty()) hash = sha256_file(f.first);
+        rows.push_back(InputRow{f.first, f.second.role, size, hash});
+    }
+    return rows;
+}
+
+HashCache read_hash_cache(const std::string &path) {
+    std::ifstream in(path);
+    if (!in) throw Error("--hash-cache '" + path + "': cannot read it");
+    HashCache cache;
+    try {
+        const nlohmann::json j = nlohmann::json::parse(in);
+        for (const auto &kv : j.at("files").items())
+            cache[kv.key()] = FileHash{kv.value().at("size_bytes").get<long long>(),
+                                       kv.value().at("mtime_ns").get<long long>(),
+                                       kv.value().at("sha256").get<std::string>()};
+    } catch (const std::exception &e) {
+        throw Error("--hash-cache '" + path + "' is not a hash cache (" + e.what() + ")");
+    }
+    return cache;
+}
+
+void write_hash_cache(const std::string &path, const std::vector<InputFile> &inputs) {
+    nlohmann::json files = nlohmann::json::object();
+    for (const InputRow &r : input_rows(inputs)) {
+        struct stat st;
+        if (::stat(r.path.c_str(), &st) != 0) throw Error("input '" + r.path + "' vanished while hashed");
+        files[r.path] = {{"size_bytes", r.size_bytes}, {"mtime_ns", mtime_ns_of(st)}, {"sha256", r.sha256}};
+    }
+    ut::io::AtomicFile out;
+    std::string err = out.open(path);
+    if (err.empty()) {
+        out.stream() << nlohmann::json{{"files", files}}.dump(1) << "\n";
+        err = out.commit();
+    }
+    if (!err.empty()) throw Error("--hash-cache: " + err);
+}
+
 void write_trench_map(const std::string &path, const std::vector<ArcProfile> &profiles,
                       const MetricFrame &frame, const std::map<std::string, std::string> &metadata,
-                      const std::vector<InputFile> &inputs) {
+                      const std::vector<InputFile> &inputs, const HashCache *cache) {
+    std::map<std::string, std::string> meta = metadata;
+    meta["metric_crs"] = "EPSG:" + std::to_string(frame.epsg());
+    const std::vector<InputRow> rows = input_rows(inputs, cache);
+    write_map_file(
+        path,
+        [&](OGRLayer &layer) {
+            GdalErrors errors;
+            write_arcs(layer, profiles, frame, errors);
+        },
+        meta, rows);
+}
+
+void write_map_file(const std::string &path, const std::function<void(OGRLayer &)> &write_features,
+                    const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows) {
     GDALAllRegister();
     if (path.empty()) throw Error("no output path given (-o FILE.gpkg)");
     // Only a regular file or a new name is replaced (never /dev/null, a FIFO, a socket, a
@@ -253,7 +323,7 @@ void write_trench_map(const std::string &path, const std::vector<ArcProfile> &pr
     // map and its -journal.
     if (!ut::io::register_temp(tmp)) throw Error("cannot register the temp map '" + tmp + "' for cleanup");
     try {
-        write_all(tmp, profiles, frame, metadata, inputs);
+        write_all(tmp, write_features, metadata, rows);
     } catch (...) {
         remove_temp(tmp);
         ut::io::unregister_temp(tmp);

@@ -1,5 +1,6 @@
 // Reading buildings and roads through GDAL into the local metric CRS.
 #include "urbantrench/extract/layers.hpp"
+#include "urbantrench/extract/extract.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -292,6 +293,12 @@ struct GdalWarningCounter {
     }
 };
 
+// An OGR spatial filter: a rectangle in some CRS, moved into each layer's CRS.
+struct Filter {
+    OGRSpatialReference crs;
+    double min_x = 0, min_y = 0, max_x = 0, max_y = 0;
+};
+
 struct Reader {
     const LayerOptions &opt;
     LayerData &out;
@@ -300,6 +307,53 @@ struct Reader {
     std::set<std::string> classes;
     std::vector<std::unique_ptr<OGRSpatialReference>> srs_store;
     GdalWarningCounter &gdal;
+    const Filter *filter = nullptr;  // a region's pass: only features that meet it
+
+    // The filter in the layer's CRS (GDAL's TransformBounds densifies the edges), set on
+    // the layer, so that the driver's own index (GPKG/FlatGeobuf R-tree, shapefile .qix)
+    // does the selection.
+    void apply_filter(OGRLayer *layer, const std::string &desc) const {
+        if (!filter) {
+            layer->SetSpatialFilter(nullptr);
+            return;
+        }
+        double x0 = filter->min_x, y0 = filter->min_y, x1 = filter->max_x, y1 = filter->max_y;
+        if (const OGRSpatialReference *ls = layer->GetSpatialRef()) {
+            OGRSpatialReference dst(*ls);
+            dst.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+            if (!dst.IsSame(&filter->crs)) {
+                std::unique_ptr<OGRCoordinateTransformation> ct(
+                    OGRCreateCoordinateTransformation(&filter->crs, &dst));
+                double bx0 = 0, by0 = 0, bx1 = 0, by1 = 0;
+                if (!ct || !ct->TransformBounds(x0, y0, x1, y1, &bx0, &by0, &bx1, &by1, 21))
+                    throw Error("cannot place the region's box in the CRS of " + desc);
+                x0 = bx0;
+                y0 = by0;
+                x1 = bx1;
+                y1 = by1;
+            }
+        }
+        layer->SetSpatialFilterRect(x0, y0, x1, y1);
+    }
+    // For sources read whole (3D models): does the envelope meet the filter (in the
+    // geometry's CRS)?
+    bool meets_filter(const OGRGeometry &g, const OGRSpatialReference *g_srs) const {
+        if (!filter) return true;
+        double x0 = filter->min_x, y0 = filter->min_y, x1 = filter->max_x, y1 = filter->max_y;
+        if (g_srs && !g_srs->IsSame(&filter->crs)) {
+            std::unique_ptr<OGRCoordinateTransformation> ct(OGRCreateCoordinateTransformation(&filter->crs, g_srs));
+            double bx0 = 0, by0 = 0, bx1 = 0, by1 = 0;
+            if (!ct || !ct->TransformBounds(x0, y0, x1, y1, &bx0, &by0, &bx1, &by1, 21))
+                throw Error("cannot place the region's box in the 3D model's CRS");
+            x0 = bx0;
+            y0 = by0;
+            x1 = bx1;
+            y1 = by1;
+        }
+        OGREnvelope e;
+        g.getEnvelope(&e);
+        return e.MaxX >= x0 && e.MinX <= x1 && e.MaxY >= y0 && e.MinY <= y1;
+    }
 
     void warn(const std::string &reason) { ++out.warnings[reason]; }
 
@@ -385,7 +439,11 @@ struct Reader {
         ++out.road_features_read;
     }
 
-    void read_osm(const std::string &path, const OGRSpatialReference *&srs) {
+    // The OSM driver's layers: from the .osm.pbf itself, or from a copy of its lines and
+    // multipolygons layers in an indexed format (ogr2ogr -f GPKG out.gpkg in.osm.pbf lines
+    // multipolygons), which a region reads through its R-tree instead of the whole file.
+    void read_osm(const std::string &path, const OGRSpatialReference *&srs, bool want_roads = true,
+                  bool want_buildings = true) {
         use_fillers("height");  // OSM's height tag: no filler unless given
         // Dataset-level iteration: the OSM driver reads the file once for all layers.
         CPLSetConfigOption("OGR_INTERLEAVED_READING", "YES");
@@ -396,6 +454,29 @@ struct Reader {
         if (!lines || !polys)
             throw Error("osm input '" + path + "' lacks the OSM driver's lines/multipolygons layers");
         srs = keep_srs(lines->GetSpatialRef(), "osm input '" + path + "'");
+        const bool osm_driver = out.roads_driver == "OSM";
+        apply_filter(lines, "osm input '" + path + "'");
+        apply_filter(polys, "osm input '" + path + "'");
+        if (osm_driver && (!want_roads || !want_buildings || filter)) {
+            // The OSM driver skips assembling the layers nobody reads.
+            const char *interest = want_buildings ? "SET interest_layers = lines,multipolygons"
+                                                  : "SET interest_layers = lines";
+            OGRLayer *res = ds->ExecuteSQL(interest, nullptr, nullptr);
+            if (res) ds->ReleaseResultSet(res);
+        }
+        // Other drivers: lines, then (if wanted) multipolygons, each through its filter.
+        OGRLayer *current = lines;
+        auto next_feature = [&](OGRLayer *&layer) -> OGRFeature * {
+            if (osm_driver) return ds->GetNextFeature(&layer, nullptr, nullptr, nullptr);
+            while (current) {
+                if (OGRFeature *f = current->GetNextFeature()) {
+                    layer = current;
+                    return f;
+                }
+                current = current == lines && want_buildings ? polys : nullptr;
+            }
+            return nullptr;
+        };
         OGRFeatureDefn *ld = lines->GetLayerDefn();
         OGRFeatureDefn *pd = polys->GetLayerDefn();
         const int l_id = ld->GetFieldIndex("osm_id"), l_hw = ld->GetFieldIndex("highway"),
@@ -403,17 +484,22 @@ struct Reader {
         const int p_id = pd->GetFieldIndex("osm_id"), p_way = pd->GetFieldIndex("osm_way_id"),
                   p_bld = pd->GetFieldIndex("building"), p_tags = pd->GetFieldIndex("other_tags");
         gdal.start_read();
-        ds->ResetReading();
+        if (osm_driver) {
+            ds->ResetReading();
+        } else {
+            lines->ResetReading();
+            polys->ResetReading();
+        }
         for (;;) {
             OGRLayer *layer = nullptr;
-            OGRFeature *raw = ds->GetNextFeature(&layer, nullptr, nullptr, nullptr);
+            OGRFeature *raw = next_feature(layer);
             if (!raw) break;
             std::unique_ptr<OGRFeature> f(raw);
             if (layer == lines) {
                 const std::string hw = field_string(f.get(), l_hw);
                 const OsmTags tags(field_string(f.get(), l_tags));
                 if (!hw.empty()) {
-                    if (!road_class_kept(hw)) continue;
+                    if (!want_roads || !road_class_kept(hw)) continue;
                     if (opt.skip_tunnels && is_tunnel_value(tags.get("tunnel"))) {
                         warn("road: tunnel (skipped)");
                         continue;
@@ -427,7 +513,7 @@ struct Reader {
                     r.name = field_string(f.get(), l_name);
                     r.road_class = hw;
                     add_road_geometry(std::move(r), f->GetGeometryRef());
-                } else if (tags.has("building:part")) {
+                } else if (want_buildings && tags.has("building:part")) {
                     // Closed building:part ways are not areas in GDAL's default osmconf.ini.
                     auto *ls = dynamic_cast<OGRLineString *>(f->GetGeometryRef());
                     if (tags.get("building:part") == "no") continue;
@@ -445,7 +531,7 @@ struct Reader {
                     poly.addRingDirectly(ring);
                     add_building_geometry(std::move(b), &poly);
                 }
-            } else if (layer == polys) {
+            } else if (layer == polys && want_buildings) {
                 const std::string bld = field_string(f.get(), p_bld);
                 const OsmTags tags(field_string(f.get(), p_tags));
                 const std::string part = tags.get("building:part");
@@ -482,6 +568,7 @@ struct Reader {
         const int id_idx = defn->GetFieldIndex("osm_id"), way_idx = defn->GetFieldIndex("osm_way_id");
         const int bld_idx = defn->GetFieldIndex("building");
         long polygons_seen = 0, features_seen = 0;
+        apply_filter(layer, desc);
         gdal.start_read();
         layer->ResetReading();
         for (;;) {
@@ -513,7 +600,7 @@ struct Reader {
             add_building_geometry(std::move(b), f->GetGeometryRef());
         }
         gdal.check_read("buildings", path);
-        if (polygons_seen == 0)
+        if (polygons_seen == 0 && !filter)
             throw Error(desc + " has no polygon geometries (" + std::to_string(features_seen) +
                         " features): not a buildings layer");
     }
@@ -560,6 +647,7 @@ struct Reader {
                      " footprint rings do not make an area (skipped)");
                 continue;
             }
+            if (!meets_filter(*footprint, srs)) continue;
             RawBuilding b;
             b.id = arc_id_of_key(std::string(format) + ":" + cb.id);
             b.height_m = cb.eave_z - cb.ground_z;
@@ -587,6 +675,7 @@ struct Reader {
         const int brunnel_idx = defn->GetFieldIndex("brunnel"), tunnel_idx = defn->GetFieldIndex("tunnel");
         const int id_idx = defn->GetFieldIndex("osm_id");
         long lines_seen = 0, features_seen = 0;
+        apply_filter(layer, desc);
         gdal.start_read();
         layer->ResetReading();
         for (;;) {
@@ -615,7 +704,7 @@ struct Reader {
             add_road_geometry(std::move(r), g);
         }
         gdal.check_read("roads", path);
-        if (lines_seen == 0)
+        if (lines_seen == 0 && !filter)
             throw Error(desc + " has no line geometries (" + std::to_string(features_seen) +
                         " features): not a road layer");
     }
@@ -866,7 +955,7 @@ LayerData read_layers(const LayerOptions &opt) {
     GDALAllRegister();
     LayerData out;
     GdalWarningCounter gdal_warnings(out.warnings);
-    Reader rd{opt, out, {}, {}, {}, {}, gdal_warnings, {}};
+    Reader rd{opt, out, {}, {}, {}, {}, gdal_warnings, nullptr, {}};
     const std::vector<std::string> cls = opt.road_classes.empty() ? default_road_classes() : opt.road_classes;
     rd.classes.insert(cls.begin(), cls.end());
 
@@ -875,21 +964,102 @@ LayerData read_layers(const LayerOptions &opt) {
         if (!opt.buildings_path.empty() || !opt.roads_path.empty() || !opt.citygml_path.empty() ||
             !opt.cityjson_path.empty())
             throw Error("give either an OSM file or roads and buildings inputs, not both");
-        rd.read_osm(opt.osm_path, b_srs);
-        r_srs = b_srs;
     } else {
         if (opt.roads_path.empty()) throw Error("no roads input given (--roads PATH[:LAYER] or --osm FILE)");
         const int sources = !opt.buildings_path.empty() + !opt.citygml_path.empty() + !opt.cityjson_path.empty();
         if (sources == 0)
             throw Error("no buildings input given (--buildings PATH[:LAYER], --citygml, --cityjson or --osm)");
         if (sources > 1) throw Error("give one of --buildings, --citygml and --cityjson, not several");
-        rd.read_roads(opt.roads_path, opt.roads_layer, r_srs);
-        if (!opt.citygml_path.empty())
+    }
+    auto read_road_pass = [&] {
+        if (!opt.osm_path.empty())
+            rd.read_osm(opt.osm_path, r_srs, true, false);
+        else
+            rd.read_roads(opt.roads_path, opt.roads_layer, r_srs);
+    };
+    auto read_building_pass = [&] {
+        if (!opt.osm_path.empty())
+            rd.read_osm(opt.osm_path, b_srs, false, true);
+        else if (!opt.citygml_path.empty())
             rd.read_model3d_buildings(opt.citygml_path, true, b_srs);
         else if (!opt.cityjson_path.empty())
             rd.read_model3d_buildings(opt.cityjson_path, false, b_srs);
         else
             rd.read_buildings(opt.buildings_path, opt.buildings_layer, b_srs);
+    };
+    // A region reads in passes; the counts of a first pass are dropped with its features.
+    struct Counts {
+        std::map<std::string, long> warnings;
+        long buildings = 0, roads = 0, fillers = 0;
+    };
+    auto save_counts = [&] { return Counts{out.warnings, out.building_features_read, out.road_features_read,
+                                           out.filler_heights}; };
+    auto restore_counts = [&](const Counts &c) {
+        out.warnings = c.warnings;
+        out.building_features_read = c.buildings;
+        out.road_features_read = c.roads;
+        out.filler_heights = c.fillers;
+    };
+    OGRSpatialReference wgs84_filter_crs;
+    wgs84_filter_crs.importFromEPSG(4326);
+    wgs84_filter_crs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    const Region *region = opt.region ? &*opt.region : nullptr;
+    if (region && !(region->halo_m >= 0.0)) throw Error("the region's halo must be >= 0 m");
+    // What an empty tile reports; a tile with buildings sets it below like any run.
+    out.default_height_m = std::isfinite(opt.default_height_m) ? opt.default_height_m : opt.fallback_height_m;
+    if (!region) {
+        if (!opt.osm_path.empty()) {
+            rd.read_osm(opt.osm_path, b_srs);
+            r_srs = b_srs;
+        } else {
+            read_road_pass();
+            read_building_pass();
+        }
+    } else {
+        // Pass 1: the roads that meet the region and its halo (an owned arc's midpoint lies
+        // in the region, so its road meets it).
+        Filter near;
+        near.crs = wgs84_filter_crs;
+        const double lat_abs = std::max(std::fabs(region->min_lat_deg), std::fabs(region->max_lat_deg));
+        const double dlat = region->halo_m / 110000.0 + 1e-7;
+        const double dlon = region->halo_m / (110000.0 * std::max(0.01, std::cos(lat_abs * M_PI / 180.0))) + 1e-7;
+        near.min_x = std::max(-180.0, region->min_lon_deg - dlon);
+        near.max_x = std::min(180.0, region->max_lon_deg + dlon);
+        near.min_y = std::max(-90.0, region->min_lat_deg - dlat);
+        near.max_y = std::min(90.0, region->max_lat_deg + dlat);
+        const Counts before = save_counts();
+        rd.filter = &near;
+        read_road_pass();
+        if (!rd.roads.empty()) {
+            // Pass 2: every road that can share a node with those, i.e. meets their envelope,
+            // so that their arcs are split where a run over all the data splits them.
+            OGREnvelope env;
+            for (const RawRoad &r : rd.roads) {
+                OGREnvelope e;
+                r.geom->getEnvelope(&e);
+                env.Merge(e);
+            }
+            Filter touching;
+            touching.crs = *r_srs;
+            const double pad = 1e-7 * std::max({1.0, std::fabs(env.MinX), std::fabs(env.MaxX), std::fabs(env.MinY),
+                                                std::fabs(env.MaxY)});
+            touching.min_x = env.MinX - pad;
+            touching.min_y = env.MinY - pad;
+            touching.max_x = env.MaxX + pad;
+            touching.max_y = env.MaxY + pad;
+            restore_counts(before);
+            rd.roads.clear();
+            rd.filter = &touching;
+            read_road_pass();
+        }
+        rd.filter = nullptr;
+        if (rd.roads.empty()) {
+            // Nothing to own here: an empty tile, not an error.
+            out.frame = opt.metric_epsg > 0 ? MetricFrame::from_epsg(opt.metric_epsg)
+                                            : MetricFrame::utm_for(0.5 * (region->min_lon_deg + region->max_lon_deg),
+                                                                   0.5 * (region->min_lat_deg + region->max_lat_deg));
+            return out;
+        }
     }
     if (rd.roads.empty()) throw Error("no road lines of the wanted classes in the input");
 
@@ -901,8 +1071,6 @@ LayerData read_layers(const LayerOptions &opt) {
     wgs84.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
     std::unique_ptr<OGRCoordinateTransformation> road_to_wgs84(OGRCreateCoordinateTransformation(r_srs, &wgs84));
     if (!road_to_wgs84) throw Error("cannot transform the roads' CRS to WGS84 (unreadable CRS)");
-    std::unique_ptr<OGRCoordinateTransformation> bld_to_wgs84(OGRCreateCoordinateTransformation(b_srs, &wgs84));
-    if (!bld_to_wgs84) throw Error("cannot transform the buildings' CRS to WGS84 (unreadable CRS)");
 
     std::vector<RoadPart> parts;
     for (size_t k = 0; k < rd.roads.size(); ++k) {
@@ -942,10 +1110,19 @@ LayerData read_layers(const LayerOptions &opt) {
                     " km around their centre (" + std::to_string(bulk.centre.lon_deg) + ", " +
                     std::to_string(bulk.centre.lat_deg) + "); a trench map covers a city or a region up to " +
                     std::to_string(static_cast<long>(kMaxBulkRadiusM / 1000.0)) + " km: clip the input");
-    out.frame = MetricFrame::utm_for(bulk.centre.lon_deg, bulk.centre.lat_deg);
+    if (opt.metric_epsg > 0)
+        out.frame = MetricFrame::from_epsg(opt.metric_epsg);
+    else if (region)
+        out.frame = MetricFrame::utm_for(0.5 * (region->min_lon_deg + region->max_lon_deg),
+                                         0.5 * (region->min_lat_deg + region->max_lat_deg));
+    else
+        out.frame = MetricFrame::utm_for(bulk.centre.lon_deg, bulk.centre.lat_deg);
     OGRSpatialReference metric;
     metric.importFromEPSG(out.frame.epsg());
     metric.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+    if (!metric.IsProjected() || std::fabs(metric.GetLinearUnits() - 1.0) > 1e-12)
+        throw Error("the metric CRS EPSG:" + std::to_string(out.frame.epsg()) +
+                    " is not a projected CRS in metres");
     const std::string far_reason =
         "more than " + std::to_string(static_cast<long>(bulk.far_limit_m / 1000.0)) + " km from the bulk of the roads";
 
@@ -1007,6 +1184,55 @@ LayerData read_layers(const LayerOptions &opt) {
         out.roads = std::move(unique);
     }
     if (out.roads.empty()) throw Error("no usable road lines in the input");
+
+    if (region) {
+        // The buildings a cast from an owned arc can reach: within the halo of the owned
+        // arcs (pass 1), then every outline and part meeting the envelope of those (pass 2),
+        // so that a building's height from its parts is the one of a run over all the data.
+        const std::vector<Arc> arcs = split_roads(out.roads);
+        OGREnvelope owned;
+        for (const Arc &a : arcs) {
+            if (!region_owns_arc(*region, a, out.frame)) continue;
+            for (const XY &p : a.points) owned.Merge(p.x_m, p.y_m);
+        }
+        if (!owned.IsInit()) return out;  // roads around, none owned: an empty tile
+        Filter reach;
+        reach.crs = metric;
+        reach.min_x = owned.MinX - region->halo_m - 1.0;
+        reach.min_y = owned.MinY - region->halo_m - 1.0;
+        reach.max_x = owned.MaxX + region->halo_m + 1.0;
+        reach.max_y = owned.MaxY + region->halo_m + 1.0;
+        const Counts before = save_counts();
+        rd.filter = &reach;
+        read_building_pass();
+        const bool from_model = !opt.citygml_path.empty() || !opt.cityjson_path.empty();
+        if (!rd.buildings.empty() && !from_model) {
+            OGREnvelope env;
+            for (const RawBuilding &b : rd.buildings) {
+                OGREnvelope e;
+                b.geom->getEnvelope(&e);
+                env.Merge(e);
+            }
+            // Also the tile pieces of those (MVT): within the merge tolerance, padded for
+            // the source CRS's units (metres, or degrees).
+            const double pad_m = 2.0 * opt.merge_tolerance_m + 1.0;
+            const double pad = b_srs && b_srs->IsGeographic() ? pad_m / 50000.0 : 4.0 * pad_m;
+            Filter around;
+            around.crs = *b_srs;
+            around.min_x = env.MinX - pad;
+            around.min_y = env.MinY - pad;
+            around.max_x = env.MaxX + pad;
+            around.max_y = env.MaxY + pad;
+            restore_counts(before);
+            rd.buildings.clear();
+            rd.filter = &around;
+            read_building_pass();
+        }
+        rd.filter = nullptr;
+        if (rd.buildings.empty()) return out;  // owned arcs in the open: every side open
+    }
+    std::unique_ptr<OGRCoordinateTransformation> bld_to_wgs84(OGRCreateCoordinateTransformation(b_srs, &wgs84));
+    if (!bld_to_wgs84) throw Error("cannot transform the buildings' CRS to WGS84 (unreadable CRS)");
 
     // Buildings: checked, projected, repaired; then tile pieces merged, heights assigned.
     std::vector<Footprint> fps;
@@ -1173,7 +1399,7 @@ LayerData read_layers(const LayerOptions &opt) {
             rd.warn(f.is_part ? "building part: polygon under 1 m2 of a multipolygon (dropped)"
                               : "building: polygon under 1 m2 of a multipolygon (dropped)");
     }
-    if (out.buildings.empty()) throw Error("no usable building footprints in the input");
+    if (out.buildings.empty() && !region) throw Error("no usable building footprints in the input");
     return out;
 }
 

@@ -1,4 +1,5 @@
 // utrench-extract: builds an UrbanTrench trench map (GeoPackage) from OSM or GIS layers.
+#include <algorithm>
 #include <cstdio>
 #include <cmath>
 #include <cstdlib>
@@ -62,6 +63,17 @@ const char *kUsage =
     "  --profile-threshold-m X  change that counts as clear (default 4)\n"
     "  --profile-min-length-m X minimum length of a changed stretch (default 20)\n"
     "  --threads N              worker threads (default: hardware); output does not depend on it\n"
+    "Tiles of a larger map (extract/README.md, docs/scale.md):\n"
+    "  --tile Z/X/Y             only the arcs whose midpoint lies in this web-mercator XYZ tile\n"
+    "  --bbox W,S,E,N           only the arcs whose midpoint lies in [W,E) x [S,N) (WGS84 degrees)\n"
+    "  --halo-m X               read buildings this far around the owned arcs (default 50, at least\n"
+    "                           --max-distance-m); roads: every road that can share a node with them\n"
+    "  --metric-epsg N          the metric CRS (default: the UTM zone of the roads, with a tile: of\n"
+    "                           the tile's centre); arc ids are computed in it, so tiles must share it\n"
+    "  --survey                 read the inputs (within --tile/--bbox if given), print as JSON the\n"
+    "                           metric CRS, default height and extent a run would use; no map\n"
+    "  --hash-cache FILE.json   with --survey: write the inputs' SHA-256 there; else: take them from\n"
+    "                           there (while size and mtime match) instead of hashing every input\n"
     "Output:\n"
     "  -o, --output FILE.gpkg   the trench map; written to a temp file, then renamed (a symlink to a\n"
     "                           file: its target is replaced; a device, FIFO or folder: refused)\n"
@@ -94,6 +106,9 @@ void print_summary(const ut::extract::Summary &s, const ut::extract::ExtractOpti
     std::fprintf(stderr, "  metric CRS       EPSG:%d\n", s.metric_epsg);
     std::fprintf(stderr, "  roads            %zu lines -> %zu arcs, %.2f km\n", s.roads, s.arcs,
                  s.arc_length_km);
+    if (opt.layers.region)
+        std::fprintf(stderr, "  region           %s: %zu arcs owned, %zu read for their neighbours\n",
+                     opt.layers.region->name().c_str(), s.arcs, s.arcs_not_owned);
     std::fprintf(stderr,
                  "  buildings        %zu footprints (%ld tile pieces merged), default height %.1f m\n",
                  s.buildings, s.pieces_merged, s.default_height_m);
@@ -116,13 +131,46 @@ void print_summary(const ut::extract::Summary &s, const ut::extract::ExtractOpti
                  s.seconds_cast, s.seconds_write);
 }
 
+// What a tiled run needs to agree on before its tiles start (scripts/extract-tiles).
+std::string survey_json(const ut::extract::LayerData &data) {
+    double min_lon = 180, min_lat = 90, max_lon = -180, max_lat = -90;
+    size_t vertices = 0;
+    for (const ut::extract::Road &r : data.roads)
+        for (const ut::extract::XY &p : r.points) {
+            double lon = 0, lat = 0;
+            data.frame.to_lonlat(p, lon, lat);
+            min_lon = std::min(min_lon, lon);
+            min_lat = std::min(min_lat, lat);
+            max_lon = std::max(max_lon, lon);
+            max_lat = std::max(max_lat, lat);
+            ++vertices;
+        }
+    char buf[512];
+    std::string out = "{\n";
+    std::snprintf(buf, sizeof buf, "  \"metric_epsg\": %d,\n  \"default_height_m\": %.17g,\n", data.frame.epsg(),
+                  data.default_height_m);
+    out += buf;
+    std::snprintf(buf, sizeof buf, "  \"roads\": %zu,\n  \"road_vertices\": %zu,\n  \"buildings\": %zu,\n",
+                  data.roads.size(), vertices, data.buildings.size());
+    out += buf;
+    if (vertices > 0)
+        std::snprintf(buf, sizeof buf, "  \"roads_extent_deg\": [%.17g, %.17g, %.17g, %.17g]\n", min_lon, min_lat,
+                      max_lon, max_lat);
+    else
+        std::snprintf(buf, sizeof buf, "  \"roads_extent_deg\": null\n");
+    out += buf;
+    return out + "}\n";
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
     // SIGINT exits 130, SIGTERM 143, after removing the temp map of the write phase.
     ut::io::install_signal_cleanup();
     ut::extract::ExtractOptions opt;
-    bool quiet = false;
+    bool quiet = false, survey = false;
+    std::string tile_arg, bbox_arg;
+    double halo_m = -1.0;
     std::string roads_arg, buildings_arg;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
@@ -246,13 +294,42 @@ int main(int argc, char **argv) {
             if (!number(t) || t < 1 || t > 1024 || t != std::floor(t))
                 return usage_error("--threads needs a whole number >= 1");
             opt.cast.threads = static_cast<int>(t);
+        } else if (a == "--tile" || a == "--bbox") {
+            const char *v = value(a.c_str());
+            if (!v) return usage_error(a + (a == "--tile" ? " needs Z/X/Y" : " needs W,S,E,N in degrees"));
+            (a == "--tile" ? tile_arg : bbox_arg) = v;
+        } else if (a == "--halo-m") {
+            if (!number(halo_m) || halo_m < 0) return usage_error("--halo-m needs a number >= 0");
+        } else if (a == "--metric-epsg") {
+            double e = 0;
+            if (!number(e) || e < 1 || e > 999999 || e != std::floor(e))
+                return usage_error("--metric-epsg needs an EPSG code (a whole number)");
+            opt.layers.metric_epsg = static_cast<int>(e);
+        } else if (a == "--survey") {
+            survey = true;
+        } else if (a == "--hash-cache") {
+            const char *v = value(a.c_str());
+            if (!v) return usage_error("--hash-cache needs a file (JSON)");
+            opt.hash_cache_path = v;
         } else if (a == "-q" || a == "--quiet") {
             quiet = true;
         } else {
             return usage_error("unknown argument '" + a + "'");
         }
     }
-    if (opt.output_path.empty()) return usage_error("no output given (-o MAP.gpkg)");
+    if (!tile_arg.empty() && !bbox_arg.empty()) return usage_error("give --tile or --bbox, not both");
+    if (!tile_arg.empty() || !bbox_arg.empty()) {
+        ut::extract::Region region;
+        std::string why;
+        if (!(tile_arg.empty() ? ut::extract::parse_bbox(bbox_arg, region, &why)
+                               : ut::extract::parse_tile(tile_arg, region, &why)))
+            return usage_error(why);
+        region.halo_m = halo_m >= 0 ? halo_m : std::max(50.0, opt.cast.max_distance_m);
+        opt.layers.region = region;
+    } else if (halo_m >= 0) {
+        return usage_error("--halo-m goes with --tile or --bbox");
+    }
+    if (opt.output_path.empty() && !survey) return usage_error("no output given (-o MAP.gpkg)");
     if (!opt.layers.height_raster_path.empty() && (!opt.layers.dsm_path.empty() || !opt.layers.dtm_path.empty()))
         return usage_error("give --height-raster (an nDSM) or --dsm with --dtm, not both");
     if (opt.layers.dsm_path.empty() != opt.layers.dtm_path.empty())
@@ -271,6 +348,13 @@ int main(int argc, char **argv) {
     opt.progress = !quiet;
 
     try {
+        if (survey) {
+            const std::string json = survey_json(ut::extract::read_layers(opt.layers));
+            if (!opt.hash_cache_path.empty())
+                ut::extract::write_hash_cache(opt.hash_cache_path, ut::extract::map_inputs(opt.layers));
+            std::fputs(json.c_str(), stdout);
+            return kExitOk;
+        }
         const ut::extract::Summary s = ut::extract::run_extraction(opt);
         if (!quiet) print_summary(s, opt);
         return kExitOk;

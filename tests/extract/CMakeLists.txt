@@ -9,11 +9,20 @@ if(NOT GDAL_FOUND)
 endif()
 ut_add_gtest(extract_test
   SOURCES scenes_test.cpp cli_inputs_test.cpp layers_test.cpp real_data_test.cpp brute_force_test.cpp citygml_test.cpp
-          robustness_test.cpp validate_test.cpp output_safety_test.cpp
+          robustness_test.cpp validate_test.cpp output_safety_test.cpp tiles_test.cpp
   LIBS urbantrench_extract GDAL::GDAL nlohmann_json::nlohmann_json)
 target_include_directories(extract_test PRIVATE ${PROJECT_SOURCE_DIR}/extract/src)
-target_compile_definitions(extract_test PRIVATE UT_EXTRACT_EXE="$<TARGET_FILE:utrench-extract>")
-add_dependencies(extract_test utrench-extract)
+target_compile_definitions(extract_test PRIVATE UT_EXTRACT_EXE="$<TARGET_FILE:utrench-extract>"
+                           UT_MERGE_EXE="$<TARGET_FILE:utrench-merge>")
+add_dependencies(extract_test utrench-extract utrench-merge)
+
+# scripts/extract-tiles on a Dask LocalCluster (Debian's python3-distributed; skipped
+# without it): a killed worker, a resumed run, the merged map against the untiled one.
+add_test(NAME extract_tiles_driver
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/extract_tiles_test.py
+          --bin-dir $<TARGET_FILE_DIR:utrench-extract> --script ${PROJECT_SOURCE_DIR}/scripts/extract-tiles
+          --default-data-dir ${UT_DATA_DIR})
+set_tests_properties(extract_tiles_driver PROPERTIES SKIP_RETURN_CODE 77)
 
 # libFuzzer target for the attribute parsers, built with clang++ from their sources (they
 # need no GDAL), as tests/gnss builds its parser fuzzers; a short run on the seeds in

@@ -42,6 +42,11 @@ struct Arc {
 // geometry), then along each road; their ids do not depend on that order (see Arc).
 std::vector<Arc> split_roads(const std::vector<Road> &roads);
 
+// True when the region owns the arc: its midpoint (half its length along the line, in the
+// metric CRS) taken to lon/lat lies in the region (Region::owns). One region of a tiling
+// owns each arc, whatever the tiles read around it.
+bool region_owns_arc(const Region &region, const Arc &arc, const MetricFrame &frame);
+
 struct CastOptions {
     double station_spacing_m = 5.0;  // distance between casting stations along an arc
     double max_distance_m = 50.0;    // cast length each side; also the width of an open side
@@ -91,9 +96,25 @@ struct InputFile {
 // metadata: extra keys (param.<name>, ...); the writer adds layout_version_major/minor,
 // metric_crs, created_utc and software_version. Throws Error; on error no file is left
 // and an existing file at path is untouched.
+// The SHA-256 of input files already hashed, by path: a tile of a country-scale run need not
+// hash a 10 GB input again. An entry is used only while the file's size and modification
+// time are the ones recorded.
+struct FileHash {
+    long long size_bytes = 0, mtime_ns = 0;
+    std::string sha256;
+};
+using HashCache = std::map<std::string, FileHash>;
+// Reads a cache written by write_hash_cache(); throws Error if unreadable.
+HashCache read_hash_cache(const std::string &path);
+// Hashes the inputs (a folder: each file) and writes the cache as JSON, atomically.
+void write_hash_cache(const std::string &path, const std::vector<InputFile> &inputs);
+// The inputs of a map made from these layer options, with their roles.
+std::vector<InputFile> map_inputs(const LayerOptions &layers);
+
+// cache (may be NULL): hashes of inputs known already.
 void write_trench_map(const std::string &path, const std::vector<ArcProfile> &profiles,
                       const MetricFrame &frame, const std::map<std::string, std::string> &metadata,
-                      const std::vector<InputFile> &inputs);
+                      const std::vector<InputFile> &inputs, const HashCache *cache = nullptr);
 
 struct ExtractOptions {
     LayerOptions layers;
@@ -105,6 +126,8 @@ struct ExtractOptions {
     std::string height_map_path;
     double height_map_cell_m = 1.0;
     bool progress = false;  // draw a progress bar on stderr
+    // Optional: a hash cache (write_hash_cache) for the inputs' rows of ut_inputs.
+    std::string hash_cache_path;
 };
 
 struct Summary {
@@ -118,10 +141,24 @@ struct Summary {
     long pieces_merged = 0;
     double default_height_m = 0.0;
     int metric_epsg = 0;
+    size_t arcs_not_owned = 0;  // with a region: arcs read around it that a neighbour owns
     double seconds_read = 0.0, seconds_cast = 0.0, seconds_write = 0.0;
 };
 
 Summary run_extraction(const ExtractOptions &options);
+
+struct MergeSummary {
+    size_t tiles = 0, empty_tiles = 0, arcs = 0;
+};
+
+// Merges tile maps (made with a Region: --tile or --bbox) into one trench map, written
+// atomically: the arcs of every tile, one R-tree, the tiles' common metadata plus
+// merge.tiles, merge.arcs and merge.tile.NNNNNN ("REGION arcs=N PATH") per tile, counts
+// summed, and in ut_inputs the tiles' inputs once each plus every tile (role 'tile').
+// Throws Error, before writing anything, when an input is not a tile map, when two tiles'
+// regions overlap, when an arc id is in two tiles, or when the tiles disagree on a
+// parameter, the metric CRS or the layout (the message names both tiles and the key).
+MergeSummary merge_trench_maps(const std::vector<std::string> &inputs, const std::string &output_path);
 
 // SHA-256 of a file as 64 lowercase hex digits; throws Error if unreadable.
 std::string sha256_file(const std::string &path);

@@ -105,6 +105,38 @@ class MetricFrame {
     std::shared_ptr<Impl> impl_;
 };
 
+// A part of a larger extraction (a tile of a country-scale map, tiled_extraction in
+// extract/README.md). The region owns the arcs whose midpoint lies in it; exactly one of
+// a set of regions that cut the plane owns each arc:
+//   - an XYZ web-mercator tile (zoom >= 0): the tile index of the midpoint's lon/lat is
+//     (x, y), so neighbouring tiles never both own an arc;
+//   - otherwise the half-open lon/lat box [min_lon_deg, max_lon_deg) x [min_lat_deg, max_lat_deg).
+// read_layers() reads, through OGR spatial filters, the roads within the region plus
+// halo_m, then every road that can share a node with them (the envelope of those roads),
+// so that the owned arcs are split exactly as in a run over all the data; and the
+// buildings within halo_m of the owned arcs (halo_m >= the cast length), then the
+// outlines and parts within the envelope of those, so that heights from building:parts
+// are the same too.
+struct Region {
+    double min_lon_deg = 0.0, min_lat_deg = 0.0, max_lon_deg = 0.0, max_lat_deg = 0.0;
+    int zoom = -1;  // >= 0: an XYZ tile, bounds set from it by tile_region()
+    long x = 0, y = 0;
+    double halo_m = 50.0;
+    bool owns(double lon_deg, double lat_deg) const;
+    // "14/9345/4742" or "bbox:24.93,60.16,24.95,60.17": the key kept in the map's metadata.
+    std::string name() const;
+};
+
+// Largest zoom accepted for --tile (a z22 tile is about 10 m wide).
+inline constexpr int kMaxTileZoom = 22;
+// The web-mercator tile index of lon/lat at a zoom (clamped to the grid).
+void tile_of(double lon_deg, double lat_deg, int zoom, long &x, long &y);
+// An XYZ tile as a Region; false (and a message in *why) for a zoom or index off the grid.
+bool tile_region(int zoom, long x, long y, Region &out, std::string *why = nullptr);
+// Parses "Z/X/Y" into a tile region; "minlon,minlat,maxlon,maxlat" (degrees) into a box.
+bool parse_tile(const std::string &text, Region &out, std::string *why = nullptr);
+bool parse_bbox(const std::string &text, Region &out, std::string *why = nullptr);
+
 struct LayerOptions {
     // Either an OSM PBF/XML file (roads from drivable highway values, buildings from
     // building and building:part areas) ...
@@ -148,6 +180,12 @@ struct LayerOptions {
     // or always if merge_pieces is forced on). Covers the ~0.4 m tile quantisation.
     double merge_tolerance_m = 0.5;
     enum class Merge { automatic, always, never } merge_pieces = Merge::automatic;
+    // The metric CRS by EPSG code (a projected CRS in metres); 0 = the UTM zone of the bulk of
+    // the road vertices (with a region: of the region's centre). Arc ids are computed in
+    // it, so the tiles of one map must share it.
+    int metric_epsg = 0;
+    // Read only what the region needs (see Region); unset: everything.
+    std::optional<Region> region;
 };
 
 std::vector<std::string> default_road_classes();
