@@ -3,7 +3,8 @@
 and keeps the others, the same command resumes (the tiles written are not run again; the
 resumed tile fails once more and is retried), and the merged map equals the map of one
 utrench-extract run over the whole file, arc by arc (same ids, geometry within 1 mm,
-attributes within 1e-6 m).
+attributes within 1e-6 m); and the same tiles through scripts/extract-tiles.sbatch (its
+array tasks run by hand) merge to the same map.
 
   extract_tiles_test.py --bin-dir BUILD/extract --script scripts/extract-tiles
 Exit 0 passed, 1 failed, 77 skipped (no python3-distributed, or no UT_DATA_DIR data).
@@ -164,6 +165,35 @@ def run(args, pbf, tmp):
         check(not problems, f"the merged map equals the untiled one ({n} arcs)")
     else:
         check(False, "run 2 wrote the merged map")
+
+    # The same tiles as a Slurm array job: the tasks simulated here (SLURM_ARRAY_TASK_ID,
+    # no slurmctld), then the driver finds every tile done and merges.
+    sbatch = os.path.join(os.path.dirname(os.path.abspath(args.script)), "extract-tiles.sbatch")
+    slurm_dir = os.path.join(tmp, "slurm")
+    slurm_merged = os.path.join(tmp, "slurm.gpkg")
+    listing = [sys.executable, args.script, "--zoom", str(zoom), "--out-dir", slurm_dir, "--bin-dir", args.bin_dir,
+               "--", "--osm", pbf, "--threads", "1"]
+    r3 = subprocess.run(listing[:6] + ["--list-tiles"] + listing[6:], stdout=subprocess.PIPE,
+                        stderr=subprocess.STDOUT, text=True)
+    check(r3.returncode == 0, f"--list-tiles (exit {r3.returncode})")
+    per = 4
+    tasks = (total + per - 1) // per
+    ok = True
+    for task in range(tasks):
+        env = dict(base_env, SLURM_ARRAY_TASK_ID=str(task), UT_TILES_PER_TASK=str(per), UT_BIN_DIR=args.bin_dir)
+        r = subprocess.run(["bash", sbatch, slurm_dir], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           text=True)
+        ok = ok and r.returncode == 0
+        if r.returncode != 0:
+            print(r.stdout)
+    check(ok, f"the {tasks} array tasks ran")
+    r4 = subprocess.run(listing[:6] + ["-o", slurm_merged] + listing[6:], stdout=subprocess.PIPE,
+                        stderr=subprocess.STDOUT, text=True)
+    check(r4.returncode == 0 and f"{total} already done, 0 to run" in r4.stdout,
+          "after the array job the driver runs no tile and merges")
+    if os.path.exists(slurm_merged):
+        n, problems = compare(whole, slurm_merged)
+        check(not problems, f"the array job's merged map equals the untiled one ({n} arcs)")
     print(f"{len(failures)} failure(s)")
     return 1 if failures else 0
 
