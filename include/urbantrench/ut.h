@@ -42,6 +42,7 @@
  *  - Sizes (bytes) on LP64 targets (x86-64, aarch64; tests/abi checks these numbers against
  *    the compiler, with and without -fshort-enums). On ILP32 targets size_t is 4 bytes.
  *        ut_trench 32, ut_classification 40, ut_map_info 96, ut_match 184, ut_arc 128,
+ *        ut_map_region 80,
  *        ut_solver_config 536, ut_satellite_obs 80, ut_satellite_motion 64, ut_epoch 9464,
  *        ut_prediction 144, ut_facade 40,
  *        ut_sat_result 200, ut_integrity 88, ut_solution 432, ut_result 14840,
@@ -68,9 +69,10 @@
  *    UT_MAX_SATELLITES satellites (about UT_SOLVER_HEAP_BYTES / 64 per satellite slot, the
  *    same whatever the epoch's count; ut_solve() allocates nothing). ut_map_open() and
  *    ut_map_from_arcs() keep
- *    about 120 bytes per arc, 56 per vertex, 56 per (segment, 100 m grid cell) pair and 4 per
- *    grid cell of the bounding box: measured 345 bytes per arc of two-vertex 100 m arcs in a
- *    grid city (more for longer or bent arcs: 377-881 per arc on extracted city maps).
+ *    about 120 bytes per arc, 40 per vertex, 8 per (segment, 100 m grid cell) pair and 4 per
+ *    grid cell of the bounding box: measured 212 bytes per arc of two-vertex 100 m arcs in a
+ *    grid city (more for longer or bent arcs). ut_map_open_region() keeps the same for the
+ *    arcs in its box only (docs/firmware.md: a box of 2 km in a map of a million arcs).
  */
 #ifndef URBANTRENCH_UT_H
 #define URBANTRENCH_UT_H
@@ -153,6 +155,8 @@ typedef enum ut_status_code {
                                              the first version, above UT_STRUCT_SIZE_MAX, or a
                                              non-zero byte the library does not know (beyond its
                                              sizeof, or a reserved field); see "Binary compatibility" */
+    UT_ERR_REGION_INVALID = 112,          /* a map region box with a longitude outside [-180, 180] or
+                                             min >= max (ut_map_open_region) */
 
     /* 2xx: map */
     UT_ERR_MAP_NOT_FOUND = 200,           /* the file does not exist or cannot be opened for reading */
@@ -161,6 +165,8 @@ typedef enum ut_status_code {
     UT_ERR_MAP_CORRUPT = 203,             /* tables, columns or geometries are missing or malformed */
     UT_ERR_MAP_EMPTY = 204,               /* the map holds no arcs */
     UT_ERR_MAP_NO_ARC_NEAR = 205,         /* no arc within the requested distance */
+    UT_ERR_MAP_OUTSIDE_REGION = 206,      /* the search reaches beyond the box a region map holds
+                                             (ut_map_open_region): recentre it (ut_map_recentre) */
 
     /* 3xx: solve */
     UT_ERR_TOO_FEW_SATELLITES = 300,      /* fewer usable satellites than unknowns */
@@ -317,10 +323,11 @@ typedef struct ut_map ut_map;
  *   UT_ERR_MAP_EMPTY           the map holds no arcs.
  *   UT_ERR_OUT_OF_MEMORY       the arcs and their index do not fit in memory.
  *
- * Memory, all allocated here (queries allocate nothing): about 120 bytes per arc, 56 per
- * vertex, 56 per (segment, 100 m grid cell it overlaps) pair and 4 per grid cell of the
- * map's bounding box; a city of 10,000 arcs takes a few megabytes. A map crossing the
- * antimeridian works but its grid spans every longitude.
+ * Memory, all allocated here (queries allocate nothing): about 120 bytes per arc, 40 per
+ * vertex, 8 per (segment, 100 m grid cell it overlaps) pair and 4 per grid cell of the
+ * map's bounding box (while the file is read, 16 more per vertex); a city of 10,000 arcs
+ * takes about 2 MB. A map crossing the antimeridian works but its grid spans every
+ * longitude. A country-size map: ut_map_open_region() below.
  * Threads: once open, a map handle is immutable. Any number of threads may call
  * ut_map_match()/ut_map_candidates()/ut_map_info_get() on it at once; only ut_map_close()
  * must not run concurrently with them.
@@ -453,7 +460,11 @@ typedef struct ut_match {
  *
  * Returns UT_OK, or UT_ERR_NULL_ARGUMENT (map or match NULL), UT_ERR_NOT_FINITE (lat, lon
  * or max_distance_m NaN/infinite, heading infinite), UT_ERR_LATITUDE_OUT_OF_RANGE,
- * UT_ERR_DISTANCE_NOT_POSITIVE, UT_ERR_MAP_NO_ARC_NEAR (no arc within max_distance_m).
+ * UT_ERR_DISTANCE_NOT_POSITIVE, UT_ERR_MAP_NO_ARC_NEAR (no arc within max_distance_m),
+ * UT_ERR_MAP_OUTSIDE_REGION (a map opened by region, ut_map_open_region(): the search box,
+ * the latitudes and longitudes within max_distance_m * 1.001 + 1 m of the point, is not
+ * wholly inside the region's box, so an arc that was not loaded could be nearer; never from
+ * ut_map_open() or ut_map_from_arcs()).
  * Served from memory: allocates nothing, no I/O, no locks; thread-safe on one handle.
  * Cost: proportional to the segments in the 100 m grid cells the search disc overlaps.
  *
@@ -480,6 +491,85 @@ UT_API ut_status ut_map_match(const ut_map *map, double lat_deg, double lon_deg,
  */
 UT_API ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, double heading_deg,
                             double max_distance_m, ut_match *matches, size_t capacity, size_t *count);
+
+/*
+ * Maps of a region: a country-size GeoPackage in bounded memory and time. Instead of every
+ * arc, the map holds those whose bounding box meets a latitude/longitude box, read through
+ * the GeoPackage's R-tree (rtree_ut_arcs_geom, which utrench-extract writes): memory and open
+ * time grow with the arcs in the box, not with the file. Inside the box the answers are the
+ * whole map's, bit for bit: every distance is computed in the tangent plane at the query
+ * point from the arcs within reach, never from the index's layout. Near its edge the map
+ * says so (UT_ERR_MAP_OUTSIDE_REGION) instead of answering without the arcs beyond it; a
+ * moving receiver then calls ut_map_recentre(), which keeps the handle (and so every solver
+ * made with it). Sizing: memory_bytes of ut_map_region_get() tells what a box costs; with
+ * the match radius r, a box whose half-size is d keeps the fix matchable for d - r of travel
+ * from the centre. docs/firmware.md has the figures for a map of a million arcs.
+ */
+
+/**
+ * Opens the part of a trench map within a box: the arcs whose vertices' bounding box meets
+ * [min_lat_deg, max_lat_deg] x [min_lon_deg, max_lon_deg] (each loaded whole, so some
+ * vertices may lie outside the box). The file, its checks and the statuses are those of
+ * ut_map_open(), except that only the rows the R-tree names are read and checked (a file
+ * without a readable R-tree is read row by row and filtered: bounded memory still, but the
+ * time of a whole read). A box crossing the antimeridian is not supported (open two).
+ *
+ *  path                      as ut_map_open().
+ *  min_lat_deg, max_lat_deg  [-90, 90], min < max.
+ *  min_lon_deg, max_lon_deg  [-180, 180], min < max.
+ *  map                       receives the handle (NULL on failure); close it with ut_map_close().
+ *
+ * Returns UT_OK, or: UT_ERR_NULL_ARGUMENT (path or map NULL), UT_ERR_NOT_FINITE (a bound NaN
+ * or infinite), UT_ERR_LATITUDE_OUT_OF_RANGE (a latitude outside [-90, 90]),
+ * UT_ERR_REGION_INVALID (a longitude outside [-180, 180], or min >= max), then the statuses of
+ * ut_map_open() in its order; UT_ERR_MAP_EMPTY also when no arc meets the box.
+ * The box is checked before the file is touched. Memory: as ut_map_open()'s for the arcs
+ * loaded. Queries on the handle are as on any map (thread-safe, allocation-free), and return
+ * UT_ERR_MAP_OUTSIDE_REGION where the search leaves the box.
+ *
+ * Example (a 4 km box around the first fix):
+ *     const double dlat = 2000.0 / 111000.0, dlon = dlat / cos(lat * M_PI / 180.0);
+ *     ut_map_open_region("germany.gpkg", lat - dlat, lon - dlon, lat + dlat, lon + dlon, &map);
+ */
+UT_API ut_status ut_map_open_region(const char *path, double min_lat_deg, double min_lon_deg,
+                                    double max_lat_deg, double max_lon_deg, ut_map **map);
+
+/**
+ * Moves a map opened by ut_map_open_region() to a box of the same spans (degrees of
+ * latitude and of longitude) centred on (lat_deg, lon_deg), shifted back inside
+ * [-90, 90] x [-180, 180] where it would leave it, reading the file again. The handle stays
+ * the same, so a solver made with it keeps its state. On any failure the map is unchanged
+ * and still answers for its old box. A map from ut_map_open() or ut_map_from_arcs() holds
+ * every arc already: UT_OK, nothing done.
+ *
+ *  lat_deg  [-90, 90];  lon_deg  any finite longitude (taken modulo 360).
+ *
+ * Returns UT_OK, or UT_ERR_NULL_ARGUMENT (map NULL), UT_ERR_NOT_FINITE,
+ * UT_ERR_LATITUDE_OUT_OF_RANGE, or a status of ut_map_open_region() from reading the file
+ * (UT_ERR_MAP_NOT_FOUND if it was removed, UT_ERR_MAP_EMPTY if no arc meets the new box, ...).
+ * Not thread-safe: it replaces the map's arrays, so no query (and no ut_solve() of a solver
+ * with this map) may run at the same time. Memory: the old and the new arrays are both held
+ * while it runs. Allocates and reads the file: call it outside the per-epoch path's deadline,
+ * e.g. when the fix comes within a few match radii of the edge.
+ *
+ * Example:
+ *     if (ut_map_match(map, lat, lon, heading, 30.0, &m) == UT_ERR_MAP_OUTSIDE_REGION)
+ *         ut_map_recentre(map, lat, lon);
+ */
+UT_API ut_status ut_map_recentre(ut_map *map, double lat_deg, double lon_deg);
+
+/** The box a map holds and the memory it takes. Output only: fixed size for the major version. */
+typedef struct ut_map_region {
+    double min_lat_deg, min_lon_deg, max_lat_deg, max_lon_deg; /* the box asked for (after
+                                  ut_map_recentre(), the current one); -90, -180, 90, 180 when whole */
+    uint64_t memory_bytes;     /* heap the map's arrays hold, bytes (glibc adds its own overhead) */
+    int32_t whole_map;         /* 1: every arc of the source (ut_map_open, ut_map_from_arcs); 0: a region */
+    uint32_t reserved0;        /* zero */
+    double reserved[4];        /* zero */
+} ut_map_region;
+
+/** Fills *region. Returns UT_OK or UT_ERR_NULL_ARGUMENT (map or region NULL). */
+UT_API ut_status ut_map_region_get(const ut_map *map, ut_map_region *region);
 
 /* ------------------------------------------------------------------------- */
 /* Solver                                                                    */

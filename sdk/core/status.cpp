@@ -39,6 +39,8 @@ extern "C" const char *ut_status_str(ut_status status) {
             return "unknown solver mode";
         case UT_ERR_STRUCT_VERSION:
             return "a struct's struct_size or reserved fields are not of a version this library reads";
+        case UT_ERR_REGION_INVALID:
+            return "invalid region box (longitude outside [-180, 180], or min >= max)";
         case UT_ERR_MAP_NOT_FOUND:
             return "map file not found or not readable";
         case UT_ERR_MAP_NOT_GEOPACKAGE:
@@ -51,6 +53,8 @@ extern "C" const char *ut_status_str(ut_status status) {
             return "the map holds no arcs";
         case UT_ERR_MAP_NO_ARC_NEAR:
             return "no arc within the search distance";
+        case UT_ERR_MAP_OUTSIDE_REGION:
+            return "the search reaches beyond the region the map holds (recentre it)";
         case UT_ERR_TOO_FEW_SATELLITES:
             return "too few usable satellites";
         case UT_ERR_TOO_MANY_SATELLITES:

@@ -93,4 +93,18 @@ ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, d
                                      capacity, count);
 }
 
+ut_status ut_map_region_get(const ut_map *map, ut_map_region *region) {
+    if (map == nullptr || region == nullptr) return UT_ERR_NULL_ARGUMENT;
+    const ut::map::Region &r = map->data.region;
+    ut_map_region out{};
+    out.min_lat_deg = r.min_lat_deg;
+    out.min_lon_deg = r.min_lon_deg;
+    out.max_lat_deg = r.max_lat_deg;
+    out.max_lon_deg = r.max_lon_deg;
+    out.whole_map = r.whole ? 1 : 0;
+    out.memory_bytes = static_cast<uint64_t>(ut::map::memory_bytes(map->data) + sizeof(ut_map) + map->path.capacity());
+    *region = out;
+    return UT_OK;
+}
+
 }  // extern "C"

@@ -28,44 +28,40 @@ struct Arc {
     double length_m;  // sum of the segment chords
 };
 
-// A segment copied into one grid cell, in the local frame of the cell's tile.
+// A segment listed in one grid cell: which arc, and its first vertex (the second is the
+// next one). Distances are computed at query time in the tangent plane at the query point
+// from the vertices' ECEF coordinates, so an answer depends only on the arcs near the
+// point, not on the grid's layout: a map of a region answers exactly as the whole map.
 struct CellSegment {
-    double ax_m, ay_m;  // first vertex, east/north in the tile frame
-    double dx_m, dy_m;  // second vertex minus first
-    double inv_length_m;
-    double inv_length2_m2;
     uint32_t arc;     // index into MapData::arcs
     uint32_t vertex;  // global index of the segment's first vertex
-};
-
-// Tangent plane at the tile's centre: enu = rows * (ecef - origin). Only the east and
-// north rows are kept because distances are horizontal.
-struct TileFrame {
-    double origin_m[3];
-    double east[3];
-    double north[3];
 };
 
 struct Grid {
     double lat0_deg = 0, lon0_deg = 0;  // south-west corner of cell (0, 0)
     double cell_lat_deg = 0, cell_lon_deg = 0;
     int nx = 0, ny = 0;  // cells along longitude / latitude
-    int tile_cells = 1;  // a tile is tile_cells x tile_cells cells sharing one frame
-    int tiles_x = 0, tiles_y = 0;
     std::vector<uint32_t> cell_start;  // CSR: segments of cell c are [cell_start[c], cell_start[c+1])
     std::vector<CellSegment> segments;
-    std::vector<TileFrame> tiles;
+};
+
+// The box a map holds (ut_map_open_region): every arc whose vertices' bounding box meets it.
+// whole: every arc of the source (ut_map_open, ut_map_from_arcs): no edge to report.
+struct Region {
+    bool whole = true;
+    double min_lat_deg = -90, min_lon_deg = -180, max_lat_deg = 90, max_lon_deg = 180;
 };
 
 struct MapData {
     std::vector<Arc> arcs;
-    std::vector<double> lat_rad, lon_rad;  // per vertex
+    std::vector<double> lat_rad, lon_rad;  // per vertex; released by build_index (not needed after)
     std::vector<double> ecef_m;            // per vertex, x y z on the ellipsoid
     std::vector<double> along_m;           // per vertex: distance from its arc's first vertex
     std::vector<double> chord_m;           // per vertex: length of the segment it starts (0 for the last)
     Grid grid;
     ut_map_info info{};
     double lon_centre_deg = 0;
+    Region region;
 };
 
 // The range checks of one arc's attributes (schema/trench_map.sql), whatever its source.
@@ -78,7 +74,12 @@ bool arc_attributes_valid(const Arc &arc);
 ut_status append_arc(Arc arc, const double *lon_lat_deg, size_t num_points, MapData *data);
 
 // Reads and checks the file; fills everything but the grid. Allocates (open time only).
-ut_status read_map_file(const char *path, MapData *data);
+// With a region, only the arcs whose vertices' bounding box meets it (through the
+// GeoPackage R-tree when the file has one), and data->region is set to it.
+ut_status read_map_file(const char *path, MapData *data, const Region *region = nullptr);
+
+// Heap the map's arrays hold, in bytes (their capacities).
+size_t memory_bytes(const MapData &data);
 
 // Builds vertices' derived arrays and the grid from data->arcs and the vertex coordinates.
 void build_index(MapData *data);

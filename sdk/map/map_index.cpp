@@ -1,14 +1,11 @@
 // The grid index and the queries.
 //
-// Frames: each tile of tile_cells x tile_cells grid cells (about 3 km at the default
-// cell size) has its own tangent plane at its centre; a segment copied into a cell is
-// stored in that cell's tile plane, and the query point is projected into the same
-// plane. Projecting a horizontal vector of length r from a point d away from the tangent
-// point shortens it by about r * (d/R)^2 / 2, so at d = 3 km and r = 100 m the distance
-// error is under 0.02 mm; the street azimuth and the matched point are computed from the
-// vertices' ECEF coordinates in the tangent plane at the matched point, so they carry no
-// frame error at all. Segments are straight in ECEF (chords), which is also what they are
-// in any local tangent plane.
+// The grid only finds the segments near a query; every distance is computed in the
+// tangent plane at the query point, from the vertices' ECEF coordinates (segments are
+// straight in ECEF, chords, which is also what they are in any local tangent plane). So
+// an answer is a function of the query and of the arcs within reach alone: the grid's
+// origin, cell size and layout never enter it, and a map opened for a region gives the
+// whole map's answers bit for bit wherever its box holds the search disc.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -24,7 +21,6 @@ namespace ut::map {
 namespace {
 
 constexpr double kCellTarget_m = 100.0;
-constexpr int kTileCells = 32;
 constexpr double kMaxCells = 4.0e6;
 // Lower bounds of the meridian and parallel radii of curvature: converting a metric
 // reach into degrees with them over-covers, never under-covers.
@@ -35,17 +31,6 @@ constexpr double kHeadingPenalty_m = 20.0;
 
 inline double dot3(const double *a, const double *b) {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-void make_frame(double lat_deg, double lon_deg, TileFrame *frame) {
-    const double lat_rad = lat_deg * kRadPerDeg, lon_rad = lon_deg * kRadPerDeg;
-    const Eigen::Vector3d origin = geodetic_to_ecef({lat_rad, lon_rad, 0.0});
-    const Eigen::Matrix3d r = ecef_to_enu_rotation(lat_rad, lon_rad);
-    for (int i = 0; i < 3; ++i) {
-        frame->origin_m[i] = origin[i];
-        frame->east[i] = r(0, i);
-        frame->north[i] = r(1, i);
-    }
 }
 
 struct CellRange {
@@ -107,17 +92,6 @@ void build_grid(MapData *d) {
         // A map too large for the target cell: coarser cells (and so larger tiles).
         cell_m *= std::sqrt(nx * ny / kMaxCells) * 1.01;
     }
-    g.tile_cells = kTileCells;
-    g.tiles_x = (g.nx + kTileCells - 1) / kTileCells;
-    g.tiles_y = (g.ny + kTileCells - 1) / kTileCells;
-    g.tiles.resize(static_cast<size_t>(g.tiles_x) * static_cast<size_t>(g.tiles_y));
-    for (int ty = 0; ty < g.tiles_y; ++ty)
-        for (int tx = 0; tx < g.tiles_x; ++tx) {
-            const double lat = std::clamp(g.lat0_deg + (ty + 0.5) * kTileCells * g.cell_lat_deg, -90.0, 90.0);
-            const double lon = g.lon0_deg + (tx + 0.5) * kTileCells * g.cell_lon_deg;
-            make_frame(lat, lon, &g.tiles[static_cast<size_t>(ty) * g.tiles_x + tx]);
-        }
-
     const size_t num_cells = static_cast<size_t>(g.nx) * static_cast<size_t>(g.ny);
     std::vector<uint32_t> counts(num_cells + 1, 0);
     size_t total = 0;
@@ -143,22 +117,7 @@ void build_grid(MapData *d) {
                             if (++total >= UINT32_MAX) throw std::bad_alloc();
                             continue;
                         }
-                        const TileFrame &f =
-                            g.tiles[static_cast<size_t>(iy / kTileCells) * g.tiles_x + ix / kTileCells];
-                        const double *p0 = &d->ecef_m[3 * static_cast<size_t>(v)];
-                        const double *p1 = p0 + 3;
-                        const double rel0[3] = {p0[0] - f.origin_m[0], p0[1] - f.origin_m[1],
-                                                p0[2] - f.origin_m[2]};
-                        const double rel1[3] = {p1[0] - f.origin_m[0], p1[1] - f.origin_m[1],
-                                                p1[2] - f.origin_m[2]};
                         CellSegment s{};
-                        s.ax_m = dot3(f.east, rel0);
-                        s.ay_m = dot3(f.north, rel0);
-                        s.dx_m = dot3(f.east, rel1) - s.ax_m;
-                        s.dy_m = dot3(f.north, rel1) - s.ay_m;
-                        const double len2 = s.dx_m * s.dx_m + s.dy_m * s.dy_m;
-                        s.inv_length2_m2 = len2 > 0 ? 1.0 / len2 : 0.0;
-                        s.inv_length_m = len2 > 0 ? 1.0 / std::sqrt(len2) : 0.0;
                         s.arc = a;
                         s.vertex = v;
                         g.segments[g.cell_start[cell] + counts[cell]++] = s;
@@ -302,6 +261,15 @@ void build_index(MapData *d) {
     }
     d->lon_centre_deg = 0.5 * (info.min_lon_deg + info.max_lon_deg);
     build_grid(d);
+    // The geodetic vertices served the bounding boxes; queries need only the ECEF ones.
+    std::vector<double>().swap(d->lat_rad);
+    std::vector<double>().swap(d->lon_rad);
+}
+
+size_t memory_bytes(const MapData &d) {
+    auto bytes = [](const auto &v) { return v.capacity() * sizeof(v[0]); };
+    return bytes(d.arcs) + bytes(d.lat_rad) + bytes(d.lon_rad) + bytes(d.ecef_m) + bytes(d.along_m) +
+           bytes(d.chord_m) + bytes(d.grid.cell_start) + bytes(d.grid.segments);
 }
 
 ut_status query_candidates(const MapData &d, double lat_deg, double lon_deg, double heading_deg,
@@ -314,18 +282,19 @@ ut_status query_candidates(const MapData &d, double lat_deg, double lon_deg, dou
     if (max_distance_m <= 0.0) return UT_ERR_DISTANCE_NOT_POSITIVE;
 
     const Grid &g = d.grid;
-    // Any finite longitude: bring it next to the map.
-    const double lon_near_deg = d.lon_centre_deg + std::remainder(lon_deg - d.lon_centre_deg, 360.0);
+    // Any finite longitude: bring it next to the map (unchanged when it already is, so that
+    // two maps of different extents see the same point).
+    const double lon_near_deg = std::fabs(lon_deg - d.lon_centre_deg) <= 180.0
+                                    ? lon_deg
+                                    : d.lon_centre_deg + std::remainder(lon_deg - d.lon_centre_deg, 360.0);
     const double lat_rad = lat_deg * kRadPerDeg, lon_rad = lon_near_deg * kRadPerDeg;
     const Eigen::Vector3d q = geodetic_to_ecef({lat_rad, lon_rad, 0.0});
+    const Eigen::Matrix3d query_enu = ecef_to_enu_rotation(lat_rad, lon_rad);
+    const double east[3] = {query_enu(0, 0), query_enu(0, 1), query_enu(0, 2)};
+    const double north[3] = {query_enu(1, 0), query_enu(1, 1), query_enu(1, 2)};
     const bool has_heading = !std::isnan(heading_deg);
-    double heading_ecef[3] = {0, 0, 0};
-    if (has_heading) {
-        const Eigen::Matrix3d r = ecef_to_enu_rotation(lat_rad, lon_rad);
-        double sin_h, cos_h;
-        sincos_deg(heading_deg, &sin_h, &cos_h);
-        for (int k = 0; k < 3; ++k) heading_ecef[k] = r(0, k) * sin_h + r(1, k) * cos_h;
-    }
+    double hx = 0, hy = 0;  // the heading's unit vector, east and north
+    if (has_heading) sincos_deg(heading_deg, &hx, &hy);
 
     // Search box: the reach converted with the smallest radii of curvature (and a
     // margin for tangent-plane vs surface distance) covers every point within reach.
@@ -334,11 +303,23 @@ ut_status query_candidates(const MapData &d, double lat_deg, double lon_deg, dou
     const double far_lat_rad = std::min(std::fabs(lat_deg) + reach_lat_deg, 90.0) * kRadPerDeg;
     const double cos_far = std::cos(far_lat_rad);
     double lon_lo = g.lon0_deg, lon_hi = g.lon0_deg + g.nx * g.cell_lon_deg;
+    bool every_longitude = true;
     if (cos_far > 1e-9) {
         const double reach_lon_deg = reach_m / (kWgs84A_m * cos_far * kRadPerDeg);
         if (reach_lon_deg < 180.0) {
             lon_lo = lon_near_deg - reach_lon_deg;
             lon_hi = lon_near_deg + reach_lon_deg;
+            every_longitude = false;
+        }
+    }
+    // A map of a region answers only where the search box lies within its box: beyond it an
+    // arc that was not loaded could be nearer.
+    if (!d.region.whole) {
+        const Region &r = d.region;
+        if (every_longitude || lat_deg - reach_lat_deg < r.min_lat_deg || lat_deg + reach_lat_deg > r.max_lat_deg ||
+            lon_lo < r.min_lon_deg || lon_hi > r.max_lon_deg) {
+            *count = 0;
+            return UT_ERR_MAP_OUTSIDE_REGION;
         }
     }
     const CellRange range = cells_of_box(g, lon_lo, lon_hi, lat_deg - reach_lat_deg, lat_deg + reach_lat_deg);
@@ -346,31 +327,21 @@ ut_status query_candidates(const MapData &d, double lat_deg, double lon_deg, dou
     TopArcs top(matches, capacity);
     bool found = false;
     const double max_d2 = max_distance_m * max_distance_m;
-    int current_tile = -1;
-    double qx = 0, qy = 0, hx = 0, hy = 0;
     for (int iy = range.iy0; iy <= range.iy1 && !range.empty(); ++iy) {
         for (int ix = range.ix0; ix <= range.ix1; ++ix) {
-            const int tile = (iy / g.tile_cells) * g.tiles_x + ix / g.tile_cells;
-            if (tile != current_tile) {
-                current_tile = tile;
-                const TileFrame &f = g.tiles[static_cast<size_t>(tile)];
-                const double rel[3] = {q.x() - f.origin_m[0], q.y() - f.origin_m[1], q.z() - f.origin_m[2]};
-                qx = dot3(f.east, rel);
-                qy = dot3(f.north, rel);
-                if (has_heading) {
-                    hx = dot3(f.east, heading_ecef);
-                    hy = dot3(f.north, heading_ecef);
-                    const double norm = std::hypot(hx, hy);
-                    hx /= norm;
-                    hy /= norm;
-                }
-            }
             const size_t cell = static_cast<size_t>(iy) * g.nx + ix;
             for (uint32_t k = g.cell_start[cell]; k < g.cell_start[cell + 1]; ++k) {
                 const CellSegment &s = g.segments[k];
-                const double wx = qx - s.ax_m, wy = qy - s.ay_m;
-                const double t = std::clamp((wx * s.dx_m + wy * s.dy_m) * s.inv_length2_m2, 0.0, 1.0);
-                const double ex = wx - t * s.dx_m, ey = wy - t * s.dy_m;
+                // The segment in the query's tangent plane, the query at the origin.
+                const double *p = &d.ecef_m[3 * static_cast<size_t>(s.vertex)];
+                const double rel0[3] = {p[0] - q.x(), p[1] - q.y(), p[2] - q.z()};
+                const double rel1[3] = {p[3] - q.x(), p[4] - q.y(), p[5] - q.z()};
+                const double ax = dot3(east, rel0), ay = dot3(north, rel0);
+                const double dx = dot3(east, rel1) - ax, dy = dot3(north, rel1) - ay;
+                const double wx = -ax, wy = -ay;
+                const double len2 = dx * dx + dy * dy;
+                const double t = len2 > 0 ? std::clamp((wx * dx + wy * dy) / len2, 0.0, 1.0) : 0.0;
+                const double ex = wx - t * dx, ey = wy - t * dy;
                 const double d2 = ex * ex + ey * ey;
                 if (d2 > max_d2) continue;
                 found = true;
@@ -379,9 +350,9 @@ ut_status query_candidates(const MapData &d, double lat_deg, double lon_deg, dou
                 if (top.full() && d2 > top.worst_score() * top.worst_score()) continue;
                 const double distance_m = std::sqrt(d2);
                 const double penalty_m =
-                    has_heading ? kHeadingPenalty_m * std::fabs(hx * s.dy_m - hy * s.dx_m) * s.inv_length_m
-                                : 0.0;
-                const double side = s.dx_m * wy - s.dy_m * wx;
+                    has_heading && len2 > 0 ? kHeadingPenalty_m * std::fabs(hx * dy - hy * dx) / std::sqrt(len2)
+                                            : 0.0;
+                const double side = dx * wy - dy * wx;
                 top.offer(d, s.arc, s.vertex, t, distance_m, side, distance_m + penalty_m);
             }
         }
@@ -390,7 +361,6 @@ ut_status query_candidates(const MapData &d, double lat_deg, double lon_deg, dou
         *count = 0;
         return UT_ERR_MAP_NO_ARC_NEAR;
     }
-    const Eigen::Matrix3d query_enu = ecef_to_enu_rotation(lat_rad, lon_rad);
     for (size_t i = 0; i < top.size(); ++i) finish(d, query_enu, has_heading, heading_deg, &matches[i]);
     *count = top.size();
     return UT_OK;

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstddef>
 #include <cmath>
@@ -236,14 +237,64 @@ bool attributes_valid(sqlite3_stmt *row) {
            column_text_or_null(row, 21);
 }
 
-ut_status read_arcs(sqlite3 *db, MapData *data) {
-    Statement st(db,
-                 "SELECT arc_id, source_id, geom, w_left_m, w_right_m, h_left_m, h_right_m, coverage_left, "
-                 "coverage_right, w_left_spread_m, w_right_spread_m, h_left_spread_m, h_right_spread_m, "
-                 "length_m, stations, stations_left, stations_right, stations_inside, h_left_source, "
-                 "h_right_source, name, road_class "
-                 "FROM ut_arcs ORDER BY arc_id");
+#define UT_ARC_COLUMNS                                                                              \
+    "SELECT arc_id, source_id, geom, w_left_m, w_right_m, h_left_m, h_right_m, coverage_left, "     \
+    "coverage_right, w_left_spread_m, w_right_spread_m, h_left_spread_m, h_right_spread_m, "        \
+    "length_m, stations, stations_left, stations_right, stations_inside, h_left_source, "           \
+    "h_right_source, name, road_class "
+
+// The GeoPackage R-tree of ut_arcs.geom (GeoPackage 1.3, extension gpkg_rtree_index): its
+// rows are (id = ut_arcs.fid, minx, maxx, miny, maxy), float32 boxes rounded outward, so it
+// returns every arc whose box meets the region and perhaps a few more, which the exact
+// test on the vertices drops. "+arc_id" keeps SQLite from walking the arc_id index over the
+// whole table to avoid the sort: the region's rows are fetched by fid, then sorted.
+constexpr const char *kRegionSql = UT_ARC_COLUMNS
+    "FROM ut_arcs WHERE fid IN (SELECT id FROM rtree_ut_arcs_geom "
+    "WHERE maxx >= ?1 AND minx <= ?2 AND maxy >= ?3 AND miny <= ?4) ORDER BY +arc_id";
+// Without an R-tree (or one SQLite cannot read): every row, filtered here. Bounded memory,
+// but the time of a full read.
+constexpr const char *kAllSql = UT_ARC_COLUMNS "FROM ut_arcs ORDER BY arc_id";
+
+ut_status has_rtree(sqlite3 *db, bool *has) {
+    bool exists = false;
+    const ut_status s = table_exists(db, "rtree_ut_arcs_geom", &exists);
+    if (s != UT_OK) return s;
+    // Registered as the arcs' index, and readable by this SQLite (the rtree module is
+    // optional in SQLite builds): else the full read.
+    *has = false;
+    if (!exists) return UT_OK;
+    Statement probe(db, "SELECT id FROM rtree_ut_arcs_geom WHERE minx <= 0 LIMIT 0");
+    *has = probe.prepare_rc() == SQLITE_OK;
+    return UT_OK;
+}
+
+bool box_meets(const GpkgLineString &line, const Region &r) {
+    double lat_lo = HUGE_VAL, lat_hi = -HUGE_VAL, lon_lo = HUGE_VAL, lon_hi = -HUGE_VAL;
+    for (const LonLat &p : line.points) {
+        lat_lo = std::min(lat_lo, p.lat_deg);
+        lat_hi = std::max(lat_hi, p.lat_deg);
+        lon_lo = std::min(lon_lo, p.lon_deg);
+        lon_hi = std::max(lon_hi, p.lon_deg);
+    }
+    return lat_hi >= r.min_lat_deg && lat_lo <= r.max_lat_deg && lon_hi >= r.min_lon_deg && lon_lo <= r.max_lon_deg;
+}
+
+ut_status read_arcs(sqlite3 *db, MapData *data, const Region *region) {
+    bool rtree = false;
+    if (region != nullptr) {
+        const ut_status s = has_rtree(db, &rtree);
+        if (s != UT_OK) return s;
+    }
+    Statement st(db, rtree ? kRegionSql : kAllSql);
     if (st.prepare_rc() != SQLITE_OK) return status_from_sqlite(st.prepare_rc());
+    if (rtree) {
+        // The R-tree holds float32 boxes: widen the query by 1e-4 deg, several float32 ulps at
+        // any longitude (the vertices decide exactly below).
+        sqlite3_bind_double(st.get(), 1, region->min_lon_deg - 1e-4);
+        sqlite3_bind_double(st.get(), 2, region->max_lon_deg + 1e-4);
+        sqlite3_bind_double(st.get(), 3, region->min_lat_deg - 1e-4);
+        sqlite3_bind_double(st.get(), 4, region->max_lat_deg + 1e-4);
+    }
     GpkgLineString line;
     int rc = 0;
     while ((rc = sqlite3_step(st.get())) == SQLITE_ROW) {
@@ -277,6 +328,7 @@ ut_status read_arcs(sqlite3 *db, MapData *data) {
             GeometryError::kNone)
             return UT_ERR_MAP_CORRUPT;
         if (line.srs_id != kWgs84SrsId) return UT_ERR_MAP_CORRUPT;
+        if (region != nullptr && !box_meets(line, *region)) continue;
 
         // The vertices, the size limits and the copy: the same for every source (map_arcs.cpp).
         static_assert(sizeof(LonLat) == 2 * sizeof(double) && offsetof(LonLat, lat_deg) == sizeof(double),
@@ -290,14 +342,14 @@ ut_status read_arcs(sqlite3 *db, MapData *data) {
     return data->arcs.empty() ? UT_ERR_MAP_EMPTY : UT_OK;
 }
 
-ut_status read_open_database(sqlite3 *db, MapData *data) {
+ut_status read_open_database(sqlite3 *db, MapData *data, const Region *region) {
     // A writer holding a lock briefly is waited for (utrench-extract itself renames a finished file).
     sqlite3_busy_timeout(db, 2000);
     ut_status s = check_geopackage(db);
     if (s != UT_OK) return s;
     if ((s = check_version(db, data)) != UT_OK) return s;
     if ((s = check_tables(db)) != UT_OK) return s;
-    return read_arcs(db, data);
+    return read_arcs(db, data, region);
 }
 
 bool same_file(const struct stat &a, const struct stat &b) {
@@ -373,7 +425,7 @@ class PrivateCopy {
 // uncommitted write, the journal the pages that undo it, and only a connection with write
 // access may roll it back. The map stays untouched: the rollback happens on a private copy
 // of the two files, from which the committed state is read.
-ut_status read_rolled_back_copy(const std::string &path, MapData *data) {
+ut_status read_rolled_back_copy(const std::string &path, MapData *data, const Region *region) {
     const std::string journal = path + "-journal";
     PrivateCopy copy;
     if (!copy.ok()) return UT_ERR_MAP_NOT_FOUND;
@@ -389,12 +441,17 @@ ut_status read_rolled_back_copy(const std::string &path, MapData *data) {
     if (sqlite3_open_v2(copy.map().c_str(), db.out(), SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, nullptr) !=
         SQLITE_OK)
         return UT_ERR_MAP_NOT_FOUND;
-    return read_open_database(db.get(), data);
+    return read_open_database(db.get(), data, region);
+}
+
+ut_status finish_read(ut_status s, MapData *data, const Region *region) {
+    if (s == UT_OK && region != nullptr) data->region = *region;
+    return s;
 }
 
 }  // namespace
 
-ut_status read_map_file(const char *path, MapData *data) {
+ut_status read_map_file(const char *path, MapData *data, const Region *region) {
     // SQLite keeps its journal beside the file a symbolic link points to, so all checks are
     // made on that file.
     char *resolved = realpath(path, nullptr);
@@ -420,9 +477,9 @@ ut_status read_map_file(const char *path, MapData *data) {
             const int rc = probe.prepare_rc() == SQLITE_OK ? sqlite3_step(probe.get()) : probe.prepare_rc();
             hot_journal = rc == SQLITE_READONLY_ROLLBACK;
         }
-        if (!hot_journal) return read_open_database(db.get(), data);
+        if (!hot_journal) return finish_read(read_open_database(db.get(), data, region), data, region);
     }
-    return read_rolled_back_copy(real_path, data);
+    return finish_read(read_rolled_back_copy(real_path, data, region), data, region);
 }
 
 }  // namespace ut::map

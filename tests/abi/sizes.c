@@ -26,6 +26,7 @@ int main(void) {
     UT_PRINT_SIZE(ut_map_info);
     UT_PRINT_SIZE(ut_match);
     UT_PRINT_SIZE(ut_arc);
+    UT_PRINT_SIZE(ut_map_region);
     UT_PRINT_SIZE(ut_solver_config);
     UT_PRINT_SIZE(ut_satellite_obs);
     UT_PRINT_SIZE(ut_satellite_motion);

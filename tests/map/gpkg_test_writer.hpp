@@ -118,6 +118,9 @@ struct MapOptions {
     std::string layout_minor = "0";
     BlobOptions blob;
     std::vector<std::string> extra_sql;  // run after the arcs are written (to break things)
+    // The GeoPackage R-tree of ut_arcs.geom (rtree_ut_arcs_geom, as GDAL's CreateSpatialIndex
+    // names it), filled from each arc's points (an arc given only as a blob gets no entry).
+    bool rtree = false;
 };
 
 inline std::string read_text_file(const std::string &path) {
@@ -189,7 +192,14 @@ inline std::string write_test_map(const std::string &path, const std::vector<Tes
         run("INSERT INTO ut_metadata VALUES ('software_version', 'test'), ('created_utc', "
             "'2026-01-01T00:00:00Z'), "
             "('metric_crs', 'EPSG:3067')");
-        sqlite3_stmt *st = nullptr;
+        sqlite3_stmt *st = nullptr, *rtree_st = nullptr;
+        if (o.rtree) {
+            run("CREATE VIRTUAL TABLE rtree_ut_arcs_geom USING rtree(id, minx, maxx, miny, maxy)");
+            if (err.empty() &&
+                sqlite3_prepare_v2(db, "INSERT INTO rtree_ut_arcs_geom VALUES (?1, ?2, ?3, ?4, ?5)", -1, &rtree_st,
+                                   nullptr) != SQLITE_OK)
+                err = sqlite3_errmsg(db);
+        }
         if (err.empty() &&
             sqlite3_prepare_v2(
                 db,
@@ -214,8 +224,22 @@ inline std::string write_test_map(const std::string &path, const std::vector<Tes
             for (int i = 0; i < 10; ++i) sqlite3_bind_double(st, 4 + i, values[i]);
             if (sqlite3_step(st) != SQLITE_DONE) err = sqlite3_errmsg(db);
             sqlite3_reset(st);
+            if (err.empty() && rtree_st != nullptr && !a.points.empty()) {
+                double box[4] = {1e300, -1e300, 1e300, -1e300};  // minx, maxx, miny, maxy
+                for (const LonLatDeg &p : a.points) {
+                    box[0] = std::min(box[0], p.lon_deg);
+                    box[1] = std::max(box[1], p.lon_deg);
+                    box[2] = std::min(box[2], p.lat_deg);
+                    box[3] = std::max(box[3], p.lat_deg);
+                }
+                sqlite3_bind_int64(rtree_st, 1, sqlite3_last_insert_rowid(db));
+                for (int i = 0; i < 4; ++i) sqlite3_bind_double(rtree_st, 2 + i, box[i]);
+                if (sqlite3_step(rtree_st) != SQLITE_DONE) err = sqlite3_errmsg(db);
+                sqlite3_reset(rtree_st);
+            }
         }
         sqlite3_finalize(st);
+        sqlite3_finalize(rtree_st);
     }
     for (const std::string &sql : o.extra_sql) run(sql);
     run("COMMIT");
