@@ -811,7 +811,8 @@ typedef struct ut_solver_config {
     double blocked_extra_path_mean_m; /* range correction of the BLOCKED state, >= 0. Default 34.7:
                                          the median real range error of the NLOS signals the
                                          trench gives no path, Berlin drive (docs/calibration.md) */
-    double blocked_extra_path_sigma_m;/* its sigma, > 0. Default 33.6: their 16-84 % half-width */
+    double blocked_extra_path_sigma_m;/* its sigma, > 0. Default 40: wider than their 16-84 %
+                                         half-width (33.6 m), as their tail is heavier */
     int prob_deweight;                /* non-zero: weight 1/(sigma^2 + Var correction). Default 1 */
     ut_mixture_method mixture;        /* Default UT_MIXTURE_CLOSED_FORM */
     double prune_weight;              /* enumeration: drop hypotheses lighter than this (and, unvisited,

@@ -153,7 +153,7 @@ ut_solver_config default_config() {
     c.cdf_min_sigma_deg = 0.5;
     c.lateral_sigma_m = 1.0;
     c.blocked_extra_path_mean_m = 34.7;  // docs/calibration.md: the real Berlin drive
-    c.blocked_extra_path_sigma_m = 33.6;
+    c.blocked_extra_path_sigma_m = 40.0;
     c.prob_deweight = 1;
     c.mixture = UT_MIXTURE_CLOSED_FORM;
     c.prune_weight = 1e-9;

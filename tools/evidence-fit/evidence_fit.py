@@ -16,7 +16,7 @@ report  The classifier of one or more replay runs (utrench-replay -o DIR, satell
 fit     The evidence parameters from one time fold of a run: C/N0 loss of NLOS relative to
         the run's own learned LOS reference (never an absolute level), C/N0 spread, the
         BLOCKED state's mean and spread, the prior floor. Prints those --params names (default
-        the BLOCKED state's) as replay --set arguments.
+        the BLOCKED state's mean) as replay --set arguments.
 score   h50/h95/availability of a run's epochs.csv restricted to one fold.
 velocity  The replay's Doppler velocity against the ground truth differenced in time.
 cn0     From the true errors alone (no solver run): per elevation band, the C/N0 of LOS
@@ -378,9 +378,9 @@ def main():
     f.add_argument("--run", required=True)
     f.add_argument("--threshold-m", type=float, default=10.0)
     f.add_argument("--fold", choices=("first", "second", "all"), default="all")
-    f.add_argument("--params", default="blocked_extra_path_mean_m,blocked_extra_path_sigma_m",
-                   help="comma list of the parameters to print, or 'all' (default: the BLOCKED state's, "
-                        "the ones the defaults take from real drives; docs/calibration.md says why)")
+    f.add_argument("--params", default="blocked_extra_path_mean_m",
+                   help="comma list of the parameters to print, or 'all' (default: the BLOCKED state's "
+                        "mean, the one the defaults take from real drives; docs/calibration.md says why)")
     v = sub.add_parser("velocity")
     v.add_argument("--run", required=True, help="utrench-replay output folder")
     v.add_argument("--truth", required=True)
