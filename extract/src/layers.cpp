@@ -407,6 +407,24 @@ struct Reader {
 
     bool road_class_kept(const std::string &cls) const { return classes.count(cls) > 0; }
 
+    // The fillers a buildings read would use, for a tile that reads no building: its map
+    // must carry the same parameters as its neighbours'.
+    void probe_fillers() {
+        if (!opt.osm_path.empty()) {
+            use_fillers("height");
+        } else if (!opt.buildings_path.empty()) {
+            DatasetPtr ds = open_vector(opt.buildings_path, "buildings");
+            OGRLayer *layer = pick_layer(ds.get(), opt.buildings_layer, {"building", "buildings", "multipolygons"},
+                                         opt.buildings_path, "buildings");
+            const std::string desc =
+                "buildings layer '" + std::string(layer->GetName()) + "' of '" + opt.buildings_path + "'";
+            OGRFeatureDefn *defn = layer->GetLayerDefn();
+            const int h_idx = find_field(defn, opt.height_field, {"height", "render_height", "HEIGHT", "Height"},
+                                         "height", desc);
+            use_fillers(h_idx >= 0 ? defn->GetFieldDefn(h_idx)->GetNameRef() : "");
+        }
+    }
+
     void add_building_geometry(RawBuilding b, OGRGeometry *g) {
         if (!g || g->IsEmpty()) {
             warn("building: empty geometry");
@@ -1055,6 +1073,7 @@ LayerData read_layers(const LayerOptions &opt) {
         rd.filter = nullptr;
         if (rd.roads.empty()) {
             // Nothing to own here: an empty tile, not an error.
+            rd.probe_fillers();
             out.frame = opt.metric_epsg > 0 ? MetricFrame::from_epsg(opt.metric_epsg)
                                             : MetricFrame::utm_for(0.5 * (region->min_lon_deg + region->max_lon_deg),
                                                                    0.5 * (region->min_lat_deg + region->max_lat_deg));
@@ -1195,7 +1214,10 @@ LayerData read_layers(const LayerOptions &opt) {
             if (!region_owns_arc(*region, a, out.frame)) continue;
             for (const XY &p : a.points) owned.Merge(p.x_m, p.y_m);
         }
-        if (!owned.IsInit()) return out;  // roads around, none owned: an empty tile
+        if (!owned.IsInit()) {  // roads around, none owned: an empty tile
+            rd.probe_fillers();
+            return out;
+        }
         Filter reach;
         reach.crs = metric;
         reach.min_x = owned.MinX - region->halo_m - 1.0;

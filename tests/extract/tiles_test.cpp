@@ -506,3 +506,49 @@ TEST(Tiles, MonacoTiledEqualsUntiled) {
     const double centre[4] = {7.405, 43.725, 7.44, 43.75};
     city_test("monaco-2016.osm.pbf", 15, 100, centre);
 }
+
+// A tile that reads no building (no arc of its own) still records the parameters a read
+// would have used (here the render_height filler 3.66 m), so it merges with its neighbours.
+TEST(Tiles, AnEmptyTileMergesWithItsNeighbours) {
+    TempDir d;
+    write_grid_scene(d);
+    {
+        GDALDataset *ds = create_vector(d.file("rb.gpkg"), "GPKG");
+        ASSERT_NE(ds, nullptr);
+        OGRSpatialReference srs;
+        srs.importFromEPSG(32633);
+        srs.SetAxisMappingStrategy(OAMS_TRADITIONAL_GIS_ORDER);
+        OGRLayer *l = ds->CreateLayer("building", &srs, wkbPolygon, nullptr);
+        OGRFieldDefn h("render_height", OFTReal);
+        l->CreateField(&h);
+        for (int i = -3; i < 3; ++i) {
+            OGRFeature f(l->GetLayerDefn());
+            f.SetField("render_height", i % 2 ? 3.66 : 15.0);
+            OGRPolygon poly;
+            auto *ring = new OGRLinearRing();
+            const double x0 = kOriginX + 60.0 * i + 19.0, y0 = kOriginY + 10.0;
+            ring->addPoint(x0, y0);
+            ring->addPoint(x0 + 35, y0);
+            ring->addPoint(x0 + 35, y0 + 38);
+            ring->addPoint(x0, y0 + 38);
+            ring->closeRings();
+            poly.addRingDirectly(ring);
+            f.SetGeometry(&poly);
+            ASSERT_EQ(l->CreateFeature(&f), OGRERR_NONE);
+        }
+        GDALClose(ds);
+    }
+    const std::string in = "--roads '" + d.file("roads.gpkg") + "' --buildings '" + d.file("rb.gpkg") + "'";
+    const double lon = split_lon(d.file("roads.gpkg"));
+    char west[200], far_east[200];
+    std::snprintf(west, sizeof west, "--bbox %.12f,40,%.12f,60", lon - 1.0, lon);
+    std::snprintf(far_east, sizeof far_east, "--bbox %.12f,40,%.12f,60", lon + 1.0, lon + 2.0);
+    std::string log;
+    const std::string common = " --default-height-m 12 --metric-epsg 32633 -q";
+    ASSERT_EQ(run_cli(in + " " + west + common + " -o '" + d.file("w.gpkg") + "'", &log), 0) << log;
+    ASSERT_EQ(run_cli(in + " " + far_east + common + " -o '" + d.file("e.gpkg") + "'", &log), 0) << log;
+    EXPECT_TRUE(read_arcs(d.file("e.gpkg")).empty());
+    EXPECT_EQ(run_merge("-o '" + d.file("m.gpkg") + "' '" + d.file("w.gpkg") + "' '" + d.file("e.gpkg") + "'", &log), 0)
+        << log;
+    EXPECT_EQ(read_arcs(d.file("m.gpkg")).size(), read_arcs(d.file("w.gpkg")).size());
+}
