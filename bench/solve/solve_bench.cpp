@@ -10,27 +10,14 @@
 #include <cmath>
 #include <random>
 
+#include "bench_sky.hpp"
 #include "solve/mixture.hpp"
 #include "solve/synthetic.hpp"
 #include "urbantrench/ut.h"
 
 namespace {
 
-// A sky of n satellites over a street, GPS + Galileo, noise added so the iterations do real work.
-void make_sky_epoch(int n, ut_epoch *e) {
-    ut_test::Scene sc;
-    sc.lateral_offset_m = 1.0;
-    std::vector<ut_test::SynthSat> sky;
-    std::mt19937_64 rng(static_cast<uint64_t>(n));
-    std::uniform_real_distribution<double> uni(0.0, 1.0);
-    for (int i = 0; i < n; ++i) {
-        const double az = std::fmod(137.5 * i, 360.0), el = 10.0 + 75.0 * uni(rng);
-        sky.push_back({i % 2 ? UT_CONSTELLATION_GALILEO : UT_CONSTELLATION_GPS, i / 2 + 1, az, el});
-    }
-    ut_test::make_epoch(sc, sky, e);
-    std::normal_distribution<double> noise(0.0, 2.0);
-    for (int i = 0; i < n; ++i) e->sats[i].pseudorange_m += noise(rng);
-}
+using ut_bench::make_sky_epoch;
 
 // Process CPU time: the machine is shared, so wall time would put others' load in the ratios.
 double cpu_ns() {
@@ -65,13 +52,7 @@ void ratio(benchmark::State &state, unsigned modes, ut_mixture_method method, bo
     static ut_result r, r_std;
     make_sky_epoch(n, &e);
     e.sats[n / 2].pseudorange_m += fault_m;
-    for (int i = 0; motion && i < n; ++i) {
-        e.motion[i].flags = UT_MOTION_RANGE_RATE | UT_MOTION_CARRIER;
-        e.motion[i].sat_velocity_ecef_mps[0] = 3000.0 * std::cos(1.3 * i);
-        e.motion[i].sat_velocity_ecef_mps[1] = 3000.0 * std::sin(1.3 * i);
-        e.motion[i].pseudorange_rate_mps = 300.0 * std::sin(0.7 * i);
-        e.motion[i].carrier_range_m = e.sats[i].pseudorange_m + 17.0 * i;
-    }
+    if (motion) ut_bench::fill_motion(&e);
     ut_solver *s = make_solver(modes, method, monitored);
     ut_solver *s_std = make_solver(UT_MODE_BIT(UT_MODE_STANDARD), UT_MIXTURE_CLOSED_FORM, false);
     if (s == nullptr || s_std == nullptr) {
