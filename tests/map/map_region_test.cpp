@@ -20,6 +20,7 @@
 #include <gtest/gtest.h>
 
 #include "map/map_bruteforce.hpp"
+#include "solve/synthetic.hpp"
 #include "map/map_handle.hpp"
 #include "map/map_test_util.hpp"
 #include "urbantrench/ut.h"
@@ -449,6 +450,71 @@ TEST_F(MapRegion, DamagedRTreesAndFilesDoNotCrash) {
         EXPECT_NE(s, UT_ERR_INTERNAL);
         ut_map_close(m);
     }
+}
+
+// The solver on a region map: the map-based modes say UT_ERR_MAP_OUTSIDE_REGION when the
+// rough fix leaves the box (the standard mode still solves); after ut_map_recentre the same
+// solver finds the street again, and solves as a solver on the whole map does.
+TEST_F(MapRegion, SolverSaysOutsideRegionAndSolvesAfterARecentre) {
+    ut_test::Scene sc;
+    static ut_epoch e;
+    ut_test::make_epoch(sc, ut_test::robust_sky(sc, 8, 3, 1, 2, true), &e);
+    e.use_street_override = 0;
+    std::memset(&e.street_override, 0, sizeof e.street_override);
+    // A street of 400 m along the scene's azimuth through the rough fix (where the solver
+    // matches), and a second one 5 km north.
+    const double a = sc.street_azimuth_deg * ut_test::kPi / 180.0;
+    auto street = [&](int64_t id, double north_m) {
+        TestArc t;
+        t.arc_id = id;
+        t.w_left_m = sc.walls.w_left_m;
+        t.w_right_m = sc.walls.w_right_m;
+        t.h_left_m = sc.walls.h_left_m;
+        t.h_right_m = sc.walls.h_right_m;
+        for (double d : {-200.0, 200.0})
+            t.points.push_back({e.rough_lon_deg + ut_test::east_deg(sc.lat_deg, d * std::sin(a)),
+                                e.rough_lat_deg + ut_test::north_deg(sc.lat_deg, north_m + d * std::cos(a))});
+        return t;
+    };
+    MapOptions o;
+    o.rtree = true;
+    const std::string path = dir_->file("scene.gpkg");
+    ASSERT_EQ(ut_test::write_test_map(path, {street(1, 0.0), street(2, 5000.0)}, o), "");
+
+    ut_map *whole = nullptr, *region = nullptr;
+    ASSERT_EQ(ut_map_open(path.c_str(), &whole), UT_OK);
+    const double far_lat = sc.lat_deg + ut_test::north_deg(sc.lat_deg, 5000.0);
+    const Box far = box_around(far_lat, sc.lon_deg, 1000, 1000);
+    ASSERT_EQ(ut_map_open_region(path.c_str(), far.min_lat, far.min_lon, far.max_lat, far.max_lon, &region), UT_OK);
+    ut_solver *on_whole = nullptr, *on_region = nullptr;
+    ASSERT_EQ(ut_solver_create(nullptr, whole, &on_whole), UT_OK);
+    ASSERT_EQ(ut_solver_create(nullptr, region, &on_region), UT_OK);
+    static ut_result rw, rr;
+    ASSERT_EQ(ut_solve(on_whole, &e, &rw), UT_OK);
+    EXPECT_NE(ut_solve(on_region, &e, &rr), UT_OK);
+    EXPECT_EQ(rr.solutions[UT_MODE_STANDARD].status, UT_OK);
+    for (int m : {UT_MODE_LOS_ONLY, UT_MODE_CORRECTED, UT_MODE_PROBABILISTIC})
+        EXPECT_EQ(rr.solutions[m].status, UT_ERR_MAP_OUTSIDE_REGION) << "mode " << m;
+    ASSERT_EQ(ut_map_recentre(region, e.rough_lat_deg, e.rough_lon_deg), UT_OK);
+    // The same solver, the same handle: the street is found again.
+    ASSERT_EQ(ut_solve(on_region, &e, &rr), UT_OK);
+    EXPECT_EQ(rr.street.arc_id, 1);
+    // Fresh solvers on either map give the same solutions bit for bit.
+    ut_solver *fresh_whole = nullptr, *fresh_region = nullptr;
+    ASSERT_EQ(ut_solver_create(nullptr, whole, &fresh_whole), UT_OK);
+    ASSERT_EQ(ut_solver_create(nullptr, region, &fresh_region), UT_OK);
+    ASSERT_EQ(ut_solve(fresh_whole, &e, &rw), UT_OK);
+    ASSERT_EQ(ut_solve(fresh_region, &e, &rr), UT_OK);
+    EXPECT_EQ(std::memcmp(&rr.street, &rw.street, sizeof rw.street), 0);
+    for (int m = 0; m < UT_NUM_MODES; ++m)
+        EXPECT_EQ(std::memcmp(rr.solutions[m].ecef_m, rw.solutions[m].ecef_m, sizeof rw.solutions[m].ecef_m), 0)
+            << "mode " << m;
+    ut_solver_destroy(fresh_whole);
+    ut_solver_destroy(fresh_region);
+    ut_solver_destroy(on_whole);
+    ut_solver_destroy(on_region);
+    ut_map_close(whole);
+    ut_map_close(region);
 }
 
 }  // namespace
