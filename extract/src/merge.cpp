@@ -26,13 +26,14 @@ using DatasetPtr = std::unique_ptr<GDALDataset, DatasetCloser>;
 // Keys that differ from tile to tile by nature; every other key must agree.
 bool per_tile_key(const std::string &k) {
     static const std::set<std::string> keys = {
-        "created_utc",          "param.region",           "param.region_bounds_deg", "param.region_arcs",
+        "created_utc",         "param.region",         "param.region_bounds_deg",    "param.region_arcs",
         "param.pieces_merged", "param.filler_heights", "param.height_raster_heights"};
     return keys.count(k) > 0;
 }
 
 // Counts summed over the tiles into the merged map's metadata.
-const char *const kSummedKeys[] = {"param.pieces_merged", "param.filler_heights", "param.height_raster_heights"};
+const char *const kSummedKeys[] = {"param.pieces_merged", "param.filler_heights",
+                                   "param.height_raster_heights"};
 
 struct Tile {
     std::string path;
@@ -85,14 +86,16 @@ Tile read_tile(const std::string &path) {
         throw Error("tile map '" + path + "' has map layout " + t.meta["layout_version_major"] + "." +
                     t.meta["layout_version_minor"] + "; this merge writes layout 1.x");
     if (t.meta.count("param.region") == 0 || t.meta.count("param.region_bounds_deg") == 0)
-        throw Error("'" + path + "' is not a tile map (no param.region): it was made without --tile or --bbox, "
+        throw Error("'" + path +
+                    "' is not a tile map (no param.region): it was made without --tile or --bbox, "
                     "so it owns no part of the plane and cannot be merged without overlap");
     std::istringstream b(t.meta["param.region_bounds_deg"]);
     char comma = 0;
     if (!(b >> t.bounds[0] >> comma >> t.bounds[1] >> comma >> t.bounds[2] >> comma >> t.bounds[3]))
         throw Error("tile map '" + path + "': unreadable param.region_bounds_deg '" +
                     t.meta["param.region_bounds_deg"] + "'");
-    query(ds.get(), "SELECT COUNT(*) FROM ut_arcs", path, [&](OGRFeature &f) { t.arcs = f.GetFieldAsInteger64(0); });
+    query(ds.get(), "SELECT COUNT(*) FROM ut_arcs", path,
+          [&](OGRFeature &f) { t.arcs = f.GetFieldAsInteger64(0); });
     return t;
 }
 
@@ -108,7 +111,9 @@ void check_same_parameters(const Tile &first, const Tile &t) {
         if (va == vb) continue;
         std::string hint;
         if (k == "param.default_height_m")
-            hint = "; give every tile the same --default-height-m (scripts/extract-tiles takes it from a survey)";
+            hint =
+                "; give every tile the same --default-height-m (scripts/extract-tiles takes it from a "
+                "survey)";
         if (k == "metric_crs" || k == "metric_crs_wkt") hint = "; give every tile the same --metric-epsg";
         if (k.rfind("layout_version", 0) == 0) hint = "; extract every tile with the same utrench-extract";
         auto shorten = [](const std::string &v) { return v.size() > 60 ? v.substr(0, 57) + "..." : v; };
@@ -121,14 +126,15 @@ void check_same_parameters(const Tile &first, const Tile &t) {
 void check_no_overlap(const std::vector<Tile> &tiles) {
     std::vector<size_t> order(tiles.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return tiles[a].bounds[0] < tiles[b].bounds[0]; });
+    std::sort(order.begin(), order.end(),
+              [&](size_t a, size_t b) { return tiles[a].bounds[0] < tiles[b].bounds[0]; });
     for (size_t i = 0; i < order.size(); ++i) {
         const Tile &a = tiles[order[i]];
         for (size_t j = i + 1; j < order.size() && tiles[order[j]].bounds[0] < a.bounds[2]; ++j) {
             const Tile &b = tiles[order[j]];
             if (b.bounds[1] < a.bounds[3] && a.bounds[1] < b.bounds[3])
-                throw Error("tile maps '" + a.path + "' (" + a.meta.at("param.region") + ") and '" + b.path + "' (" +
-                            b.meta.at("param.region") + ") overlap: an arc would be owned twice");
+                throw Error("tile maps '" + a.path + "' (" + a.meta.at("param.region") + ") and '" + b.path +
+                            "' (" + b.meta.at("param.region") + ") overlap: an arc would be owned twice");
         }
     }
 }
@@ -161,15 +167,17 @@ MergeSummary merge_trench_maps(const std::vector<std::string> &inputs, const std
     std::sort(ids.begin(), ids.end());
     for (size_t i = 1; i < ids.size(); ++i)
         if (ids[i].first == ids[i - 1].first)
-            throw Error("arc id " + std::to_string(ids[i].first) + " is in both '" + tiles[ids[i - 1].second].path +
-                        "' and '" + tiles[ids[i].second].path + "': the tiles overlap, or two arcs' ids collide");
+            throw Error("arc id " + std::to_string(ids[i].first) + " is in both '" +
+                        tiles[ids[i - 1].second].path + "' and '" + tiles[ids[i].second].path +
+                        "': the tiles overlap, or two arcs' ids collide");
 
     MergeSummary sum;
     sum.tiles = tiles.size();
     sum.arcs = ids.size();
     std::map<std::string, std::string> meta;
     for (const auto &kv : tiles.front().meta)
-        if (!per_tile_key(kv.first) && kv.first.rfind("layout_version", 0) != 0 && kv.first != "software_version")
+        if (!per_tile_key(kv.first) && kv.first.rfind("layout_version", 0) != 0 &&
+            kv.first != "software_version")
             meta[kv.first] = kv.second;
     for (const char *k : kSummedKeys) {
         long long total = 0;

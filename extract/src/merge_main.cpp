@@ -70,8 +70,8 @@ int main(int argc, char **argv) {
     try {
         const ut::extract::MergeSummary s = ut::extract::merge_trench_maps(inputs, output);
         if (!quiet)
-            std::fprintf(stderr, "utrench-merge: wrote %s: %zu arcs from %zu tiles (%zu empty)\n", output.c_str(),
-                         s.arcs, s.tiles, s.empty_tiles);
+            std::fprintf(stderr, "utrench-merge: wrote %s: %zu arcs from %zu tiles (%zu empty)\n",
+                         output.c_str(), s.arcs, s.tiles, s.empty_tiles);
         return 0;
     } catch (const std::exception &e) {
         struct stat st;

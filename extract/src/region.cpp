@@ -70,7 +70,8 @@ void tile_of(double lon_deg, double lat_deg, int zoom, long &x, long &y) {
 
 bool tile_region(int zoom, long x, long y, Region &out, std::string *why) {
     if (zoom < 0 || zoom > kMaxTileZoom)
-        return fail(why, "tile zoom " + std::to_string(zoom) + " is outside 0.." + std::to_string(kMaxTileZoom));
+        return fail(why,
+                    "tile zoom " + std::to_string(zoom) + " is outside 0.." + std::to_string(kMaxTileZoom));
     const long n = 1L << zoom;
     if (x < 0 || x >= n || y < 0 || y >= n)
         return fail(why, "tile " + std::to_string(zoom) + "/" + std::to_string(x) + "/" + std::to_string(y) +
@@ -92,7 +93,8 @@ bool tile_region(int zoom, long x, long y, Region &out, std::string *why) {
 bool parse_tile(const std::string &text, Region &out, std::string *why) {
     const std::vector<std::string> parts = split(text, '/');
     long z = 0, x = 0, y = 0;
-    if (parts.size() != 3 || !parse_whole(parts[0], z) || !parse_whole(parts[1], x) || !parse_whole(parts[2], y))
+    if (parts.size() != 3 || !parse_whole(parts[0], z) || !parse_whole(parts[1], x) ||
+        !parse_whole(parts[2], y))
         return fail(why, "--tile needs Z/X/Y (whole numbers, e.g. 14/9345/4742), not '" + text + "'");
     return tile_region(static_cast<int>(z), x, y, out, why);
 }

@@ -68,12 +68,14 @@ std::vector<Vertex> vertices_of(const std::string &wkt) {
 // and the extractor's may differ).
 using Expectation = std::function<int(const ArcRow &)>;
 
-void expect_same_maps(const std::string &want_path, const std::string &got_path,
-                      const Expectation &expected = [](const ArcRow &) { return 1; }) {
+void expect_same_maps(
+    const std::string &want_path, const std::string &got_path,
+    const Expectation &expected = [](const ArcRow &) { return 1; }) {
     const std::vector<ArcRow> all_want = read_arcs(want_path), got = read_arcs(got_path);
     ASSERT_FALSE(all_want.empty());
     std::map<long long, const ArcRow *> by_id;
-    for (const ArcRow &r : got) ASSERT_TRUE(by_id.emplace(r.arc_id, &r).second) << "arc id twice: " << r.arc_id;
+    for (const ArcRow &r : got)
+        ASSERT_TRUE(by_id.emplace(r.arc_id, &r).second) << "arc id twice: " << r.arc_id;
     std::vector<ArcRow> want;
     size_t either = 0, extra = 0;
     for (const ArcRow &w : all_want) {
@@ -83,7 +85,8 @@ void expect_same_maps(const std::string &want_path, const std::string &got_path,
             ++either;
             by_id.erase(w.arc_id);
         }
-        if (e == 0 && by_id.count(w.arc_id) && ++extra <= 5) ADD_FAILURE() << "arc " << w.arc_id << " is not the tiles'";
+        if (e == 0 && by_id.count(w.arc_id) && ++extra <= 5)
+            ADD_FAILURE() << "arc " << w.arc_id << " is not the tiles'";
     }
     EXPECT_EQ(extra, 0u);
     EXPECT_LE(either, 2u);
@@ -92,20 +95,22 @@ void expect_same_maps(const std::string &want_path, const std::string &got_path,
     for (const ArcRow &w : want) {
         auto it = by_id.find(w.arc_id);
         if (it == by_id.end()) {
-            if (++missing <= 5) ADD_FAILURE() << "arc " << w.arc_id << " (" << w.name << ") missing: " << w.wkt;
+            if (++missing <= 5)
+                ADD_FAILURE() << "arc " << w.arc_id << " (" << w.name << ") missing: " << w.wkt;
             continue;
         }
         const ArcRow &g = *it->second;
         constexpr double kTolM = 1e-6, kTolGeomM = 1e-3, kTolShare = 1e-9;
-        bool same = g.source_id == w.source_id && g.name == w.name && g.road_class == w.road_class &&
-                    std::fabs(g.length_m - w.length_m) <= kTolM && std::fabs(g.w_left_m - w.w_left_m) <= kTolM &&
-                    std::fabs(g.w_right_m - w.w_right_m) <= kTolM && std::fabs(g.h_left_m - w.h_left_m) <= kTolM &&
-                    std::fabs(g.h_right_m - w.h_right_m) <= kTolM &&
-                    std::fabs(g.coverage_left - w.coverage_left) <= kTolShare &&
-                    std::fabs(g.coverage_right - w.coverage_right) <= kTolShare && g.stations == w.stations &&
-                    g.stations_left == w.stations_left && g.stations_right == w.stations_right &&
-                    g.stations_inside == w.stations_inside && g.h_left_source == w.h_left_source &&
-                    g.h_right_source == w.h_right_source;
+        bool same =
+            g.source_id == w.source_id && g.name == w.name && g.road_class == w.road_class &&
+            std::fabs(g.length_m - w.length_m) <= kTolM && std::fabs(g.w_left_m - w.w_left_m) <= kTolM &&
+            std::fabs(g.w_right_m - w.w_right_m) <= kTolM && std::fabs(g.h_left_m - w.h_left_m) <= kTolM &&
+            std::fabs(g.h_right_m - w.h_right_m) <= kTolM &&
+            std::fabs(g.coverage_left - w.coverage_left) <= kTolShare &&
+            std::fabs(g.coverage_right - w.coverage_right) <= kTolShare && g.stations == w.stations &&
+            g.stations_left == w.stations_left && g.stations_right == w.stations_right &&
+            g.stations_inside == w.stations_inside && g.h_left_source == w.h_left_source &&
+            g.h_right_source == w.h_right_source;
         const std::vector<Vertex> gv = vertices_of(g.wkt), wv = vertices_of(w.wkt);
         same = same && gv.size() == wv.size();
         for (size_t i = 0; same && i < gv.size(); ++i) {
@@ -150,7 +155,8 @@ Survey survey(const std::string &input_args) {
     Survey s;
     s.default_height_m = j.at("default_height_m").get<double>();
     s.metric_epsg = j.at("metric_epsg").get<int>();
-    for (int i = 0; i < 4; ++i) s.extent[i] = j.at("roads_extent_deg").at(static_cast<size_t>(i)).get<double>();
+    for (int i = 0; i < 4; ++i)
+        s.extent[i] = j.at("roads_extent_deg").at(static_cast<size_t>(i)).get<double>();
     return s;
 }
 
@@ -190,8 +196,8 @@ std::string tile_and_merge(const TempDir &d, const std::string &input_args, cons
         for (long y = y0; y <= y1; ++y) {
             const std::string tile = std::to_string(z) + "/" + std::to_string(x) + "/" + std::to_string(y);
             const std::string out = d.file("t_" + std::to_string(x) + "_" + std::to_string(y) + ".gpkg");
-            runs.emplace_back(tile, std::string("'") + UT_EXTRACT_EXE + "' " + input_args + " --tile " + tile +
-                                        common + " -o '" + out + "' >'" + out + ".log' 2>&1");
+            runs.emplace_back(tile, std::string("'") + UT_EXTRACT_EXE + "' " + input_args + " --tile " +
+                                        tile + common + " -o '" + out + "' >'" + out + ".log' 2>&1");
             list += " '" + out + "'";
             ++n;
         }
@@ -222,13 +228,15 @@ std::string tile_and_merge(const TempDir &d, const std::string &input_args, cons
 Vertex midpoint_of(const std::vector<Vertex> &v) {
     const double k = std::cos(v.front().lat * M_PI / 180.0);
     double total = 0;
-    for (size_t i = 1; i < v.size(); ++i) total += std::hypot((v[i].lon - v[i - 1].lon) * k, v[i].lat - v[i - 1].lat);
+    for (size_t i = 1; i < v.size(); ++i)
+        total += std::hypot((v[i].lon - v[i - 1].lon) * k, v[i].lat - v[i - 1].lat);
     double acc = 0;
     for (size_t i = 1; i < v.size(); ++i) {
         const double seg = std::hypot((v[i].lon - v[i - 1].lon) * k, v[i].lat - v[i - 1].lat);
         if (acc + seg >= 0.5 * total && seg > 0) {
             const double u = (0.5 * total - acc) / seg;
-            return {v[i - 1].lon + u * (v[i].lon - v[i - 1].lon), v[i - 1].lat + u * (v[i].lat - v[i - 1].lat)};
+            return {v[i - 1].lon + u * (v[i].lon - v[i - 1].lon),
+                    v[i - 1].lat + u * (v[i].lat - v[i - 1].lat)};
         }
         acc += seg;
     }
@@ -259,32 +267,35 @@ void city_test(const std::string &pbf_name, int z, size_t min_cut, const double 
     textbook_tile(bbox[2], bbox[1], z, x1, y1);
     const double n = std::pow(2.0, z);
     auto lat_of = [n](double y) { return std::atan(std::sinh(M_PI * (1 - 2 * y / n))) * 180 / M_PI; };
-    const double west = static_cast<double>(x0) / n * 360 - 180, east = static_cast<double>(x1 + 1) / n * 360 - 180,
-                 north = lat_of(static_cast<double>(y0)), south = lat_of(static_cast<double>(y1 + 1));
+    const double west = static_cast<double>(x0) / n * 360 - 180,
+                 east = static_cast<double>(x1 + 1) / n * 360 - 180, north = lat_of(static_cast<double>(y0)),
+                 south = lat_of(static_cast<double>(y1 + 1));
     size_t inside = 0;
     const Expectation expected = [&](const ArcRow &r) {
         const Vertex m = midpoint_of(vertices_of(r.wkt));
         const double margin = 1e-7;  // about 1 cm
-        if (m.lon > west + margin && m.lon < east - margin && m.lat > south + margin && m.lat < north - margin) {
+        if (m.lon > west + margin && m.lon < east - margin && m.lat > south + margin &&
+            m.lat < north - margin) {
             ++inside;
             return 1;
         }
-        if (m.lon < west - margin || m.lon > east + margin || m.lat < south - margin || m.lat > north + margin)
+        if (m.lon < west - margin || m.lon > east + margin || m.lat < south - margin ||
+            m.lat > north + margin)
             return 0;
         return -1;
     };
     expect_same_maps(whole, merged, expected);
     const size_t cut = arcs_cut_by_tiles(merged, z);
-    std::printf("[%s] zoom %d: %zu tiles, %zu of the %zu arcs, %zu of them cut by a tile edge\n", pbf_name.c_str(), z,
-                tiles, inside, read_arcs(whole).size(), cut);
+    std::printf("[%s] zoom %d: %zu tiles, %zu of the %zu arcs, %zu of them cut by a tile edge\n",
+                pbf_name.c_str(), z, tiles, inside, read_arcs(whole).size(), cut);
     EXPECT_GE(cut, min_cut);
 }
 
 }  // namespace
 
 TEST(Tiles, TileIndexIsTheTextbookOne) {
-    const double pts[][2] = {{24.9384, 60.1699}, {7.4246, 43.7384}, {-74.006, 40.7128}, {151.2093, -33.8688},
-                             {-179.99, -85.0}, {0.0, 0.0}};
+    const double pts[][2] = {{24.9384, 60.1699},   {7.4246, 43.7384}, {-74.006, 40.7128},
+                             {151.2093, -33.8688}, {-179.99, -85.0},  {0.0, 0.0}};
     for (const auto &p : pts)
         for (int z : {0, 1, 5, 14, 16, 20}) {
             long x = 0, y = 0, tx = 0, ty = 0;
@@ -317,8 +328,8 @@ TEST(Tiles, NeighbouringTilesOwnEveryPointOnce) {
     const double lon = a.max_lon_deg, lat = a.min_lat_deg;  // the common corner
     for (double dx : {-1e-9, 0.0, 1e-9, 1e-4})
         for (double dy : {-1e-9, 0.0, 1e-9, -1e-4}) {
-            const int owners = a.owns(lon + dx, lat + dy) + b.owns(lon + dx, lat + dy) + c.owns(lon + dx, lat + dy) +
-                               e.owns(lon + dx, lat + dy);
+            const int owners = a.owns(lon + dx, lat + dy) + b.owns(lon + dx, lat + dy) +
+                               c.owns(lon + dx, lat + dy) + e.owns(lon + dx, lat + dy);
             EXPECT_EQ(owners, 1) << dx << " " << dy;
         }
     // A box is half-open: its max edges belong to the neighbour.
@@ -394,7 +405,8 @@ double split_lon(const std::string &roads) {
 TEST(Tiles, TwoBoxesMergedEqualOneRunOnAScene) {
     TempDir d;
     write_grid_scene(d);
-    const std::string in = "--roads '" + d.file("roads.gpkg") + "' --buildings '" + d.file("buildings.gpkg") + "'";
+    const std::string in =
+        "--roads '" + d.file("roads.gpkg") + "' --buildings '" + d.file("buildings.gpkg") + "'";
     std::string log;
     ASSERT_EQ(run_cli(in + " -q -o '" + d.file("whole.gpkg") + "'", &log), 0) << log;
     const Survey s = survey(in);
@@ -410,7 +422,8 @@ TEST(Tiles, TwoBoxesMergedEqualOneRunOnAScene) {
     const size_t nw = read_arcs(d.file("w.gpkg")).size(), ne = read_arcs(d.file("e.gpkg")).size();
     EXPECT_GT(nw, 10u);
     EXPECT_GT(ne, 10u);
-    ASSERT_EQ(run_merge("-o '" + d.file("m.gpkg") + "' '" + d.file("w.gpkg") + "' '" + d.file("e.gpkg") + "'", &log),
+    ASSERT_EQ(run_merge("-o '" + d.file("m.gpkg") + "' '" + d.file("w.gpkg") + "' '" + d.file("e.gpkg") + "'",
+                        &log),
               0)
         << log;
     EXPECT_NE(log.find("from 2 tiles"), std::string::npos) << log;
@@ -449,17 +462,23 @@ TEST(Tiles, TwoBoxesMergedEqualOneRunOnAScene) {
 TEST(Tiles, MergeRefusesWhatIsNotOneTiling) {
     TempDir d;
     write_grid_scene(d);
-    const std::string in = "--roads '" + d.file("roads.gpkg") + "' --buildings '" + d.file("buildings.gpkg") + "'";
+    const std::string in =
+        "--roads '" + d.file("roads.gpkg") + "' --buildings '" + d.file("buildings.gpkg") + "'";
     const double lon = split_lon(d.file("roads.gpkg"));
     char west[200], east[200], wide[200];
     std::snprintf(west, sizeof west, "--bbox %.12f,40,%.12f,60", lon - 1.0, lon);
     std::snprintf(east, sizeof east, "--bbox %.12f,40,%.12f,60", lon, lon + 1.0);
     std::snprintf(wide, sizeof wide, "--bbox %.12f,40,%.12f,60", lon - 0.5, lon + 0.5);
     std::string log;
-    ASSERT_EQ(run_cli(in + " " + west + " --default-height-m 12 -q -o '" + d.file("w.gpkg") + "'", &log), 0) << log;
-    ASSERT_EQ(run_cli(in + " " + east + " --default-height-m 12 -q -o '" + d.file("e.gpkg") + "'", &log), 0) << log;
-    ASSERT_EQ(run_cli(in + " " + east + " --default-height-m 9 -q -o '" + d.file("e9.gpkg") + "'", &log), 0) << log;
-    ASSERT_EQ(run_cli(in + " " + wide + " --default-height-m 12 -q -o '" + d.file("wide.gpkg") + "'", &log), 0) << log;
+    ASSERT_EQ(run_cli(in + " " + west + " --default-height-m 12 -q -o '" + d.file("w.gpkg") + "'", &log), 0)
+        << log;
+    ASSERT_EQ(run_cli(in + " " + east + " --default-height-m 12 -q -o '" + d.file("e.gpkg") + "'", &log), 0)
+        << log;
+    ASSERT_EQ(run_cli(in + " " + east + " --default-height-m 9 -q -o '" + d.file("e9.gpkg") + "'", &log), 0)
+        << log;
+    ASSERT_EQ(run_cli(in + " " + wide + " --default-height-m 12 -q -o '" + d.file("wide.gpkg") + "'", &log),
+              0)
+        << log;
     ASSERT_EQ(run_cli(in + " -q -o '" + d.file("whole.gpkg") + "'", &log), 0) << log;
     const std::string out = d.file("m.gpkg");
     auto q = [&](const std::string &name) { return " '" + d.file(name) + "'"; };
@@ -490,15 +509,20 @@ TEST(Tiles, MergeRefusesWhatIsNotOneTiling) {
 TEST(Tiles, AnEmptyTileIsAnEmptyMap) {
     TempDir d;
     write_grid_scene(d);
-    const std::string in = "--roads '" + d.file("roads.gpkg") + "' --buildings '" + d.file("buildings.gpkg") + "'";
+    const std::string in =
+        "--roads '" + d.file("roads.gpkg") + "' --buildings '" + d.file("buildings.gpkg") + "'";
     std::string log;
-    ASSERT_EQ(run_cli(in + " --bbox 100,10,101,11 --metric-epsg 32633 -q -o '" + d.file("empty.gpkg") + "'", &log), 0)
+    ASSERT_EQ(
+        run_cli(in + " --bbox 100,10,101,11 --metric-epsg 32633 -q -o '" + d.file("empty.gpkg") + "'", &log),
+        0)
         << log;
     EXPECT_TRUE(exists(d.file("empty.gpkg")));
     EXPECT_TRUE(read_arcs(d.file("empty.gpkg")).empty());
 }
 
-TEST(Tiles, HelsinkiTiledEqualsUntiled) { city_test("helsinki-center-2019.osm.pbf", 16, 80); }
+TEST(Tiles, HelsinkiTiledEqualsUntiled) {
+    city_test("helsinki-center-2019.osm.pbf", 16, 80);
+}
 
 // Monaco's extract reaches far into France (112 zoom-15 tiles, mostly empty): the tiles over
 // the principality and Beausoleil, against the map of the whole file.
@@ -548,7 +572,9 @@ TEST(Tiles, AnEmptyTileMergesWithItsNeighbours) {
     ASSERT_EQ(run_cli(in + " " + west + common + " -o '" + d.file("w.gpkg") + "'", &log), 0) << log;
     ASSERT_EQ(run_cli(in + " " + far_east + common + " -o '" + d.file("e.gpkg") + "'", &log), 0) << log;
     EXPECT_TRUE(read_arcs(d.file("e.gpkg")).empty());
-    EXPECT_EQ(run_merge("-o '" + d.file("m.gpkg") + "' '" + d.file("w.gpkg") + "' '" + d.file("e.gpkg") + "'", &log), 0)
+    EXPECT_EQ(run_merge("-o '" + d.file("m.gpkg") + "' '" + d.file("w.gpkg") + "' '" + d.file("e.gpkg") + "'",
+                        &log),
+              0)
         << log;
     EXPECT_EQ(read_arcs(d.file("m.gpkg")).size(), read_arcs(d.file("w.gpkg")).size());
 }
