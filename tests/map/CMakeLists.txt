@@ -55,3 +55,5 @@ if(UT_CLANGXX AND NOT CMAKE_CROSSCOMPILING)
 elseif(NOT CMAKE_CROSSCOMPILING)
   message(STATUS "clang++ not found: the map reader fuzz targets are not built")
 endif()
+# map_region_test keeps its 50,000-arc GeoPackage here between its tests' processes.
+target_compile_definitions(ut_map_test PRIVATE UT_MAP_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}")

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <random>
 #include <set>
@@ -82,17 +83,52 @@ class MapRegion : public ::testing::Test {
     static void SetUpTestSuite() {
         dir_ = new ut_test::TempDir();
         arcs_ = new std::vector<TestArc>(ut_test::random_arcs(50000, 1313, kLat, kLon, 12000.0));
-        MapOptions o;
-        o.rtree = true;
-        path_ = new std::string(dir_->file("city.gpkg"));
-        ASSERT_EQ(ut_test::write_test_map(*path_, *arcs_, o), "");
-        ASSERT_EQ(ut_map_open(path_->c_str(), &whole_), UT_OK);
     }
     static void TearDownTestSuite() {
         ut_map_close(whole_);
+        whole_ = nullptr;
         delete arcs_;
         delete path_;
         delete dir_;
+    }
+
+    // The 50,000-arc file, written on first use. GoogleTest discovery runs each test in a
+    // process of its own (under qemu, writing it takes 20 s), so it is kept in the build
+    // folder, named by the schema it was written with, and written under a temporary name
+    // and renamed, so that tests running side by side never see half a file.
+    static const std::string &city() {
+        if (path_ != nullptr) return *path_;
+#ifdef UT_MAP_TEST_CACHE_DIR
+        const std::string folder = UT_MAP_TEST_CACHE_DIR;
+#else
+        const std::string folder = dir_->file("");
+#endif
+        const size_t schema = std::hash<std::string>()(ut_test::schema_sql());
+        path_ = new std::string(folder + "/map_region_test_city_50000_1313_" + std::to_string(schema) + ".gpkg");
+        if (!std::filesystem::exists(*path_)) {
+            const std::string tmp = *path_ + ".tmp" + std::to_string(::getpid());
+            MapOptions o;
+            o.rtree = true;
+            EXPECT_EQ(ut_test::write_test_map(tmp, *arcs_, o), "");
+            std::filesystem::rename(tmp, *path_);
+        }
+        return *path_;
+    }
+    static const ut_map *whole() {
+        if (whole_ == nullptr) {
+            EXPECT_EQ(ut_map_open(city().c_str(), &whole_), UT_OK);
+        }
+        return whole_;
+    }
+    // 2,000 of the arcs, for the tests that need a file but not the large one.
+    static std::string small_city() {
+        const std::string path = dir_->file("small.gpkg");
+        if (!std::filesystem::exists(path)) {
+            MapOptions o;
+            o.rtree = true;
+            EXPECT_EQ(ut_test::write_test_map(path, {arcs_->begin(), arcs_->begin() + 2000}, o), "");
+        }
+        return path;
     }
 
     // Random queries over the box and 300 m around it: where the box holds the search
@@ -115,10 +151,10 @@ class MapRegion : public ::testing::Test {
             std::memset(w, 0x5A, sizeof w);
             std::memset(r, 0x5A, sizeof r);
             size_t nw = 99, nr = 99;
-            const ut_status sw = ut_map_candidates(whole_, lat, lon, heading, radius, w, 8, &nw);
+            const ut_status sw = ut_map_candidates(whole(), lat, lon, heading, radius, w, 8, &nw);
             const ut_status sr = ut_map_candidates(region, lat, lon, heading, radius, r, 8, &nr);
             ut_match mw, mr;
-            const ut_status smw = ut_map_match(whole_, lat, lon, heading, radius, &mw);
+            const ut_status smw = ut_map_match(whole(), lat, lon, heading, radius, &mw);
             const ut_status smr = ut_map_match(region, lat, lon, heading, radius, &mr);
             ASSERT_NE(sw, UT_ERR_MAP_OUTSIDE_REGION);
             const double inside_m = inside_by_m(b, lat, lon);
@@ -169,7 +205,7 @@ TEST_F(MapRegion, LoadsExactlyTheArcsWhoseBoxMeetsItsBoxAndAnswersAsTheWholeMap)
     for (const Box &b : boxes) {
         SCOPED_TRACE(::testing::Message() << "box " << k);
         ut_map *region = nullptr;
-        ASSERT_EQ(ut_map_open_region(path_->c_str(), b.min_lat, b.min_lon, b.max_lat, b.max_lon, &region), UT_OK);
+        ASSERT_EQ(ut_map_open_region(city().c_str(), b.min_lat, b.min_lon, b.max_lat, b.max_lon, &region), UT_OK);
         const std::set<int64_t> expected = expected_ids(*arcs_, b);
         ASSERT_GT(expected.size(), 100u);
         EXPECT_EQ(loaded_ids(region), expected) << "arcs loaded differ from those whose bounding box meets the box";
@@ -187,7 +223,7 @@ TEST_F(MapRegion, LoadsExactlyTheArcsWhoseBoxMeetsItsBoxAndAnswersAsTheWholeMap)
         EXPECT_EQ(rg.reserved0, 0u);
         for (double v : rg.reserved) EXPECT_EQ(v, 0.0);
         ut_map_region whole_rg;
-        ASSERT_EQ(ut_map_region_get(whole_, &whole_rg), UT_OK);
+        ASSERT_EQ(ut_map_region_get(whole(), &whole_rg), UT_OK);
         EXPECT_GT(rg.memory_bytes, 0u);
         EXPECT_LT(rg.memory_bytes * 10, whole_rg.memory_bytes);
         int compared = 0;
@@ -202,7 +238,7 @@ TEST_F(MapRegion, LoadsExactlyTheArcsWhoseBoxMeetsItsBoxAndAnswersAsTheWholeMap)
 TEST_F(MapRegion, NearestArcIsTheBruteForcesOverTheWholeMap) {
     const Box b = box_around(kLat, kLon, 1000, 1000);
     ut_map *region = nullptr;
-    ASSERT_EQ(ut_map_open_region(path_->c_str(), b.min_lat, b.min_lon, b.max_lat, b.max_lon, &region), UT_OK);
+    ASSERT_EQ(ut_map_open_region(city().c_str(), b.min_lat, b.min_lon, b.max_lat, b.max_lon, &region), UT_OK);
     // Every arc that can be within 100 m of a query, chosen by its points, not by the SDK.
     const Box near_box = box_around(kLat, kLon, 1000 + 150, 1000 + 150);
     std::vector<TestArc> near;
@@ -261,7 +297,10 @@ TEST_F(MapRegion, WithoutAnRTreeReadsRowByRowToTheSameMap) {
 
 TEST_F(MapRegion, RefusesBadArgumentsAndBoxesWithTheirStatus) {
     const Box b = box_around(kLat, kLon, 1000, 1000);
-    const char *p = path_->c_str();
+    const std::string small = small_city();
+    const char *p = small.c_str();
+    ut_map *small_whole = nullptr;
+    ASSERT_EQ(ut_map_open(p, &small_whole), UT_OK);
     ut_map *m = reinterpret_cast<ut_map *>(this);
     auto open = [&](const char *path, double a, double o, double c, double d) {
         m = reinterpret_cast<ut_map *>(this);  // must be reset to NULL on failure
@@ -297,10 +336,15 @@ TEST_F(MapRegion, RefusesBadArgumentsAndBoxesWithTheirStatus) {
     ASSERT_EQ(ut_map_open_region(p, -90, -180, 90, 180, &world), UT_OK);
     ut_map_info info;
     ASSERT_EQ(ut_map_info_get(world, &info), UT_OK);
-    EXPECT_EQ(info.num_arcs, static_cast<int64_t>(arcs_->size()));
-    ut_match mw, mr;
-    EXPECT_EQ(ut_map_match(world, kLat, kLon, 10.0, 200.0, &mr), ut_map_match(whole_, kLat, kLon, 10.0, 200.0, &mw));
-    EXPECT_EQ(std::memcmp(&mr, &mw, sizeof mw), 0);
+    EXPECT_EQ(info.num_arcs, 2000);
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> off(-11000.0, 11000.0);
+    for (int i = 0; i < 200; ++i) {
+        const double lat = kLat + ut_test::north_deg(kLat, off(rng)), lon = kLon + ut_test::east_deg(kLat, off(rng));
+        ut_match mw, mr;
+        ASSERT_EQ(ut_map_match(world, lat, lon, 10.0, 400.0, &mr), ut_map_match(small_whole, lat, lon, 10.0, 400.0, &mw));
+        EXPECT_EQ(std::memcmp(&mr, &mw, sizeof mw), 0);
+    }
     ut_map_close(world);
     // Other files: the statuses of ut_map_open.
     const std::string text = dir_->file("text.gpkg");
@@ -315,22 +359,26 @@ TEST_F(MapRegion, RefusesBadArgumentsAndBoxesWithTheirStatus) {
     // The region get: NULL.
     ut_map_region rg;
     EXPECT_EQ(ut_map_region_get(nullptr, &rg), UT_ERR_NULL_ARGUMENT);
-    EXPECT_EQ(ut_map_region_get(whole_, nullptr), UT_ERR_NULL_ARGUMENT);
+    EXPECT_EQ(ut_map_region_get(small_whole, nullptr), UT_ERR_NULL_ARGUMENT);
     // Statuses have their own names.
     EXPECT_STRNE(ut_status_str(UT_ERR_MAP_OUTSIDE_REGION), "unknown status");
     EXPECT_STRNE(ut_status_str(UT_ERR_REGION_INVALID), "unknown status");
+    ut_map_close(small_whole);
 }
 
 // A whole map holds every arc: it reports the world and has no edge.
 TEST_F(MapRegion, WholeMapsReportTheWorld) {
+    ut_map *small_whole = nullptr;
+    ASSERT_EQ(ut_map_open(small_city().c_str(), &small_whole), UT_OK);
     ut_map_region rg;
-    ASSERT_EQ(ut_map_region_get(whole_, &rg), UT_OK);
+    ASSERT_EQ(ut_map_region_get(small_whole, &rg), UT_OK);
     EXPECT_EQ(rg.whole_map, 1);
     EXPECT_EQ(rg.min_lat_deg, -90.0);
     EXPECT_EQ(rg.min_lon_deg, -180.0);
     EXPECT_EQ(rg.max_lat_deg, 90.0);
     EXPECT_EQ(rg.max_lon_deg, 180.0);
-    EXPECT_GT(rg.memory_bytes, 50000u * 100u);
+    EXPECT_GT(rg.memory_bytes, 2000u * 100u);
+    ut_map_close(small_whole);
     std::vector<ut_arc> arcs(1);
     const double line[] = {kLon, kLat, kLon + 0.001, kLat};
     arcs[0] = ut_arc{};
@@ -351,7 +399,7 @@ TEST_F(MapRegion, WholeMapsReportTheWorld) {
 TEST_F(MapRegion, RecentreMovesTheBoxAndKeepsTheHandle) {
     const Box a = box_around(kLat, kLon, 1000, 1000);
     ut_map *region = nullptr;
-    ASSERT_EQ(ut_map_open_region(path_->c_str(), a.min_lat, a.min_lon, a.max_lat, a.max_lon, &region), UT_OK);
+    ASSERT_EQ(ut_map_open_region(city().c_str(), a.min_lat, a.min_lon, a.max_lat, a.max_lon, &region), UT_OK);
     const ut_map *handle = region;
     // Driving 3 km north-east: the old box no longer holds the fix.
     const double lat = kLat + ut_test::north_deg(kLat, 2500), lon = kLon + ut_test::east_deg(kLat, 1800);
@@ -382,7 +430,7 @@ TEST_F(MapRegion, RecentreMovesTheBoxAndKeepsTheHandle) {
     // Near a pole and at the antimeridian the box is shifted back inside the world.
     ut_map *copy = nullptr;
     const std::string moved = dir_->file("moved.gpkg");
-    std::filesystem::copy_file(*path_, moved);
+    std::filesystem::copy_file(city(), moved);
     ASSERT_EQ(ut_map_open_region(moved.c_str(), b.min_lat, b.min_lon, b.max_lat, b.max_lon, &copy), UT_OK);
     EXPECT_EQ(ut_map_recentre(copy, 90.0, 540.0), UT_ERR_MAP_EMPTY);
     // The file removed: refused, the map unchanged and still answering.
@@ -390,7 +438,7 @@ TEST_F(MapRegion, RecentreMovesTheBoxAndKeepsTheHandle) {
     EXPECT_EQ(ut_map_recentre(copy, kLat, kLon), UT_ERR_MAP_NOT_FOUND);
     EXPECT_EQ(loaded_ids(copy), expected_ids(*arcs_, b));
     ut_match m1, m2;
-    EXPECT_EQ(ut_map_match(copy, lat, lon, std::nan(""), 30.0, &m1), ut_map_match(whole_, lat, lon, std::nan(""), 30.0, &m2));
+    EXPECT_EQ(ut_map_match(copy, lat, lon, std::nan(""), 30.0, &m1), ut_map_match(whole(), lat, lon, std::nan(""), 30.0, &m2));
     ut_map_close(copy);
     ut_map_close(region);
 }
