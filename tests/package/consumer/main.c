@@ -144,8 +144,9 @@ int main(int argc, char **argv) {
         CHECK(s->status == UT_OK);
         CHECK(s->num_used == (int)epoch.num_satellites);
         /* Exact ranges and every satellite in line of sight: the truth, to round-off for the
-           single-state modes; the probabilistic mixture keeps a little NLOS mass. */
-        CHECK(err_m < (m == UT_MODE_PROBABILISTIC ? 0.1 : 0.001));
+           single-state modes; the probabilistic mixture keeps a little NLOS mass (the prior
+           floor's BLOCKED share after the residuals, about 1 %, times its 34.7 m mean). */
+        CHECK(err_m < (m == UT_MODE_PROBABILISTIC ? 0.5 : 0.001));
         CHECK(s->hpl_m > 0.0 && s->utpl_h_m > 0.0);
     }
     CHECK(ut_result_to_measurement_corrections(&result, UT_MODE_PROBABILISTIC, &corr) == UT_OK);
