@@ -1438,7 +1438,6 @@ void estimate_velocity(ut_solver &s, const Vec3 &r, ut_result *res) {
     double y[kMaxSatellites], w[kMaxSatellites];
     bool in[kMaxSatellites];
     int n = 0;
-    int index[kMaxSatellites];
     for (int i = 0; i < s.num_sats; ++i) {
         const SatInput &si = s.sats[i];
         if (!si.usable || !si.has_rate) continue;
@@ -1450,10 +1449,8 @@ void estimate_velocity(ut_solver &s, const Vec3 &r, ut_result *res) {
         if (o.sats[i].has_prob) sigma /= std::fmax(o.sats[i].prob[kStateLos], 0.05);
         w[n] = 1.0 / (sigma * sigma);
         in[n] = true;
-        index[n] = i;
         ++n;
     }
-    (void)index;
     int used = n;
     Vec4 sol = Vec4::Zero();
     Mat4 cov = Mat4::Zero();
