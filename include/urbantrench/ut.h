@@ -1306,13 +1306,15 @@ UT_API ut_status ut_solver_reset_evidence(ut_solver *solver);
  * Velocity (velocity_estimation, default on). When at least 5 of an epoch's satellites above
  * the mask carry UT_MOTION_RANGE_RATE, the solver estimates the receiver's velocity and clock
  * drift (one drift for every constellation) by weighted least squares at the report position:
- *   rate_i = u_i . (v - v_sat,i) + drift,  u_i the unit vector receiver -> satellite,
+ *   rate_i = u_i . (v_sat,i - v) + drift,  u_i the unit vector receiver -> satellite,
  * with weights 1 / sigma_i^2, sigma_i = range_rate_sigma_mps scaled by elevation and C/N0 as
- * the pseudorange's sigma, divided by the satellite's LOS probability of the probabilistic
- * mode when it solved (a reflected signal's Doppler is that of its image, off by up to twice
- * the speed). Then up to three passes leave out the rate whose normalised residual is the
- * largest beyond 4 robust sigmas (the scale is the residuals' median absolute deviation,
- * never below 1, so a receiver noisier than the configured sigma widens it itself).
+ * the pseudorange's sigma, divided by the satellite's LOS probability (at least 0.05) of the
+ * probabilistic mode when it solved (a reflected signal's Doppler is that of its image, off
+ * by up to twice the speed). Then up to three passes leave out the rate with the largest
+ * w-test (residual over its sigma and its redundancy) when that exceeds 4 times the noise
+ * scale the other rows give (their chi-square per degree of freedom, never below 1: a
+ * receiver noisier than the configured sigma widens it itself, one fault does not); at least
+ * 6 rates for an exclusion. The covariance is scaled by max(1, chi-square / dof).
  * Result: ut_result.velocity_enu_mps and velocity_sigma_h_mps.
  *
  * Prediction (ut_solver_predict): the last epoch's report solution (the mode of
