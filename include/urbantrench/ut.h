@@ -595,8 +595,13 @@ UT_API ut_status ut_map_region_get(const ut_map *map, ut_map_region *region);
  * rough fix; the corrected one from the standard solution; LOS-only from the corrected
  * solution (solved for it when not asked for: from a fix the NLOS biased, LOS-only has no
  * model to pull it back); probabilistic from the corrected solution when it was solved (asked
- * for, or for LOS-only), else from the standard one. A standard solve that is only a starting
- * point stops at a looser step (its answer moves by < 1 mm).
+ * for, or for LOS-only) and lies in the street (between its facades, or beyond one by at most
+ * three lateral sigmas: lateral_sigma_m with the standard solution's own), else from the
+ * standard one. A standard solve that is only a starting point stops at a looser step (its
+ * answer moves by < 1 mm). Once the probabilistic states are frozen, a step that would take
+ * the estimate from inside the street to beyond a facade is solved again with the estimate
+ * held on the facade (where the image model has its kink), so that the iteration ends there
+ * instead of jumping across and back.
  *
  * Satellite states of the LOS-only and corrected modes (state_decision):
  *   UT_DECISION_EVIDENCE (default): each satellite takes its most probable state under the

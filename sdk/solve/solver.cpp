@@ -664,6 +664,33 @@ int present_clocks(const ut_solver &s, int num_rows) {
     return count;
 }
 
+// With the states frozen the model has a kink at each facade: beyond it the image geometry
+// is measured from the nearest point inside (evaluate_geometry). Where the least of the cost
+// lies on the kink, Gauss-Newton from inside steps beyond the facade and from beyond steps
+// back, forever. So a frozen-state step from inside to beyond a facade is solved again with
+// the receiver held just inside that facade's limit (clamp_inside, less kHoldMarginM): an
+// equality-constrained least squares, n . dr = b, by the normal equations' inverse P (the
+// mixture's wls_cov): dx - P e (e^T P e)^-1 (e^T dx - b), e the left normal in the position
+// unknowns. Held there, the next steps move along the facade only and the iteration ends on
+// it. mix then carries the unconstrained covariance (the wider one). False when the step
+// cannot be solved again.
+bool hold_inside_facades(const Street &st, const Vec3 &r, const ut::solve::SharedMixtureInput &in,
+                         ut::solve::MixtureResult *mix) {
+    constexpr double kHoldMarginM = 1e-6;  // inside, so that the next iterate sees the inside model
+    const double o0 = lateral_offset(st, r), o1 = lateral_offset(st, r + mix->dx.head<3>());
+    const double limit = clamp_inside(st, o1);
+    if (o0 != clamp_inside(st, o0) || o1 == limit) return true;
+    if (!mix->has_cov && !ut::solve::mixture_closed_form(in, true, mix)) return false;
+    const double target = limit + (o1 > limit ? -kHoldMarginM : kHoldMarginM);
+    Vec e = Vec::Zero();
+    e.head<3>() = st.left_normal;
+    const Vec pe = mix->wls_cov * e;
+    const double epe = e.dot(pe);
+    if (!(epe > 0.0) || !std::isfinite(epe)) return false;
+    mix->dx -= pe * ((e.dot(mix->dx) - (target - o0)) / epe);
+    return mix->dx.allFinite();
+}
+
 // Iterated WLS for one mode from x. Rows are rebuilt at every iterate; the trench state
 // follows the estimate for the first reclassify_iterations iterations, then is frozen.
 // convergence_m: the step below which the iteration stops (the configuration's, or a looser
@@ -784,6 +811,9 @@ ut_status gauss_newton(ut_solver &s, Kind kind, Vec x, double convergence_m, Mod
             return UT_ERR_SINGULAR_GEOMETRY;
         out->iterations = it + 1;
         if (!mix.dx.allFinite()) return UT_ERR_NOT_CONVERGED;
+        if (kind == Kind::Probabilistic && !follow && s.has_street &&
+            !hold_inside_facades(s.street, r, in, &mix))
+            return UT_ERR_SINGULAR_GEOMETRY;
         bool converged = mix.has_cov && mix.dx.head<3>().norm() < convergence_m;
         if (mix.has_cov && last_follow) {
             converged = true;
@@ -908,6 +938,15 @@ private:
     double convergence_m_;
     ModeOutput *out_;
 };
+
+// Whether r lies in the matched street: between its facades, or beyond one by no more than
+// three of the lateral sigma the match carries (lateral_var_m2). A corrected solution that is
+// not (one range fault on a reflected satellite can take it hundreds of metres off) is no
+// start for the other trench modes: the street's trench says nothing there.
+bool in_street(const ut_solver &s, const Vec3 &r) {
+    const double offset = lateral_offset(s.street, r);
+    return std::fabs(offset - clamp_inside(s.street, offset)) <= 3.0 * std::sqrt(s.lateral_var_m2);
+}
 
 // A mode's solution with its residual test, exclusions and protection levels.
 // reported: false for the standard solution solved only as the others' start, which needs
@@ -1630,7 +1669,7 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &caller_epoch, ut_result *res
     // when it was solved (its few EM iterations start closer), else from the standard one.
     // Probabilistic last, as the per-satellite report reuses its state.
     const int trench_order[3] = {UT_MODE_CORRECTED, UT_MODE_LOS_ONLY, UT_MODE_PROBABILISTIC};
-    bool corrected_ok = false;
+    bool corrected_ok = false, corrected_in_street = false;
     for (int m : trench_order) {
         ModeOutput &mo = s.out[m];
         mo.iterations = 0;
@@ -1642,9 +1681,14 @@ ut_status solve_epoch(ut_solver &s, const ut_epoch &caller_epoch, ut_result *res
             mo.status = street_status;
             continue;
         }
-        const Vec &x0 = m != UT_MODE_CORRECTED && corrected_ok ? s.out[UT_MODE_CORRECTED].x : start;
+        const bool from_corrected =
+            m == UT_MODE_LOS_ONLY ? corrected_ok : (m == UT_MODE_PROBABILISTIC && corrected_in_street);
+        const Vec &x0 = from_corrected ? s.out[UT_MODE_CORRECTED].x : start;
         mo.status = solve_mode(s, kinds[m], x0, c.convergence_m, &mo, wanted);
-        if (m == UT_MODE_CORRECTED) corrected_ok = mo.status == UT_OK;
+        if (m == UT_MODE_CORRECTED) {
+            corrected_ok = mo.status == UT_OK;
+            corrected_in_street = corrected_ok && in_street(s, mo.x.head<3>());
+        }
         if (!wanted) continue;
         if (mo.status == UT_OK && kinds[m] == Kind::Probabilistic && c.mixture == UT_MIXTURE_ENUMERATION)
             mo.status = enumerate_from(s, &mo);

@@ -147,11 +147,18 @@ TEST(FaultInjection, AWrongOrbitOfKilometresIsCaught) {
     }
 }
 
-TEST(FaultInjection, TrenchModesExcludeAFaultOnAReflectedOrLosSatellite) {
+// Over BLOCKED sigmas from below the real drive's 16-84 % half-width (33.6 m,
+// docs/calibration.md) to the default: with 33.6 m a 300 m fault on a reflected satellite
+// once took the corrected mode 700 m off the street, the probabilistic mode started there,
+// and its frozen-state iterations jumped across a facade and back until NOT_CONVERGED.
+class FaultOnTrenchSky : public ::testing::TestWithParam<double> {};
+
+TEST_P(FaultOnTrenchSky, TrenchModesExcludeAFaultOnAReflectedOrLosSatellite) {
     ut_test::Scene sc;
     sc.lateral_offset_m = 1.0;
     const std::vector<ut_test::SynthSat> sky = ut_test::robust_sky(sc, 9, 4, 1, 0, true);
     ut_solver_config c = ut_solver_config_default();
+    c.blocked_extra_path_sigma_m = GetParam();
     ut_test::SolverPtr s = make_solver(c);
     static ut_epoch e;
     static ut_result r;
@@ -182,6 +189,8 @@ TEST(FaultInjection, TrenchModesExcludeAFaultOnAReflectedOrLosSatellite) {
         }
     }
 }
+
+INSTANTIATE_TEST_SUITE_P(FaultInjection, FaultOnTrenchSky, ::testing::Values(25.0, 33.6, 40.0));
 
 TEST(FaultInjection, FalseAlarmsStayNearTheirBudgetOnNoiseAlone) {
     const ut_test::Scene sc = open_sky();
