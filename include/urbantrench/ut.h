@@ -630,107 +630,60 @@ UT_API ut_status ut_map_region_get(const ut_map *map, ut_map_region *region);
  *   for the mask, the weights and the atmosphere are taken at the rough fix, so the rough
  *   fix should be within a few kilometres of the truth.
  *
- * Probabilistic model (trench-model.md section 3). With el01 = el_los_deg and
- * el12 = el_one_reflection_deg from ut_classify() at the current estimate:
- *   S(x; c, w) = clamp((x - c)/w + 1/2, 0, 1)           (UT_PROB_RAMP), or
- *   S(x; c, w) = Phi((x - c)/w), w from the arc's spreads (UT_PROB_NORMAL_CDF)
- *   P0 = S(el; el01, w01),  P2 = (1 - P0)(1 - S(el; el12, w12)),  P1 = 1 - P0 - P2.
- * A satellite the deterministic model calls BLOCKED keeps P0 and puts the rest, 1 - P0,
- * on a BLOCKED state ("NLOS of unknown path"): its row stays, its range is corrected by
- * blocked_extra_path_mean_m and the state carries blocked_extra_path_sigma_m^2 of variance.
- * Each reflected state also carries the variance of its extra path from the facade
- * spreads and the lateral position uncertainty. With prob_deweight set, every satellite
- * is weighted by 1/(sigma^2 + Var(correction)), the same weight in every hypothesis, so
- * uncertain satellites count less and the closed form stays exact.
- * Closed form (UT_MIXTURE_CLOSED_FORM, default): one linearisation shared by all
- * hypotheses (each satellite's row is its probability-weighted mean row), iterated to
- * convergence: x = x0 - K E[Delta], Cov = K diag(sigma^2 + Var Delta) K^T, O(n).
- * Enumeration (UT_MIXTURE_ENUMERATION): every hypothesis with non-zero weight is solved
- * with its own rows (image rows per state) from the closed-form point; subtrees lighter
- * than prune_weight, and everything after max_hypotheses, are dropped and their mass
- * reported; the weights of the rest are renormalised.
+ * Probabilistic model (docs/trench-model.md section 3 has the derivations). Each
+ * satellite gets probabilities over four states, LOS, one reflection, two reflections and
+ * BLOCKED, from ramps around ut_classify()'s el_los_deg and el_one_reflection_deg at the
+ * estimate (prob_form: UT_PROB_RAMP of widths ramp_width_los_deg / ramp_width_reflection_deg,
+ * or UT_PROB_NORMAL_CDF with widths from the arc's spreads). A reflected state corrects the
+ * range by its extra path (image rows); BLOCKED by blocked_extra_path_mean_m with
+ * blocked_extra_path_sigma_m of spread. The solution is the probability-weighted mean of the
+ * hypothesis solutions and its covariance the mixture's (law of total covariance):
+ *   UT_MIXTURE_CLOSED_FORM (default): one linearisation shared by all hypotheses, exact
+ *     in O(n) from each satellite's mean and variance of the correction (with prob_deweight
+ *     each satellite weighs 1/(sigma^2 + Var(correction)) in every hypothesis);
+ *   UT_MIXTURE_ENUMERATION: every hypothesis with its own rows from the closed-form point,
+ *     pruned below prune_weight and after max_hypotheses, the dropped mass reported in
+ *     ut_result.probability_mass_dropped.
  *
  * Evidence (probabilistic mode, and the LOS-only and corrected states under
- * UT_DECISION_EVIDENCE; the trench alone is right for ~70 % of the satellites of a
- * ray-traced drive, so the geometric probabilities above are a prior, not the answer):
- *   1. Floor: P0 <- f + (1 - 2 f) P0 (f = prior_floor), the NLOS states scaled to the
- *      rest; NLOS mass the geometry gave no modelled path goes to BLOCKED (unknown path).
- *   2. C/N0 (cn0_evidence, when the satellite's C/N0 is known): P_s <- P_s L_s / sum,
- *      L_s = N(cn0; m0(el) - b_s * cn0_reflection_loss_db, cn0_sigma_db), b = 0, 1, 2, 1
- *      for LOS, one, two reflections, BLOCKED, and the LOS mean m0(el) the C/N0 reference at
- *      the satellite's constellation and elevation: with cn0_reference_learned (default) the
- *      reference learned from the drive (below), else the fixed curve
- *      m0(el) = cn0_los_zenith_dbhz - cn0_los_rolloff_db (1 - sin el)^2. The log-likelihood
- *      ratios are held within cn0_prior_max_log_ratio + (6 - it) * confidence nats of the
- *      best state (confidence in [0, 1) of the learned reference, 1 for the fixed curve).
- *   1b. Persistence (persistence_weight > 0): between 1 and 2 the prior becomes
- *      (1 - a) prior + a P_last, P_last the satellite's probabilities at the previous epoch
- *      after its prior, persistence and residual evidence (not its C/N0: a cue that repeats
- *      itself from epoch to epoch is counted once, not compounded) and a = persistence_weight exp(-dt /
- *      persistence_time_constant_s); nothing is carried after a gap over
- *      persistence_max_gap_s (loss of lock) or a street axis turned by more than
- *      persistence_max_turn_deg (another street). The transition model of a hidden-state
- *      filter, as a mixture so that the geometry is not counted again at every epoch.
- *   3. Residuals (residual_evidence): during the reclassify_iterations iterations, at
- *      each iterate x, P_s <- P_s N(v - Delta_s; 0, k^2 (sigma^2 + Var_s)) / sum, with
- *      v = pseudorange - |S - x| - clock the residual before correction, Delta_s the
- *      state's correction and k = residual_sigma_scale (the iterate carries the other
- *      satellites' errors); the BLOCKED state (blocked_extra_path_sigma_m wide) is the
- *      heavy tail that takes gross errors nothing predicts. Not compounded: each iterate
- *      starts again from steps 1-2. An EM-like iteration; the probabilities and weights
- *      then freeze with the classification.
- *   In 2 and 3 a state's log-likelihood is held within 6 nats of the best one, so no
- *   single cue rules a state out. The enumeration uses the same frozen probabilities, so
- *   closed form and enumeration stay consistent; the per-satellite report shows steps
- *   1-3 when it reuses the closed-form state (report_mode PROBABILISTIC), steps 1-2 else.
- * Default values calibrated on simulated drives; the BLOCKED state's, the C/N0 reference's and
- * the persistence's on the real Berlin drive (docs/calibration.md).
+ * UT_DECISION_EVIDENCE; docs/trench-model.md section 4): the geometric probabilities are a
+ * prior, floored by prior_floor, mixed with the previous epoch's by persistence_weight
+ * (nothing carried after persistence_max_gap_s or a turn over persistence_max_turn_deg),
+ * then updated by the C/N0 (cn0_evidence: against the LOS reference learned from the drive
+ * when cn0_reference_learned, else the fixed curve cn0_los_zenith_dbhz - cn0_los_rolloff_db
+ * (1 - sin el)^2; cn0_reflection_loss_db per bounce, cn0_sigma_db wide) and by the residuals
+ * during the reclassify_iterations iterations (residual_evidence, residual_sigma_scale).
+ * No single cue rules a state out (each update is held within a few nats of the best state).
+ * The probabilities and weights then freeze; the enumeration uses the frozen ones. The
+ * per-satellite report shows the full evidence when it reuses the probabilistic state
+ * (report_mode PROBABILISTIC), the prior, persistence and C/N0 else. Default values:
+ * calibrated on simulated drives; the BLOCKED state's, the C/N0 reference's and the
+ * persistence's on the real Berlin drive (docs/calibration.md).
  *
- * Integrity (docs/integrity.md), in every mode, on its converged rows:
- *   Residual test: T = sum w_i r_i^2 over the mode's rows (r the post-fit residual less the
- *   state's expected correction, w the row's weight, taken as the inverse of its error
- *   variance), dof = rows - unknowns; failed when T > chi2^-1(1 - false_alarm_prob; dof).
- *   Separation tests: for each fault mode k (each satellite left out; each pair among the 12
- *   satellites of the largest prior when P(>= 2 faults) > max_unmonitored_prob), the subset
- *   solution by down-dating the all-in-view normal equations (Sherman-Morrison for one,
- *   the down-dated normal matrix for a pair, no new iteration), its separation D_k from the
- *   all-in-view solution per ENU axis and the separation's sigma s_ss,k; detected when
- *   |D_k| > K_fa s_ss,k on an axis, K_fa = Q^-1(false_alarm_prob / (6 N_modes)).
- *   Exclusion: on a detection, the row with the largest t_i^2 + 2 ln(p_i / (1 - p_i)) (t the
- *   normalised residual r sqrt(w / (1 - w g^T C g)), p the fault prior below) is left out
- *   and the mode solved again from its own starting point, at most max_exclusions times;
- *   excluded satellites are UT_SAT_EXCLUDED_FDE. Still detected after that: the mode's
- *   status is UT_ERR_INTEGRITY_FAILED. No redundancy (dof = 0), or an unmonitored fault
- *   probability that uses up the budget: UT_ERR_INTEGRITY_UNAVAILABLE. Both keep the
- *   position and covariance (for diagnosis) and set the protection levels to NaN.
- *   Fault priors, per satellite and epoch, independent: p_i = sat_fault_prob in the standard
- *   mode; in the trench modes p_i = sat_fault_prob + nlos_fault_prob (1 - P(state)), P(state)
- *   the geometry-and-C/N0 probability of the state the mode gives the satellite (LOS for the
- *   LOS-only and probabilistic rows, the decided state for the corrected ones): a satellite
- *   the map says is probably reflected carries more fault risk than a clear one. A mode of
- *   the satellites S has probability prod_{i not in S}(1 - p_i) prod_{i in S} p_i;
- *   P_unmonitored = P(any fault) - sum of the monitored modes' (and of modes whose subset
- *   loses the position).
- *   Protection level per axis a (east and north with integrity_risk_h_prob / 2 each, up with
- *   integrity_risk_v_prob, each less its share of P_unmonitored): the smallest PL with
- *     2 Q(PL / s_0) + sum_k p_k Q((PL - K_fa s_ss,k) / s_k) <= budget,
- *   s_0 and s_k the all-in-view and subset sigmas of the axis, each multiplied by
- *   sqrt(max(1, T / dof)) when utpl_variance_factor is set (residuals larger than the weights
- *   say widen every bound; never narrow it), solved by bisection to 1 mm. HPL = sqrt(PL_E^2 +
- *   PL_N^2), VPL = PL_U. Assumptions: faults independent between satellites and epochs (real
- *   streets correlate them in time), at most the monitored modes at once beyond P_unmonitored,
- *   Gaussian errors of the weights' variance (scaled by the factor) otherwise, no bias.
- *   hpl_m/vpl_m: these levels with the uniform prior sat_fault_prob (every mode).
- *   UTPL: the paper's hypothesis bound and the fault bound together,
- *     UTPL_H = max(k_utpl sqrt(lambda_max(Sigma_EN)), HPL with the mode's priors),
- *     UTPL_V = max(k_utpl sqrt(Sigma_UU), VPL with them), UTPL_3D = max(k_utpl
- *     sqrt(lambda_max(Sigma)), sqrt(HPL^2 + VPL^2)),
- *   Sigma the total covariance of the hypothesis mixture, sum_h w_h [P_h + (x_h - xbar)(x_h -
- *   xbar)^T] (single-hypothesis modes: the WLS covariance), times the same factor.
+ * Integrity, in every mode, on its converged rows (docs/trench-model.md section 6,
+ * docs/integrity.md):
+ *   Residual test: T = sum w_i r_i^2 (r the post-fit residual less the state's expected
+ *   correction) against chi2^-1(1 - false_alarm_prob; rows - unknowns); separation tests on
+ *   each single-satellite fault mode (and pairs when P(>= 2 faults) > max_unmonitored_prob).
+ *   Exclusion: on a detection the most likely faulty row (normalised residual and fault
+ *   prior) is left out and the mode solved again, at most max_exclusions times; those
+ *   satellites are UT_SAT_EXCLUDED_FDE. Still detected after that: UT_ERR_INTEGRITY_FAILED.
+ *   No redundancy, or an unmonitored fault probability that uses up the budget:
+ *   UT_ERR_INTEGRITY_UNAVAILABLE. Both keep the position and covariance (for diagnosis)
+ *   and set the protection levels to NaN; never a plain UT_OK.
+ *   Fault priors per satellite and epoch: sat_fault_prob in the standard mode; in the trench
+ *   modes sat_fault_prob + nlos_fault_prob (1 - P(state)), P(state) the geometry-and-C/N0
+ *   probability of the state the mode gives the satellite.
+ *   Protection levels: east and north share integrity_risk_h_prob, up takes
+ *   integrity_risk_v_prob, each less its share of the unmonitored probability; every sigma
+ *   is widened by sqrt(max(1, T / dof)) when utpl_variance_factor is set (never narrowed).
+ *   hpl_m / vpl_m: these levels with the uniform prior sat_fault_prob (every mode).
+ *   UTPL_H = max(k_utpl sqrt(lambda_max(Sigma_EN)), HPL with the mode's priors), UTPL_V and
+ *   UTPL_3D alike, Sigma the mixture covariance (single-hypothesis modes: the WLS one).
  *   hpl_classic_m / vpl_classic_m: the textbook open-sky levels k_hpl sqrt((C_EE + C_NN)/2 +
  *   sqrt(((C_EE - C_NN)/2)^2 + C_EN^2)) and k_vpl sqrt(C_UU) of the WLS covariance C.
- *   Defaults (false_alarm_prob, risks 1e-3 per epoch: a car's navigation, not an aircraft's
- *   approach; fault priors) as set in docs/integrity.md, where the real drive checks them.
+ *   Assumed: faults independent between satellites and epochs (real streets correlate them
+ *   in time), Gaussian errors of the weights' variance otherwise, no bias.
  * The per-satellite street results (classification, probabilities, extra paths, facade) are
  * given at one report position (ut_result.report_mode).
  */

@@ -1,4 +1,4 @@
-// Protection levels from a covariance in local East-North-Up (trench-model.md section 4).
+// Protection levels from a covariance in local East-North-Up (docs/trench-model.md section 6).
 #pragma once
 
 #include <Eigen/Core>

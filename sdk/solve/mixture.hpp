@@ -1,4 +1,4 @@
-// Averaging over the 3^n trench hypotheses (trench-model.md section 3): the O(n) closed
+// Averaging over the 3^n trench hypotheses (docs/trench-model.md section 3): the O(n) closed
 // form under one shared linearisation, and the enumeration for when states change rows
 // or weights. Pure functions on fixed-size matrices: no allocation, no I/O.
 //
