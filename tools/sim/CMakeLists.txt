@@ -17,12 +17,17 @@ if(TARGET urbantrench_gnss AND TARGET urbantrench_extract AND EXISTS "${CMAKE_CU
   target_link_libraries(urbantrench_sim PUBLIC urbantrench_sim_geom urbantrench_gnss urbantrench_extract
                         urbantrench_sdk Threads::Threads PRIVATE GDAL::GDAL)
   ut_project_warnings(urbantrench_sim)
+  # The tools' command line (urbantrench_tools/cli.hpp); its safe outputs are compiled into
+  # urbantrench_extract, so only the headers are needed here.
+  set(ut_sim_cli_include $<TARGET_PROPERTY:urbantrench_safeio,INTERFACE_INCLUDE_DIRECTORIES>)
   add_executable(utrench-sim main.cpp)
   target_link_libraries(utrench-sim PRIVATE urbantrench_sim)
+  target_include_directories(utrench-sim PRIVATE ${ut_sim_cli_include})
   ut_project_warnings(utrench-sim)
   install(TARGETS utrench-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   # The realism check's figures of one drive (real or simulated); see README.md.
   add_executable(utrench-sim-realism realism_main.cpp)
   target_link_libraries(utrench-sim-realism PRIVATE urbantrench_sim)
+  target_include_directories(utrench-sim-realism PRIVATE ${ut_sim_cli_include})
   ut_project_warnings(utrench-sim-realism)
 endif()

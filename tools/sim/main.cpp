@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "urbantrench_tools/cli.hpp"
+
 #include "citygen.hpp"
 #include "output.hpp"
 #include "route.hpp"
@@ -46,15 +48,7 @@ const char *kUsage =
     "OTHER: --seed N (1), --threads N (all cores), --quiet\n";
 
 [[noreturn]] void usage_error(const std::string &msg) {
-    std::fprintf(stderr, "utrench-sim: %s\n%s", msg.c_str(), kUsage);
-    std::exit(2);
-}
-
-double to_double(const std::string &opt, const std::string &v) {
-    char *end = nullptr;
-    const double x = std::strtod(v.c_str(), &end);
-    if (v.empty() || *end != '\0' || !std::isfinite(x)) usage_error(opt + " needs a number, got '" + v + "'");
-    return x;
+    throw ut::cli::UsageError{msg};
 }
 
 bool parse_start(const std::string &text, ut::gnss::GpsTime *out) {
@@ -77,10 +71,8 @@ std::string json_escape(const std::string &s) {
     return o;
 }
 
-}  // namespace
-
-int main(int argc, char **argv) {
-    try {
+int run(int argc, char **argv) {
+    {
         ut::extract::LayerOptions layers;
         ut::sim::SimConfig cfg;
         ut::sim::DriveOptions drive;
@@ -94,110 +86,100 @@ int main(int argc, char **argv) {
         double threshold = NAN, bounce_loss = NAN, mask = NAN;
         std::string receiver = "high-sensitivity", systems;
         ut::sim::CityOptions city;
-        for (int i = 1; i < argc; ++i) {
-            const std::string a = argv[i];
-            auto val = [&]() -> std::string {
-                if (i + 1 >= argc) usage_error(a + " needs a value");
-                return argv[++i];
-            };
+        ut::cli::Args args(argc, argv);
+        while (args.next()) {
+            const std::string &a = args.option();
             if (a == "-h" || a == "--help") {
                 std::printf("%s", kUsage);
                 return 0;
             } else if (a == "-o")
-                out_dir = val();
+                out_dir = args.value();
             else if (a == "--osm")
-                layers.osm_path = val();
+                layers.osm_path = args.value();
             else if (a == "--buildings")  // PATH[:LAYER], as utrench-extract takes it
-                ut::extract::split_path_layer(val(), layers.buildings_path, layers.buildings_layer);
+                ut::extract::split_path_layer(args.value(), layers.buildings_path, layers.buildings_layer);
             else if (a == "--buildings-layer")
-                layers.buildings_layer = val();
+                layers.buildings_layer = args.value();
             else if (a == "--roads")
-                ut::extract::split_path_layer(val(), layers.roads_path, layers.roads_layer);
+                ut::extract::split_path_layer(args.value(), layers.roads_path, layers.roads_layer);
             else if (a == "--roads-layer")
-                layers.roads_layer = val();
+                layers.roads_layer = args.value();
             else if (a == "--height-field")
-                layers.height_field = val();
+                layers.height_field = args.value();
             else if (a == "--levels-field")
-                layers.levels_field = val();
+                layers.levels_field = args.value();
             else if (a == "--storey-height-m")
-                layers.storey_height_m = to_double(a, val());
+                layers.storey_height_m = args.number();
             else if (a == "--default-height-m")
-                layers.default_height_m = to_double(a, val());
+                layers.default_height_m = args.number();
             else if (a == "--city")
-                city_dir = val();
+                city_dir = args.value();
             else if (a == "--no-buildings")
                 no_buildings = true;
             else if (a == "--placeholder-heights-m") {
-                std::string v = val(), item;
-                std::istringstream in(v);
-                while (std::getline(in, item, ',')) placeholder_heights_m.push_back(to_double(a, item));
-            }
-            else if (a == "--route")
-                route_path = val();
+                placeholder_heights_m = args.numbers();
+            } else if (a == "--route")
+                route_path = args.value();
             else if (a == "--route-layer")
-                route_layer = val();
+                route_layer = args.value();
             else if (a == "--trajectory")
-                trajectory_path = val();
+                trajectory_path = args.value();
             else if (a == "--trajectory-start") {
-                const std::string v = val();
                 int w = 0;
                 double tow = 0;
-                char extra = 0;
-                if (std::sscanf(v.c_str(), "%d,%lf%c", &w, &tow, &extra) != 2 || w < 0 || tow < 0 || tow >= 604800)
-                    usage_error("--trajectory-start wants WEEK,TOW, got '" + v + "'");
+                args.week_tow(&w, &tow);
                 trajectory_start = ut::gnss::GpsTime{w, tow};
-            }
-            else if (a == "--nav")
-                cfg.nav_paths.push_back(val());
+            } else if (a == "--nav")
+                cfg.nav_paths.push_back(args.value());
             else if (a == "--start") {
-                const std::string v = val();
+                const std::string v = args.value();
                 if (!parse_start(v, &cfg.start))
                     usage_error("--start wants \"YYYY-MM-DD HH:MM:SS\", got '" + v + "'");
                 cfg.start_set = true;
             } else if (a == "--start-week") {
-                start_week = static_cast<int>(to_double(a, val()));
+                start_week = static_cast<int>(args.number());
                 have_week = true;
             } else if (a == "--start-tow-s") {
-                start_tow = to_double(a, val());
+                start_tow = args.number();
                 have_tow = true;
             } else if (a == "--duration-s")
-                cfg.duration_s = to_double(a, val());
+                cfg.duration_s = args.number();
             else if (a == "--rate-hz")
-                cfg.rate_hz = to_double(a, val());
+                cfg.rate_hz = args.number();
             else if (a == "--receiver")
-                receiver = val();
+                receiver = args.value();
             else if (a == "--tracking-threshold-dbhz")
-                threshold = to_double(a, val());
+                threshold = args.number();
             else if (a == "--bounce-loss-db")
-                bounce_loss = to_double(a, val());
+                bounce_loss = args.number();
             else if (a == "--elevation-mask-deg")
-                mask = to_double(a, val());
+                mask = args.number();
             else if (a == "--antenna-height-m")
-                antenna_h = to_double(a, val());
+                antenna_h = args.number();
             else if (a == "--ground-height-m")
-                cfg.ground_height_m = to_double(a, val());
+                cfg.ground_height_m = args.number();
             else if (a == "--systems")
-                systems = val();
+                systems = args.value();
             else if (a == "--max-bounces")
-                max_bounces = static_cast<int>(to_double(a, val()));
+                max_bounces = static_cast<int>(args.number());
             else if (a == "--scatter-loss-db")
-                cfg.trace.scatter_loss_db = to_double(a, val());
+                cfg.trace.scatter_loss_db = args.number();
             else if (a == "--no-scattering")
                 cfg.trace.scattering = false;
             else if (a == "--seed")
-                cfg.seed = static_cast<std::uint64_t>(to_double(a, val()));
+                cfg.seed = static_cast<std::uint64_t>(args.number());
             else if (a == "--threads")
-                cfg.threads = static_cast<int>(to_double(a, val()));
+                cfg.threads = static_cast<int>(args.number());
             else if (a == "--quiet")
                 quiet = true;
             else if (a == "--generate-city")
-                gen_city = val();
+                gen_city = args.value();
             else if (a == "--generate-nav")
-                gen_nav = val();
+                gen_nav = args.value();
             else if (a == "--blocks")
-                city.blocks_x = city.blocks_y = static_cast<int>(to_double(a, val()));
+                city.blocks_x = city.blocks_y = static_cast<int>(args.number());
             else if (a == "--origin") {
-                const std::string v = val();
+                const std::string v = args.value();
                 if (std::sscanf(v.c_str(), "%lf,%lf", &city.origin_lat_deg, &city.origin_lon_deg) != 2)
                     usage_error("--origin wants LAT,LON");
             } else
@@ -279,10 +261,11 @@ int main(int argc, char **argv) {
             ut::gnss::Diagnostics tdiag;
             trajectory = ut::gnss::read_truth(trajectory_path, topt, &tdiag);
             if (trajectory.samples.size() < 2)
-                throw std::runtime_error("trajectory '" + trajectory_path + "' has fewer than two samples" +
-                                         (trajectory.format == ut::gnss::TruthFormat::Point3 || !trajectory_start
-                                              ? " (a point3 file needs --trajectory-start WEEK,TOW)"
-                                              : ""));
+                throw std::runtime_error(
+                    "trajectory '" + trajectory_path + "' has fewer than two samples" +
+                    (trajectory.format == ut::gnss::TruthFormat::Point3 || !trajectory_start
+                         ? " (a point3 file needs --trajectory-start WEEK,TOW)"
+                         : ""));
             if (!cfg.start_set) {
                 cfg.start = trajectory.samples.front().time;
                 cfg.start_set = true;
@@ -311,7 +294,8 @@ int main(int argc, char **argv) {
             std::vector<double> known;
             for (const auto &b : data.buildings)
                 if (!placeholder(b.height_m)) known.push_back(b.height_m);
-            if (known.empty()) throw std::runtime_error("--placeholder-heights-m: no building has a known height");
+            if (known.empty())
+                throw std::runtime_error("--placeholder-heights-m: no building has a known height");
             std::nth_element(known.begin(), known.begin() + static_cast<long>(known.size() / 2), known.end());
             fill_height_m = known[known.size() / 2];
         }
@@ -420,8 +404,11 @@ int main(int argc, char **argv) {
                 std::fprintf(stderr, "utrench-sim: warning: %s (%ld)\n", w.first.c_str(), w.second);
         }
         return 0;
-    } catch (const std::exception &e) {
-        std::fprintf(stderr, "utrench-sim: error: %s\n", e.what());
-        return 1;
     }
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    return ut::cli::guarded_main("utrench-sim", kUsage, 2, argc, argv, run);
 }

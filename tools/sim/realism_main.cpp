@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "urbantrench_tools/cli.hpp"
+
 #include "output.hpp"
 #include "realism.hpp"
 #include "ut/gnss/rinex_nav.hpp"
@@ -24,8 +26,7 @@ const char *kUsage =
     "median satellites over 10 m per epoch, median |error| and count per C/N0 band).\n";
 
 [[noreturn]] void usage_error(const std::string &msg) {
-    std::fprintf(stderr, "utrench-sim-realism: %s\n%s", msg.c_str(), kUsage);
-    std::exit(2);
+    throw ut::cli::UsageError{msg};
 }
 
 std::string num(double v, int decimals) {
@@ -35,10 +36,8 @@ std::string num(double v, int decimals) {
     return buf;
 }
 
-}  // namespace
-
-int main(int argc, char **argv) {
-    try {
+int run(int argc, char **argv) {
+    {
         std::string obs_path, truth_path, epochs_path, rtklib_path, label = "drive", ranges_out;
         std::vector<std::string> navs;
         std::vector<ut::gnss::System> systems = {ut::gnss::System::Gps, ut::gnss::System::Glonass};
@@ -50,60 +49,56 @@ int main(int argc, char **argv) {
             double from_s, to_s;
         };
         std::vector<Window> windows;
-        for (int i = 1; i < argc; ++i) {
-            const std::string a = argv[i];
-            auto val = [&]() -> std::string {
-                if (i + 1 >= argc) usage_error(a + " needs a value");
-                return argv[++i];
-            };
+        ut::cli::Args args(argc, argv);
+        while (args.next()) {
+            const std::string &a = args.option();
             if (a == "-h" || a == "--help") {
                 std::printf("%s", kUsage);
                 return 0;
             } else if (a == "--obs")
-                obs_path = val();
+                obs_path = args.value();
             else if (a == "--nav")
-                navs.push_back(val());
+                navs.push_back(args.value());
             else if (a == "--truth")
-                truth_path = val();
+                truth_path = args.value();
             else if (a == "--truth-start") {
-                const std::string v = val();
                 int w = 0;
                 double tow = 0;
-                if (std::sscanf(v.c_str(), "%d,%lf", &w, &tow) != 2) usage_error("--truth-start wants WEEK,TOW");
+                args.week_tow(&w, &tow);
                 truth_start = ut::gnss::GpsTime{w, tow};
             } else if (a == "--epochs")
-                epochs_path = val();
+                epochs_path = args.value();
             else if (a == "--rtklib")
-                rtklib_path = val();
+                rtklib_path = args.value();
             else if (a == "--systems") {
                 systems.clear();
-                for (char c : val()) {
+                for (char c : args.value()) {
                     const auto s = ut::gnss::system_from_letter(c);
                     if (!s || c == ' ') usage_error(std::string("--systems: unknown letter '") + c + "'");
                     systems.push_back(*s);
                 }
             } else if (a == "--elevation-mask-deg")
-                mask_deg = std::atof(val().c_str());
+                mask_deg = args.number_in(0.0, 89.9);
             else if (a == "--window") {
-                const std::string v = val();
+                const std::string v = args.value();
                 const auto c1 = v.find(':'), c2 = v.rfind(':');
                 if (c1 == std::string::npos || c1 == c2) usage_error("--window wants NAME:FROM_S:TO_S");
-                char *e1 = nullptr, *e2 = nullptr;
-                const std::string a1 = v.substr(c1 + 1, c2 - c1 - 1), a2 = v.substr(c2 + 1);
-                const double from = std::strtod(a1.c_str(), &e1), to = std::strtod(a2.c_str(), &e2);
-                if (*e1 || *e2 || a1.empty() || a2.empty() || !(to > from))
+                double from = 0.0, to = 0.0;
+                if (!ut::cli::parse_number(v.substr(c1 + 1, c2 - c1 - 1), &from) ||
+                    !ut::cli::parse_number(v.substr(c2 + 1), &to) || !(to > from))
                     usage_error("--window wants NAME:FROM_S:TO_S with FROM < TO, got '" + v + "'");
                 windows.push_back({v.substr(0, c1), from, to});
             } else if (a == "--label")
-                label = val();
+                label = args.value();
             else if (a == "--header")
                 header = true;
             else if (a == "--ranges-out")
-                ranges_out = val();
+                ranges_out = args.value();
             else
                 usage_error("unknown option '" + a + "'");
         }
-        if (obs_path.empty() || navs.empty() || truth_path.empty()) usage_error("--obs, --nav and --truth are required");
+        if (obs_path.empty() || navs.empty() || truth_path.empty())
+            usage_error("--obs, --nav and --truth are required");
         if (windows.empty()) windows.push_back({"all", 0.0, 1e9});
 
         ut::gnss::Diagnostics diag;
@@ -112,7 +107,8 @@ int main(int argc, char **argv) {
         ut::gnss::EphemerisStore store;
         for (const auto &p : navs) store.add(ut::gnss::read_rinex_nav(p, &diag));
         ut::gnss::TruthReadOptions topt;
-        topt.point3_start = truth_start ? truth_start : std::optional<ut::gnss::GpsTime>(obs.epochs.front().time);
+        topt.point3_start =
+            truth_start ? truth_start : std::optional<ut::gnss::GpsTime>(obs.epochs.front().time);
         const ut::gnss::Truth truth = ut::gnss::read_truth(truth_path, topt, &diag);
         if (truth.samples.empty()) throw std::runtime_error("no truth sample in '" + truth_path + "'");
         const ut::gnss::GpsTime t0 = obs.epochs.front().time;
@@ -126,15 +122,16 @@ int main(int argc, char **argv) {
         if (!ranges_out.empty()) {
             std::string text = "t_s,sat,el_deg,cn0_dbhz,error_m\n";
             for (const auto &s : ranges)
-                text += num(s.t_s, 3) + "," + s.sat.str() + "," + num(s.el_deg, 2) + "," + num(s.cn0_dbhz, 1) + "," +
-                        num(s.error_m, 3) + "\n";
+                text += num(s.t_s, 3) + "," + s.sat.str() + "," + num(s.el_deg, 2) + "," +
+                        num(s.cn0_dbhz, 1) + "," + num(s.error_m, 3) + "\n";
             ut::sim::write_file_atomic(ranges_out, text);
         }
         if (header)
             std::printf(
                 "label,window,epochs,std_solved,std_h50_m,std_h95_m,rtk_solved,rtk_avail,rtk_h50_m,rtk_h95_m,"
                 "ranges,over10,over30,over100,sats_over10_epoch,"
-                "med_lt25_m,med_25_32_m,med_32_38_m,med_38_44_m,med_ge44_m,n_lt25,n_25_32,n_32_38,n_38_44,n_ge44\n");
+                "med_lt25_m,med_25_32_m,med_32_38_m,med_38_44_m,med_ge44_m,n_lt25,n_25_32,n_32_38,n_38_44,n_"
+                "ge44\n");
         for (const auto &w : windows) {
             const auto f = ut::sim::realism_figures(epoch_t, ranges, standard, rtk, w.from_s, w.to_s);
             std::string row = label + "," + w.name + "," + std::to_string(f.epochs) + "," +
@@ -151,8 +148,11 @@ int main(int argc, char **argv) {
         if (diag.warning_count)
             std::fprintf(stderr, "utrench-sim-realism: %zu input warning(s)\n", diag.warning_count);
         return 0;
-    } catch (const std::exception &e) {
-        std::fprintf(stderr, "utrench-sim-realism: error: %s\n", e.what());
-        return 1;
     }
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    return ut::cli::guarded_main("utrench-sim-realism", kUsage, 2, argc, argv, run);
 }

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "cli.hpp"
+#include "urbantrench_tools/cli.hpp"
 #include "outputs.hpp"
 #include "plot_common.hpp"
 #include "run.hpp"
@@ -48,27 +48,7 @@ const char *kUsage =
     "  --threads N            worker threads (default 2)\n"
     "  --no-progress          no progress bar\n";
 
-using ut_report::Fatal;
-
-std::vector<double> parse_list(const std::string &text, const char *what) {
-    std::vector<double> out;
-    std::stringstream ss(text);
-    std::string item;
-    while (std::getline(ss, item, ',')) {
-        char *end = nullptr;
-        const double v = std::strtod(item.c_str(), &end);
-        if (item.empty() || *end != '\0' || !std::isfinite(v)) throw Fatal{std::string("bad ") + what + ": '" + text + "'"};
-        out.push_back(v);
-    }
-    if (out.empty()) throw Fatal{std::string("empty ") + what};
-    return out;
-}
-
-double parse_number(const std::string &text, const char *what) {
-    const auto v = parse_list(text, what);
-    if (v.size() != 1) throw Fatal{std::string("bad ") + what + ": '" + text + "'"};
-    return v[0];
-}
+using ut::cli::UsageError;
 
 std::vector<std::string> split(const std::string &text) {
     std::vector<std::string> out;
@@ -97,65 +77,61 @@ int run(int argc, char **argv) {
     ut::predict::PredictConfig cfg;
     ut::predict::RunOptions opt;
     ut::predict::BBox bbox;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto val = [&]() -> std::string {
-            if (i + 1 >= argc) throw Fatal{a + " needs a value"};
-            return argv[++i];
-        };
-        if (a == "--map") map_path = val();
-        else if (a == "-o") out_dir = val();
-        else if (a == "--nav") nav_paths.push_back(val());
-        else if (a == "--walker") walker = true;
-        else if (a == "--start") start_text = val();
-        else if (a == "--duration-h") duration_h = parse_number(val(), "duration");
-        else if (a == "--step-s") step_s = parse_number(val(), "step");
-        else if (a == "--systems") systems = val();
-        else if (a == "--antenna-height-m") cfg.solver.antenna_height_m = parse_number(val(), "antenna height");
-        else if (a == "--mask-deg") cfg.solver.elevation_mask_deg = parse_number(val(), "elevation mask");
-        else if (a == "--spacing-m") spacing_m = parse_number(val(), "spacing");
-        else if (a == "--offsets-m") opt.offsets_m = parse_list(val(), "offsets");
-        else if (a == "--alert-limit-m") cfg.alert_limit_m = parse_number(val(), "alert limit");
-        else if (a == "--ground-height-m") opt.ground_height_m = parse_number(val(), "ground height");
-        else if (a == "--station") station_text = val();
-        else if (a == "--png") png_text = val();
-        else if (a == "--credit") credit = val();
-        else if (a == "--azel-cell-m") opt.azel_cell_m = parse_number(val(), "az/el cell");
-        else if (a == "--threads") opt.threads = static_cast<int>(parse_number(val(), "threads"));
-        else if (a == "--no-progress") progress = false;
-        else if (a == "--bbox") {
-            const auto b = parse_list(val(), "bbox");
-            if (b.size() != 4 || !(b[0] < b[2]) || !(b[1] < b[3])) throw Fatal{"--bbox needs W,S,E,N with W < E, S < N"};
+    ut::cli::Args args(argc, argv);
+    while (args.next()) {
+        if (args.is("--map")) map_path = args.value();
+        else if (args.is("-o")) out_dir = args.value();
+        else if (args.is("--nav")) nav_paths.push_back(args.value());
+        else if (args.is("--walker")) walker = true;
+        else if (args.is("--start")) start_text = args.value();
+        else if (args.is("--duration-h")) duration_h = args.number();
+        else if (args.is("--step-s")) step_s = args.number();
+        else if (args.is("--systems")) systems = args.value();
+        else if (args.is("--antenna-height-m")) cfg.solver.antenna_height_m = args.number();
+        else if (args.is("--mask-deg")) cfg.solver.elevation_mask_deg = args.number();
+        else if (args.is("--spacing-m")) spacing_m = args.number();
+        else if (args.is("--offsets-m")) opt.offsets_m = args.numbers();
+        else if (args.is("--alert-limit-m")) cfg.alert_limit_m = args.number();
+        else if (args.is("--ground-height-m")) opt.ground_height_m = args.number();
+        else if (args.is("--station")) station_text = args.value();
+        else if (args.is("--png")) png_text = args.value();
+        else if (args.is("--credit")) credit = args.value();
+        else if (args.is("--azel-cell-m")) opt.azel_cell_m = args.number();
+        else if (args.is("--threads")) opt.threads = static_cast<int>(args.integer_in(1, 256));
+        else if (args.is("--no-progress")) progress = false;
+        else if (args.is("--bbox")) {
+            const auto b = args.numbers();
+            if (b.size() != 4 || !(b[0] < b[2]) || !(b[1] < b[3])) throw UsageError{"--bbox needs W,S,E,N with W < E, S < N"};
             bbox = {b[0], b[1], b[2], b[3]};
-        } else if (a == "-h" || a == "--help") {
+        } else if (args.is("-h") || args.is("--help")) {
             std::cout << kUsage;
             return 0;
         } else
-            throw Fatal{"unknown option " + a};
+            args.unknown();
     }
-    if (map_path.empty()) throw Fatal{"--map is required"};
-    if (out_dir.empty()) throw Fatal{"-o is required"};
-    if (walker == !nav_paths.empty()) throw Fatal{"give --nav files or --walker (one of them)"};
-    if (!(duration_h > 0.0) || !(step_s > 0.0)) throw Fatal{"--duration-h and --step-s must be > 0"};
-    if (duration_h * 3600.0 / step_s > 1e6) throw Fatal{"more than a million epochs: a larger --step-s"};
+    if (map_path.empty()) throw UsageError{"--map is required"};
+    if (out_dir.empty()) throw UsageError{"-o is required"};
+    if (walker == !nav_paths.empty()) throw UsageError{"give --nav files or --walker (one of them)"};
+    if (!(duration_h > 0.0) || !(step_s > 0.0)) throw UsageError{"--duration-h and --step-s must be > 0"};
+    if (duration_h * 3600.0 / step_s > 1e6) throw UsageError{"more than a million epochs: a larger --step-s"};
     if (!(cfg.solver.antenna_height_m >= 0.0 && cfg.solver.antenna_height_m <= 10.0))
-        throw Fatal{"--antenna-height-m must be in [0, 10]"};
+        throw UsageError{"--antenna-height-m must be in [0, 10]"};
     if (!(cfg.solver.elevation_mask_deg >= 0.0 && cfg.solver.elevation_mask_deg < 90.0))
-        throw Fatal{"--mask-deg must be in [0, 90)"};
-    if (!(cfg.alert_limit_m > 0.0)) throw Fatal{"--alert-limit-m must be > 0"};
-    if (opt.threads < 1 || opt.threads > 256) throw Fatal{"--threads must be in [1, 256]"};
+        throw UsageError{"--mask-deg must be in [0, 90)"};
+    if (!(cfg.alert_limit_m > 0.0)) throw UsageError{"--alert-limit-m must be > 0"};
+    if (opt.threads < 1 || opt.threads > 256) throw UsageError{"--threads must be in [1, 256]"};
     std::vector<ut::gnss::System> sys;
     for (const char c : systems) {
         const auto s = ut::gnss::system_from_letter(c);
         ut_constellation uc;
-        if (!s || c == ' ' || !ut::predict::to_constellation(*s, &uc)) throw Fatal{std::string("unknown system letter '") + c + "'"};
+        if (!s || c == ' ' || !ut::predict::to_constellation(*s, &uc)) throw UsageError{std::string("unknown system letter '") + c + "'"};
         sys.push_back(*s);
     }
     std::vector<ut::predict::MapSpec> maps;
     for (const auto &key : split(png_text)) {
         ut::predict::Unit probe;
         double v = 0.0;
-        if (!ut::predict::map_value(probe, key, &v)) throw Fatal{"unknown --png key '" + key + "'"};
+        if (!ut::predict::map_value(probe, key, &v)) throw UsageError{"unknown --png key '" + key + "'"};
         maps.push_back({key, "", credit});
     }
 
@@ -169,7 +145,7 @@ int run(int argc, char **argv) {
         int y, mo, d, h, mi;
         double s;
         if (std::sscanf(start_text.c_str(), "%d-%d-%d %d:%d:%lf", &y, &mo, &d, &h, &mi, &s) != 6)
-            throw Fatal{"--start needs 'YYYY-MM-DD hh:mm:ss'"};
+            throw UsageError{"--start needs 'YYYY-MM-DD hh:mm:ss'"};
         *t = ut::gnss::GpsTime::from_calendar(y, mo, d, h, mi, s);
     };
     if (walker) {
@@ -225,7 +201,7 @@ int run(int argc, char **argv) {
     if (!station_text.empty()) {
         long long arc = 0;
         int idx = 0;
-        if (std::sscanf(station_text.c_str(), "%lld:%d", &arc, &idx) != 2) throw Fatal{"--station needs ARC_ID:INDEX"};
+        if (std::sscanf(station_text.c_str(), "%lld:%d", &arc, &idx) != 2) throw UsageError{"--station needs ARC_ID:INDEX"};
         opt.series_arc_id = arc, opt.series_index = idx;
     } else {
         opt.series_arc_id = stations[0].arc_id, opt.series_index = stations[0].index;
@@ -277,5 +253,5 @@ int run(int argc, char **argv) {
 }  // namespace
 
 int main(int argc, char **argv) {
-    return ut_report::guarded_main("utrench-predict", kUsage, argc, argv, run, [] { ut_report::release_font_caches(); });
+    return ut::cli::guarded_main("utrench-predict", kUsage, 2, argc, argv, run, [] { ut_report::release_font_caches(); });
 }

@@ -19,7 +19,7 @@
 #include <thread>
 #include <vector>
 
-#include "cli.hpp"
+#include "urbantrench_tools/cli.hpp"
 #include "range_error.hpp"
 #include "run.hpp"
 #include "scene.hpp"
@@ -44,7 +44,7 @@ const char *kUsage =
     "  --credit TEXT          data credit printed with the tables\n"
     "  --threads N            stations compared in parallel, --city (default 2)\n";
 
-using ut_report::Fatal;
+using ut::cli::UsageError;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadPerDeg = kPi / 180.0;
 
@@ -527,57 +527,42 @@ int run(int argc, char **argv) {
     int threads = 2;
     std::string systems = "GREC";
     ut::extract::LayerOptions layers;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto val = [&]() -> std::string {
-            if (i + 1 >= argc) throw Fatal{a + " needs a value"};
-            return argv[++i];
-        };
-        auto num = [&]() {
-            const std::string v = val();
-            char *end = nullptr;
-            const double d = std::strtod(v.c_str(), &end);
-            if (v.empty() || *end || !std::isfinite(d)) throw Fatal{"bad number for " + a + ": '" + v + "'"};
-            return d;
-        };
-        if (a == "--map") map_path = val();
-        else if (a == "-o") out_dir = val();
-        else if (a == "--osm") layers.osm_path = val();
-        else if (a == "--buildings") ut::extract::split_path_layer(val(), layers.buildings_path, layers.buildings_layer);
-        else if (a == "--roads") ut::extract::split_path_layer(val(), layers.roads_path, layers.roads_layer);
-        else if (a == "--height-field") layers.height_field = val();
-        else if (a == "--city") city = true;
-        else if (a == "--drive") drive = true;
-        else if (a == "--nav") nav_paths.push_back(val());
-        else if (a == "--walker") walker = true;
-        else if (a == "--start") start_text = val();
-        else if (a == "--duration-h") duration_h = num();
-        else if (a == "--step-s") step_s = num();
-        else if (a == "--systems") systems = val();
-        else if (a == "--spacing-m") spacing_m = num();
-        else if (a == "--input") input_path = val();
-        else if (a == "--gt") gt_path = val();
-        else if (a == "--labels") labels_path = val();
-        else if (a == "--antenna-height-m") antenna_m = num();
-        else if (a == "--mask-deg") mask_deg = num();
-        else if (a == "--radius-m") radius_m = num();
-        else if (a == "--credit") credit = val();
-        else if (a == "--threads") {
-            const double t = num();
-            if (!(t >= 1 && t <= 256) || t != std::floor(t)) throw Fatal{"--threads must be an integer in [1, 256]"};
-            threads = static_cast<int>(t);
-        }
-        else if (a == "-h" || a == "--help") {
+    ut::cli::Args args(argc, argv);
+    while (args.next()) {
+        if (args.is("--map")) map_path = args.value();
+        else if (args.is("-o")) out_dir = args.value();
+        else if (args.is("--osm")) layers.osm_path = args.value();
+        else if (args.is("--buildings")) ut::extract::split_path_layer(args.value(), layers.buildings_path, layers.buildings_layer);
+        else if (args.is("--roads")) ut::extract::split_path_layer(args.value(), layers.roads_path, layers.roads_layer);
+        else if (args.is("--height-field")) layers.height_field = args.value();
+        else if (args.is("--city")) city = true;
+        else if (args.is("--drive")) drive = true;
+        else if (args.is("--nav")) nav_paths.push_back(args.value());
+        else if (args.is("--walker")) walker = true;
+        else if (args.is("--start")) start_text = args.value();
+        else if (args.is("--duration-h")) duration_h = args.number();
+        else if (args.is("--step-s")) step_s = args.number();
+        else if (args.is("--systems")) systems = args.value();
+        else if (args.is("--spacing-m")) spacing_m = args.number();
+        else if (args.is("--input")) input_path = args.value();
+        else if (args.is("--gt")) gt_path = args.value();
+        else if (args.is("--labels")) labels_path = args.value();
+        else if (args.is("--antenna-height-m")) antenna_m = args.number();
+        else if (args.is("--mask-deg")) mask_deg = args.number();
+        else if (args.is("--radius-m")) radius_m = args.number();
+        else if (args.is("--credit")) credit = args.value();
+        else if (args.is("--threads")) threads = static_cast<int>(args.integer_in(1, 256));
+        else if (args.is("-h") || args.is("--help")) {
             std::cout << kUsage;
             return 0;
         } else
-            throw Fatal{"unknown option " + a};
+            args.unknown();
     }
-    if (map_path.empty() || out_dir.empty()) throw Fatal{"--map and -o are required"};
-    if (city == drive) throw Fatal{"give --city or --drive"};
-    if (layers.osm_path.empty() && layers.buildings_path.empty()) throw Fatal{"--osm or --buildings is required"};
-    if (!(step_s > 0) || !(duration_h > 0) || !(radius_m > 0)) throw Fatal{"--step-s, --duration-h and --radius-m must be > 0"};
-    if (!(antenna_m >= 0 && antenna_m <= 10)) throw Fatal{"--antenna-height-m must be in [0, 10]"};
+    if (map_path.empty() || out_dir.empty()) throw UsageError{"--map and -o are required"};
+    if (city == drive) throw UsageError{"give --city or --drive"};
+    if (layers.osm_path.empty() && layers.buildings_path.empty()) throw UsageError{"--osm or --buildings is required"};
+    if (!(step_s > 0) || !(duration_h > 0) || !(radius_m > 0)) throw UsageError{"--step-s, --duration-h and --radius-m must be > 0"};
+    if (!(antenna_m >= 0 && antenna_m <= 10)) throw UsageError{"--antenna-height-m must be in [0, 10]"};
     if (std::isnan(mask_deg)) mask_deg = city ? 5.0 : 10.0;
     if (credit.empty())
         credit = city ? "map data (c) OpenStreetMap contributors, ODbL"
@@ -585,19 +570,19 @@ int run(int argc, char **argv) {
     const Buildings b = load_buildings(layers);
     std::cerr << "utrench-skymask: " << b.data.buildings.size() << " buildings, " << b.scene.facades().size() << " walls\n";
     if (drive) {
-        if (input_path.empty() || gt_path.empty()) throw Fatal{"--drive needs --input and --gt"};
-        if (!labels_path.empty() && nav_paths.empty()) throw Fatal{"--labels needs --nav files for the satellites"};
+        if (input_path.empty() || gt_path.empty()) throw UsageError{"--drive needs --input and --gt"};
+        if (!labels_path.empty() && nav_paths.empty()) throw UsageError{"--labels needs --nav files for the satellites"};
         return run_drive(map_path, b, input_path, gt_path, labels_path, nav_paths, antenna_m, mask_deg, radius_m, out_dir,
                          credit);
     }
-    if (walker == !nav_paths.empty()) throw Fatal{"--city needs --nav files or --walker"};
+    if (walker == !nav_paths.empty()) throw UsageError{"--city needs --nav files or --walker"};
     ut::gnss::GpsTime start;
     std::vector<ut::predict::SkyEpoch> sky;
     if (!start_text.empty()) {
         int y, mo, d, h, mi;
         double s;
         if (std::sscanf(start_text.c_str(), "%d-%d-%d %d:%d:%lf", &y, &mo, &d, &h, &mi, &s) != 6)
-            throw Fatal{"--start needs 'YYYY-MM-DD hh:mm:ss'"};
+            throw UsageError{"--start needs 'YYYY-MM-DD hh:mm:ss'"};
         start = ut::gnss::GpsTime::from_calendar(y, mo, d, h, mi, s);
     } else {
         start = ut::gnss::GpsTime::from_calendar(2016, 6, 6, 0, 0, 0);
@@ -619,5 +604,5 @@ int run(int argc, char **argv) {
 }  // namespace
 
 int main(int argc, char **argv) {
-    return ut_report::guarded_main("utrench-skymask", kUsage, argc, argv, run, [] {});
+    return ut::cli::guarded_main("utrench-skymask", kUsage, 2, argc, argv, run);
 }

@@ -18,6 +18,7 @@
 #include "stats.hpp"
 #include "street_tracker.hpp"
 #include "urbantrench/ut.h"
+#include "urbantrench_tools/cli.hpp"
 #include "urbantrench_tools/safe_output.hpp"
 #include "ut/gnss/corrections.hpp"
 #include "ut/gnss/ephemeris.hpp"
@@ -119,14 +120,6 @@ const char *path_token(ut_path p) {
             return "blocked";
     }
     return "none";
-}
-
-bool parse_double(const std::string &s, double *v) {
-    if (s.empty()) return false;
-    char *end = nullptr;
-    errno = 0;
-    *v = std::strtod(s.c_str(), &end);
-    return end == s.c_str() + s.size() && errno == 0 && std::isfinite(*v);
 }
 
 // RTKLIB's URA table (IS-GPS-200 20.3.3.3.1.3), to turn a broadcast accuracy in metres
@@ -243,8 +236,10 @@ bool apply_solver_setting(const std::string &key, double value, ut_solver_config
     }
     for (const Field &f : fields) {
         if (key != f.name) continue;
-        if (f.d) *f.d = value;
-        else *f.i = static_cast<int>(value);
+        if (f.d)
+            *f.d = value;
+        else
+            *f.i = static_cast<int>(value);
         return true;
     }
     err << "utrench-replay: --set: no numeric solver field '" << key << "'\n";
@@ -281,57 +276,40 @@ std::string usage() {
            "                        the heading of successive standard fixes\n"
            "  --no-doppler          give the solver no Doppler or carrier (as a receiver without them)\n"
            "  --set FIELD=VALUE     set a numeric ut_solver_config field (e.g. sigma0_m=2); repeatable;\n"
-           "                        state_decision=1 decides LOS-only/corrected states by the geometry alone\n"
+           "                        state_decision=1 decides LOS-only/corrected states by the geometry "
+           "alone\n"
            "  -o OUTDIR             output folder (created if missing): epochs.csv, satellites.csv,\n"
            "                        summary.json, summary.csv, track_<mode>.geojson, tracks.kml\n"
            "Exit status: 0 done, 1 unusable input, 2 outputs not writable, 64 bad command line.\n";
 }
 
-std::optional<Options> parse_command_line(int argc, char **argv, std::ostream &out, std::ostream &err,
-                                          bool *exit_now) {
-    Options o;
-    o.modes = {UT_MODE_STANDARD, UT_MODE_LOS_ONLY, UT_MODE_CORRECTED, UT_MODE_PROBABILISTIC};
-    *exit_now = false;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto value = [&](std::string *v) {
-            if (i + 1 >= argc) {
-                err << "utrench-replay: " << a << " needs a value\n";
-                return false;
-            }
-            *v = argv[++i];
-            return true;
-        };
-        std::string v;
-        if (a == "-h" || a == "--help") {
+namespace {
+
+// The command line into o; a bad one throws ut::cli::UsageError. false: -h, the usage printed.
+bool read_command_line(int argc, char **argv, std::ostream &out, Options &o) {
+    using ut::cli::UsageError;
+    ut::cli::Args args(argc, argv);
+    while (args.next()) {
+        const std::string &a = args.option();
+        if (args.is("-h") || args.is("--help")) {
             out << usage();
-            *exit_now = true;
-            return std::nullopt;
-        } else if (a == "--obs") {
-            if (!value(&o.obs_path)) return std::nullopt;
-        } else if (a == "--nav") {
-            if (!value(&v)) return std::nullopt;
-            o.nav_paths.push_back(v);
-        } else if (a == "--map") {
-            if (!value(&o.map_path)) return std::nullopt;
-        } else if (a == "--truth") {
-            if (!value(&o.truth_path)) return std::nullopt;
-        } else if (a == "-o" || a == "--out") {
-            if (!value(&o.out_dir)) return std::nullopt;
-        } else if (a == "--truth-start") {
-            if (!value(&v)) return std::nullopt;
-            const auto comma = v.find(',');
-            double w = 0, tow = 0;
-            if (comma == std::string::npos || !parse_double(v.substr(0, comma), &w) ||
-                !parse_double(v.substr(comma + 1), &tow) || w < 0 || tow < 0 ||
-                tow >= gnss::kSecondsPerWeek) {
-                err << "utrench-replay: --truth-start wants WEEK,TOW (e.g. 1900,126641.7), got '" << v
-                    << "'\n";
-                return std::nullopt;
-            }
-            o.truth_start = GpsTime{static_cast<int>(w), tow};
-        } else if (a == "--mode") {
-            if (!value(&v)) return std::nullopt;
+            return false;
+        } else if (args.is("--obs")) {
+            o.obs_path = args.value();
+        } else if (args.is("--nav")) {
+            o.nav_paths.push_back(args.value());
+        } else if (args.is("--map")) {
+            o.map_path = args.value();
+        } else if (args.is("--truth")) {
+            o.truth_path = args.value();
+        } else if (args.is("-o") || args.is("--out")) {
+            o.out_dir = args.value();
+        } else if (args.is("--truth-start")) {
+            GpsTime t{0, 0.0};
+            args.week_tow(&t.week, &t.tow_s);
+            o.truth_start = t;
+        } else if (args.is("--mode")) {
+            const std::string v = args.value();
             o.modes.clear();
             std::stringstream ss(v);
             std::string m;
@@ -343,91 +321,65 @@ std::optional<Options> parse_command_line(int argc, char **argv, std::ostream &o
                 int found = -1;
                 for (int k = 0; k < UT_NUM_MODES; ++k)
                     if (m == kModeNames[k]) found = k;
-                if (found < 0) {
-                    err << "utrench-replay: unknown mode '" << m
-                        << "' (standard, los-only, corrected, probabilistic, all)\n";
-                    return std::nullopt;
-                }
+                if (found < 0)
+                    throw UsageError{"unknown mode '" + m +
+                                     "' (standard, los-only, corrected, probabilistic, all)"};
                 bool dup = false;
                 for (int k : o.modes) dup = dup || k == found;
                 if (!dup) o.modes.push_back(found);
             }
-            if (o.modes.empty()) {
-                err << "utrench-replay: --mode is empty\n";
-                return std::nullopt;
-            }
-        } else if (a == "--set") {
-            if (!value(&v)) return std::nullopt;
+            if (o.modes.empty()) throw UsageError{"--mode is empty"};
+        } else if (args.is("--set")) {
+            const std::string v = args.value();
             const auto eq = v.find('=');
             double x = 0.0;
             ut_solver_config probe = ut_solver_config_default();
-            if (eq == std::string::npos || !parse_double(v.substr(eq + 1), &x) ||
-                !apply_solver_setting(v.substr(0, eq), x, &probe, err)) {
-                err << "utrench-replay: --set wants FIELD=NUMBER (a ut_solver_config field), got '" << v
-                    << "'\n";
-                return std::nullopt;
-            }
+            std::ostringstream unknown_field;  // apply_solver_setting's own line, if it has one
+            if (eq == std::string::npos || !ut::cli::parse_number(v.substr(eq + 1), &x) ||
+                !apply_solver_setting(v.substr(0, eq), x, &probe, unknown_field))
+                throw UsageError{"--set wants FIELD=NUMBER (a ut_solver_config field), got '" + v + "'" +
+                                 (unknown_field.str().empty() ? "" : ": no such numeric field")};
             o.solver_settings.emplace_back(v.substr(0, eq), x);
-        } else if (a == "--cn0-offset-db") {
-            if (!value(&v)) return std::nullopt;
-            if (!parse_double(v, &o.cn0_offset_db) || std::fabs(o.cn0_offset_db) > 60.0) {
-                err << "utrench-replay: --cn0-offset-db wants a number of dB in [-60, 60], got '" << v << "'\n";
-                return std::nullopt;
-            }
-        } else if (a == "--rough-fix") {
-            if (!value(&v)) return std::nullopt;
-            if (v != "predicted" && v != "standard") {
-                err << "utrench-replay: --rough-fix is predicted or standard, got '" << v << "'\n";
-                return std::nullopt;
-            }
+        } else if (args.is("--cn0-offset-db")) {
+            o.cn0_offset_db = args.number_in(-60.0, 60.0);
+        } else if (args.is("--rough-fix")) {
+            const std::string v = args.value();
+            if (v != "predicted" && v != "standard")
+                throw UsageError{"--rough-fix is predicted or standard, got '" + v + "'"};
             o.predicted_rough_fix = v == "predicted";
-        } else if (a == "--no-doppler") {
+        } else if (args.is("--no-doppler")) {
             o.use_doppler = false;
-        } else if (a == "--street-tracking") {
-            if (!value(&v)) return std::nullopt;
-            if (v != "on" && v != "off") {
-                err << "utrench-replay: --street-tracking is on or off, got '" << v << "'\n";
-                return std::nullopt;
-            }
+        } else if (args.is("--street-tracking")) {
+            const std::string v = args.value();
+            if (v != "on" && v != "off") throw UsageError{"--street-tracking is on or off, got '" + v + "'"};
             o.street_tracking = v == "on";
-        } else if (a == "--elevation-mask-deg") {
-            if (!value(&v)) return std::nullopt;
-            if (!parse_double(v, &o.elevation_mask_deg) || o.elevation_mask_deg < 0 ||
-                o.elevation_mask_deg >= 90) {
-                err << "utrench-replay: --elevation-mask-deg wants a number in [0, 90), got '" << v << "'\n";
-                return std::nullopt;
-            }
-        } else if (a == "--weights") {
-            if (!value(&v)) return std::nullopt;
-            if (v == "sdk") {
+        } else if (args.is("--elevation-mask-deg")) {
+            const double mask = args.number();
+            if (mask < 0.0 || mask >= 90.0)
+                throw UsageError{"--elevation-mask-deg wants a number in [0, 90)"};
+            o.elevation_mask_deg = mask;
+        } else if (args.is("--weights")) {
+            const std::string v = args.value();
+            if (v == "sdk")
                 o.weights = WeightModel::Sdk;
-            } else if (v == "rtklib") {
+            else if (v == "rtklib")
                 o.weights = WeightModel::Rtklib;
-            } else {
-                err << "utrench-replay: --weights is sdk or rtklib, got '" << v << "'\n";
-                return std::nullopt;
-            }
-        } else if (a == "--systems") {
-            if (!value(&o.systems)) return std::nullopt;
-            for (char c : o.systems) {
-                if (std::string("GRECJ").find(c) == std::string::npos) {
-                    err << "utrench-replay: --systems takes letters of G R E C J, got '" << c << "'\n";
-                    return std::nullopt;
-                }
-            }
-        } else if (a == "--codes") {
-            if (!value(&v)) return std::nullopt;
-            std::stringstream ss(v);
+            else
+                throw UsageError{"--weights is sdk or rtklib, got '" + v + "'"};
+        } else if (args.is("--systems")) {
+            o.systems = args.value();
+            for (char c : o.systems)
+                if (std::string("GRECJ").find(c) == std::string::npos)
+                    throw UsageError{std::string("--systems takes letters of G R E C J, got '") + c + "'"};
+        } else if (args.is("--codes")) {
+            std::stringstream ss(args.value());
             std::string part;
             while (std::getline(ss, part, ';')) {
                 const auto colon = part.find(':');
                 const auto sys =
                     part.size() > 2 && colon == 1 ? gnss::system_from_letter(part[0]) : std::nullopt;
-                if (!sys) {
-                    err << "utrench-replay: --codes wants SYS:CODE,CODE;... e.g. G:C1C,C1W, got '" << part
-                        << "'\n";
-                    return std::nullopt;
-                }
+                if (!sys)
+                    throw UsageError{"--codes wants SYS:CODE,CODE;... e.g. G:C1C,C1W, got '" + part + "'"};
                 std::vector<std::string> codes;
                 std::stringstream cs(part.substr(2));
                 std::string c;
@@ -435,19 +387,35 @@ std::optional<Options> parse_command_line(int argc, char **argv, std::ostream &o
                     if (c.size() == 3) codes.push_back(c);
                 o.priority.pseudorange_codes[*sys] = codes;
             }
-        } else if (a == "--no-klobuchar") {
+        } else if (args.is("--no-klobuchar")) {
             o.use_klobuchar = false;
-        } else if (a == "--no-progress") {
+        } else if (args.is("--no-progress")) {
             o.progress = false;
-        } else if (a == "--quiet") {
+        } else if (args.is("--quiet")) {
             o.quiet = true;
         } else {
-            err << "utrench-replay: unknown argument '" << a << "'\n" << usage();
-            return std::nullopt;
+            throw UsageError{"unknown argument '" + a + "'\n" + usage()};
         }
     }
-    if (o.obs_path.empty() || o.nav_paths.empty() || o.out_dir.empty()) {
-        err << "utrench-replay: --obs, --nav and -o are required\n" << usage();
+    if (o.obs_path.empty() || o.nav_paths.empty() || o.out_dir.empty())
+        throw UsageError{"--obs, --nav and -o are required\n" + usage()};
+    return true;
+}
+
+}  // namespace
+
+std::optional<Options> parse_command_line(int argc, char **argv, std::ostream &out, std::ostream &err,
+                                          bool *exit_now) {
+    Options o;
+    o.modes = {UT_MODE_STANDARD, UT_MODE_LOS_ONLY, UT_MODE_CORRECTED, UT_MODE_PROBABILISTIC};
+    *exit_now = false;
+    try {
+        if (!read_command_line(argc, argv, out, o)) {
+            *exit_now = true;
+            return std::nullopt;
+        }
+    } catch (const ut::cli::UsageError &e) {
+        err << "utrench-replay: " << e.message << "\n";
         return std::nullopt;
     }
     return o;
@@ -676,10 +644,12 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
             if (opt.use_doppler) {
                 ut_satellite_motion &mo = e.motion[e.num_satellites - 1];
                 const int channel = so.sat.system == System::Glonass ? s.glonass_channel : 0;
-                const double lambda_m = kSpeedOfLight_m_s / gnss::reference_frequency_hz(so.sat.system, channel);
+                const double lambda_m =
+                    kSpeedOfLight_m_s / gnss::reference_frequency_hz(so.sat.system, channel);
                 if (std::isfinite(so.doppler_hz)) {
                     mo.flags |= UT_MOTION_RANGE_RATE;
-                    mo.pseudorange_rate_mps = -lambda_m * so.doppler_hz + kSpeedOfLight_m_s * s.clock_drift_s_s;
+                    mo.pseudorange_rate_mps =
+                        -lambda_m * so.doppler_hz + kSpeedOfLight_m_s * s.clock_drift_s_s;
                     for (int k = 0; k < 3; ++k) mo.sat_velocity_ecef_mps[k] = s.vel_ecef_m_s(k);
                 }
                 if (std::isfinite(so.carrier_phase_cycles)) {
@@ -838,9 +808,9 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
                  << fmt(sol.utpl_3d_m, 3) << ',' << fmt(sol.utpl_h_m, 3) << ',' << fmt(sol.utpl_v_m, 3) << ','
                  << (street ? std::to_string(r.street.arc_id) : std::string()) << ',' << fmt(err_enu[0], 3)
                  << ',' << fmt(err_enu[1], 3) << ',' << fmt(err_enu[2], 3) << ',' << fmt(err_h, 3) << ','
-                 << fmt(err_3d, 3) << ',' << fmt(sol.hpl_classic_m, 3) << ',' << sol.integrity.test_passed << ','
-                 << fmt(sol.integrity.test_statistic, 3) << ',' << fmt(sol.integrity.test_threshold, 3) << ','
-                 << sol.integrity.num_excluded << ',' << fmt(r.velocity_enu_mps[0], 3) << ','
+                 << fmt(err_3d, 3) << ',' << fmt(sol.hpl_classic_m, 3) << ',' << sol.integrity.test_passed
+                 << ',' << fmt(sol.integrity.test_statistic, 3) << ',' << fmt(sol.integrity.test_threshold, 3)
+                 << ',' << sol.integrity.num_excluded << ',' << fmt(r.velocity_enu_mps[0], 3) << ','
                  << fmt(r.velocity_enu_mps[1], 3) << ',' << fmt(r.velocity_enu_mps[2], 3) << ','
                  << fmt(r.velocity_sigma_h_mps, 3) << '\n';
             tracks[m].push_back(TrackPoint{oe.time, sol.lat_deg, sol.lon_deg, sol.height_m, sol.num_used,
@@ -942,7 +912,8 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
            << ", \"utpl_v\": " << json_num(fail[3], 4) << ", \"utpl_3d\": " << json_num(fail[4], 4) << "}"
            << ", \"alert_limit_m\": " << json_num(ms.alert_limit_m, 1)
            << ", \"hazardous_epochs\": {\"hpl\": " << ms.hazardous[0] << ", \"utpl_h\": " << ms.hazardous[2]
-           << "}, \"fde_exclusions\": " << ms.fde_exclusions << ", \"integrity_failed\": " << ms.integrity_failed
+           << "}, \"fde_exclusions\": " << ms.fde_exclusions
+           << ", \"integrity_failed\": " << ms.integrity_failed
            << ", \"integrity_unavailable\": " << ms.integrity_unavailable << "}";
         first = false;
         if (!opt.quiet) {

@@ -1,12 +1,10 @@
 // utrench-report: the evaluation report of a replay run (and, with --sim, of the trench
 // classification against the simulator's truth).
-#include <cmath>
-#include <cstdlib>
-#include <exception>
 #include <iostream>
 #include <string>
 
-#include "cli.hpp"
+#include "urbantrench_tools/cli.hpp"
+
 #include "plot_common.hpp"
 #include "report.hpp"
 
@@ -28,56 +26,48 @@ const char *const kUsage =
     "Writes OUTDIR/report.md, summary.csv, summary.json, cdf_*.png/svg, stanford_*.png/svg/_regions.*,\n"
     "confusion.csv (with --sim).\n";
 
-using ut_report::Fatal;
+using ut::cli::UsageError;
 
 int run(int argc, char **argv) {
     ut_report::ReportOptions opt;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "-h" || a == "--help") {
+    ut::cli::Args args(argc, argv);
+    while (args.next()) {
+        if (args.is("-h") || args.is("--help")) {
             std::cout << kUsage;
             return 0;
-        }
-        if (i + 1 >= argc) throw Fatal{"option " + a + " needs a value (or is unknown)"};
-        const std::string v = argv[++i];
-        const auto number = [&](double *out) {
-            char *end = nullptr;
-            const double x = std::strtod(v.c_str(), &end);
-            if (end == v.c_str() || *end != '\0' || !std::isfinite(x) || !(x > 0.0))
-                throw Fatal{"option " + a + ": '" + v + "' is not a positive number"};
-            *out = x;
-        };
-        if (a == "--replay")
-            opt.replay_dir = v;
-        else if (a == "--sim")
-            opt.sim_dir = v;
-        else if (a == "--extra-epochs")
-            opt.extra_epochs.push_back(v);
-        else if (a == "--extra-note")
-            opt.extra_notes.push_back(v);
-        else if (a == "--credit")
-            opt.credit = v;
-        else if (a == "-o" || a == "--output")
-            opt.out_dir = v;
-        else if (a == "--al-h")
-            number(&opt.al_h_m);
-        else if (a == "--al-v")
-            number(&opt.al_v_m);
-        else if (a == "--al-3d")
-            number(&opt.al_3d_m);
-        else if (a == "--range") {
+        } else if (args.is("--replay")) {
+            opt.replay_dir = args.value();
+        } else if (args.is("--sim")) {
+            opt.sim_dir = args.value();
+        } else if (args.is("--extra-epochs")) {
+            opt.extra_epochs.push_back(args.value());
+        } else if (args.is("--extra-note")) {
+            opt.extra_notes.push_back(args.value());
+        } else if (args.is("--credit")) {
+            opt.credit = args.value();
+        } else if (args.is("-o") || args.is("--output")) {
+            opt.out_dir = args.value();
+        } else if (args.is("--al-h")) {
+            opt.al_h_m = args.positive();
+        } else if (args.is("--al-v")) {
+            opt.al_v_m = args.positive();
+        } else if (args.is("--al-3d")) {
+            opt.al_3d_m = args.positive();
+        } else if (args.is("--range")) {
             opt.stanford_range_set = true;
+            const std::string v = args.value();
             if (v == "auto")
                 opt.stanford_range_m = 0.0;
-            else
-                number(&opt.stanford_range_m);
-        } else if (a == "--bin")
-            number(&opt.bin_m);
-        else
-            throw Fatal{"unknown option " + a};
+            else if (!ut::cli::parse_number(v, &opt.stanford_range_m) || !(opt.stanford_range_m > 0.0))
+                throw UsageError{"--range: '" + v + "' is not a positive number or 'auto'"};
+        } else if (args.is("--bin")) {
+            opt.bin_m = args.positive();
+        } else {
+            args.unknown();
+        }
     }
-    if (opt.replay_dir.empty()) throw Fatal{"missing --replay DIR"};
-    if (opt.out_dir.empty()) throw Fatal{"missing -o OUTDIR"};
+    if (opt.replay_dir.empty()) throw UsageError{"missing --replay DIR"};
+    if (opt.out_dir.empty()) throw UsageError{"missing -o OUTDIR"};
     const int warnings = ut_report::run_report(opt, std::cerr);
     if (warnings > 0) std::cerr << "utrench-report: " << warnings << " warning(s)\n";
     return 0;
@@ -86,5 +76,6 @@ int run(int argc, char **argv) {
 }  // namespace
 
 int main(int argc, char **argv) {
-    return ut_report::guarded_main("utrench-report", kUsage, argc, argv, run, ut_report::release_font_caches);
+    return ut::cli::guarded_main("utrench-report", kUsage, 2, argc, argv, run,
+                                 ut_report::release_font_caches);
 }

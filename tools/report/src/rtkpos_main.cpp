@@ -1,15 +1,14 @@
 // utrench-rtkpos: an RTKLIB solution (.pos) as rows of the replay's epochs.csv, with
 // errors against the reference trajectory, for utrench-report --extra-epochs.
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <exception>
 #include <iostream>
 #include <map>
 #include <optional>
 #include <string>
 
-#include "cli.hpp"
+#include "urbantrench_tools/cli.hpp"
+
 #include "rtklib_pos.hpp"
 #include "table_io.hpp"
 
@@ -25,45 +24,38 @@ const char *const kUsage =
     "  --mode         mode name of the rows (default rtklib)\n"
     "Writes OUT.csv in the epochs.csv format: one row per RTKLIB solution, status ok, PL fields empty.\n";
 
-using ut_report::Fatal;
+using ut::cli::UsageError;
 
 int run(int argc, char **argv) {
     std::string pos_path, truth_path, out_path, mode = "rtklib";
     std::optional<ut::gnss::GpsTime> truth_start;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "-h" || a == "--help") {
+    ut::cli::Args args(argc, argv);
+    while (args.next()) {
+        if (args.is("-h") || args.is("--help")) {
             std::cout << kUsage;
             return 0;
-        }
-        if (i + 1 >= argc) throw Fatal{"option " + a + " needs a value (or is unknown)"};
-        const std::string v = argv[++i];
-        if (a == "--pos")
-            pos_path = v;
-        else if (a == "--truth")
-            truth_path = v;
-        else if (a == "-o" || a == "--output")
-            out_path = v;
-        else if (a == "--mode") {
-            if (v.empty() || v.find_first_of(",\"\n") != std::string::npos)
-                throw Fatal{"--mode: bad name '" + v + "'"};
-            mode = v;
-        } else if (a == "--truth-start") {
-            int week = 0;
-            double tow = 0.0;
-            char extra = 0;
-            if (std::sscanf(v.c_str(), "%d,%lf%c", &week, &tow, &extra) != 2 || week < 0 || tow < 0.0 ||
-                tow >= ut::gnss::kSecondsPerWeek)
-                throw Fatal{"--truth-start wants WEEK,TOW (e.g. 1900,126641.7), got '" + v + "'"};
+        } else if (args.is("--pos")) {
+            pos_path = args.value();
+        } else if (args.is("--truth")) {
+            truth_path = args.value();
+        } else if (args.is("-o") || args.is("--output")) {
+            out_path = args.value();
+        } else if (args.is("--mode")) {
+            mode = args.value();
+            if (mode.empty() || mode.find_first_of(",\"\n") != std::string::npos)
+                throw UsageError{"--mode: bad name '" + mode + "'"};
+        } else if (args.is("--truth-start")) {
             ut::gnss::GpsTime t;
-            t.week = week;
-            t.tow_s = tow;
+            t.week = 0;
+            t.tow_s = 0.0;
+            args.week_tow(&t.week, &t.tow_s);
             truth_start = t;
-        } else
-            throw Fatal{"unknown option " + a};
+        } else {
+            args.unknown();
+        }
     }
-    if (pos_path.empty()) throw Fatal{"missing --pos FILE"};
-    if (out_path.empty()) throw Fatal{"missing -o OUT.csv"};
+    if (pos_path.empty()) throw UsageError{"missing --pos FILE"};
+    if (out_path.empty()) throw UsageError{"missing -o OUT.csv"};
 
     ut::gnss::Diagnostics pos_diag;
     const ut_report::PosFile pos = ut_report::read_pos(pos_path, &pos_diag);
@@ -100,5 +92,5 @@ int run(int argc, char **argv) {
 }  // namespace
 
 int main(int argc, char **argv) {
-    return ut_report::guarded_main("utrench-rtkpos", kUsage, argc, argv, run, [] {});
+    return ut::cli::guarded_main("utrench-rtkpos", kUsage, 2, argc, argv, run);
 }

@@ -8,7 +8,7 @@
 #include <string>
 #include <sys/stat.h>
 
-#include "cli.hpp"
+#include "urbantrench_tools/cli.hpp"
 #include "plot_common.hpp"
 #include "replay_data.hpp"
 #include "stanford.hpp"
@@ -31,15 +31,7 @@ const char *const kUsage =
     "  --range      axis end in m for both axes (default 60), or 'auto'\n"
     "  --bin        histogram bin in m (default 0.5)\n";
 
-bool parse_double(const std::string &s, double *out) {
-    char *end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (end == s.c_str() || *end != '\0' || !std::isfinite(v)) return false;
-    *out = v;
-    return true;
-}
-
-using ut_report::Fatal;
+using ut::cli::UsageError;
 
 bool is_directory(const std::string &path) {
     struct stat st {};
@@ -54,61 +46,57 @@ int run(int argc, char **argv) {
     opt.title.clear();
     bool al_given = false;
     std::string x_label, y_label;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "-h" || a == "--help") {
+    ut::cli::Args args(argc, argv);
+    while (args.next()) {
+        if (args.is("-h") || args.is("--help")) {
             std::cout << kUsage;
             return 0;
-        }
-        if (i + 1 >= argc) throw Fatal{"option " + a + " needs a value (or is unknown)"};
-        const std::string v = argv[++i];
-        const auto number = [&](double *out) {
-            if (!parse_double(v, out)) throw Fatal{"option " + a + ": '" + v + "' is not a number"};
-        };
-        if (a == "--pairs")
-            pairs_path = v;
-        else if (a == "--epochs")
-            epochs_path = v;
-        else if (a == "--mode")
-            mode = v;
-        else if (a == "--component")
-            component_arg = v;
-        else if (a == "--pl")
-            pl_arg = v;
-        else if (a == "--error-col")
-            error_col = v;
-        else if (a == "--pl-col")
-            pl_col = v;
-        else if (a == "-o" || a == "--output")
-            out_stem = v;
-        else if (a == "--title")
-            opt.title = v;
-        else if (a == "--credit")
-            opt.credit = v;
-        else if (a == "--x-label")
-            x_label = v;
-        else if (a == "--y-label")
-            y_label = v;
-        else if (a == "--al") {
-            number(&opt.alert_limit_m);
+        } else if (args.is("--pairs")) {
+            pairs_path = args.value();
+        } else if (args.is("--epochs")) {
+            epochs_path = args.value();
+        } else if (args.is("--mode")) {
+            mode = args.value();
+        } else if (args.is("--component")) {
+            component_arg = args.value();
+        } else if (args.is("--pl")) {
+            pl_arg = args.value();
+        } else if (args.is("--error-col")) {
+            error_col = args.value();
+        } else if (args.is("--pl-col")) {
+            pl_col = args.value();
+        } else if (args.is("-o") || args.is("--output")) {
+            out_stem = args.value();
+        } else if (args.is("--title")) {
+            opt.title = args.value();
+        } else if (args.is("--credit")) {
+            opt.credit = args.value();
+        } else if (args.is("--x-label")) {
+            x_label = args.value();
+        } else if (args.is("--y-label")) {
+            y_label = args.value();
+        } else if (args.is("--al")) {
+            opt.alert_limit_m = args.number();
             al_given = true;
-        } else if (a == "--range") {
+        } else if (args.is("--range")) {
+            const std::string v = args.value();
             if (v == "auto")
                 opt.axis_max_m = 0.0;
-            else
-                number(&opt.axis_max_m);
-            if (v != "auto" && !(opt.axis_max_m > 0.0)) throw Fatal{"--range must be > 0 or 'auto'"};
-        } else if (a == "--bin")
-            number(&opt.bin_m);
-        else if (a == "--width" || a == "--height") {
-            double px = 0;
-            number(&px);
-            (a == "--width" ? opt.width_px : opt.height_px) = static_cast<int>(px);
-        } else
-            throw Fatal{"unknown option " + a};
+            else if (!ut::cli::parse_number(v, &opt.axis_max_m) || !(opt.axis_max_m > 0.0))
+                throw UsageError{"--range must be > 0 or 'auto'"};
+        } else if (args.is("--bin")) {
+            opt.bin_m = args.number();
+        } else if (args.is("--width")) {
+            opt.width_px = static_cast<int>(args.integer_in(1, 100000));
+        } else if (args.is("--height")) {
+            opt.height_px = static_cast<int>(args.integer_in(1, 100000));
+        } else {
+            args.unknown();
+        }
     }
-    if (out_stem.empty()) throw Fatal{"missing -o OUT_STEM"};
-    if (pairs_path.empty() == epochs_path.empty()) throw Fatal{"give exactly one of --pairs or --epochs"};
+    if (out_stem.empty()) throw UsageError{"missing -o OUT_STEM"};
+    if (pairs_path.empty() == epochs_path.empty())
+        throw UsageError{"give exactly one of --pairs or --epochs"};
     for (const char *ext : {".png", ".svg"}) {
         const std::string e = ext;
         if (out_stem.size() > e.size() && out_stem.compare(out_stem.size() - e.size(), e.size(), e) == 0)
@@ -134,19 +122,20 @@ int run(int argc, char **argv) {
             std::cerr << "utrench-stanford: warning: " << skipped
                       << " rows skipped (empty, negative or implausible (> 1e7 m) value)\n";
     } else {
-        if (mode.empty()) throw Fatal{"--epochs needs --mode"};
+        if (mode.empty()) throw UsageError{"--epochs needs --mode"};
         ErrorComponent component;
         if (!parse_component(component_arg, &component))
-            throw Fatal{"unknown --component '" + component_arg + "'"};
+            throw UsageError{"unknown --component '" + component_arg + "'"};
         PlKind pl = default_pl(component);
-        if (!pl_arg.empty() && !parse_pl_kind(pl_arg, &pl)) throw Fatal{"unknown --pl '" + pl_arg + "'"};
+        if (!pl_arg.empty() && !parse_pl_kind(pl_arg, &pl)) throw UsageError{"unknown --pl '" + pl_arg + "'"};
         if (!al_given) opt.alert_limit_m = default_alert_limit_m(component);
         const std::string path = is_directory(epochs_path) ? epochs_path + "/epochs.csv" : epochs_path;
-        if (!valid_mode_name(mode)) throw Fatal{"--mode '" + mode + "' is not a mode name"};
+        if (!valid_mode_name(mode)) throw UsageError{"--mode '" + mode + "' is not a mode name"};
         EpochRejects rejects;
         const PairSelection sel = select_pairs(load_epochs(path, &rejects), mode, component, pl);
-        if (rejects.total() > 0) std::cerr << "utrench-stanford: warning: " << path << ": " << rejects.summary() << "\n";
-        if (sel.mode_epochs == 0) throw Fatal{path + ": no epochs of mode '" + mode + "'"};
+        if (rejects.total() > 0)
+            std::cerr << "utrench-stanford: warning: " << path << ": " << rejects.summary() << "\n";
+        if (sel.mode_epochs == 0) throw UsageError{path + ": no epochs of mode '" + mode + "'"};
         pairs = sel.pairs;
         opt.no_solution_epochs = sel.no_solution;
         const std::string comp = component_word(component);
@@ -182,6 +171,6 @@ int run(int argc, char **argv) {
 }  // namespace
 
 int main(int argc, char **argv) {
-    return ut_report::guarded_main("utrench-stanford", kUsage, argc, argv, run,
-                                   ut_report::release_font_caches);
+    return ut::cli::guarded_main("utrench-stanford", kUsage, 2, argc, argv, run,
+                                 ut_report::release_font_caches);
 }
