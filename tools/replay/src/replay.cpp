@@ -421,85 +421,103 @@ std::optional<Options> parse_command_line(int argc, char **argv, std::ostream &o
     return o;
 }
 
-int run(const Options &opt, std::ostream &out, std::ostream &err) {
-    // An output folder that will be refused is said before minutes of work, not after.
-    if (const std::string e = ut::io::check_output_dir(opt.out_dir); !e.empty()) {
-        err << "utrench-replay: " << e << "\n";
-        return 2;
-    }
-    // ---- inputs ----
+namespace {
+
+// The replay's inputs, read and checked.
+struct Inputs {
     gnss::Diagnostics obs_diag;
     gnss::ObsFile obs;
+    gnss::EphemerisStore store;
+    std::size_t nav_warnings = 0;
+    gnss::Truth truth;
+    std::size_t truth_warnings = 0;
+};
+
+// Reads the observations, the navigation files and the truth. Returns 0, or the exit status
+// after saying why on err.
+int load_inputs(const Options &opt, std::ostream &err, Inputs *in) {
     gnss::ObsReadOptions read_opt;
     read_opt.priority = opt.priority;
     try {
-        obs = gnss::read_rinex_obs(opt.obs_path, read_opt, &obs_diag);
+        in->obs = gnss::read_rinex_obs(opt.obs_path, read_opt, &in->obs_diag);
     } catch (const std::exception &ex) {
         err << "utrench-replay: " << opt.obs_path << ": " << ex.what() << "\n";
         return 1;
     }
-    if (obs_diag.warning_count && !opt.quiet)
-        err << "utrench-replay: " << obs_diag.warning_count << " warnings in " << opt.obs_path << ":\n"
-            << obs_diag.summary(10);
-    if (obs.epochs.empty()) {
+    if (in->obs_diag.warning_count && !opt.quiet)
+        err << "utrench-replay: " << in->obs_diag.warning_count << " warnings in " << opt.obs_path << ":\n"
+            << in->obs_diag.summary(10);
+    if (in->obs.epochs.empty()) {
         err << "utrench-replay: " << opt.obs_path << " holds no usable observation epoch\n";
         return 1;
     }
-    gnss::EphemerisStore store;
-    std::size_t nav_warnings = 0;
     for (const std::string &p : opt.nav_paths) {
         gnss::Diagnostics d;
         try {
-            store.add(gnss::read_rinex_nav(p, &d));
+            in->store.add(gnss::read_rinex_nav(p, &d));
         } catch (const std::exception &ex) {
             err << "utrench-replay: " << p << ": " << ex.what() << "\n";
             return 1;
         }
-        nav_warnings += d.warning_count;
+        in->nav_warnings += d.warning_count;
         if (d.warning_count && !opt.quiet)
             err << "utrench-replay: " << d.warning_count << " warnings in " << p << ":\n" << d.summary(10);
     }
-    if (store.size() == 0) {
+    if (in->store.size() == 0) {
         err << "utrench-replay: the navigation files hold no usable ephemeris\n";
         return 1;
     }
-    gnss::Truth truth;
-    std::size_t truth_warnings = 0;
     if (!opt.truth_path.empty()) {
         gnss::Diagnostics d;
         gnss::TruthReadOptions topt;
-        topt.point3_start = opt.truth_start ? *opt.truth_start : obs.epochs.front().time;
+        topt.point3_start = opt.truth_start ? *opt.truth_start : in->obs.epochs.front().time;
         try {
-            truth = gnss::read_truth(opt.truth_path, topt, &d);
+            in->truth = gnss::read_truth(opt.truth_path, topt, &d);
         } catch (const std::exception &ex) {
             err << "utrench-replay: " << opt.truth_path << ": " << ex.what() << "\n";
             return 1;
         }
-        truth_warnings = d.warning_count;
+        in->truth_warnings = d.warning_count;
         if (d.warning_count && !opt.quiet)
             err << "utrench-replay: " << d.warning_count << " warnings in " << opt.truth_path << ":\n"
                 << d.summary(10);
-        if (truth.samples.empty()) {
+        if (in->truth.samples.empty()) {
             err << "utrench-replay: " << opt.truth_path << " holds no usable truth position\n";
             return 1;
         }
     }
+    return 0;
+}
 
-    // ---- solver ----
-    ut_map *map = nullptr;
+using MapPtr = std::unique_ptr<ut_map, void (*)(ut_map *)>;
+using SolverPtr = std::unique_ptr<ut_solver, void (*)(ut_solver *)>;
+
+// The map, the solver of the requested modes, and the standard-only solver that bootstraps a
+// rough fix when there is none.
+struct Solvers {
+    MapPtr map{nullptr, ut_map_close};
+    SolverPtr solver{nullptr, ut_solver_destroy};
+    SolverPtr boot{nullptr, ut_solver_destroy};
+    bool want[UT_NUM_MODES] = {true, false, false, false};  // standard is the rough fix of the next epoch
+    bool requested[UT_NUM_MODES] = {false, false, false, false};
+    gnss::KlobucharParams klob;
+};
+
+// Opens the map and makes the solvers. Returns 0, or the exit status after saying why.
+int make_solvers(const Options &opt, const Inputs &in, std::ostream &err, Solvers *sv) {
     if (!opt.map_path.empty()) {
+        ut_map *map = nullptr;
         const ut_status st = ut_map_open(opt.map_path.c_str(), &map);
         if (st != UT_OK) {
             err << "utrench-replay: cannot open map " << opt.map_path << ": " << ut_status_str(st) << "\n";
             return 1;
         }
+        sv->map.reset(map);
     }
-    std::unique_ptr<ut_map, void (*)(ut_map *)> map_guard(map, ut_map_close);
-    bool want[UT_NUM_MODES] = {true, false, false, false};  // standard is the rough fix of the next epoch
-    bool requested[UT_NUM_MODES] = {false, false, false, false};
-    for (int m : opt.modes) requested[m] = want[m] = true;
+    bool *want = sv->want;
+    for (int m : opt.modes) sv->requested[m] = want[m] = true;
     bool map_modes_refused = false;
-    if (!map) {
+    if (!sv->map) {
         for (int m = 1; m < UT_NUM_MODES; ++m) {
             if (want[m]) map_modes_refused = true;
             want[m] = false;
@@ -513,7 +531,8 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
     for (int m = 0; m < UT_NUM_MODES; ++m)
         if (want[m]) cfg.modes |= UT_MODE_BIT(m);
     cfg.elevation_mask_deg = opt.elevation_mask_deg;
-    const gnss::KlobucharParams klob = opt.use_klobuchar ? store.klobuchar() : gnss::KlobucharParams{};
+    sv->klob = opt.use_klobuchar ? in.store.klobuchar() : gnss::KlobucharParams{};
+    const gnss::KlobucharParams &klob = sv->klob;
     cfg.klobuchar_valid = klob.valid ? 1 : 0;
     for (int i = 0; i < 4; ++i) {
         cfg.klobuchar_alpha[i] = klob.alpha[i];
@@ -527,12 +546,12 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
     if (opt.weights == WeightModel::Rtklib) cfg.iono_sigma_m = 0.0;
     for (const auto &kv : opt.solver_settings) apply_solver_setting(kv.first, kv.second, &cfg, err);
     ut_solver *solver = nullptr;
-    ut_status st = ut_solver_create(&cfg, map, &solver);
+    ut_status st = ut_solver_create(&cfg, sv->map.get(), &solver);
     if (st != UT_OK) {
         err << "utrench-replay: solver: " << ut_status_str(st) << "\n";
         return 1;
     }
-    std::unique_ptr<ut_solver, void (*)(ut_solver *)> solver_guard(solver, ut_solver_destroy);
+    sv->solver.reset(solver);
     ut_solver_config boot_cfg = cfg;
     boot_cfg.modes = UT_MODE_BIT(UT_MODE_STANDARD);
     boot_cfg.elevation_mask_deg = 0.0;  // the rough fix may still be far away: do not mask on it
@@ -542,312 +561,302 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
         err << "utrench-replay: solver: " << ut_status_str(st) << "\n";
         return 1;
     }
-    std::unique_ptr<ut_solver, void (*)(ut_solver *)> boot_guard(boot, ut_solver_destroy);
+    sv->boot.reset(boot);
+    return 0;
+}
 
-    // ---- outputs ----
-    // Everything goes into a temp folder put in place at the end, so that a reader (or a
-    // second run into the same folder) never sees files of two runs mixed.
-    ut::io::AtomicDir out_folder;
-    if (const std::string e = out_folder.open(opt.out_dir); !e.empty()) {
-        err << "utrench-replay: " << e << "\n";
-        return 2;
+// One observation epoch's satellites into e (positions at transmission, corrected ranges,
+// Doppler and carrier), their names, and the broadcast accuracy variance the RTKLIB weights
+// use; satellites left out are counted in excluded by reason.
+void fill_satellites(const Options &opt, const Inputs &in, const gnss::ObsEpoch &oe, ut_epoch &e,
+                     std::vector<std::string> &sat_names, std::vector<double> &accuracy_var,
+                     std::map<std::string, long> &excluded) {
+    const gnss::EphemerisStore &store = in.store;
+    for (const gnss::SatObservation &so : oe.sats) {
+        ut_constellation c;
+        if (!constellation_of(so.sat.system, &c)) {
+            ++excluded["system_not_supported"];
+            continue;
+        }
+        if (opt.systems.find(gnss::system_letter(so.sat.system)) == std::string::npos) {
+            ++excluded["system_not_selected"];
+            continue;
+        }
+        gnss::SatState s;
+        double flight_s = 0.0;
+        const gnss::EphemerisStatus es =
+            gnss::state_at_transmission(store, so.sat, oe.time, so.pseudorange_m, &s, &flight_s);
+        if (es != gnss::EphemerisStatus::Ok) {
+            ++excluded[gnss::ephemeris_status_str(es)];
+            continue;
+        }
+        if (e.num_satellites >= UT_MAX_SATELLITES) {
+            ++excluded["more_than_max_satellites"];
+            continue;
+        }
+        ut_satellite_obs &u = e.sats[e.num_satellites++];
+        u.constellation = c;
+        u.prn = so.sat.prn;
+        if (c == UT_CONSTELLATION_QZSS) {
+            // QZSS system time is kept aligned to GPST and its L1 C/A shares the GPS
+            // receiver clock (RTKLIB does the same), so it is no constellation of its
+            // own for the solver: QZSS PRN 193 + (n - 1) as a GPS satellite.
+            u.constellation = UT_CONSTELLATION_GPS;
+            u.prn = 192 + so.sat.prn;
+        }
+        // ut.h: position at transmission in the ECEF frame of that instant; the solver
+        // applies the Earth rotation during the flight itself.
+        for (int k = 0; k < 3; ++k) u.sat_ecef_m[k] = s.pos_ecef_m(k);
+        u.pseudorange_m = so.pseudorange_m + kSpeedOfLight_m_s * (s.clock_bias_s - s.group_delay_s);
+        u.sigma_m = std::numeric_limits<double>::quiet_NaN();
+        u.cn0_dbhz = so.cn0_dbhz + opt.cn0_offset_db;
+        u.iono_corrected = 0;  // the solver applies Klobuchar and Saastamoinen at the rough fix
+        u.tropo_corrected = 0;
+        // Doppler and carrier of the same signal: pseudorange rate -lambda D with the
+        // satellite's clock drift removed as its bias is from the code; carrier lambda L.
+        if (opt.use_doppler) {
+            ut_satellite_motion &mo = e.motion[e.num_satellites - 1];
+            const int channel = so.sat.system == System::Glonass ? s.glonass_channel : 0;
+            const double lambda_m = kSpeedOfLight_m_s / gnss::reference_frequency_hz(so.sat.system, channel);
+            if (std::isfinite(so.doppler_hz)) {
+                mo.flags |= UT_MOTION_RANGE_RATE;
+                mo.pseudorange_rate_mps = -lambda_m * so.doppler_hz + kSpeedOfLight_m_s * s.clock_drift_s_s;
+                for (int k = 0; k < 3; ++k) mo.sat_velocity_ecef_mps[k] = s.vel_ecef_m_s(k);
+            }
+            if (std::isfinite(so.carrier_phase_cycles)) {
+                mo.flags |= UT_MOTION_CARRIER;
+                mo.carrier_range_m = lambda_m * so.carrier_phase_cycles;
+                if (so.lli & 1) mo.flags |= UT_MOTION_CARRIER_RESET;
+            }
+        }
+        sat_names.push_back(so.sat.str());
+        double var_eph = 0.0;
+        if (so.sat.system == System::Glonass) {
+            var_eph = 25.0;  // RTKLIB ERREPH_GLO = 5 m
+        } else {
+            const gnss::KeplerEphemeris *k = nullptr;
+            store.select(so.sat, oe.time, &k, nullptr);
+            var_eph = k ? (so.sat.system == System::Galileo ? k->accuracy_m * k->accuracy_m
+                                                            : ura_variance_m2(k->accuracy_m))
+                        : 0.0;
+        }
+        accuracy_var.push_back(var_eph);
     }
-    const std::string dir = out_folder.temp_path() + "/";
-    AtomicFile epochs_csv(dir + "epochs.csv");
-    AtomicFile sats_csv(dir + "satellites.csv");
-    if (!epochs_csv.ok() || !sats_csv.ok()) {
-        err << "utrench-replay: cannot write into " << opt.out_dir << ": " << std::strerror(errno) << "\n";
-        return 2;
-    }
-    std::ostream &ecsv = epochs_csv.stream();
-    std::ostream &scsv = sats_csv.stream();
-    ecsv << "gps_week,tow_s,mode,status,lat_deg,lon_deg,height_m,num_used,hpl_m,vpl_m,utpl_3d_m,utpl_h_m,"
-            "utpl_v_m,"
-            "arc_id,err_e_m,err_n_m,err_u_m,err_h_m,err_3d_m,hpl_classic_m,test_passed,test_statistic,"
-            "test_threshold,fde_excluded,vel_e_mps,vel_n_mps,vel_u_mps,vel_sigma_h_mps\n";
-    scsv << "gps_week,tow_s,sat,az_deg,el_deg,cn0_dbhz,trench_path,p_los,p_one,p_two,extra_path_m,used_"
-            "standard,p_blocked,cn0_ref_dbhz\n";
+}
 
-    // ---- the epochs ----
-    auto epoch = std::make_unique<ut_epoch>();
-    auto result = std::make_unique<ut_result>();
-    ModeStats stats[UT_NUM_MODES];
-    std::vector<TrackPoint> tracks[UT_NUM_MODES];
-    std::map<std::string, long> excluded;  // reason -> satellite-epochs not given to the solver
+// What the rough fix of the next epoch is made from: the last standard fixes.
+struct RoughFixState {
     std::optional<Eigen::Vector3d> last_fix;
     GpsTime last_fix_time;
     std::deque<std::pair<GpsTime, Eigen::Vector3d>> history;  // recent standard fixes, for the heading
-    long bootstraps = 0, truth_epochs = 0;
-    const bool show_progress = opt.progress && !opt.quiet && isatty(STDERR_FILENO);
-    int last_percent = -1;
-    const std::size_t total = obs.epochs.size();
-    // The probabilistic log-likelihood compares candidates best (every satellite has a row).
-    const bool track_streets = opt.street_tracking && map != nullptr && (want[1] || want[2] || want[3]);
-    const ut_mode score_mode = want[UT_MODE_PROBABILISTIC] ? UT_MODE_PROBABILISTIC
-                               : want[UT_MODE_CORRECTED]   ? UT_MODE_CORRECTED
-                                                           : UT_MODE_LOS_ONLY;
-    StreetTracker tracker;
-    std::vector<std::string> sat_names;
+    long bootstraps = 0;
+};
 
-    for (std::size_t ei = 0; ei < total; ++ei) {
-        const gnss::ObsEpoch &oe = obs.epochs[ei];
-        ut_epoch &e = *epoch;
-        ut_epoch_init(&e, sizeof e);
-        e.gps_week = oe.time.week;
-        e.tow_s = oe.time.tow_s;
-        e.heading_deg = std::numeric_limits<double>::quiet_NaN();
-        e.num_satellites = 0;
-        sat_names.clear();
-        std::vector<double> accuracy_var;  // per satellite, for the RTKLIB weights
-        for (const gnss::SatObservation &so : oe.sats) {
-            ut_constellation c;
-            if (!constellation_of(so.sat.system, &c)) {
-                ++excluded["system_not_supported"];
-                continue;
-            }
-            if (opt.systems.find(gnss::system_letter(so.sat.system)) == std::string::npos) {
-                ++excluded["system_not_selected"];
-                continue;
-            }
-            gnss::SatState s;
-            double flight_s = 0.0;
-            const gnss::EphemerisStatus es =
-                gnss::state_at_transmission(store, so.sat, oe.time, so.pseudorange_m, &s, &flight_s);
-            if (es != gnss::EphemerisStatus::Ok) {
-                ++excluded[gnss::ephemeris_status_str(es)];
-                continue;
-            }
-            if (e.num_satellites >= UT_MAX_SATELLITES) {
-                ++excluded["more_than_max_satellites"];
-                continue;
-            }
-            ut_satellite_obs &u = e.sats[e.num_satellites++];
-            u.constellation = c;
-            u.prn = so.sat.prn;
-            if (c == UT_CONSTELLATION_QZSS) {
-                // QZSS system time is kept aligned to GPST and its L1 C/A shares the GPS
-                // receiver clock (RTKLIB does the same), so it is no constellation of its
-                // own for the solver: QZSS PRN 193 + (n - 1) as a GPS satellite.
-                u.constellation = UT_CONSTELLATION_GPS;
-                u.prn = 192 + so.sat.prn;
-            }
-            // ut.h: position at transmission in the ECEF frame of that instant; the solver
-            // applies the Earth rotation during the flight itself.
-            for (int k = 0; k < 3; ++k) u.sat_ecef_m[k] = s.pos_ecef_m(k);
-            u.pseudorange_m = so.pseudorange_m + kSpeedOfLight_m_s * (s.clock_bias_s - s.group_delay_s);
-            u.sigma_m = std::numeric_limits<double>::quiet_NaN();
-            u.cn0_dbhz = so.cn0_dbhz + opt.cn0_offset_db;
-            u.iono_corrected = 0;  // the solver applies Klobuchar and Saastamoinen at the rough fix
-            u.tropo_corrected = 0;
-            // Doppler and carrier of the same signal: pseudorange rate -lambda D with the
-            // satellite's clock drift removed as its bias is from the code; carrier lambda L.
-            if (opt.use_doppler) {
-                ut_satellite_motion &mo = e.motion[e.num_satellites - 1];
-                const int channel = so.sat.system == System::Glonass ? s.glonass_channel : 0;
-                const double lambda_m =
-                    kSpeedOfLight_m_s / gnss::reference_frequency_hz(so.sat.system, channel);
-                if (std::isfinite(so.doppler_hz)) {
-                    mo.flags |= UT_MOTION_RANGE_RATE;
-                    mo.pseudorange_rate_mps =
-                        -lambda_m * so.doppler_hz + kSpeedOfLight_m_s * s.clock_drift_s_s;
-                    for (int k = 0; k < 3; ++k) mo.sat_velocity_ecef_mps[k] = s.vel_ecef_m_s(k);
-                }
-                if (std::isfinite(so.carrier_phase_cycles)) {
-                    mo.flags |= UT_MOTION_CARRIER;
-                    mo.carrier_range_m = lambda_m * so.carrier_phase_cycles;
-                    if (so.lli & 1) mo.flags |= UT_MOTION_CARRIER_RESET;
-                }
-            }
-            sat_names.push_back(so.sat.str());
-            double var_eph = 0.0;
-            if (so.sat.system == System::Glonass) {
-                var_eph = 25.0;  // RTKLIB ERREPH_GLO = 5 m
-            } else {
-                const gnss::KeplerEphemeris *k = nullptr;
-                store.select(so.sat, oe.time, &k, nullptr);
-                var_eph = k ? (so.sat.system == System::Galileo ? k->accuracy_m * k->accuracy_m
-                                                                : ura_variance_m2(k->accuracy_m))
-                            : 0.0;
-            }
-            accuracy_var.push_back(var_eph);
-        }
-
-        // Rough fix: the solver's prediction from its last solution if recent and moved by a
-        // Doppler velocity, else the previous standard solution if recent, else a bootstrap.
-        // (A prediction without a velocity only holds the last position: on the simulated
-        // drives, which carry no Doppler, that made LOS-only and corrected worse than the
-        // standard fix does; docs/calibration.md step 8.)
-        ut_prediction pred;
-        const bool predicted = opt.predicted_rough_fix &&
-                               ut_solver_predict(solver, oe.time.week, oe.time.tow_s, &pred) == UT_OK &&
-                               pred.age_s <= 10.0 && pred.has_velocity;
-        const bool recent = last_fix && std::fabs(oe.time - last_fix_time) <= 10.0;
-        if (predicted) {
-            e.rough_lat_deg = pred.lat_deg;
-            e.rough_lon_deg = pred.lon_deg;
-            e.rough_height_m = std::clamp(pred.height_m, -5000.0, 50000.0);
-        } else if (recent) {
-            set_rough(&e, *last_fix);
-        } else if (e.num_satellites >= 4) {
-            ++bootstraps;
-            Eigen::Vector3d x = centroid_start(e);
-            const double approx_norm =
-                Eigen::Vector3d(obs.header.approx_position_ecef_m[0], obs.header.approx_position_ecef_m[1],
-                                obs.header.approx_position_ecef_m[2])
-                    .norm();
-            if (approx_norm > 6.0e6 && approx_norm < 7.0e6)
-                x = Eigen::Vector3d(obs.header.approx_position_ecef_m[0],
-                                    obs.header.approx_position_ecef_m[1],
-                                    obs.header.approx_position_ecef_m[2]);
-            for (int it = 0; it < 6; ++it) {
-                set_rough(&e, x);
-                ut_solve(boot, &e, result.get());
-                const ut_solution &sol = result->solutions[UT_MODE_STANDARD];
-                if (sol.status != UT_OK) break;
-                const Eigen::Vector3d nx(sol.ecef_m[0], sol.ecef_m[1], sol.ecef_m[2]);
-                const double step = (nx - x).norm();
-                x = nx;
-                if (step < 1.0) break;
-            }
+// The rough fix and the heading of epoch e.
+void set_rough_fix(const Options &opt, const Inputs &in, const Solvers &sv, const gnss::ObsEpoch &oe,
+                   RoughFixState &rs, ut_epoch &e, ut_result *result) {
+    ut_solver *solver = sv.solver.get();
+    ut_solver *boot = sv.boot.get();
+    const gnss::ObsFile &obs = in.obs;
+    auto &last_fix = rs.last_fix;
+    auto &last_fix_time = rs.last_fix_time;
+    auto &history = rs.history;
+    long &bootstraps = rs.bootstraps;
+    // Rough fix: the solver's prediction from its last solution if recent and moved by a
+    // Doppler velocity, else the previous standard solution if recent, else a bootstrap.
+    // (A prediction without a velocity only holds the last position: on the simulated
+    // drives, which carry no Doppler, that made LOS-only and corrected worse than the
+    // standard fix does; docs/calibration.md step 8.)
+    ut_prediction pred;
+    const bool predicted = opt.predicted_rough_fix &&
+                           ut_solver_predict(solver, oe.time.week, oe.time.tow_s, &pred) == UT_OK &&
+                           pred.age_s <= 10.0 && pred.has_velocity;
+    const bool recent = last_fix && std::fabs(oe.time - last_fix_time) <= 10.0;
+    if (predicted) {
+        e.rough_lat_deg = pred.lat_deg;
+        e.rough_lon_deg = pred.lon_deg;
+        e.rough_height_m = std::clamp(pred.height_m, -5000.0, 50000.0);
+    } else if (recent) {
+        set_rough(&e, *last_fix);
+    } else if (e.num_satellites >= 4) {
+        ++bootstraps;
+        Eigen::Vector3d x = centroid_start(e);
+        const double approx_norm =
+            Eigen::Vector3d(obs.header.approx_position_ecef_m[0], obs.header.approx_position_ecef_m[1],
+                            obs.header.approx_position_ecef_m[2])
+                .norm();
+        if (approx_norm > 6.0e6 && approx_norm < 7.0e6)
+            x = Eigen::Vector3d(obs.header.approx_position_ecef_m[0], obs.header.approx_position_ecef_m[1],
+                                obs.header.approx_position_ecef_m[2]);
+        for (int it = 0; it < 6; ++it) {
             set_rough(&e, x);
-        } else {
-            set_rough(&e, centroid_start(e));
+            ut_solve(boot, &e, result);
+            const ut_solution &sol = result->solutions[UT_MODE_STANDARD];
+            if (sol.status != UT_OK) break;
+            const Eigen::Vector3d nx(sol.ecef_m[0], sol.ecef_m[1], sol.ecef_m[2]);
+            const double step = (nx - x).norm();
+            x = nx;
+            if (step < 1.0) break;
         }
-        // Heading: the prediction's (Doppler velocity), else from standard fixes at least
-        // 1 s apart that moved more than 3 m.
-        while (!history.empty() && oe.time - history.front().first > 3.0) history.pop_front();
-        if (predicted && std::isfinite(pred.heading_deg)) {
-            e.heading_deg = pred.heading_deg;
-        } else if (!predicted && history.size() >= 2) {
-            const auto &a = history.front();
-            const auto &b = history.back();
-            if (b.first - a.first >= 1.0) {
-                const Geodetic g = ecef_to_geodetic(a.second);
-                const Eigen::Vector3d d = ecef_to_enu_rotation(g.lat_rad, g.lon_rad) * (b.second - a.second);
-                if (std::hypot(d(0), d(1)) > 3.0)
-                    e.heading_deg = wrap_360_deg(std::atan2(d(0), d(1)) * kDegPerRad);
-            }
+        set_rough(&e, x);
+    } else {
+        set_rough(&e, centroid_start(e));
+    }
+    // Heading: the prediction's (Doppler velocity), else from standard fixes at least
+    // 1 s apart that moved more than 3 m.
+    while (!history.empty() && oe.time - history.front().first > 3.0) history.pop_front();
+    if (predicted && std::isfinite(pred.heading_deg)) {
+        e.heading_deg = pred.heading_deg;
+    } else if (!predicted && history.size() >= 2) {
+        const auto &a = history.front();
+        const auto &b = history.back();
+        if (b.first - a.first >= 1.0) {
+            const Geodetic g = ecef_to_geodetic(a.second);
+            const Eigen::Vector3d d = ecef_to_enu_rotation(g.lat_rad, g.lon_rad) * (b.second - a.second);
+            if (std::hypot(d(0), d(1)) > 3.0)
+                e.heading_deg = wrap_360_deg(std::atan2(d(0), d(1)) * kDegPerRad);
         }
-        if (opt.weights == WeightModel::Rtklib) {
-            const Eigen::Vector3d rough = geodetic_to_ecef(
-                Geodetic{e.rough_lat_deg * kRadPerDeg, e.rough_lon_deg * kRadPerDeg, e.rough_height_m});
-            const Geodetic rg{e.rough_lat_deg * kRadPerDeg, e.rough_lon_deg * kRadPerDeg, e.rough_height_m};
-            for (std::size_t i = 0; i < e.num_satellites; ++i) {
-                ut_satellite_obs &u = e.sats[i];
-                const AzEl ae = azimuth_elevation(
-                    rough, rg, Eigen::Vector3d(u.sat_ecef_m[0], u.sat_ecef_m[1], u.sat_ecef_m[2]));
-                const double sin_el = std::max(std::sin(ae.elevation_rad), 0.01);
-                const double fact = u.constellation == UT_CONSTELLATION_GLONASS ? 1.5 : 1.0;
-                // pntpos varerr(): 100^2 * (0.003^2 + 0.003^2 / sin el) (sic: sin, not sin^2).
-                const double var_code = fact * fact * 1e4 * (9e-6 + 9e-6 / sin_el);
-                double iono = klob.valid ? gnss::klobuchar_delay_m(klob, oe.time, rg.lat_rad, rg.lon_rad,
-                                                                   ae.azimuth_rad, ae.elevation_rad)
-                                         : 0.0;
-                if (u.constellation == UT_CONSTELLATION_GLONASS ||
-                    u.constellation == UT_CONSTELLATION_BEIDOU) {
-                    const double f = gnss::reference_frequency_hz(
-                        u.constellation == UT_CONSTELLATION_GLONASS ? System::Glonass : System::Beidou);
-                    iono *= (1575.42e6 / f) * (1575.42e6 / f);
-                }
-                // RTKLIB: (0.5 * Klobuchar)^2 when corrected, ERR_ION^2 = (5 m)^2 when not.
-                const double var_iono = klob.valid ? (0.5 * iono) * (0.5 * iono) : 25.0;
-                const double var_tropo = (0.3 / (sin_el + 0.1)) * (0.3 / (sin_el + 0.1));
-                u.sigma_m = std::sqrt(var_code + accuracy_var[i] + 0.09 + var_iono + var_tropo);
-            }
-        }
+    }
+}
 
-        std::memset(result.get(), 0, sizeof(ut_result));
-        if (track_streets)
-            tracker.solve(map, solver, score_mode, &e, result.get());
+// RTKLIB's single-point weights (pntpos varerr and its error terms) as each satellite's sigma_m.
+void apply_rtklib_weights(const gnss::KlobucharParams &klob, const gnss::ObsEpoch &oe,
+                          const std::vector<double> &accuracy_var, ut_epoch &e) {
+    const Eigen::Vector3d rough = geodetic_to_ecef(
+        Geodetic{e.rough_lat_deg * kRadPerDeg, e.rough_lon_deg * kRadPerDeg, e.rough_height_m});
+    const Geodetic rg{e.rough_lat_deg * kRadPerDeg, e.rough_lon_deg * kRadPerDeg, e.rough_height_m};
+    for (std::size_t i = 0; i < e.num_satellites; ++i) {
+        ut_satellite_obs &u = e.sats[i];
+        const AzEl ae =
+            azimuth_elevation(rough, rg, Eigen::Vector3d(u.sat_ecef_m[0], u.sat_ecef_m[1], u.sat_ecef_m[2]));
+        const double sin_el = std::max(std::sin(ae.elevation_rad), 0.01);
+        const double fact = u.constellation == UT_CONSTELLATION_GLONASS ? 1.5 : 1.0;
+        // pntpos varerr(): 100^2 * (0.003^2 + 0.003^2 / sin el) (sic: sin, not sin^2).
+        const double var_code = fact * fact * 1e4 * (9e-6 + 9e-6 / sin_el);
+        double iono = klob.valid ? gnss::klobuchar_delay_m(klob, oe.time, rg.lat_rad, rg.lon_rad,
+                                                           ae.azimuth_rad, ae.elevation_rad)
+                                 : 0.0;
+        if (u.constellation == UT_CONSTELLATION_GLONASS || u.constellation == UT_CONSTELLATION_BEIDOU) {
+            const double f = gnss::reference_frequency_hz(
+                u.constellation == UT_CONSTELLATION_GLONASS ? System::Glonass : System::Beidou);
+            iono *= (1575.42e6 / f) * (1575.42e6 / f);
+        }
+        // RTKLIB: (0.5 * Klobuchar)^2 when corrected, ERR_ION^2 = (5 m)^2 when not.
+        const double var_iono = klob.valid ? (0.5 * iono) * (0.5 * iono) : 25.0;
+        const double var_tropo = (0.3 / (sin_el + 0.1)) * (0.3 / (sin_el + 0.1));
+        u.sigma_m = std::sqrt(var_code + accuracy_var[i] + 0.09 + var_iono + var_tropo);
+    }
+}
+
+// Per-mode statistics and tracks of the run.
+struct ModeRecords {
+    ModeStats stats[UT_NUM_MODES];
+    std::vector<TrackPoint> tracks[UT_NUM_MODES];
+};
+
+// One epochs.csv row per requested mode, and the mode's statistics and track.
+void write_mode_rows(const Solvers &sv, const ut_result &r, const gnss::ObsEpoch &oe,
+                     const std::optional<Eigen::Vector3d> &truth_pos, const std::string &week_s,
+                     const std::string &tow_s, std::ostream &ecsv, ModeRecords &rec) {
+    const bool *requested = sv.requested;
+    const bool *want = sv.want;
+    ModeStats *stats = rec.stats;
+    std::vector<TrackPoint> *tracks = rec.tracks;
+    for (int m = 0; m < UT_NUM_MODES; ++m) {
+        if (!requested[m]) continue;
+        ModeStats &ms = stats[m];
+        ++ms.epochs;
+        const ut_solution &sol = r.solutions[m];
+        const ut_status mst = want[m] ? sol.status : UT_ERR_NO_MAP;
+        ecsv << week_s << ',' << tow_s << ',' << kModeNames[m] << ',' << status_token(mst);
+        if (mst == UT_ERR_INTEGRITY_FAILED) ++ms.integrity_failed;
+        if (mst == UT_ERR_INTEGRITY_UNAVAILABLE) ++ms.integrity_unavailable;
+        if (mst != UT_OK) {
+            ecsv << ",,,,,,,,,,,,,,,,,,,,,,,,\n";
+            continue;
+        }
+        ms.fde_exclusions += sol.integrity.num_excluded;
+        ++ms.solved;
+        double err_enu[3] = {NAN, NAN, NAN}, err_h = NAN, err_3d = NAN;
+        if (truth_pos) {
+            const Geodetic tg = ecef_to_geodetic(*truth_pos);
+            const Eigen::Vector3d d =
+                ecef_to_enu_rotation(tg.lat_rad, tg.lon_rad) *
+                (Eigen::Vector3d(sol.ecef_m[0], sol.ecef_m[1], sol.ecef_m[2]) - *truth_pos);
+            for (int k = 0; k < 3; ++k) err_enu[k] = d(k);
+            err_h = std::hypot(d(0), d(1));
+            err_3d = d.norm();
+            ms.err_h_m.push_back(err_h);
+            ms.err_3d_m.push_back(err_3d);
+            const double pls[5] = {sol.hpl_m, sol.vpl_m, sol.utpl_h_m, sol.utpl_v_m, sol.utpl_3d_m};
+            ms.add_bounds(pls, err_h, err_enu[2], err_3d);
+        }
+        const bool street = m != UT_MODE_STANDARD && r.has_street;
+        ecsv << ',' << fmt(sol.lat_deg, 9) << ',' << fmt(sol.lon_deg, 9) << ',' << fmt(sol.height_m, 3) << ','
+             << sol.num_used << ',' << fmt(sol.hpl_m, 3) << ',' << fmt(sol.vpl_m, 3) << ','
+             << fmt(sol.utpl_3d_m, 3) << ',' << fmt(sol.utpl_h_m, 3) << ',' << fmt(sol.utpl_v_m, 3) << ','
+             << (street ? std::to_string(r.street.arc_id) : std::string()) << ',' << fmt(err_enu[0], 3) << ','
+             << fmt(err_enu[1], 3) << ',' << fmt(err_enu[2], 3) << ',' << fmt(err_h, 3) << ','
+             << fmt(err_3d, 3) << ',' << fmt(sol.hpl_classic_m, 3) << ',' << sol.integrity.test_passed << ','
+             << fmt(sol.integrity.test_statistic, 3) << ',' << fmt(sol.integrity.test_threshold, 3) << ','
+             << sol.integrity.num_excluded << ',' << fmt(r.velocity_enu_mps[0], 3) << ','
+             << fmt(r.velocity_enu_mps[1], 3) << ',' << fmt(r.velocity_enu_mps[2], 3) << ','
+             << fmt(r.velocity_sigma_h_mps, 3) << '\n';
+        tracks[m].push_back(TrackPoint{oe.time, sol.lat_deg, sol.lon_deg, sol.height_m, sol.num_used,
+                                       sol.hpl_m, sol.utpl_h_m, err_h});
+    }
+}
+
+// One satellites.csv row per satellite of the epoch.
+void write_satellite_rows(const ut_epoch &e, const ut_result &r, const std::vector<std::string> &sat_names,
+                          const std::string &week_s, const std::string &tow_s, std::ostream &scsv) {
+    const ut_solution &std_sol = r.solutions[UT_MODE_STANDARD];
+    const bool filled = r.num_satellites == e.num_satellites;
+    for (std::size_t i = 0; i < e.num_satellites; ++i) {
+        const ut_sat_result *sr = filled ? &r.sats[i] : nullptr;
+        scsv << week_s << ',' << tow_s << ',' << sat_names[i] << ',';
+        if (sr)
+            scsv << fmt(sr->azimuth_deg, 2) << ',' << fmt(sr->elevation_deg, 2);
         else
-            ut_solve(solver, &e, result.get());
-        const ut_result &r = *result;
-        const ut_solution &std_sol = r.solutions[UT_MODE_STANDARD];
-        if (std_sol.status == UT_OK) {
-            last_fix = Eigen::Vector3d(std_sol.ecef_m[0], std_sol.ecef_m[1], std_sol.ecef_m[2]);
-            last_fix_time = oe.time;
-            history.emplace_back(oe.time, *last_fix);
+            scsv << ',';
+        scsv << ',' << fmt(e.sats[i].cn0_dbhz, 1) << ',';
+        if (sr && r.has_street) {
+            scsv << path_token(sr->classification.path) << ',' << fmt(sr->prob_los, 4) << ','
+                 << fmt(sr->prob_one_reflection, 4) << ',' << fmt(sr->prob_two_reflections, 4) << ','
+                 << fmt(sr->expected_extra_path_m, 3);
+        } else {
+            scsv << "none,,,,";
         }
-        const std::optional<Eigen::Vector3d> truth_pos =
-            truth.samples.empty() ? std::nullopt : truth.position_at(oe.time);
-        if (truth_pos) ++truth_epochs;
-        const std::string week_s = std::to_string(oe.time.week);
-        const std::string tow_s = fmt(oe.time.tow_s, 3);
-        for (int m = 0; m < UT_NUM_MODES; ++m) {
-            if (!requested[m]) continue;
-            ModeStats &ms = stats[m];
-            ++ms.epochs;
-            const ut_solution &sol = r.solutions[m];
-            const ut_status mst = want[m] ? sol.status : UT_ERR_NO_MAP;
-            ecsv << week_s << ',' << tow_s << ',' << kModeNames[m] << ',' << status_token(mst);
-            if (mst == UT_ERR_INTEGRITY_FAILED) ++ms.integrity_failed;
-            if (mst == UT_ERR_INTEGRITY_UNAVAILABLE) ++ms.integrity_unavailable;
-            if (mst != UT_OK) {
-                ecsv << ",,,,,,,,,,,,,,,,,,,,,,,,\n";
-                continue;
-            }
-            ms.fde_exclusions += sol.integrity.num_excluded;
-            ++ms.solved;
-            double err_enu[3] = {NAN, NAN, NAN}, err_h = NAN, err_3d = NAN;
-            if (truth_pos) {
-                const Geodetic tg = ecef_to_geodetic(*truth_pos);
-                const Eigen::Vector3d d =
-                    ecef_to_enu_rotation(tg.lat_rad, tg.lon_rad) *
-                    (Eigen::Vector3d(sol.ecef_m[0], sol.ecef_m[1], sol.ecef_m[2]) - *truth_pos);
-                for (int k = 0; k < 3; ++k) err_enu[k] = d(k);
-                err_h = std::hypot(d(0), d(1));
-                err_3d = d.norm();
-                ms.err_h_m.push_back(err_h);
-                ms.err_3d_m.push_back(err_3d);
-                const double pls[5] = {sol.hpl_m, sol.vpl_m, sol.utpl_h_m, sol.utpl_v_m, sol.utpl_3d_m};
-                ms.add_bounds(pls, err_h, err_enu[2], err_3d);
-            }
-            const bool street = m != UT_MODE_STANDARD && r.has_street;
-            ecsv << ',' << fmt(sol.lat_deg, 9) << ',' << fmt(sol.lon_deg, 9) << ',' << fmt(sol.height_m, 3)
-                 << ',' << sol.num_used << ',' << fmt(sol.hpl_m, 3) << ',' << fmt(sol.vpl_m, 3) << ','
-                 << fmt(sol.utpl_3d_m, 3) << ',' << fmt(sol.utpl_h_m, 3) << ',' << fmt(sol.utpl_v_m, 3) << ','
-                 << (street ? std::to_string(r.street.arc_id) : std::string()) << ',' << fmt(err_enu[0], 3)
-                 << ',' << fmt(err_enu[1], 3) << ',' << fmt(err_enu[2], 3) << ',' << fmt(err_h, 3) << ','
-                 << fmt(err_3d, 3) << ',' << fmt(sol.hpl_classic_m, 3) << ',' << sol.integrity.test_passed
-                 << ',' << fmt(sol.integrity.test_statistic, 3) << ',' << fmt(sol.integrity.test_threshold, 3)
-                 << ',' << sol.integrity.num_excluded << ',' << fmt(r.velocity_enu_mps[0], 3) << ','
-                 << fmt(r.velocity_enu_mps[1], 3) << ',' << fmt(r.velocity_enu_mps[2], 3) << ','
-                 << fmt(r.velocity_sigma_h_mps, 3) << '\n';
-            tracks[m].push_back(TrackPoint{oe.time, sol.lat_deg, sol.lon_deg, sol.height_m, sol.num_used,
-                                           sol.hpl_m, sol.utpl_h_m, err_h});
-        }
-        const bool filled = r.num_satellites == e.num_satellites;
-        for (std::size_t i = 0; i < e.num_satellites; ++i) {
-            const ut_sat_result *sr = filled ? &r.sats[i] : nullptr;
-            scsv << week_s << ',' << tow_s << ',' << sat_names[i] << ',';
-            if (sr)
-                scsv << fmt(sr->azimuth_deg, 2) << ',' << fmt(sr->elevation_deg, 2);
-            else
-                scsv << ',';
-            scsv << ',' << fmt(e.sats[i].cn0_dbhz, 1) << ',';
-            if (sr && r.has_street) {
-                scsv << path_token(sr->classification.path) << ',' << fmt(sr->prob_los, 4) << ','
-                     << fmt(sr->prob_one_reflection, 4) << ',' << fmt(sr->prob_two_reflections, 4) << ','
-                     << fmt(sr->expected_extra_path_m, 3);
-            } else {
-                scsv << "none,,,,";
-            }
-            scsv << ',' << (sr && std_sol.status == UT_OK && sr->use[UT_MODE_STANDARD] == UT_SAT_USED ? 1 : 0)
-                 << ',' << (sr && r.has_street ? fmt(sr->prob_blocked, 4) : std::string()) << ','
-                 << (sr ? fmt(sr->cn0_los_reference_dbhz, 2) : std::string()) << '\n';
-        }
-        if (show_progress) {
-            const int pc = static_cast<int>(100 * (ei + 1) / total);
-            if (pc != last_percent || ei + 1 == total) progress_bar(ei + 1, total);
-            last_percent = pc;
-        }
+        scsv << ',' << (sr && std_sol.status == UT_OK && sr->use[UT_MODE_STANDARD] == UT_SAT_USED ? 1 : 0)
+             << ',' << (sr && r.has_street ? fmt(sr->prob_blocked, 4) : std::string()) << ','
+             << (sr ? fmt(sr->cn0_los_reference_dbhz, 2) : std::string()) << '\n';
     }
+}
 
-    if (!epochs_csv.commit() || !sats_csv.commit()) {
-        err << "utrench-replay: writing " << opt.out_dir << " failed: " << std::strerror(errno) << "\n";
-        return 2;
-    }
+// What the summary says of the run besides the modes.
+struct RunFacts {
+    std::size_t total = 0;
+    long truth_epochs = 0;
+    long bootstraps = 0;
+    bool track_streets = false;
+    long street_switches = 0;
+    std::map<std::string, long> excluded;  // reason -> satellite-epochs not given to the solver
+};
 
+// summary.json and summary.csv into dir, the mode table on out. False when a file could not
+// be written.
+bool write_summary(const Options &opt, const Inputs &in, const Solvers &sv, const RunFacts &f,
+                   const ModeRecords &rec, const std::string &dir, std::ostream &out) {
+    const bool *requested = sv.requested;
+    const bool *want = sv.want;
+    const ModeStats *stats = rec.stats;
+    const gnss::KlobucharParams &klob = sv.klob;
+    const std::size_t total = f.total;
+    const long truth_epochs = f.truth_epochs, bootstraps = f.bootstraps;
+    const bool track_streets = f.track_streets;
+    const auto &excluded = f.excluded;
+    const gnss::Diagnostics &obs_diag = in.obs_diag;
+    const std::size_t nav_warnings = in.nav_warnings, truth_warnings = in.truth_warnings;
     // ---- summary ----
     AtomicFile sj(dir + "summary.json");
     AtomicFile sc(dir + "summary.csv");
@@ -859,7 +868,7 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
     js << "{\n  \"obs\": \"" << opt.obs_path << "\",\n  \"epochs\": " << total
        << ",\n  \"epochs_with_truth\": " << truth_epochs << ",\n  \"rough_fix_bootstraps\": " << bootstraps
        << ",\n  \"street_tracking\": " << (track_streets ? "true" : "false")
-       << ",\n  \"street_switches\": " << tracker.switches()
+       << ",\n  \"street_switches\": " << f.street_switches
        << ",\n  \"elevation_mask_deg\": " << opt.elevation_mask_deg << ",\n  \"weights\": \""
        << (opt.weights == WeightModel::Rtklib ? "rtklib" : "sdk")
        << "\",\n  \"klobuchar\": " << (klob.valid ? "true" : "false")
@@ -927,8 +936,17 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
     }
     js << "\n  }\n}\n";
 
-    // ---- tracks ----
-    bool ok = sj.commit() && sc.commit();
+    return sj.commit() && sc.commit();
+}
+
+// track_MODE.geojson per requested mode and tracks.kml (with the truth) into dir. False when a
+// file could not be written.
+bool write_tracks(const Inputs &in, const Solvers &sv, const ModeRecords &rec, const std::string &dir) {
+    const bool *requested = sv.requested;
+    const std::vector<TrackPoint> *tracks = rec.tracks;
+    const gnss::Truth &truth = in.truth;
+    const gnss::ObsFile &obs = in.obs;
+    bool ok = true;
     for (int m = 0; m < UT_NUM_MODES && ok; ++m) {
         if (!requested[m]) continue;
         AtomicFile g(dir + "track_" + kModeNames[m] + ".geojson");
@@ -989,6 +1007,114 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
         ks << "</Document>\n</kml>\n";
         ok = k.commit();
     }
+    return ok;
+}
+
+}  // namespace
+
+int run(const Options &opt, std::ostream &out, std::ostream &err) {
+    // An output folder that will be refused is said before minutes of work, not after.
+    if (const std::string e = ut::io::check_output_dir(opt.out_dir); !e.empty()) {
+        err << "utrench-replay: " << e << "\n";
+        return 2;
+    }
+    Inputs in;
+    if (const int rc = load_inputs(opt, err, &in); rc != 0) return rc;
+    Solvers sv;
+    if (const int rc = make_solvers(opt, in, err, &sv); rc != 0) return rc;
+    ut_map *map = sv.map.get();
+    ut_solver *solver = sv.solver.get();
+    const bool *want = sv.want;
+
+    // ---- outputs ----
+    // Everything goes into a temp folder put in place at the end, so that a reader (or a
+    // second run into the same folder) never sees files of two runs mixed.
+    ut::io::AtomicDir out_folder;
+    if (const std::string e = out_folder.open(opt.out_dir); !e.empty()) {
+        err << "utrench-replay: " << e << "\n";
+        return 2;
+    }
+    const std::string dir = out_folder.temp_path() + "/";
+    AtomicFile epochs_csv(dir + "epochs.csv");
+    AtomicFile sats_csv(dir + "satellites.csv");
+    if (!epochs_csv.ok() || !sats_csv.ok()) {
+        err << "utrench-replay: cannot write into " << opt.out_dir << ": " << std::strerror(errno) << "\n";
+        return 2;
+    }
+    std::ostream &ecsv = epochs_csv.stream();
+    std::ostream &scsv = sats_csv.stream();
+    ecsv << "gps_week,tow_s,mode,status,lat_deg,lon_deg,height_m,num_used,hpl_m,vpl_m,utpl_3d_m,utpl_h_m,"
+            "utpl_v_m,"
+            "arc_id,err_e_m,err_n_m,err_u_m,err_h_m,err_3d_m,hpl_classic_m,test_passed,test_statistic,"
+            "test_threshold,fde_excluded,vel_e_mps,vel_n_mps,vel_u_mps,vel_sigma_h_mps\n";
+    scsv << "gps_week,tow_s,sat,az_deg,el_deg,cn0_dbhz,trench_path,p_los,p_one,p_two,extra_path_m,used_"
+            "standard,p_blocked,cn0_ref_dbhz\n";
+
+    // ---- the epochs ----
+    auto epoch = std::make_unique<ut_epoch>();
+    auto result = std::make_unique<ut_result>();
+    ModeRecords rec;
+    RunFacts facts;
+    RoughFixState rough;
+    const bool show_progress = opt.progress && !opt.quiet && isatty(STDERR_FILENO);
+    int last_percent = -1;
+    const std::size_t total = in.obs.epochs.size();
+    facts.total = total;
+    // The probabilistic log-likelihood compares candidates best (every satellite has a row).
+    facts.track_streets = opt.street_tracking && map != nullptr && (want[1] || want[2] || want[3]);
+    const ut_mode score_mode = want[UT_MODE_PROBABILISTIC] ? UT_MODE_PROBABILISTIC
+                               : want[UT_MODE_CORRECTED]   ? UT_MODE_CORRECTED
+                                                           : UT_MODE_LOS_ONLY;
+    StreetTracker tracker;
+    std::vector<std::string> sat_names;
+
+    for (std::size_t ei = 0; ei < total; ++ei) {
+        const gnss::ObsEpoch &oe = in.obs.epochs[ei];
+        ut_epoch &e = *epoch;
+        ut_epoch_init(&e, sizeof e);
+        e.gps_week = oe.time.week;
+        e.tow_s = oe.time.tow_s;
+        e.heading_deg = std::numeric_limits<double>::quiet_NaN();
+        e.num_satellites = 0;
+        sat_names.clear();
+        std::vector<double> accuracy_var;  // per satellite, for the RTKLIB weights
+        fill_satellites(opt, in, oe, e, sat_names, accuracy_var, facts.excluded);
+        set_rough_fix(opt, in, sv, oe, rough, e, result.get());
+        if (opt.weights == WeightModel::Rtklib) apply_rtklib_weights(sv.klob, oe, accuracy_var, e);
+
+        std::memset(result.get(), 0, sizeof(ut_result));
+        if (facts.track_streets)
+            tracker.solve(map, solver, score_mode, &e, result.get());
+        else
+            ut_solve(solver, &e, result.get());
+        const ut_result &r = *result;
+        const ut_solution &std_sol = r.solutions[UT_MODE_STANDARD];
+        if (std_sol.status == UT_OK) {
+            rough.last_fix = Eigen::Vector3d(std_sol.ecef_m[0], std_sol.ecef_m[1], std_sol.ecef_m[2]);
+            rough.last_fix_time = oe.time;
+            rough.history.emplace_back(oe.time, *rough.last_fix);
+        }
+        const std::optional<Eigen::Vector3d> truth_pos =
+            in.truth.samples.empty() ? std::nullopt : in.truth.position_at(oe.time);
+        if (truth_pos) ++facts.truth_epochs;
+        const std::string week_s = std::to_string(oe.time.week);
+        const std::string tow_s = fmt(oe.time.tow_s, 3);
+        write_mode_rows(sv, r, oe, truth_pos, week_s, tow_s, ecsv, rec);
+        write_satellite_rows(e, r, sat_names, week_s, tow_s, scsv);
+        if (show_progress) {
+            const int pc = static_cast<int>(100 * (ei + 1) / total);
+            if (pc != last_percent || ei + 1 == total) progress_bar(ei + 1, total);
+            last_percent = pc;
+        }
+    }
+
+    if (!epochs_csv.commit() || !sats_csv.commit()) {
+        err << "utrench-replay: writing " << opt.out_dir << " failed: " << std::strerror(errno) << "\n";
+        return 2;
+    }
+    facts.bootstraps = rough.bootstraps;
+    facts.street_switches = tracker.switches();
+    const bool ok = write_summary(opt, in, sv, facts, rec, dir, out) && write_tracks(in, sv, rec, dir);
     if (!ok) {
         err << "utrench-replay: writing " << opt.out_dir << " failed: " << std::strerror(errno) << "\n";
         return 2;
@@ -998,7 +1124,7 @@ int run(const Options &opt, std::ostream &out, std::ostream &err) {
         return 2;
     }
     long solved_any = 0;
-    for (int m = 0; m < UT_NUM_MODES; ++m) solved_any += stats[m].solved;
+    for (int m = 0; m < UT_NUM_MODES; ++m) solved_any += rec.stats[m].solved;
     if (solved_any == 0) {
         err << "utrench-replay: no epoch was solved in any mode\n";
         return 1;
