@@ -4,15 +4,21 @@ pkg_check_modules(UT_REPORT_CAIRO REQUIRED IMPORTED_TARGET cairo)
 # Fontconfig directly only to free its caches at exit (LeakSanitizer reports them otherwise).
 pkg_check_modules(UT_REPORT_FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
 
+# CSV tables and atomic text files, for the report and for utrench-rtkpos (one library, so
+# that the source is compiled once).
+add_library(utrench_table_io STATIC src/table_io.cpp)
+target_include_directories(utrench_table_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(utrench_table_io PUBLIC urbantrench_safeio)
+ut_project_warnings(utrench_table_io)
+
 add_library(utrench_report STATIC
-  src/table_io.cpp
   src/plot_common.cpp
   src/stanford.cpp
   src/cdf_plot.cpp
   src/replay_data.cpp
   src/report.cpp)
 target_include_directories(utrench_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(utrench_report PUBLIC PkgConfig::UT_REPORT_CAIRO urbantrench_safeio PRIVATE PkgConfig::UT_REPORT_FONTCONFIG)
+target_link_libraries(utrench_report PUBLIC PkgConfig::UT_REPORT_CAIRO utrench_table_io PRIVATE PkgConfig::UT_REPORT_FONTCONFIG)
 ut_project_warnings(utrench_report)
 
 add_executable(utrench-stanford src/stanford_main.cpp)
@@ -25,9 +31,9 @@ ut_project_warnings(utrench-report)
 
 # RTKLIB solutions as epochs.csv rows; needs the truth reader of tools/gnss.
 if(TARGET urbantrench_gnss)
-  add_library(utrench_rtkpos STATIC src/rtklib_pos.cpp src/table_io.cpp)
+  add_library(utrench_rtkpos STATIC src/rtklib_pos.cpp)
   target_include_directories(utrench_rtkpos PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-  target_link_libraries(utrench_rtkpos PUBLIC urbantrench_gnss Eigen3::Eigen urbantrench_safeio)
+  target_link_libraries(utrench_rtkpos PUBLIC urbantrench_gnss Eigen3::Eigen utrench_table_io)
   ut_project_warnings(utrench_rtkpos)
   add_executable(utrench-rtkpos src/rtkpos_main.cpp)
   target_link_libraries(utrench-rtkpos PRIVATE utrench_rtkpos)
