@@ -301,30 +301,32 @@ std::string markdown_table(const std::vector<std::string> &header,
     return out.str();
 }
 
-int run_report(const ReportOptions &opt, std::ostream &log) {
-    int warnings = 0;
-    const auto warn = [&](const std::string &w) {
+namespace {
+
+// The report's warnings: each printed on the log and counted.
+struct Warnings {
+    std::ostream &log;
+    int count = 0;
+    void operator()(const std::string &w) {
         log << "utrench-report: warning: " << w << "\n";
-        ++warnings;
-    };
-    const std::string epochs_path = opt.replay_dir + "/epochs.csv";
-    if (!file_exists(epochs_path))
-        throw std::runtime_error(epochs_path + ": not found (is --replay a utrench-replay output folder?)");
-    EpochRejects rejects;
-    const std::vector<EpochRecord> epochs = load_epochs(epochs_path, &rejects);
-    if (rejects.total() > 0) warn(epochs_path + ": " + rejects.summary());
-    if (epochs.empty()) throw std::runtime_error(epochs_path + ": no epochs");
-    // The report's files are built in a temp folder put in place at the end, so a reader
-    // never sees a report of two runs, and a folder that is not a report is not written into.
-    const auto slash = opt.out_dir.find_last_of('/');
-    if (slash != std::string::npos && slash > 0) make_dirs(opt.out_dir.substr(0, slash));
-    ut::io::AtomicDir out_folder;
-    if (const std::string e = out_folder.open(opt.out_dir); !e.empty()) throw std::runtime_error(e);
-    const std::string out = out_folder.temp_path() + "/";
+        ++count;
+    }
+};
 
+// The epochs of other solvers (--extra-epochs), kept where they are replay epochs.
+struct ExtraSolvers {
+    std::vector<EpochRecord> records;
     std::vector<ModeStats> stats;
-    for (const std::string &mode : modes_in(epochs)) stats.push_back(compute_mode_stats(epochs, mode, opt));
+    std::vector<std::string> lines;  // one per mode, for the report
+};
 
+// Reads --extra-epochs against the replay's epochs and modes (stats).
+ExtraSolvers load_extra_epochs(const ReportOptions &opt, const std::vector<EpochRecord> &epochs,
+                               const std::vector<ModeStats> &stats, Warnings &warn) {
+    ExtraSolvers x;
+    std::vector<EpochRecord> &extra_records = x.records;
+    std::vector<ModeStats> &extra_stats = x.stats;
+    std::vector<std::string> &extra_lines = x.lines;
     // Other solvers only list the epochs they solved, so their availability is over the
     // replay's epochs (distinct times), and rows at other times would inflate it.
     // Matched within 5 ms, not to the printed millisecond: a receiver epoch at
@@ -341,9 +343,6 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
         const auto it = std::lower_bound(replay_times.begin(), replay_times.end(), t_s - kEpochMatch_s);
         return it != replay_times.end() && *it <= t_s + kEpochMatch_s;
     };
-    std::vector<EpochRecord> extra_records;
-    std::vector<ModeStats> extra_stats;
-    std::vector<std::string> extra_lines;
     for (const std::string &path : opt.extra_epochs) {
         if (!file_exists(path)) throw std::runtime_error(path + ": not found (--extra-epochs)");
         std::vector<EpochRecord> kept;
@@ -378,19 +377,14 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
         }
         extra_records.insert(extra_records.end(), kept.begin(), kept.end());
     }
-    // Accuracy table, CDFs and summary: the replay's modes, then the other solvers.
-    std::vector<ModeStats> all_stats = stats;
-    all_stats.insert(all_stats.end(), extra_stats.begin(), extra_stats.end());
-    std::vector<EpochRecord> all_epochs = epochs;
-    all_epochs.insert(all_epochs.end(), extra_records.begin(), extra_records.end());
+    return x;
+}
 
-    long long any_truth = 0;
-    for (const ModeStats &s : all_stats) any_truth += s.with_truth;
-    if (any_truth == 0)
-        warn("epochs.csv has no position errors (replay without truth): accuracy and integrity are empty");
-
-    // Cross-check against the replay's own summary where the numbers do not depend on a
-    // percentile convention: a disagreement means the two tools read the epochs differently.
+// Where the replay's own summary.csv disagrees with the numbers recomputed here (those that do
+// not depend on a percentile convention): a disagreement means the two tools read the epochs
+// differently.
+std::vector<std::string> cross_check_summary(const ReportOptions &opt, const std::vector<ModeStats> &stats,
+                                             Warnings &warn) {
     std::vector<std::string> cross_check_notes;
     const std::string replay_summary = opt.replay_dir + "/summary.csv";
     if (file_exists(replay_summary)) {
@@ -428,7 +422,12 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
         }
     }
 
-    // Error CDFs, all modes on one plot.
+    return cross_check_notes;
+}
+
+// The error CDFs, all modes on one plot (horizontal and 3D). False when no epoch has truth.
+bool write_cdfs(const ReportOptions &opt, const std::vector<ModeStats> &all_stats,
+                const std::vector<EpochRecord> &all_epochs, long long any_truth, const std::string &out) {
     bool have_cdf = false;
     if (any_truth > 0) {
         for (const ErrorComponent comp : {ErrorComponent::kHorizontal, ErrorComponent::k3d}) {
@@ -451,12 +450,20 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
         have_cdf = true;
     }
 
-    // Stanford diagrams: the standard HPL for every mode that has one, UTPL where present.
-    struct Diagram {
-        std::string mode, file, caption;
-        PlKind pl;
-        StanfordResult result;
-    };
+    return have_cdf;
+}
+
+// One Stanford diagram of the report.
+struct Diagram {
+    std::string mode, file, caption;
+    PlKind pl;
+    StanfordResult result;
+};
+
+// The Stanford diagrams: the standard HPL for every mode that has one, UTPL where present.
+std::vector<Diagram> write_diagrams(const ReportOptions &opt, const std::vector<EpochRecord> &epochs,
+                                    const std::vector<ModeStats> &stats, const std::string &out,
+                                    Warnings &warn) {
     std::vector<Diagram> diagrams;
     for (const ModeStats &s : stats) {
         const struct {
@@ -491,9 +498,15 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
         }
     }
 
-    // Confusion matrix from the simulator's truth.
+    return diagrams;
+}
+
+// The confusion matrix of the trench's paths against the simulator's truth (--sim), and
+// confusion.csv. False when there is none.
+bool write_confusion(const ReportOptions &opt, const std::string &out, Warnings &warn,
+                     ConfusionMatrix *cm_out) {
     bool have_confusion = false;
-    ConfusionMatrix cm;
+    ConfusionMatrix &cm = *cm_out;
     if (!opt.sim_dir.empty()) {
         const std::string truth_path = opt.sim_dir + "/sat_truth.csv",
                           sats_path = opt.replay_dir + "/satellites.csv";
@@ -527,7 +540,12 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
         }
     }
 
-    // summary.csv / summary.json
+    return have_confusion;
+}
+
+// summary.csv and summary.json.
+void write_summary_files(const ReportOptions &opt, const std::vector<ModeStats> &all_stats,
+                         bool have_confusion, const ConfusionMatrix &cm, const std::string &out) {
     const PlKind kPls[] = {PlKind::kHpl, PlKind::kVpl, PlKind::kUtplH, PlKind::kUtplV, PlKind::kUtpl3d};
     {
         std::ostringstream csv;
@@ -608,15 +626,12 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
         js << "\n}\n";
         write_file_atomic(out + "summary.json", js.str());
     }
+}
 
-    // report.md
-    std::ostringstream md;
-    md << "# UrbanTrench evaluation report\n\n";
-    md << "Replay output: `" << opt.replay_dir << "`";
-    if (!opt.sim_dir.empty()) md << "; simulator truth: `" << opt.sim_dir << "`";
-    md << ".\n\nAlert limits: " << tick_label(opt.al_h_m) << " m horizontal, " << tick_label(opt.al_v_m)
-       << " m vertical, " << tick_label(opt.al_3d_m) << " m 3D.\n\n";
-
+// report.md's sections.
+void md_accuracy(const std::vector<ModeStats> &all_stats, const ExtraSolvers &extra, const ReportOptions &opt,
+                 const std::vector<std::string> &cross_check_notes, bool have_cdf, std::ostringstream &md) {
+    const std::vector<std::string> &extra_lines = extra.lines;
     md << "## Availability and accuracy\n\n";
     md << "Availability is the share of epochs with a position (status `ok`). Error percentiles are over "
           "solved epochs with truth, linear interpolation between closest ranks; all errors in metres.\n\n";
@@ -629,11 +644,11 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
                             metres(s.e3dmax), std::to_string(s.fde_exclusions), std::to_string(s.fde_epochs),
                             std::to_string(s.integrity_failed)});
         }
-        md << markdown_table({"mode", "epochs", "solved", "avail.", "H 50", "H 68", "H 95", "H max", "3D 50",
-                              "3D 68", "3D 95", "3D max", "FDE excl.", "FDE epochs", "integrity failed"},
-                             rows,
-                             {false, true, true, true, true, true, true, true, true, true, true, true, true, true,
-                              true});
+        md << markdown_table(
+            {"mode", "epochs", "solved", "avail.", "H 50", "H 68", "H 95", "H max", "3D 50", "3D 68", "3D 95",
+             "3D max", "FDE excl.", "FDE epochs", "integrity failed"},
+            rows,
+            {false, true, true, true, true, true, true, true, true, true, true, true, true, true, true});
         md << "\nFDE excl.: satellites the mode's fault detection and exclusion left out, summed over its "
               "solved epochs; FDE epochs: solved epochs with at least one; integrity failed: epochs whose "
               "residual test still failed after the allowed exclusions (not counted as solved).\n";
@@ -654,7 +669,9 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
               "plot: "
               "[cdf_h.svg](cdf_h.svg).\n";
     }
+}
 
+void md_protection_levels(const std::vector<ModeStats> &stats, std::ostringstream &md) {
     md << "\n## Protection levels\n\n";
     md << "Size of each protection level over the solved epochs that have it (no truth needed), and the "
           "share "
@@ -673,7 +690,9 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
             md << markdown_table({"mode", "PL", "AL m", "epochs", "PL 50", "PL 95", "PL < AL"}, rows,
                                  {false, false, true, true, true, true, true});
     }
+}
 
+void md_integrity(const std::vector<ModeStats> &stats, std::ostringstream &md) {
     md << "\n## Integrity\n\n";
     md << "Each protection level against the error it bounds, over solved epochs that have both. "
           "Regions as in the Stanford diagram: *nominal* PE < PL < AL; *MI* PL <= PE < AL; *HMI* PE >= AL "
@@ -701,7 +720,9 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
                  "PL < AL", "MI rate", "HMI rate"},
                 rows, {false, false, false, true, true, true, true, true, true, true, true, true, true});
     }
+}
 
+void md_diagrams(const ReportOptions &opt, const std::vector<Diagram> &diagrams, std::ostringstream &md) {
     if (!diagrams.empty()) {
         md << "\n### Stanford diagrams\n\n";
         md << "Error on x, protection level on y, log colour of the epoch count per " << tick_label(opt.bin_m)
@@ -716,8 +737,10 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
             md << "\n";
         }
     }
+}
 
-    if (have_confusion) {
+void md_confusion(const ConfusionMatrix &cm, std::ostringstream &md) {
+    {
         md << "\n## Trench classification against the ray-traced truth\n\n";
         md << "Rows: the trench model's path (replay `satellites.csv`); columns: the simulator's ray-traced "
               "truth "
@@ -771,16 +794,69 @@ int run_report(const ReportOptions &opt, std::ostream &log) {
            << pct(share_or_nan(cm.nlos_but_truth_los(), with_answer), 2) << ")\n";
         md << "\nAs CSV: [confusion.csv](confusion.csv).\n";
     }
+}
 
+}  // namespace
+
+int run_report(const ReportOptions &opt, std::ostream &log) {
+    Warnings warn{log};
+    const std::string epochs_path = opt.replay_dir + "/epochs.csv";
+    if (!file_exists(epochs_path))
+        throw std::runtime_error(epochs_path + ": not found (is --replay a utrench-replay output folder?)");
+    EpochRejects rejects;
+    const std::vector<EpochRecord> epochs = load_epochs(epochs_path, &rejects);
+    if (rejects.total() > 0) warn(epochs_path + ": " + rejects.summary());
+    if (epochs.empty()) throw std::runtime_error(epochs_path + ": no epochs");
+    // The report's files are built in a temp folder put in place at the end, so a reader
+    // never sees a report of two runs, and a folder that is not a report is not written into.
+    const auto slash = opt.out_dir.find_last_of('/');
+    if (slash != std::string::npos && slash > 0) make_dirs(opt.out_dir.substr(0, slash));
+    ut::io::AtomicDir out_folder;
+    if (const std::string e = out_folder.open(opt.out_dir); !e.empty()) throw std::runtime_error(e);
+    const std::string out = out_folder.temp_path() + "/";
+
+    std::vector<ModeStats> stats;
+    for (const std::string &mode : modes_in(epochs)) stats.push_back(compute_mode_stats(epochs, mode, opt));
+    const ExtraSolvers extra = load_extra_epochs(opt, epochs, stats, warn);
+    // Accuracy table, CDFs and summary: the replay's modes, then the other solvers.
+    std::vector<ModeStats> all_stats = stats;
+    all_stats.insert(all_stats.end(), extra.stats.begin(), extra.stats.end());
+    std::vector<EpochRecord> all_epochs = epochs;
+    all_epochs.insert(all_epochs.end(), extra.records.begin(), extra.records.end());
+
+    long long any_truth = 0;
+    for (const ModeStats &s : all_stats) any_truth += s.with_truth;
+    if (any_truth == 0)
+        warn("epochs.csv has no position errors (replay without truth): accuracy and integrity are empty");
+
+    const std::vector<std::string> cross_check_notes = cross_check_summary(opt, stats, warn);
+    const bool have_cdf = write_cdfs(opt, all_stats, all_epochs, any_truth, out);
+    const std::vector<Diagram> diagrams = write_diagrams(opt, epochs, stats, out, warn);
+    ConfusionMatrix cm;
+    const bool have_confusion = write_confusion(opt, out, warn, &cm);
+    write_summary_files(opt, all_stats, have_confusion, cm, out);
+
+    // report.md
+    std::ostringstream md;
+    md << "# UrbanTrench evaluation report\n\n";
+    md << "Replay output: `" << opt.replay_dir << "`";
+    if (!opt.sim_dir.empty()) md << "; simulator truth: `" << opt.sim_dir << "`";
+    md << ".\n\nAlert limits: " << tick_label(opt.al_h_m) << " m horizontal, " << tick_label(opt.al_v_m)
+       << " m vertical, " << tick_label(opt.al_3d_m) << " m 3D.\n\n";
+    md_accuracy(all_stats, extra, opt, cross_check_notes, have_cdf, md);
+    md_protection_levels(stats, md);
+    md_integrity(stats, md);
+    md_diagrams(opt, diagrams, md);
+    if (have_confusion) md_confusion(cm, md);
     md << "\n## Files\n\n[summary.csv](summary.csv), [summary.json](summary.json)";
     if (have_confusion) md << ", [confusion.csv](confusion.csv)";
     md << ".\n";
     if (!opt.credit.empty()) md << "\n---\n\n" << opt.credit << "\n";
     write_file_atomic(out + "report.md", md.str());
     if (const std::string e = out_folder.commit(); !e.empty()) throw std::runtime_error(e);
-    log << "utrench-report: wrote " << opt.out_dir << "/report.md (" << stats.size() << " modes, " << diagrams.size()
-        << " Stanford diagrams" << (have_confusion ? ", confusion matrix" : "") << ")\n";
-    return warnings;
+    log << "utrench-report: wrote " << opt.out_dir << "/report.md (" << stats.size() << " modes, "
+        << diagrams.size() << " Stanford diagrams" << (have_confusion ? ", confusion matrix" : "") << ")\n";
+    return warn.count;
 }
 
 }  // namespace ut_report
