@@ -205,6 +205,20 @@ TEST_F(SimPipeline, CityMakesNlosWithPositiveExtraPaths) {
     EXPECT_NE(summary.find("\"error_distribution\""), std::string::npos);
 }
 
+// A recorded trajectory gives the drive its start and its length, unless --duration-s says
+// otherwise (the duration was once always the trajectory's). A trajectory drive has its epochs
+// at start + k / rate_hz before its end: 20 for the whole of a 21-sample, 20 s record, 10 for
+// --duration-s 10.
+TEST_F(SimPipeline, TrajectorySetsTheDurationUnlessDurationSIsGiven) {
+    const std::string rec = sim("traj_src", "--no-buildings --duration-s 20 --rate-hz 1 --seed 5");
+    ASSERT_EQ(read_csv(rec + "/truth.csv").size(), 21u);
+    const std::string trajectory = " --trajectory " + rec + "/truth.csv";
+    const std::string whole = sim("traj_whole", "--no-buildings --rate-hz 1" + trajectory);
+    const std::string part = sim("traj_part", "--no-buildings --rate-hz 1 --duration-s 10" + trajectory);
+    EXPECT_EQ(read_csv(whole + "/truth.csv").size(), 20u);
+    EXPECT_EQ(read_csv(part + "/truth.csv").size(), 10u);
+}
+
 TEST_F(SimPipeline, BadInputsFailWithMessageNotCrash) {
     const std::string exe = UT_SIM_EXE;
     EXPECT_NE(run(exe + " -o " + dir_ + "/bad --city " + dir_ + "/city --nav " + dir_ + "/missing.rnx"), 0);

@@ -171,9 +171,10 @@ int parse_args(int argc, char **argv, SimArgs &a_) {
         } else if (a == "--start-tow-s") {
             start_tow = args.number();
             have_tow = true;
-        } else if (a == "--duration-s")
+        } else if (a == "--duration-s") {
             cfg.duration_s = args.number();
-        else if (a == "--rate-hz")
+            a_.duration_set = true;  // a trajectory then does not set it
+        } else if (a == "--rate-hz")
             cfg.rate_hz = args.number();
         else if (a == "--receiver")
             receiver = args.value();
