@@ -222,8 +222,16 @@ int main(int argc, char **argv) {
                     }
     ut_map_close(map);
     std::printf("ut_solve worst-case stack: %zu bytes (%s)\n", worst, worst_case.c_str());
+    // The bound holds in every build; that it is not stale (at least half used) is checked in
+    // the build it was measured in (ut.h: RelWithDebInfo): -O3 frames are a third smaller.
+#ifdef UT_STACK_FIGURE_BUILD
     check(worst <= UT_SOLVE_STACK_BYTES_MAX && worst * 2 >= UT_SOLVE_STACK_BYTES_MAX,
           "ut_solve stack " + std::to_string(worst) + " within 50-100 % of UT_SOLVE_STACK_BYTES_MAX " +
               std::to_string(UT_SOLVE_STACK_BYTES_MAX));
+#else
+    check(worst <= UT_SOLVE_STACK_BYTES_MAX,
+          "ut_solve stack " + std::to_string(worst) + " within UT_SOLVE_STACK_BYTES_MAX " +
+              std::to_string(UT_SOLVE_STACK_BYTES_MAX));
+#endif
     return g_failures == 0 ? 0 : 1;
 }
