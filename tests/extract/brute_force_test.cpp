@@ -12,15 +12,13 @@
 
 #include "urbantrench/extract/extract.hpp"
 #include "scene.hpp"
+#include "common/data_dir.hpp"
 
 namespace ux = ut::extract;
 
 namespace {
 
-std::string data_dir() {
-    const char *env = std::getenv("UT_DATA_DIR");
-    return env && *env ? env : UT_DATA_DIR;
-}
+using ut_test::data_dir;
 
 double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());

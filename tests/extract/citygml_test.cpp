@@ -15,6 +15,7 @@
 #include "scene.hpp"
 #include "urbantrench/extract/extract.hpp"
 #include "urbantrench/extract/layers.hpp"
+#include "common/data_dir.hpp"
 
 namespace ux = ut::extract;
 using namespace ut_test;
@@ -220,8 +221,7 @@ TEST(CityGml, MissingMixedAndBrokenInputAreClearErrors) {
 // The real tile: each building's ridge above its ground against the model's own
 // measuredHeight (highest minus lowest point, CityGML 2.0 8.2), and the eave never above it.
 TEST(CityGml, BerlinLod2TileHeightsAgreeWithTheModelsMeasuredHeight) {
-    const char *env = std::getenv("UT_DATA_DIR");
-    const std::string data = env && *env ? env : UT_DATA_DIR;
+    const std::string data = ut_test::data_dir();
     const std::string path = data + "/citygml/berlin-lod2-3900-5820/3900_5820.gml";
     if (!std::ifstream(path)) GTEST_SKIP() << "no " << path << " (set UT_DATA_DIR)";
     const ux::Model3dRead r = ux::read_citygml(path);
@@ -248,8 +248,7 @@ TEST(CityGml, BerlinLod2TileHeightsAgreeWithTheModelsMeasuredHeight) {
 // comparison OSM against a 3D model). The facades are the same walls: widths agree to
 // about a metre on most sides; heights differ more (OSM heights are storeys x 3.66 or tags).
 TEST(CityGml, BerlinStreetsFromOsmAndFromTheLod2ModelShareTheirFacades) {
-    const char *env = std::getenv("UT_DATA_DIR");
-    const std::string data = env && *env ? env : UT_DATA_DIR;
+    const std::string data = ut_test::data_dir();
     const std::string gml = data + "/citygml/berlin-lod2-3900-5820/3900_5820.gml";
     const std::string tiles = data + "/osm/berlin-potsdamer-2021-tiles/14";
     if (!std::ifstream(gml) || !std::ifstream(tiles + "/8800/5373.pbf"))

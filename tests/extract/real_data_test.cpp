@@ -8,16 +8,14 @@
 
 #include "urbantrench/extract/extract.hpp"
 #include "scene.hpp"
+#include "common/data_dir.hpp"
 
 using namespace ut_test;
 namespace ux = ut::extract;
 
 namespace {
 
-std::string data_dir() {
-    const char *env = std::getenv("UT_DATA_DIR");
-    return env && *env ? env : UT_DATA_DIR;
-}
+using ut_test::data_dir;
 
 void check_map(const std::string &path, const ux::Summary &s, const char *label) {
     const auto rows = read_arcs(path);

@@ -10,6 +10,7 @@
 
 #include "urbantrench/extract/extract.hpp"
 #include "scene.hpp"
+#include "common/data_dir.hpp"
 
 using namespace ut_test;
 namespace ux = ut::extract;
@@ -19,10 +20,7 @@ namespace {
 constexpr double kTolWidthM = 1e-6;  // the lon/lat round trip costs nanometres
 constexpr double kTolHeightM = 1e-9;
 
-std::string data_dir() {
-    const char *env = std::getenv("UT_DATA_DIR");
-    return env && *env ? env : UT_DATA_DIR;
-}
+using ut_test::data_dir;
 
 // Local UTM 33N coordinates of the scenes (scene.hpp) to lon/lat, through OGR.
 void local_to_lonlat(const P &p, double &lon_deg, double &lat_deg) {

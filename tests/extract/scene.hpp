@@ -24,6 +24,8 @@
 #include <gdal_priv.h>
 #include <ogrsf_frmts.h>
 
+#include "common/temp_dir.hpp"
+
 namespace ut_test {
 
 constexpr double kOriginX = 500000.0;
@@ -51,38 +53,7 @@ inline SceneBuilding box(double x0, double y0, double x1, double y1, const std::
     return SceneBuilding{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, height, levels};
 }
 
-// A fresh temporary folder, removed with its files at destruction.
-class TempDir {
-  public:
-    // Throws when no folder can be made (the test then fails): never falls back to a shared
-    // folder that the destructor would empty.
-    TempDir() {
-        const char *base = std::getenv("TMPDIR");
-        std::string tmpl = std::string(base && *base ? base : "/tmp") + "/ut_extract_test_XXXXXX";
-        if (::mkdtemp(&tmpl[0]) == nullptr)
-            throw std::runtime_error("cannot create a temporary folder from " + tmpl + ": " + std::strerror(errno));
-        path_ = tmpl;
-    }
-    ~TempDir() {
-        const std::string cmd = "rm -rf '" + path_ + "'";
-        if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "cannot remove %s\n", path_.c_str());
-    }
-    TempDir(const TempDir &) = delete;
-    TempDir &operator=(const TempDir &) = delete;
-    const std::string &path() const { return path_; }
-    std::string file(const std::string &name) const { return path_ + "/" + name; }
-    std::vector<std::string> list() const {
-        std::vector<std::string> out;
-        char **names = VSIReadDir(path_.c_str());
-        for (char **n = names; n && *n; ++n)
-            if (std::string(*n) != "." && std::string(*n) != "..") out.emplace_back(*n);
-        CSLDestroy(names);
-        return out;
-    }
-
-  private:
-    std::string path_;
-};
+// TempDir: tests/common/temp_dir.hpp.
 
 inline GDALDataset *create_vector(const std::string &path, const char *driver) {
     GDALAllRegister();

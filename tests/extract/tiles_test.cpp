@@ -17,16 +17,14 @@
 
 #include "urbantrench/extract/extract.hpp"
 #include "scene.hpp"
+#include "common/data_dir.hpp"
 
 using namespace ut_test;
 namespace ux = ut::extract;
 
 namespace {
 
-std::string data_dir() {
-    const char *env = std::getenv("UT_DATA_DIR");
-    return env && *env ? env : UT_DATA_DIR;
-}
+using ut_test::data_dir;
 
 int run_merge(const std::string &args, std::string *output = nullptr) {
     const std::string log = std::string("/tmp/ut_merge_cli_") + std::to_string(::getpid()) + ".log";

@@ -13,6 +13,7 @@
 #include "ut/gnss/corrections.hpp"
 #include "ut/gnss/ephemeris.hpp"
 #include "ut/gnss/sp3.hpp"
+#include "common/data_dir.hpp"
 
 using namespace ut::gnss;
 
@@ -31,9 +32,7 @@ KeplerEphemeris circular_equatorial(double sqrt_a, double m0_rad, double omega0_
 }
 
 std::string data_dir() {
-    const char *env = std::getenv("UT_DATA_DIR");
-    std::string d = env && *env ? env : UT_DATA_DIR;
-    return d + "/gnss/berlin-potsdamer-2016/";
+    return ut_test::data_dir() + "/gnss/berlin-potsdamer-2016/";
 }
 
 bool exists(const std::string &p) {

@@ -12,6 +12,7 @@
 #include "ut/gnss/rinex_nav.hpp"
 #include "ut/gnss/rinex_obs.hpp"
 #include "ut/gnss/truth.hpp"
+#include "common/data_dir.hpp"
 
 using namespace ut::gnss;
 using ut_test::d19;
@@ -487,8 +488,7 @@ std::string with_field(std::string f, int index, const std::string &text) {
 }
 
 std::string corpus(const std::string &name) {
-    const char *env = std::getenv("UT_DATA_DIR");
-    return std::string(env && *env ? env : UT_DATA_DIR) + "/rinex-corpus/" + name;
+    return ut_test::data_dir() + "/rinex-corpus/" + name;
 }
 
 bool exists(const std::string &path) { return std::ifstream(path).good(); }

@@ -12,6 +12,7 @@
 #include "map/map_bruteforce.hpp"
 #include "map/map_test_util.hpp"
 #include "urbantrench/ut.h"
+#include "common/data_dir.hpp"
 
 namespace {
 
@@ -19,8 +20,7 @@ using ut_test::BruteArcResult;
 using ut_test::TestArc;
 
 TEST(MapExtracted, HelsinkiMapMatchesLikeTheBruteForce) {
-    const char *data_env = std::getenv("UT_DATA_DIR");
-    const std::string data_dir = data_env != nullptr && *data_env ? data_env : UT_DATA_DIR;
+    const std::string data_dir = ut_test::data_dir();
     const std::string pbf = data_dir + "/osm/helsinki-center-2019.osm.pbf";
     if (!std::filesystem::exists(pbf)) GTEST_SKIP() << "no real data at " << pbf << " (set UT_DATA_DIR)";
     ut_test::TempDir dir;

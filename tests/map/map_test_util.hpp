@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/temp_dir.hpp"
 #include "map/gpkg_test_writer.hpp"
 
 namespace ut_test {
@@ -34,23 +35,7 @@ inline double north_deg(double lat_deg, double metres) {
     return metres / meridian_radius_m(lat_deg) * 180.0 / kPi;
 }
 
-class TempDir {
-  public:
-    TempDir() {
-        std::random_device rd;
-        path_ = std::filesystem::temp_directory_path() /
-                ("ut_map_test_" + std::to_string(::getpid()) + "_" + std::to_string(rd()));
-        std::filesystem::create_directories(path_);
-    }
-    ~TempDir() {
-        std::error_code ec;
-        std::filesystem::remove_all(path_, ec);
-    }
-    std::string file(const std::string &name) const { return (path_ / name).string(); }
-
-  private:
-    std::filesystem::path path_;
-};
+// TempDir: tests/common/temp_dir.hpp (this header is in namespace ut_test too).
 
 // A map of random polylines around Helsinki: the geometry is arbitrary, only the
 // answers computed from it matter.

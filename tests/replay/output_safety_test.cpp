@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "replay_test_util.hpp"
+#include "common/data_dir.hpp"
 
 extern char **environ;
 
@@ -24,8 +25,7 @@ using namespace ut_test;
 namespace {
 
 std::string corpus(const std::string &name) {
-    const char *env = std::getenv("UT_DATA_DIR");
-    return std::string(env && *env ? env : UT_DATA_DIR) + "/rinex-corpus/" + name;
+    return ut_test::data_dir() + "/rinex-corpus/" + name;
 }
 
 std::vector<std::string> list_dir(const std::string &dir) {

@@ -11,17 +11,12 @@
 #include <sstream>
 #include <string>
 #include <vector>
+#include "common/data_dir.hpp"
+#include "common/temp_dir.hpp"
 
 namespace ut_test {
 
-inline std::string make_temp_dir(const std::string &tag) {
-    std::string tmpl = (std::getenv("TMPDIR") ? std::string(std::getenv("TMPDIR")) : std::string("/tmp")) +
-                       "/ut_" + tag + "_XXXXXX";
-    std::vector<char> buf(tmpl.begin(), tmpl.end());
-    buf.push_back('\0');
-    const char *d = mkdtemp(buf.data());
-    return d ? std::string(d) : std::string();
-}
+using ut_test::make_temp_dir;
 
 // Runs a shell command; returns its exit status (-1 if it did not exit normally).
 inline int run_command(const std::string &cmd) {
@@ -73,9 +68,7 @@ inline std::vector<std::map<std::string, std::string>> read_csv(const std::strin
 }
 
 inline std::string berlin_dir() {
-    const char *env = std::getenv("UT_DATA_DIR");
-    const std::string d = env && *env ? env : UT_DATA_DIR;
-    return d + "/gnss/berlin-potsdamer-2016/";
+    return ut_test::data_dir() + "/gnss/berlin-potsdamer-2016/";
 }
 
 // WGS84 geodetic -> ECEF, written here again so the tests do not trust the SDK's.

@@ -13,6 +13,7 @@
 #include "replay_test_util.hpp"
 #include "ut/gnss/rinex_nav.hpp"
 #include "ut/gnss/rinex_obs.hpp"
+#include "common/data_dir.hpp"
 
 using namespace ut_test;
 
@@ -344,8 +345,7 @@ TEST(RtklibCompare, SimulatedMultiGnssRinex3AtHongKong) {
 namespace {
 
 std::string corpus_file(const std::string &name) {
-    const char *env = std::getenv("UT_DATA_DIR");
-    return std::string(env && *env ? env : UT_DATA_DIR) + "/rinex-corpus/" + name;
+    return ut_test::data_dir() + "/rinex-corpus/" + name;
 }
 
 // What RTKLIB read, from its level-4 trace: the satellite number of each navigation

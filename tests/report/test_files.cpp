@@ -2,6 +2,8 @@
 
 #include "plot_common.hpp"
 
+#include "common/temp_dir.hpp"
+
 #include <atomic>
 #include <filesystem>
 #include <mutex>
@@ -49,12 +51,7 @@ TempDirCleanup *cleanup() {
 }  // namespace
 
 std::string make_temp_dir(const std::string &tag) {
-    static std::atomic<int> counter{0};
-    std::string base = ::testing::TempDir();
-    if (!base.empty() && base.back() != '/') base += '/';
-    const std::string dir = base + "ut_report_" + tag + "_" + std::to_string(static_cast<long>(::getpid())) +
-                            "_" + std::to_string(counter++);
-    ::mkdir(dir.c_str(), 0775);
+    const std::string dir = ut_test::make_temp_dir("report_" + tag);  // throws when it cannot
     cleanup()->add(dir);
     return dir;
 }
