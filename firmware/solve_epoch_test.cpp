@@ -5,9 +5,10 @@
 //     trench state is the ray-traced one (the independent answers of solve_synthetic_test);
 //   - every mode solves with the integrity monitor on, in both mixture methods, its error
 //     below its UTPL-3D, and the corrected one is still the truth to 1 cm;
-//   - ut_solve() allocates nothing (malloc, calloc and realloc are wrapped and counted, and
-//     operator new is this program's, from a static arena: the one allocation is the
-//     solver's, in ut_solver_create());
+//   - nothing allocates: the solver is made by ut_solver_create_in() in a static arena, and
+//     malloc, calloc and realloc are wrapped and counted (the program defines no operator
+//     new, so libstdc++'s would reach malloc and be counted too) over the creation and
+//     every ut_solve();
 //   - its stack use (stack painting), which it prints, stays below kStackBudget.
 // Runs under qemu-arm as a semihosting program; prints "N passed, M failed" and exits 0
 // only when all passed.
@@ -32,8 +33,8 @@ namespace {
 volatile bool g_counting = false;
 long g_allocations = 0;
 std::size_t g_bytes = 0;
-alignas(64) unsigned char g_arena[512 * 1024];  // the solver: 291,008 bytes on this target today
-std::size_t g_arena_used = 0;
+// The solver's memory; ut_solver_memory_size() says how much of it is needed (printed).
+unsigned char g_arena[400 * 1024];
 void note(std::size_t n) {
     if (g_counting) ++g_allocations, g_bytes += n;
 }
@@ -78,14 +79,15 @@ std::size_t g_max_stack = 0;
 // Solves g_epoch with c, counting allocations and measuring the stack of ut_solve().
 ut_status solve(const ut_solver_config &c, const char *label) {
     ut_solver *s = nullptr;
+    std::size_t need = 0;
     g_allocations = 0, g_bytes = 0, g_counting = true;
-    const ut_status cs = ut_solver_create(&c, nullptr, &s);
+    const ut_status ms = ut_solver_memory_size(&c, &need);
+    const ut_status cs = ut_solver_create_in(&c, nullptr, g_arena, sizeof g_arena, &s);
     g_counting = false;
-    std::printf("%s: ut_solver_create: %ld allocation(s), %lu bytes\n", label, g_allocations, static_cast<unsigned long>(g_bytes));
-    if (cs != UT_OK) {
-        check(false, "ut_solver_create", cs);
-        return cs;
-    }
+    std::printf("%s: ut_solver_create_in: %lu bytes of the arena, %ld allocation(s)\n", label,
+                static_cast<unsigned long>(need), g_allocations);
+    check(ms == UT_OK && cs == UT_OK && g_allocations == 0, "ut_solver_create_in allocates nothing", static_cast<double>(g_allocations));
+    if (cs != UT_OK) return cs;
     g_allocations = 0, g_bytes = 0;
     const uintptr_t top = stack_pointer();
     const uintptr_t lo = paint(top);
@@ -97,43 +99,11 @@ ut_status solve(const ut_solver_config &c, const char *label) {
     std::printf("%s: ut_solve: status %d, stack %lu bytes\n", label, static_cast<int>(st), static_cast<unsigned long>(used));
     check(g_allocations == 0, "ut_solve allocates nothing", static_cast<double>(g_allocations));
     check(used < kStackBudget, "ut_solve stack below the budget", static_cast<double>(used));
-    ut_solver_destroy(s);
-    g_arena_used = 0;  // the arena held that solver only
+    ut_solver_destroy(s);  // frees nothing: the arena is reused by the next solver
     return st;
 }
 
 }  // namespace
-
-// The solver's one allocation (ut_solver_create) comes from a static arena, as a firmware
-// without a heap would provide it: the SDK asks only for the nothrow forms of operator new.
-namespace {
-void *arena_alloc(std::size_t n, std::size_t align) {
-    note(n);
-    const std::size_t start = (g_arena_used + align - 1) & ~(align - 1);
-    if (start > sizeof g_arena || n > sizeof g_arena - start) return nullptr;
-    g_arena_used = start + n;
-    return g_arena + start;
-}
-}  // namespace
-void *operator new(std::size_t n, const std::nothrow_t &) noexcept {
-    return arena_alloc(n, 16);
-}
-void *operator new(std::size_t n, std::align_val_t a, const std::nothrow_t &) noexcept {
-    return arena_alloc(n, static_cast<std::size_t>(a) > 16 ? static_cast<std::size_t>(a) : 16);
-}
-void operator delete(void *p) noexcept {
-    if (p != nullptr && (static_cast<unsigned char *>(p) < g_arena || static_cast<unsigned char *>(p) >= g_arena + sizeof g_arena))
-        std::free(p);
-}
-void operator delete(void *p, std::size_t) noexcept {
-    operator delete(p);
-}
-void operator delete(void *p, std::align_val_t) noexcept {
-    operator delete(p);
-}
-void operator delete(void *p, std::size_t, std::align_val_t) noexcept {
-    operator delete(p);
-}
 
 extern "C" {
 void *__wrap_malloc(std::size_t n) {

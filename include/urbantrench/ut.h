@@ -101,9 +101,9 @@ extern "C" {
 #endif
 
 #define UT_VERSION_MAJOR 0
-#define UT_VERSION_MINOR 2
+#define UT_VERSION_MINOR 3
 #define UT_VERSION_PATCH 0
-/** The header's version as one number, MAJOR * 1000000 + MINOR * 1000 + PATCH (0.2.0: 2000). */
+/** The header's version as one number, MAJOR * 1000000 + MINOR * 1000 + PATCH (0.3.0: 3000). */
 #define UT_VERSION_NUMBER (UT_VERSION_MAJOR * 1000000 + UT_VERSION_MINOR * 1000 + UT_VERSION_PATCH)
 
 /** Largest struct_size accepted (see "Binary compatibility"). */
@@ -157,6 +157,8 @@ typedef enum ut_status_code {
                                              sizeof, or a reserved field); see "Binary compatibility" */
     UT_ERR_REGION_INVALID = 112,          /* a map region box with a longitude outside [-180, 180] or
                                              min >= max (ut_map_open_region) */
+    UT_ERR_MEMORY_TOO_SMALL = 113,        /* caller-provided memory smaller than its size query's
+                                             answer (ut_solver_create_in, ut_map_from_arcs_in) */
 
     /* 2xx: map */
     UT_ERR_MAP_NOT_FOUND = 200,           /* the file does not exist or cannot be opened for reading */
@@ -376,8 +378,8 @@ typedef struct ut_arc {
  * fields not zero), UT_ERR_MAP_CORRUPT (an attribute outside its range or not finite, a
  * longitude outside [-180, 180] or latitude outside [-90, 90] or NaN, fewer than two distinct
  * vertices after dropping consecutive repeats, more than 10,000 vertices, a segment over 5 km
- * or a length over 50 km, two arcs with one arc_id), UT_ERR_OUT_OF_MEMORY. Memory: as
- * ut_map_open()'s, plus a sort index of num_arcs words during the call.
+ * or a length over 50 km, two arcs with one arc_id), UT_ERR_OUT_OF_MEMORY. Memory: one heap
+ * block of ut_map_from_arcs_memory_size() bytes (ut_map_from_arcs_in() in it), nothing else.
  *
  * Example:
  *     const double line[] = {24.9384, 60.1699, 24.9402, 60.1702};
@@ -388,7 +390,52 @@ typedef struct ut_arc {
  */
 UT_API ut_status ut_map_from_arcs(const ut_arc *arcs, size_t num_arcs, ut_map **map);
 
-/** Closes a map (from ut_map_open() or ut_map_from_arcs()); NULL is accepted and ignored. */
+/**
+ * The bytes ut_map_from_arcs_in() needs for these arcs: the handle, the arcs, their vertices
+ * and the grid index, plus 15 bytes of alignment padding. Found without allocating, by the
+ * same two passes over the arcs the build makes (so it costs about what the build costs):
+ * about 120 bytes per arc, 56 per vertex (16 of them the geodetic copy the build reads
+ * once), 8 per (segment, 100 m grid cell) pair and 4 per grid cell of the arcs' bounding box.
+ * The figure is exact on the machine that asks and the same on ILP32 and LP64 targets but
+ * for the handle (about 400 bytes; docs/firmware.md).
+ *
+ *  arcs, num_arcs  as ut_map_from_arcs()'s.
+ *  bytes           receives the size (0 on failure).
+ *
+ * Returns UT_OK, or UT_ERR_NULL_ARGUMENT (bytes NULL, arcs NULL with num_arcs > 0, an arc's
+ * lon_lat_deg NULL), and the other statuses of ut_map_from_arcs() but one: two arcs with one
+ * arc_id are found only by the build (it sorts them). Allocates nothing; thread-safe.
+ */
+UT_API ut_status ut_map_from_arcs_memory_size(const ut_arc *arcs, size_t num_arcs, size_t *bytes);
+
+/**
+ * ut_map_from_arcs() in memory the caller provides, for firmware without a heap: the same map
+ * (every query answers as on ut_map_from_arcs()'s and ut_map_open()'s of the same arcs), built
+ * without any allocation (no malloc, no operator new), nor do its queries allocate.
+ *
+ *  arcs, num_arcs  as ut_map_from_arcs()'s; copied, so they may go once this returns.
+ *  memory          at least ut_map_from_arcs_memory_size() bytes, any alignment (the map
+ *                  starts at its first 16-byte aligned byte). Owned by the map until
+ *                  ut_map_close(); the caller must not touch it meanwhile.
+ *  bytes           the size of memory.
+ *  map             receives the handle (NULL on failure), which points into memory.
+ *
+ * ut_map_close() on such a map frees nothing. ut_map_region_get().memory_bytes is bytes.
+ * Returns UT_OK, or the statuses of ut_map_from_arcs() (checked first, except UT_ERR_OUT_OF_MEMORY
+ * for more than 2^31 vertices or 2^32 index entries), UT_ERR_NULL_ARGUMENT also when memory is
+ * NULL, UT_ERR_MEMORY_TOO_SMALL (bytes below ut_map_from_arcs_memory_size(); nothing
+ * written to memory). On a status after the size check (two arcs with one arc_id) memory
+ * holds garbage and no map.
+ *
+ * Example (firmware, arcs from flash):
+ *     static unsigned char map_memory[256 * 1024];
+ *     ut_map *map;
+ *     if (ut_map_from_arcs_in(arcs, n, map_memory, sizeof map_memory, &map) == UT_OK) ...
+ */
+UT_API ut_status ut_map_from_arcs_in(const ut_arc *arcs, size_t num_arcs, void *memory, size_t bytes, ut_map **map);
+
+/** Closes a map (from ut_map_open(), ut_map_from_arcs() or ut_map_from_arcs_in(), which frees
+ *  nothing); NULL is accepted and ignored. */
 UT_API void ut_map_close(ut_map *map);
 
 /** Summary of an open map. */
@@ -885,7 +932,52 @@ typedef struct ut_solver ut_solver;
  */
 UT_API ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut_solver **solver);
 
-/** Destroys a solver; NULL is accepted and ignored. */
+/**
+ * The bytes ut_solver_create_in() needs for a solver of this configuration (firmware without
+ * a heap sizes its static arena with it). The figure is the solver's workspace for
+ * UT_MAX_SATELLITES satellites plus alignment padding; it depends on the target (about
+ * 348 KB on LP64 x86-64 and aarch64, 347,615 bytes on the ILP32 Cortex-R5F of
+ * docs/firmware.md) and on the library version, never on the epochs, so query it from the
+ * library that will run rather than hard-coding it.
+ *
+ *  config      as ut_solver_create()'s (NULL: the defaults); checked as it checks it.
+ *  bytes       receives the size (0 on failure).
+ *
+ * Returns UT_OK, or UT_ERR_NULL_ARGUMENT (bytes NULL), UT_ERR_STRUCT_VERSION,
+ * UT_ERR_INVALID_CONFIG (as ut_solver_create()). Allocates nothing; thread-safe.
+ */
+UT_API ut_status ut_solver_memory_size(const ut_solver_config *config, size_t *bytes);
+
+/**
+ * Creates a solver in memory the caller provides, for firmware without a heap: the same
+ * solver as ut_solver_create()'s (the same answers, bit for bit), but neither this call nor
+ * any later one on the solver allocates (no malloc, no operator new).
+ *
+ *  config, map  as ut_solver_create()'s.
+ *  memory       at least ut_solver_memory_size() bytes, any alignment (the solver starts
+ *               at its first suitably aligned byte, at most 15 bytes in on the targets
+ *               above; the size query includes that padding). Owned by the solver until
+ *               ut_solver_destroy(); the caller must not touch it meanwhile, and frees or
+ *               reuses it after.
+ *  bytes        the size of memory.
+ *  solver       receives the handle (NULL on failure), which points into memory.
+ *
+ * ut_solver_destroy() on such a solver ends its use of the memory and frees nothing.
+ * Returns UT_OK, or UT_ERR_NULL_ARGUMENT (solver or memory NULL), UT_ERR_STRUCT_VERSION,
+ * UT_ERR_INVALID_CONFIG (as ut_solver_create(), checked first), UT_ERR_MEMORY_TOO_SMALL
+ * (bytes below ut_solver_memory_size(); nothing written to memory).
+ *
+ * Example (firmware):
+ *     static unsigned char arena[400 * 1024];
+ *     size_t need; ut_solver *s;
+ *     if (ut_solver_memory_size(NULL, &need) != UT_OK || need > sizeof arena) ...;
+ *     if (ut_solver_create_in(NULL, map, arena, sizeof arena, &s) == UT_OK) ... ut_solver_destroy(s);
+ */
+UT_API ut_status ut_solver_create_in(const ut_solver_config *config, const ut_map *map, void *memory,
+                                     size_t bytes, ut_solver **solver);
+
+/** Destroys a solver; NULL is accepted and ignored. A solver of ut_solver_create_in() frees
+ *  nothing: its memory returns to the caller. */
 UT_API void ut_solver_destroy(ut_solver *solver);
 
 /** One tracked satellite of an epoch. */

@@ -41,6 +41,8 @@ extern "C" const char *ut_status_str(ut_status status) {
             return "a struct's struct_size or reserved fields are not of a version this library reads";
         case UT_ERR_REGION_INVALID:
             return "invalid region box (longitude outside [-180, 180], or min >= max)";
+        case UT_ERR_MEMORY_TOO_SMALL:
+            return "the caller-provided memory is smaller than its size query asks for";
         case UT_ERR_MAP_NOT_FOUND:
             return "map file not found or not readable";
         case UT_ERR_MAP_NOT_GEOPACKAGE:

@@ -2,7 +2,9 @@
 // probabilistic (hypothesis mixture) solutions, with their protection levels.
 //
 // Everything the epoch needs lives in the solver object, allocated once by
-// ut_solver_create(); matrices are fixed-size Eigen types, so ut_solve() allocates nothing.
+// ut_solver_create() (or placed in the caller's memory by ut_solver_create_in(), which
+// allocates nothing at all); matrices are fixed-size Eigen types, so ut_solve() allocates
+// nothing.
 #include <algorithm>
 #include <cstddef>
 #include <cmath>
@@ -310,6 +312,7 @@ Street make_street(const ut_match &m, double height_m) {
 struct ut_solver {
     ut_solver_config cfg;
     const ut_map *map;
+    bool caller_memory;  // placed by ut_solver_create_in(): ut_solver_destroy frees nothing
     ut_epoch epoch_copy;  // an older caller's epoch, read into this version's layout
     ut::solve::EnumerationWorkspace enumeration_ws;  // the enumeration's partial sums (off the stack)
     // Per-epoch workspace.
@@ -1774,37 +1777,94 @@ ut_status ut_epoch_init(ut_epoch *epoch, size_t struct_size) {
     return UT_OK;
 }
 
+}  // extern "C"
+
+namespace {
+
+// The caller's config read into this version's layout and checked (NULL: the defaults).
+ut_status read_config(const ut_solver_config *config, ut_solver_config *c) {
+    *c = default_config();
+    if (config != nullptr) {
+        const ut_status v = ut::abi::read_versioned(*config, kConfigVersions, std::size(kConfigVersions), c);
+        if (v != UT_OK) return v;
+    }
+    return config_valid(*c) ? UT_OK : UT_ERR_INVALID_CONFIG;
+}
+
+// Fills a solver placed in memory already (by either create function). Allocates nothing.
+void init_solver(const ut_solver_config &c, const ut_map *map, bool caller_memory, ut_solver *s) {
+    s->cfg = c;
+    s->map = map;
+    s->caller_memory = caller_memory;
+    s->has_street = false;
+    s->num_sats = 0;
+    s->tan_half_ramp_los = std::tan(0.5 * c.ramp_width_los_deg * ut::kRadPerDeg);
+    s->tan_half_ramp_reflection = std::tan(0.5 * c.ramp_width_reflection_deg * ut::kRadPerDeg);
+    s->excluded = s->out[UT_MODE_STANDARD].fde_excluded;
+    for (int i = 0; i < kMaxSatellites; ++i) s->excluded[i] = false;
+    s->chi2_threshold[0] = kNaN;
+    for (int dof = 1; dof <= kMaxSatellites; ++dof)
+        s->chi2_threshold[dof] = ut::integrity::chi2_upper_quantile(c.false_alarm_prob, dof);
+    s->cn0_settings = {c.cn0_los_zenith_dbhz, c.cn0_los_rolloff_db, c.cn0_ref_prior_weight,
+                       c.cn0_ref_quantile, c.cn0_ref_time_constant_s};
+    s->persistence = {c.persistence_weight, c.persistence_time_constant_s, c.persistence_max_gap_s,
+                      c.persistence_max_turn_deg * ut::kRadPerDeg};
+    s->carrier_settings = {c.carrier_smoothing != 0, c.carrier_smoothing_window_s, c.carrier_slip_threshold_m,
+                           c.persistence_max_gap_s};
+    ut::evidence::reset(s->cn0_settings, &s->memory);
+    s->epoch_time_s = kNaN;
+}
+
+// Caller memory of any alignment: the solver starts at the first suitably aligned byte, so
+// the size asked for covers the worst misalignment.
+constexpr size_t kSolverMemoryBytes = sizeof(ut_solver) + alignof(ut_solver) - 1;
+
+}  // namespace
+
+extern "C" {
+
 ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut_solver **solver) {
     if (solver == nullptr) return UT_ERR_NULL_ARGUMENT;
     *solver = nullptr;
     try {
-        ut_solver_config c = default_config();
-        if (config != nullptr) {
-            const ut_status v = ut::abi::read_versioned(*config, kConfigVersions, std::size(kConfigVersions), &c);
-            if (v != UT_OK) return v;
-        }
-        if (!config_valid(c)) return UT_ERR_INVALID_CONFIG;
+        ut_solver_config c;
+        const ut_status v = read_config(config, &c);
+        if (v != UT_OK) return v;
         ut_solver *s = new (std::nothrow) ut_solver;
         if (s == nullptr) return UT_ERR_OUT_OF_MEMORY;
-        s->cfg = c;
-        s->map = map;
-        s->has_street = false;
-        s->num_sats = 0;
-        s->tan_half_ramp_los = std::tan(0.5 * c.ramp_width_los_deg * ut::kRadPerDeg);
-        s->tan_half_ramp_reflection = std::tan(0.5 * c.ramp_width_reflection_deg * ut::kRadPerDeg);
-        s->excluded = s->out[UT_MODE_STANDARD].fde_excluded;
-        for (int i = 0; i < kMaxSatellites; ++i) s->excluded[i] = false;
-        s->chi2_threshold[0] = kNaN;
-        for (int dof = 1; dof <= kMaxSatellites; ++dof)
-            s->chi2_threshold[dof] = ut::integrity::chi2_upper_quantile(c.false_alarm_prob, dof);
-        s->cn0_settings = {c.cn0_los_zenith_dbhz, c.cn0_los_rolloff_db, c.cn0_ref_prior_weight,
-                           c.cn0_ref_quantile, c.cn0_ref_time_constant_s};
-        s->persistence = {c.persistence_weight, c.persistence_time_constant_s, c.persistence_max_gap_s,
-                          c.persistence_max_turn_deg * ut::kRadPerDeg};
-        s->carrier_settings = {c.carrier_smoothing != 0, c.carrier_smoothing_window_s, c.carrier_slip_threshold_m,
-                               c.persistence_max_gap_s};
-        ut::evidence::reset(s->cn0_settings, &s->memory);
-        s->epoch_time_s = kNaN;
+        init_solver(c, map, false, s);
+        *solver = s;
+        return UT_OK;
+    } catch (...) {
+        return UT_ERR_INTERNAL;
+    }
+}
+
+ut_status ut_solver_memory_size(const ut_solver_config *config, size_t *bytes) {
+    if (bytes == nullptr) return UT_ERR_NULL_ARGUMENT;
+    *bytes = 0;
+    ut_solver_config c;
+    const ut_status v = read_config(config, &c);
+    if (v != UT_OK) return v;
+    *bytes = kSolverMemoryBytes;
+    return UT_OK;
+}
+
+ut_status ut_solver_create_in(const ut_solver_config *config, const ut_map *map, void *memory, size_t bytes,
+                              ut_solver **solver) {
+    if (solver == nullptr) return UT_ERR_NULL_ARGUMENT;
+    *solver = nullptr;
+    if (memory == nullptr) return UT_ERR_NULL_ARGUMENT;
+    try {
+        ut_solver_config c;
+        const ut_status v = read_config(config, &c);
+        if (v != UT_OK) return v;
+        if (bytes < kSolverMemoryBytes) return UT_ERR_MEMORY_TOO_SMALL;
+        const uintptr_t address = reinterpret_cast<uintptr_t>(memory);
+        const uintptr_t aligned = (address + alignof(ut_solver) - 1) & ~static_cast<uintptr_t>(alignof(ut_solver) - 1);
+        // Default-initialised, as new ut_solver is: init_solver sets what the epoch reads first.
+        ut_solver *s = ::new (reinterpret_cast<void *>(aligned)) ut_solver;
+        init_solver(c, map, true, s);
         *solver = s;
         return UT_OK;
     } catch (...) {
@@ -1813,6 +1873,11 @@ ut_status ut_solver_create(const ut_solver_config *config, const ut_map *map, ut
 }
 
 void ut_solver_destroy(ut_solver *solver) {
+    if (solver == nullptr) return;
+    if (solver->caller_memory) {
+        solver->~ut_solver();  // the memory stays the caller's
+        return;
+    }
     delete solver;
 }
 
