@@ -26,19 +26,19 @@ bool arc_attributes_valid(const Arc &a) {
     return true;
 }
 
-ut_status append_arc(Arc arc, const double *lon_lat_deg, size_t num_points, MapData *data) {
-    if (!arc_attributes_valid(arc)) return UT_ERR_MAP_CORRUPT;
+ut_status walk_arc_points(const double *lon_lat_deg, size_t num_points, void (*keep)(void *, double, double),
+                          void *context, uint32_t *kept) {
+    *kept = 0;
     if (num_points > kMaxArcVertices) return UT_ERR_MAP_CORRUPT;
-    if (data->lat_rad.size() + num_points > UINT32_MAX / 2) return UT_ERR_OUT_OF_MEMORY;
     for (size_t i = 0; i < num_points; ++i) {
         const double lon = lon_lat_deg[2 * i], lat = lon_lat_deg[2 * i + 1];
         if (!(lon >= -180.0 && lon <= 180.0 && lat >= -90.0 && lat <= 90.0)) return UT_ERR_MAP_CORRUPT;
     }
-    arc.first_vertex = static_cast<uint32_t>(data->lat_rad.size());
     // The index copies a segment into every grid cell of its bounding box, so the
     // segment and arc limits are what bound one arc's share of memory and open time.
     Eigen::Vector3d previous_ecef_m = Eigen::Vector3d::Zero();
     double arc_length_m = 0.0;
+    uint32_t count = 0;
     for (size_t i = 0; i < num_points; ++i) {
         const double lon = lon_lat_deg[2 * i], lat = lon_lat_deg[2 * i + 1];
         // Repeated vertices make zero-length segments with no direction: drop them.
@@ -47,22 +47,36 @@ ut_status append_arc(Arc arc, const double *lon_lat_deg, size_t num_points, MapD
         if (i > 0) {
             const double chord_m = (ecef_m - previous_ecef_m).norm();
             arc_length_m += chord_m;
-            if (chord_m > kMaxSegmentLength_m || arc_length_m > kMaxArcLength_m) {
-                data->lat_rad.resize(arc.first_vertex);
-                data->lon_rad.resize(arc.first_vertex);
-                return UT_ERR_MAP_CORRUPT;
-            }
+            if (chord_m > kMaxSegmentLength_m || arc_length_m > kMaxArcLength_m) return UT_ERR_MAP_CORRUPT;
         }
         previous_ecef_m = ecef_m;
-        data->lat_rad.push_back(lat * kRadPerDeg);
-        data->lon_rad.push_back(lon * kRadPerDeg);
+        keep(context, lat * kRadPerDeg, lon * kRadPerDeg);
+        ++count;
     }
-    arc.num_vertices = static_cast<uint32_t>(data->lat_rad.size()) - arc.first_vertex;
-    if (arc.num_vertices < 2) {
+    *kept = count;
+    return count < 2 ? UT_ERR_MAP_CORRUPT : UT_OK;
+}
+
+ut_status append_arc(Arc arc, const double *lon_lat_deg, size_t num_points, MapData *data) {
+    if (!arc_attributes_valid(arc)) return UT_ERR_MAP_CORRUPT;
+    if (num_points > kMaxArcVertices) return UT_ERR_MAP_CORRUPT;
+    if (data->lat_rad.size() + num_points > UINT32_MAX / 2) return UT_ERR_OUT_OF_MEMORY;
+    arc.first_vertex = static_cast<uint32_t>(data->lat_rad.size());
+    uint32_t kept = 0;
+    const ut_status s = walk_arc_points(
+        lon_lat_deg, num_points,
+        [](void *context, double lat_rad, double lon_rad) {
+            MapData *d = static_cast<MapData *>(context);
+            d->lat_rad.push_back(lat_rad);
+            d->lon_rad.push_back(lon_rad);
+        },
+        data, &kept);
+    if (s != UT_OK) {
         data->lat_rad.resize(arc.first_vertex);
         data->lon_rad.resize(arc.first_vertex);
-        return UT_ERR_MAP_CORRUPT;
+        return s;
     }
+    arc.num_vertices = kept;
     data->arcs.push_back(arc);
     return UT_OK;
 }

@@ -4,6 +4,9 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <new>
+#include <type_traits>
 #include <vector>
 
 #include "urbantrench/ut.h"
@@ -16,6 +19,67 @@ namespace ut::map {
 inline constexpr uint32_t kMaxArcVertices = 10000;   // OSM allows 2000 nodes per way
 inline constexpr double kMaxSegmentLength_m = 5000.0;  // chord between two vertices
 inline constexpr double kMaxArcLength_m = 50000.0;    // sum of the chords
+
+// One block of memory the map's arrays are cut from, in order, never returned one by one:
+// the caller's (ut_map_from_arcs_in) or one heap block (ut_map_from_arcs). Every piece starts
+// on a kArenaAlign boundary of the block and takes a multiple of it, so the bytes a build
+// takes do not depend on where the block lies or on the order of the pieces
+// (arcs_memory_bytes() sums the same pieces).
+inline constexpr size_t kArenaAlign = 16;
+struct Arena {
+    unsigned char *base = nullptr;  // kArenaAlign-aligned
+    size_t size = 0;
+    size_t used = 0;
+};
+inline size_t arena_piece(size_t bytes) {
+    return (bytes + kArenaAlign - 1) / kArenaAlign * kArenaAlign;
+}
+// nullptr when the piece does not fit (the build sizes the block first, so it never happens).
+inline void *arena_take(Arena *a, size_t bytes) {
+    const size_t piece = arena_piece(bytes);
+    if (piece > a->size - a->used) return nullptr;
+    void *p = a->base + a->used;
+    a->used += piece;
+    return p;
+}
+
+// The arrays' allocator: the heap (no arena, the GeoPackage reader's growing arrays) or an
+// arena, whose arrays are sized once (reserve / resize of an empty array) and never grow.
+template <typename T>
+struct MapAllocator {
+    using value_type = T;
+    using propagate_on_container_copy_assignment = std::true_type;
+    using propagate_on_container_move_assignment = std::true_type;
+    using propagate_on_container_swap = std::true_type;
+    using is_always_equal = std::false_type;
+    Arena *arena = nullptr;
+    MapAllocator() noexcept = default;
+    explicit MapAllocator(Arena *a) noexcept : arena(a) {}
+    template <typename U>
+    MapAllocator(const MapAllocator<U> &o) noexcept : arena(o.arena) {}  // NOLINT: rebinding
+    T *allocate(size_t n) {
+        if (arena == nullptr) return std::allocator<T>().allocate(n);
+        static_assert(alignof(T) <= kArenaAlign, "an arena piece is kArenaAlign-aligned");
+        void *p = n <= SIZE_MAX / sizeof(T) ? arena_take(arena, n * sizeof(T)) : nullptr;
+        if (p == nullptr) arena_exhausted();
+        return static_cast<T *>(p);
+    }
+    void deallocate(T *p, size_t n) noexcept {
+        if (arena == nullptr) std::allocator<T>().deallocate(p, n);
+    }
+    // A build that asks more than arcs_memory_bytes() counted: a bug in the SDK.
+    [[noreturn]] static void arena_exhausted() {
+#if defined(__cpp_exceptions)
+        throw std::bad_alloc();
+#else
+        __builtin_trap();
+#endif
+    }
+    friend bool operator==(const MapAllocator &a, const MapAllocator &b) { return a.arena == b.arena; }
+    friend bool operator!=(const MapAllocator &a, const MapAllocator &b) { return a.arena != b.arena; }
+};
+template <typename T>
+using Array = std::vector<T, MapAllocator<T>>;
 
 struct Arc {
     int64_t arc_id;
@@ -41,8 +105,10 @@ struct Grid {
     double lat0_deg = 0, lon0_deg = 0;  // south-west corner of cell (0, 0)
     double cell_lat_deg = 0, cell_lon_deg = 0;
     int nx = 0, ny = 0;  // cells along longitude / latitude
-    std::vector<uint32_t> cell_start;  // CSR: segments of cell c are [cell_start[c], cell_start[c+1])
-    std::vector<CellSegment> segments;
+    Array<uint32_t> cell_start;  // CSR: segments of cell c are [cell_start[c], cell_start[c+1])
+    Array<CellSegment> segments;
+    Grid() = default;
+    explicit Grid(Arena *a) : cell_start(MapAllocator<uint32_t>(a)), segments(MapAllocator<CellSegment>(a)) {}
 };
 
 // The box a map holds (ut_map_open_region): every arc whose vertices' bounding box meets it.
@@ -53,12 +119,18 @@ struct Region {
 };
 
 struct MapData {
-    std::vector<Arc> arcs;
-    std::vector<double> lat_rad, lon_rad;  // per vertex; released by build_index (not needed after)
-    std::vector<double> ecef_m;            // per vertex, x y z on the ellipsoid
-    std::vector<double> along_m;           // per vertex: distance from its arc's first vertex
-    std::vector<double> chord_m;           // per vertex: length of the segment it starts (0 for the last)
+    Array<Arc> arcs;
+    Array<double> lat_rad, lon_rad;  // per vertex; released by build_index (not needed after)
+    Array<double> ecef_m;            // per vertex, x y z on the ellipsoid
+    Array<double> along_m;           // per vertex: distance from its arc's first vertex
+    Array<double> chord_m;           // per vertex: length of the segment it starts (0 for the last)
     Grid grid;
+    MapData() = default;
+    // Every array cut from the arena (ut_map_from_arcs_in).
+    explicit MapData(Arena *a)
+        : arcs(MapAllocator<Arc>(a)), lat_rad(MapAllocator<double>(a)), lon_rad(MapAllocator<double>(a)),
+          ecef_m(MapAllocator<double>(a)), along_m(MapAllocator<double>(a)), chord_m(MapAllocator<double>(a)),
+          grid(a) {}
     ut_map_info info{};
     double lon_centre_deg = 0;
     Region region;
@@ -82,7 +154,22 @@ ut_status read_map_file(const char *path, MapData *data, const Region *region = 
 size_t memory_bytes(const MapData &data);
 
 // Builds vertices' derived arrays and the grid from data->arcs and the vertex coordinates.
-void build_index(MapData *data);
+// UT_ERR_OUT_OF_MEMORY when the grid would list 2^32 segments or more.
+ut_status build_index(MapData *data);
+
+// Checks one arc's points as append_arc() does and calls keep(lat_rad, lon_rad) for each
+// vertex it would keep (consecutive repeats dropped), in order; *kept = their count. The
+// same statuses as append_arc (nothing kept is promised on failure). map_arcs.cpp.
+ut_status walk_arc_points(const double *lon_lat_deg, size_t num_points, void (*keep)(void *, double, double),
+                          void *context, uint32_t *kept);
+
+// The grid of a map whose vertices span [min, max] (degrees): origin, cell sizes and counts.
+void grid_layout(double min_lat_deg, double min_lon_deg, double max_lat_deg, double max_lon_deg, Grid *grid);
+// How many cells the segment between two vertices (radians, and its chord) is listed in.
+size_t segment_cell_count(const Grid &grid, double lat_a_rad, double lon_a_rad, double lat_b_rad, double lon_b_rad,
+                          double chord_m);
+// The chord between two ECEF points (x y z), as build_index computes it.
+double chord_between(const double *a, const double *b);
 
 // Best arcs near a point, into caller memory (see ut_map_candidates). No allocation.
 ut_status query_candidates(const MapData &data, double lat_deg, double lon_deg, double heading_deg,

@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <stdexcept>
 
 #include <Eigen/Dense>
 
@@ -53,11 +52,10 @@ CellRange cells_of_box(const Grid &g, double lon_lo, double lon_hi, double lat_l
 // The lon/lat box of a segment, padded for the chord's departure from the straight
 // lon/lat line between its ends (a great circle bulges poleward by about
 // L^2 tan(lat) / 8R) plus half a metre.
-void segment_box(const MapData &d, uint32_t v, double *lon_lo, double *lon_hi, double *lat_lo,
-                 double *lat_hi) {
-    const double lat_a = d.lat_rad[v] * kDegPerRad, lat_b = d.lat_rad[v + 1] * kDegPerRad;
-    const double lon_a = d.lon_rad[v] * kDegPerRad, lon_b = d.lon_rad[v + 1] * kDegPerRad;
-    const double length_m = d.chord_m[v];
+void segment_box(double lat_a_rad, double lon_a_rad, double lat_b_rad, double lon_b_rad, double length_m,
+                 double *lon_lo, double *lon_hi, double *lat_lo, double *lat_hi) {
+    const double lat_a = lat_a_rad * kDegPerRad, lat_b = lat_b_rad * kDegPerRad;
+    const double lon_a = lon_a_rad * kDegPerRad, lon_b = lon_b_rad * kDegPerRad;
     const double lat_max_rad = std::min(std::max(std::fabs(lat_a), std::fabs(lat_b)), 89.5) * kRadPerDeg;
     const double pad_m =
         0.5 + length_m * length_m * (1.0 + std::tan(lat_max_rad)) / (8.0 * kMinMeridianRadius_m);
@@ -70,61 +68,53 @@ void segment_box(const MapData &d, uint32_t v, double *lon_lo, double *lon_hi, d
     *lat_hi = std::max(lat_a, lat_b) + pad_lat_deg;
 }
 
-void build_grid(MapData *d) {
+CellRange segment_cells(const Grid &g, double lat_a_rad, double lon_a_rad, double lat_b_rad, double lon_b_rad,
+                        double chord_m) {
+    double lon_lo, lon_hi, lat_lo, lat_hi;
+    segment_box(lat_a_rad, lon_a_rad, lat_b_rad, lon_b_rad, chord_m, &lon_lo, &lon_hi, &lat_lo, &lat_hi);
+    return cells_of_box(g, lon_lo, lon_hi, lat_lo, lat_hi);
+}
+
+// Two passes (count, then fill) so that every cell's segments are contiguous; the counts
+// go into cell_start itself (no other array), which the fill then advances as cursors.
+ut_status build_grid(MapData *d) {
     Grid &g = d->grid;
     const ut_map_info &info = d->info;
-    const double mid_lat_rad = 0.5 * (info.min_lat_deg + info.max_lat_deg) * kRadPerDeg;
-    const double cos_mid = std::max(std::cos(mid_lat_rad), 0.01);
-    double cell_m = kCellTarget_m;
-    for (;;) {
-        g.cell_lat_deg = cell_m / kMetresPerDegreeLat;
-        g.cell_lon_deg = g.cell_lat_deg / cos_mid;
-        // One cell of margin on each side for the segment pads.
-        g.lat0_deg = info.min_lat_deg - g.cell_lat_deg;
-        g.lon0_deg = info.min_lon_deg - g.cell_lon_deg;
-        const double nx = std::floor((info.max_lon_deg - g.lon0_deg) / g.cell_lon_deg) + 2.0;
-        const double ny = std::floor((info.max_lat_deg - g.lat0_deg) / g.cell_lat_deg) + 2.0;
-        if (nx * ny <= kMaxCells) {
-            g.nx = static_cast<int>(nx);
-            g.ny = static_cast<int>(ny);
-            break;
-        }
-        // A map too large for the target cell: coarser cells (and so larger tiles).
-        cell_m *= std::sqrt(nx * ny / kMaxCells) * 1.01;
-    }
+    grid_layout(info.min_lat_deg, info.min_lon_deg, info.max_lat_deg, info.max_lon_deg, &g);
     const size_t num_cells = static_cast<size_t>(g.nx) * static_cast<size_t>(g.ny);
-    std::vector<uint32_t> counts(num_cells + 1, 0);
+    g.cell_start.assign(num_cells + 1, 0);
     size_t total = 0;
-    // Two passes (count, then fill) so that every cell's segments are contiguous.
     for (int pass = 0; pass < 2; ++pass) {
         if (pass == 1) {
-            g.cell_start.assign(num_cells + 1, 0);
-            for (size_t c = 0; c < num_cells; ++c) g.cell_start[c + 1] = g.cell_start[c] + counts[c];
+            // cell_start[c + 1] holds cell c's count: make it the start of cell c + 1 ...
+            for (size_t c = 0; c < num_cells; ++c) g.cell_start[c + 1] += g.cell_start[c];
             g.segments.resize(total);
-            std::fill(counts.begin(), counts.end(), 0);
+            // ... then cell c's start, for the fill to advance (cell_start[c] ends at c + 1's).
+            for (size_t c = num_cells; c > 0; --c) g.cell_start[c] = g.cell_start[c - 1];
+            g.cell_start[0] = 0;
         }
         for (uint32_t a = 0; a < d->arcs.size(); ++a) {
             const Arc &arc = d->arcs[a];
             for (uint32_t v = arc.first_vertex; v + 1 < arc.first_vertex + arc.num_vertices; ++v) {
-                double lon_lo, lon_hi, lat_lo, lat_hi;
-                segment_box(*d, v, &lon_lo, &lon_hi, &lat_lo, &lat_hi);
-                const CellRange r = cells_of_box(g, lon_lo, lon_hi, lat_lo, lat_hi);
+                const CellRange r = segment_cells(g, d->lat_rad[v], d->lon_rad[v], d->lat_rad[v + 1],
+                                                  d->lon_rad[v + 1], d->chord_m[v]);
                 for (int iy = r.iy0; iy <= r.iy1; ++iy)
                     for (int ix = r.ix0; ix <= r.ix1; ++ix) {
                         const size_t cell = static_cast<size_t>(iy) * g.nx + ix;
                         if (pass == 0) {
-                            ++counts[cell];
-                            if (++total >= UINT32_MAX) throw std::bad_alloc();
+                            ++g.cell_start[cell + 1];
+                            if (++total >= UINT32_MAX) return UT_ERR_OUT_OF_MEMORY;
                             continue;
                         }
                         CellSegment s{};
                         s.arc = a;
                         s.vertex = v;
-                        g.segments[g.cell_start[cell] + counts[cell]++] = s;
+                        g.segments[g.cell_start[cell + 1]++] = s;
                     }
             }
         }
     }
+    return UT_OK;
 }
 
 // Strict total order, so that the answer does not depend on the order cells are visited.
@@ -228,7 +218,41 @@ void finish(const MapData &d, const Eigen::Matrix3d &query_enu, bool has_heading
 
 }  // namespace
 
-void build_index(MapData *d) {
+void grid_layout(double min_lat_deg, double min_lon_deg, double max_lat_deg, double max_lon_deg, Grid *grid) {
+    Grid &g = *grid;
+    const double mid_lat_rad = 0.5 * (min_lat_deg + max_lat_deg) * kRadPerDeg;
+    const double cos_mid = std::max(std::cos(mid_lat_rad), 0.01);
+    double cell_m = kCellTarget_m;
+    for (;;) {
+        g.cell_lat_deg = cell_m / kMetresPerDegreeLat;
+        g.cell_lon_deg = g.cell_lat_deg / cos_mid;
+        // One cell of margin on each side for the segment pads.
+        g.lat0_deg = min_lat_deg - g.cell_lat_deg;
+        g.lon0_deg = min_lon_deg - g.cell_lon_deg;
+        const double nx = std::floor((max_lon_deg - g.lon0_deg) / g.cell_lon_deg) + 2.0;
+        const double ny = std::floor((max_lat_deg - g.lat0_deg) / g.cell_lat_deg) + 2.0;
+        if (nx * ny <= kMaxCells) {
+            g.nx = static_cast<int>(nx);
+            g.ny = static_cast<int>(ny);
+            return;
+        }
+        // A map too large for the target cell: coarser cells (and so larger tiles).
+        cell_m *= std::sqrt(nx * ny / kMaxCells) * 1.01;
+    }
+}
+
+size_t segment_cell_count(const Grid &grid, double lat_a_rad, double lon_a_rad, double lat_b_rad, double lon_b_rad,
+                          double chord_m) {
+    const CellRange r = segment_cells(grid, lat_a_rad, lon_a_rad, lat_b_rad, lon_b_rad, chord_m);
+    if (r.empty()) return 0;
+    return static_cast<size_t>(r.ix1 - r.ix0 + 1) * static_cast<size_t>(r.iy1 - r.iy0 + 1);
+}
+
+double chord_between(const double *p, const double *q) {
+    return std::sqrt((q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) + (q[2] - p[2]) * (q[2] - p[2]));
+}
+
+ut_status build_index(MapData *d) {
     const size_t nv = d->lat_rad.size();
     d->ecef_m.resize(3 * nv);
     d->along_m.assign(nv, 0.0);
@@ -248,8 +272,7 @@ void build_index(MapData *d) {
             d->along_m[v] = along;
             if (v + 1 < end) {
                 const double *p = &d->ecef_m[3 * static_cast<size_t>(v)];
-                d->chord_m[v] = std::sqrt((p[3] - p[0]) * (p[3] - p[0]) + (p[4] - p[1]) * (p[4] - p[1]) +
-                                          (p[5] - p[2]) * (p[5] - p[2]));
+                d->chord_m[v] = chord_between(p, p + 3);
                 along += d->chord_m[v];
             }
             info.min_lat_deg = std::min(info.min_lat_deg, d->lat_rad[v] * kDegPerRad);
@@ -260,10 +283,12 @@ void build_index(MapData *d) {
         arc.length_m = along;
     }
     d->lon_centre_deg = 0.5 * (info.min_lon_deg + info.max_lon_deg);
-    build_grid(d);
-    // The geodetic vertices served the bounding boxes; queries need only the ECEF ones.
-    std::vector<double>().swap(d->lat_rad);
-    std::vector<double>().swap(d->lon_rad);
+    const ut_status s = build_grid(d);
+    // The geodetic vertices served the bounding boxes; queries need only the ECEF ones (in an
+    // arena their bytes stay taken: arcs_memory_bytes() counts them).
+    Array<double>(d->lat_rad.get_allocator()).swap(d->lat_rad);
+    Array<double>(d->lon_rad.get_allocator()).swap(d->lon_rad);
+    return s;
 }
 
 size_t memory_bytes(const MapData &d) {

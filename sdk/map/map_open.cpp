@@ -28,7 +28,8 @@ ut_status open_file(const char *path, const ut::map::Region *region, std::unique
     auto handle = std::make_unique<ut_map>();
     const ut_status s = ut::map::read_map_file(path, &handle->data, region);
     if (s != UT_OK) return s;
-    ut::map::build_index(&handle->data);
+    const ut_status built = ut::map::build_index(&handle->data);
+    if (built != UT_OK) return built;
     if (region != nullptr) handle->path = path;
     *out = std::move(handle);
     return UT_OK;
