@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -55,6 +56,42 @@ TEST(MapAllocation, QueriesAllocateNothing) {
     EXPECT_EQ(g_allocations.load(), 0);
     EXPECT_GT(ok, 100);
     ut_map_close(map);
+}
+
+// A map in caller memory: its size query, its build and its queries allocate nothing.
+TEST(MapAllocation, FromArcsInAllocatesNothing) {
+    const auto arcs = ut_test::random_arcs(300, 5, 60.17, 24.94, 1500.0);
+    std::vector<std::vector<double>> points(arcs.size());
+    std::vector<ut_arc> u(arcs.size());
+    for (size_t i = 0; i < arcs.size(); ++i) {
+        for (const auto &p : arcs[i].points) points[i].insert(points[i].end(), {p.lon_deg, p.lat_deg});
+        ut_arc a{};
+        a.arc_id = arcs[i].arc_id;
+        a.trench = {arcs[i].w_left_m, arcs[i].w_right_m, arcs[i].h_left_m, arcs[i].h_right_m};
+        a.coverage_left = a.coverage_right = 1.0;
+        a.lon_lat_deg = points[i].data();
+        a.num_vertices = static_cast<uint32_t>(arcs[i].points.size());
+        u[i] = a;
+    }
+    std::vector<unsigned char> memory(4 << 20);
+    g_allocations = 0;
+    g_counting = true;
+    size_t need = 0;
+    const ut_status ss = ut_map_from_arcs_memory_size(u.data(), u.size(), &need);
+    ut_map *map = nullptr;
+    const ut_status bs = ut_map_from_arcs_in(u.data(), u.size(), memory.data(), memory.size(), &map);
+    int matched = 0;
+    for (int i = 0; i < 2000 && bs == UT_OK; ++i) {
+        ut_match m;
+        matched += ut_map_match(map, 60.17 + 0.00001 * i, 24.94 - 0.00001 * i, i % 2 ? NAN : 30.0, 80.0, &m) == UT_OK;
+    }
+    ut_map_close(map);
+    g_counting = false;
+    EXPECT_EQ(ss, UT_OK);
+    ASSERT_EQ(bs, UT_OK);
+    EXPECT_LT(need, memory.size());
+    EXPECT_GT(matched, 100);
+    EXPECT_EQ(g_allocations.load(), 0);
 }
 
 }  // namespace

@@ -189,4 +189,93 @@ TEST(MapFromArcs, RefusesBadArcs) {
     ut_map_close(m);
 }
 
+// ut_map_from_arcs_in: the same map in the caller's memory, at the size its query gives,
+// whatever the memory's alignment; answers memcmp-equal to the GeoPackage's of the same arcs.
+TEST(MapFromArcs, InCallerMemoryAnswersAsTheGeoPackage) {
+    const std::vector<ut_test::TestArc> arcs = city();
+    const std::string path = temp_path("from_arcs_in_city.gpkg");
+    ASSERT_EQ(ut_test::write_test_map(path, arcs), "");
+    ut_map *file_map = nullptr;
+    ASSERT_EQ(ut_map_open(path.c_str(), &file_map), UT_OK);
+    std::vector<std::vector<double>> storage;
+    const std::vector<ut_arc> u = to_ut_arcs(arcs, &storage);
+    size_t need = 0;
+    ASSERT_EQ(ut_map_from_arcs_memory_size(u.data(), u.size(), &need), UT_OK);
+    EXPECT_GT(need, 300u * 100u);
+    for (size_t misalign : {size_t{0}, size_t{1}, size_t{7}, size_t{8}, size_t{15}}) {
+        std::vector<unsigned char> block(need + 64, 0xEE);
+        unsigned char *start = block.data() + (16 - reinterpret_cast<uintptr_t>(block.data()) % 16) % 16 + misalign;
+        ut_map *m = nullptr;
+        ASSERT_EQ(ut_map_from_arcs_in(u.data(), u.size(), start, need, &m), UT_OK) << misalign;
+        ASSERT_GE(reinterpret_cast<unsigned char *>(m), start);
+        for (size_t i = 0; i < misalign + 16 + 0u && start + need + i < block.data() + block.size(); ++i)
+            ASSERT_EQ(start[need + i], 0xEE) << "written past the size asked for";
+        ut_map_region region{};
+        ASSERT_EQ(ut_map_region_get(m, &region), UT_OK);
+        EXPECT_EQ(region.memory_bytes, need);
+        ut_map_info fi, mi;
+        ASSERT_EQ(ut_map_info_get(file_map, &fi), UT_OK);
+        ASSERT_EQ(ut_map_info_get(m, &mi), UT_OK);
+        mi.layout_version_minor = fi.layout_version_minor;  // the writer's minor against the SDK's
+        EXPECT_EQ(std::memcmp(&fi, &mi, sizeof fi), 0);
+        std::mt19937_64 rng(42 + misalign);
+        std::uniform_real_distribution<double> off(-900.0, 900.0), hd(0.0, 360.0);
+        for (int q = 0; q < 1500; ++q) {
+            const double lat = kLat + ut_test::north_deg(kLat, off(rng));
+            const double lon = kLon + ut_test::east_deg(kLat, off(rng));
+            const double heading = q % 3 == 0 ? NAN : hd(rng);
+            ut_match fm[6], am[6];
+            size_t fc = 0, ac = 0;
+            const ut_status fs = ut_map_candidates(file_map, lat, lon, heading, 60.0, fm, 6, &fc);
+            const ut_status as = ut_map_candidates(m, lat, lon, heading, 60.0, am, 6, &ac);
+            ASSERT_EQ(fs, as) << q;
+            ASSERT_EQ(fc, ac) << q;
+            ASSERT_EQ(std::memcmp(fm, am, fc * sizeof(ut_match)), 0) << q;
+        }
+        ut_map_close(m);  // frees nothing: the vector owns the memory
+    }
+    ut_map_close(file_map);
+}
+
+TEST(MapFromArcs, InCallerMemoryStatuses) {
+    const std::vector<ut_test::TestArc> arcs = city();
+    std::vector<std::vector<double>> storage;
+    std::vector<ut_arc> u = to_ut_arcs(arcs, &storage);
+    size_t need = 0;
+    ASSERT_EQ(ut_map_from_arcs_memory_size(u.data(), u.size(), &need), UT_OK);
+    std::vector<unsigned char> block(need + 16, 0x3C);
+    ut_map *m = nullptr;
+    for (size_t bytes : {size_t{0}, size_t{64}, need / 2, need - 1}) {
+        m = reinterpret_cast<ut_map *>(&block);
+        EXPECT_EQ(ut_map_from_arcs_in(u.data(), u.size(), block.data(), bytes, &m), UT_ERR_MEMORY_TOO_SMALL);
+        EXPECT_EQ(m, nullptr);
+        for (unsigned char b : block) ASSERT_EQ(b, 0x3C) << "written with " << bytes << " bytes";
+    }
+    EXPECT_EQ(ut_map_from_arcs_memory_size(u.data(), u.size(), nullptr), UT_ERR_NULL_ARGUMENT);
+    EXPECT_EQ(ut_map_from_arcs_memory_size(nullptr, 3, &need), UT_ERR_NULL_ARGUMENT);
+    EXPECT_EQ(ut_map_from_arcs_memory_size(u.data(), 0, &need), UT_ERR_MAP_EMPTY);
+    EXPECT_EQ(need, 0u);
+    EXPECT_EQ(ut_map_from_arcs_in(u.data(), u.size(), nullptr, 1 << 20, &m), UT_ERR_NULL_ARGUMENT);
+    EXPECT_EQ(ut_map_from_arcs_in(u.data(), u.size(), block.data(), block.size(), nullptr), UT_ERR_NULL_ARGUMENT);
+    // A bad arc: the size query and the build say what ut_map_from_arcs says.
+    std::vector<ut_arc> bad = u;
+    bad[3].trench.w_left_m = -1.0;
+    EXPECT_EQ(ut_map_from_arcs_memory_size(bad.data(), bad.size(), &need), UT_ERR_MAP_CORRUPT);
+    EXPECT_EQ(ut_map_from_arcs_in(bad.data(), bad.size(), block.data(), block.size(), &m), UT_ERR_MAP_CORRUPT);
+    bad = u;
+    bad[4].reserved[1] = 1.0;
+    EXPECT_EQ(ut_map_from_arcs_memory_size(bad.data(), bad.size(), &need), UT_ERR_STRUCT_VERSION);
+    bad = u;
+    bad[5].lon_lat_deg = nullptr;
+    EXPECT_EQ(ut_map_from_arcs_in(bad.data(), bad.size(), block.data(), block.size(), &m), UT_ERR_NULL_ARGUMENT);
+    // Two arcs with one id: only the build sees it (it sorts); nothing is left behind.
+    bad = u;
+    bad[7].arc_id = bad[8].arc_id;
+    size_t dup_need = 0;
+    EXPECT_EQ(ut_map_from_arcs_memory_size(bad.data(), bad.size(), &dup_need), UT_OK);
+    EXPECT_EQ(ut_map_from_arcs_in(bad.data(), bad.size(), block.data(), block.size(), &m), UT_ERR_MAP_CORRUPT);
+    EXPECT_EQ(m, nullptr);
+    EXPECT_EQ(ut_map_from_arcs(bad.data(), bad.size(), &m), UT_ERR_MAP_CORRUPT);
+}
+
 }  // namespace
