@@ -1,6 +1,7 @@
-# The SDK core for bare-metal firmware: trench geometry, solver, integrity, evidence; no
-# SQLite, no map reader. Built with -fno-exceptions -fno-rtti; the solver allocates once
-# in ut_solver_create() and never after (solve_epoch_test.cpp checks it).
+# The SDK core for bare-metal firmware: trench geometry, solver, integrity, evidence, and the
+# map's index and queries fed by ut_map_from_arcs(_in); no SQLite, no GeoPackage reader.
+# Built with -fno-exceptions -fno-rtti; with ut_solver_create_in() and ut_map_from_arcs_in()
+# nothing allocates at all (solve_epoch_test.cpp and map_epoch_test.cpp check it).
 #
 #   cmake -S firmware -B build/armeabi -DCMAKE_TOOLCHAIN_FILE=../cmake/toolchains/arm-none-eabi.cmake
 #   cmake --build build/armeabi -j2 && (cd build/armeabi && ctest --output-on-failure)
@@ -33,15 +34,24 @@ if(NOT ut_fixed_width_enums)
   add_compile_options(-fno-short-enums)
 endif()
 
-# The core: every source of these parts of sdk/ (map/ is the SQLite reader and its index).
+# The core: every source of these parts of sdk/, and of sdk/map the files without SQLite: the
+# C API of arcs and queries, the per-arc checks, the index (not map_open.cpp, map_reader.cpp,
+# gpkg_geometry.cpp: the GeoPackage reader).
 set(UT_CORE_PARTS core trench solve integrity evidence)
 set(UT_CORE_SOURCES)
 foreach(part ${UT_CORE_PARTS})
   file(GLOB part_sources CONFIGURE_DEPENDS "${UT_ROOT}/sdk/${part}/*.cpp")
   list(APPEND UT_CORE_SOURCES ${part_sources})
 endforeach()
-add_library(urbantrench_core STATIC ${UT_CORE_SOURCES} map_none.cpp)
-target_include_directories(urbantrench_core PUBLIC ${UT_ROOT}/include PRIVATE ${UT_ROOT}/sdk)
+foreach(map_source map_api map_arcs map_index)
+  list(APPEND UT_CORE_SOURCES ${UT_ROOT}/sdk/map/${map_source}.cpp)
+endforeach()
+# The map's layout version, from schema/trench_map.sql as the host SDK gets it.
+set(UT_SCHEMA_ROOT ${UT_ROOT})
+include(${UT_ROOT}/sdk/map/schema.cmake)
+add_library(urbantrench_core STATIC ${UT_CORE_SOURCES})
+target_include_directories(urbantrench_core PUBLIC ${UT_ROOT}/include PRIVATE ${UT_ROOT}/sdk
+  ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(urbantrench_core PRIVATE Eigen3::Eigen)
 target_compile_definitions(urbantrench_core PRIVATE EIGEN_MPL2_ONLY)
 set(UT_FIRMWARE_CXX_FLAGS -fno-exceptions -fno-rtti -fno-threadsafe-statics -ffunction-sections -fdata-sections)
@@ -59,6 +69,17 @@ target_link_options(solve_epoch_test PRIVATE --specs=rdimon.specs -Wl,--gc-secti
   -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,-Map=solve_epoch_test.map)
 add_test(NAME firmware.solve_one_epoch COMMAND solve_epoch_test)
 set_tests_properties(firmware.solve_one_epoch PROPERTIES TIMEOUT 300)
+
+# A map on the target: a hand-built street of known widths and heights from arcs in a static
+# arena (ut_map_from_arcs_in), a rough fix matched on it, the synthetic epoch solved with it.
+add_executable(map_epoch_test map_epoch_test.cpp)
+target_include_directories(map_epoch_test PRIVATE ${UT_ROOT}/tests ${UT_ROOT}/sdk)
+target_link_libraries(map_epoch_test PRIVATE urbantrench_core Eigen3::Eigen m)
+target_compile_options(map_epoch_test PRIVATE ${UT_FIRMWARE_CXX_FLAGS})
+target_link_options(map_epoch_test PRIVATE --specs=rdimon.specs -Wl,--gc-sections
+  -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
+add_test(NAME firmware.map_one_epoch COMMAND map_epoch_test)
+set_tests_properties(firmware.map_one_epoch PROPERTIES TIMEOUT 300)
 
 # The smallest program that solves: what the core adds to a firmware image (--gc-sections
 # keeps only what ut_solve reaches), against the same program without the SDK calls.

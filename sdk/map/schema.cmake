@@ -1,7 +1,11 @@
 # Embeds schema/trench_map.sql into the SDK, so that the map reader checks a map's
 # tables against the very file utrench-extract creates them from (one source of truth).
-# Included from sdk/CMakeLists.txt; writes ${PROJECT_BINARY_DIR}/generated/map/trench_map_schema.h.
-set(UT_SCHEMA_SQL_FILE "${PROJECT_SOURCE_DIR}/schema/trench_map.sql")
+# Included from sdk/CMakeLists.txt (and firmware/CMakeLists.txt, which sets UT_SCHEMA_ROOT to
+# the repository); writes ${PROJECT_BINARY_DIR}/generated/map/trench_map_schema.h.
+if(NOT UT_SCHEMA_ROOT)
+  set(UT_SCHEMA_ROOT "${PROJECT_SOURCE_DIR}")
+endif()
+set(UT_SCHEMA_SQL_FILE "${UT_SCHEMA_ROOT}/schema/trench_map.sql")
 set_property(DIRECTORY "${PROJECT_SOURCE_DIR}" APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${UT_SCHEMA_SQL_FILE}")
 file(READ "${UT_SCHEMA_SQL_FILE}" UT_SCHEMA_SQL)
 if(UT_SCHEMA_SQL MATCHES "\\)ut_schema_sql\"")
