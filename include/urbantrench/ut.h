@@ -73,6 +73,11 @@
  *    grid cell of the bounding box: measured 212 bytes per arc of two-vertex 100 m arcs in a
  *    grid city (more for longer or bent arcs). ut_map_open_region() keeps the same for the
  *    arcs in its box only (docs/firmware.md: a box of 2 km in a map of a million arcs).
+ *  - No heap at all: ut_solver_create_in() and ut_map_from_arcs_in() put the solver and a map
+ *    of the caller's arcs in memory the caller provides (sized by ut_solver_memory_size() and
+ *    ut_map_from_arcs_memory_size()); then nothing in the SDK allocates, ever. ut_map_from_arcs()
+ *    keeps its map in one heap block of the same size (16 bytes per vertex more than
+ *    ut_map_open(): the geodetic copy the index is built from stays in the block).
  */
 #ifndef URBANTRENCH_UT_H
 #define URBANTRENCH_UT_H
@@ -918,7 +923,8 @@ static inline ut_solver_config ut_solver_config_default(void) {
 typedef struct ut_solver ut_solver;
 
 /**
- * Creates a solver; the only allocation of the solve path happens here.
+ * Creates a solver; the only allocation of the solve path happens here (none with
+ * ut_solver_create_in(), below).
  *
  *  config      copied; NULL means ut_solver_config_default().
  *  map         optional (NULL: map-based modes need the epoch's street override). Not
