@@ -40,6 +40,7 @@ add_library(urbantrench_extract
   src/arcs.cpp
   src/region.cpp
   src/cast.cpp
+  src/openings.cpp
   src/gpkg_writer.cpp
   src/merge.cpp
   src/sha256.cpp

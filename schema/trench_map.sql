@@ -1,4 +1,4 @@
--- UrbanTrench trench map, layout 1.1.
+-- UrbanTrench trench map, layout 1.2.
 -- A GeoPackage 1.3 file. The GeoPackage core tables (gpkg_spatial_ref_sys,
 -- gpkg_contents, gpkg_geometry_columns) and the R-tree index on ut_arcs.geom are
 -- created by the writer in the standard way; this file is the single source of the
@@ -51,3 +51,23 @@ CREATE TABLE ut_inputs (
   size_bytes INTEGER NOT NULL,
   sha256     TEXT NOT NULL
 );
+
+-- Added in layout 1.2, optional for readers (a map without it has no openings and is read
+-- as before; a 1.1 reader ignores it). Where one side of an arc opens onto another street
+-- at one of the arc's end nodes: the stretch of that side's facade line (the line parallel
+-- to the arc at w_left_m / w_right_m) that the cross street's corridor crosses, found from
+-- the road graph and the cross arc's own facade distances (extract/README.md).
+-- Along-track positions are metres from the arc's first vertex along the arc, extended
+-- straight past its ends: an opening at the last node reaches past length_m, one at the
+-- first node starts below 0.
+CREATE TABLE ut_openings (
+  fid            INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL,
+  arc_id         INTEGER NOT NULL,                                -- ut_arcs.arc_id
+  side           TEXT NOT NULL CHECK (side IN ('left','right')),  -- relative to the digitised direction
+  start_m        REAL NOT NULL,
+  end_m          REAL NOT NULL CHECK (end_m > start_m),
+  width_m        REAL NOT NULL CHECK (width_m > 0),               -- end_m - start_m, along the arc
+  node           TEXT NOT NULL CHECK (node IN ('first','last')),  -- the end node the cross street meets
+  cross_arc_id   INTEGER NOT NULL                                 -- the cross street's arc (ut_arcs.arc_id)
+);
+CREATE INDEX ut_openings_arc_id ON ut_openings (arc_id);

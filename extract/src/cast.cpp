@@ -3,6 +3,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -282,6 +283,13 @@ std::vector<ArcProfile> cast_one(const Arc &arc, const Index &index, const CastO
         for (size_t i = i0; i < i1; ++i) ap.stations_inside += st[i].inside ? 1 : 0;
         ap.left = aggregate_side(st, i0, i1, 0, opt.max_distance_m);
         ap.right = aggregate_side(st, i0, i1, 1, opt.max_distance_m);
+        const double s0 = (breaks.size() > 2 && b > 0) ? 0.5 * (st[i0 - 1].s_m + st[i0].s_m) : 0.0;
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        for (size_t i = i0; i < i1; ++i) {
+            ap.station_s_m.push_back(st[i].s_m - s0);
+            ap.station_w_left_m.push_back(!st[i].inside && st[i].hit[0] ? st[i].w[0] : nan);
+            ap.station_w_right_m.push_back(!st[i].inside && st[i].hit[1] ? st[i].w[1] : nan);
+        }
         out.push_back(std::move(ap));
     }
     return out;

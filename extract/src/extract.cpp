@@ -3,7 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <set>
 #include <sstream>
+#include <utility>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -109,13 +111,14 @@ Summary run_extraction(const ExtractOptions &opt) {
 
     t0 = std::chrono::steady_clock::now();
     std::vector<Arc> arcs = split_roads(data.roads);
+    std::vector<Arc> neighbours;  // a tile's arcs that a neighbour owns
     if (region) {
         // The tile keeps the arcs it owns; the others (read to split these where a run over
         // all the data splits them) belong to a neighbour.
         std::vector<Arc> owned;
         for (Arc &a : arcs)
-            if (region_owns_arc(*region, a, data.frame)) owned.push_back(std::move(a));
-        sum.arcs_not_owned = arcs.size() - owned.size();
+            (region_owns_arc(*region, a, data.frame) ? owned : neighbours).push_back(std::move(a));
+        sum.arcs_not_owned = neighbours.size();
         arcs = std::move(owned);
     }
     std::function<void(size_t, size_t)> progress;
@@ -134,7 +137,24 @@ Summary run_extraction(const ExtractOptions &opt) {
             std::fflush(stderr);
         };
     }
-    const std::vector<ArcProfile> profiles = cast_arcs(arcs, data.buildings, opt.cast, &sum.cast, progress);
+    std::vector<ArcProfile> profiles = cast_arcs(arcs, data.buildings, opt.cast, &sum.cast, progress);
+    // Openings at the nodes; in a tile, a neighbour's arc that meets one of its arcs is cast
+    // too (as a cross street only, not written), so that a node on the edge gets the
+    // openings an untiled run gives it.
+    std::vector<ArcProfile> cross_streets;
+    if (opt.openings.enabled && !neighbours.empty()) {
+        std::set<std::pair<long long, long long>> nodes;
+        const auto key = [](const XY &p) { return std::make_pair(std::llround(p.x_m / 0.01), std::llround(p.y_m / 0.01)); };
+        for (const Arc &a : arcs) nodes.insert(key(a.points.front())), nodes.insert(key(a.points.back()));
+        std::vector<Arc> touching;
+        for (const Arc &a : neighbours)
+            if (nodes.count(key(a.points.front())) || nodes.count(key(a.points.back()))) touching.push_back(a);
+        CastOptions quiet = opt.cast;
+        quiet.split_on_profile = false;
+        if (!touching.empty()) cross_streets = cast_arcs(touching, data.buildings, quiet);
+    }
+    find_openings(profiles, cross_streets, opt.openings);
+    for (const ArcProfile &ap : profiles) sum.openings += ap.openings.size();
     sum.seconds_cast = seconds_since(t0);
     sum.arcs = profiles.size();
     for (const ArcProfile &ap : profiles) {
@@ -153,6 +173,11 @@ Summary run_extraction(const ExtractOptions &opt) {
     meta["param.split_on_profile"] = opt.cast.split_on_profile ? "1" : "0";
     meta["param.profile_threshold_m"] = num(opt.cast.profile_threshold_m);
     meta["param.profile_min_length_m"] = num(opt.cast.profile_min_length_m);
+    meta["param.openings_rule"] = opt.openings.enabled
+                                      ? "road graph: cross arcs at end nodes, their facade lines on the arc's"
+                                      : "none (--no-openings)";
+    meta["param.opening_min_angle_deg"] = num(opt.openings.min_angle_deg);
+    meta["param.openings"] = std::to_string(sum.openings);
     meta["param.storey_height_m"] = num(lo.storey_height_m);
     meta["param.default_height_m"] = num(data.default_height_m);
     meta["param.default_height_rule"] =

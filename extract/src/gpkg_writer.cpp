@@ -168,8 +168,16 @@ void write_arcs(OGRLayer &layer, const std::vector<ArcProfile> &profiles, const 
     }
 }
 
+std::string num17(double v) {
+    std::ostringstream s;
+    s.precision(17);
+    s << v;
+    return s.str();
+}
+
 void write_all(const std::string &tmp, const std::function<void(OGRLayer &)> &write_features,
-               const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows) {
+               const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows,
+               const std::vector<OpeningRow> &openings) {
     GdalErrors errors;
     GDALDriver *drv = GetGDALDriverManager()->GetDriverByName("GPKG");
     if (!drv) throw Error("GDAL has no GPKG driver");
@@ -187,6 +195,11 @@ void write_all(const std::string &tmp, const std::function<void(OGRLayer &)> &wr
              "INSERT INTO gpkg_geometry_columns (table_name, column_name, geometry_type_name, srs_id, z, m) "
              "VALUES ('ut_arcs', 'geom', 'LINESTRING', 4326, 0, 0)",
              errors, "cannot register ut_arcs geometry");
+        exec(ds,
+             "INSERT INTO gpkg_contents (table_name, data_type, identifier, description) VALUES "
+             "('ut_openings', 'attributes', 'ut_openings', 'UrbanTrench: where a side of an arc opens onto a "
+             "cross street (trench map layout 1.2)')",
+             errors, "cannot register ut_openings");
         // ut_metadata and ut_inputs stay unregistered: a GeoPackage attributes table needs an
         // INTEGER primary key, and ut_metadata's key is TEXT (layout 1.0).
     } catch (...) {
@@ -209,7 +222,7 @@ void write_all(const std::string &tmp, const std::function<void(OGRLayer &)> &wr
 
         std::map<std::string, std::string> meta = metadata;
         meta["layout_version_major"] = "1";
-        meta["layout_version_minor"] = "1";
+        meta["layout_version_minor"] = "2";
         meta["created_utc"] = utc_now();
         meta["software_version"] = UT_SOFTWARE_VERSION;
         for (const auto &kv : meta)
@@ -217,6 +230,13 @@ void write_all(const std::string &tmp, const std::function<void(OGRLayer &)> &wr
                  "INSERT INTO ut_metadata (key, value) VALUES (" + sql_quote(kv.first) + ", " +
                      sql_quote(kv.second) + ")",
                  errors, "cannot write metadata");
+        for (const OpeningRow &o : openings)
+            exec(ds,
+                 "INSERT INTO ut_openings (arc_id, side, start_m, end_m, width_m, node, cross_arc_id) VALUES (" +
+                     std::to_string(o.arc_id) + ", '" + (o.side > 0 ? "left" : "right") + "', " +
+                     num17(o.start_m) + ", " + num17(o.end_m) + ", " + num17(o.end_m - o.start_m) + ", '" +
+                     (o.at_last_node ? "last" : "first") + "', " + std::to_string(o.cross_arc_id) + ")",
+                 errors, "cannot write openings");
         for (const InputRow &r : rows)
             exec(ds,
                  "INSERT INTO ut_inputs (path, role, size_bytes, sha256) VALUES (" + sql_quote(r.path) + ", " +
@@ -299,17 +319,22 @@ void write_trench_map(const std::string &path, const std::vector<ArcProfile> &pr
     std::map<std::string, std::string> meta = metadata;
     meta["metric_crs"] = "EPSG:" + std::to_string(frame.epsg());
     const std::vector<InputRow> rows = input_rows(inputs, cache);
+    std::vector<OpeningRow> openings;
+    for (const ArcProfile &ap : profiles)
+        for (const Opening &o : ap.openings)
+            openings.push_back(OpeningRow{ap.arc.arc_id, o.cross_arc_id, o.side, o.start_m, o.end_m, o.at_last_node});
     write_map_file(
         path,
         [&](OGRLayer &layer) {
             GdalErrors errors;
             write_arcs(layer, profiles, frame, errors);
         },
-        meta, rows);
+        meta, rows, openings);
 }
 
 void write_map_file(const std::string &path, const std::function<void(OGRLayer &)> &write_features,
-                    const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows) {
+                    const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows,
+                    const std::vector<OpeningRow> &openings) {
     GDALAllRegister();
     if (path.empty()) throw Error("no output path given (-o FILE.gpkg)");
     // Only a regular file or a new name is replaced (never /dev/null, a FIFO, a socket, a
@@ -323,7 +348,7 @@ void write_map_file(const std::string &path, const std::function<void(OGRLayer &
     // map and its -journal.
     if (!ut::io::register_temp(tmp)) throw Error("cannot register the temp map '" + tmp + "' for cleanup");
     try {
-        write_all(tmp, write_features, metadata, rows);
+        write_all(tmp, write_features, metadata, rows, openings);
     } catch (...) {
         remove_temp(tmp);
         ut::io::unregister_temp(tmp);

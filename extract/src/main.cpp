@@ -62,6 +62,8 @@ const char *kUsage =
     "  --split-on-profile       also split arcs where width or height changes clearly\n"
     "  --profile-threshold-m X  change that counts as clear (default 4)\n"
     "  --profile-min-length-m X minimum length of a changed stretch (default 20)\n"
+    "  --no-openings            write no ut_openings (where a side opens onto a cross street)\n"
+    "  --opening-min-angle-deg X  a street meeting at less than this is a continuation (default 30)\n"
     "  --threads N              worker threads (default: hardware); output does not depend on it\n"
     "Tiles of a larger map (extract/README.md, docs/scale.md):\n"
     "  --tile Z/X/Y             only the arcs whose midpoint lies in this web-mercator XYZ tile\n"
@@ -106,6 +108,7 @@ void print_summary(const ut::extract::Summary &s, const ut::extract::ExtractOpti
     std::fprintf(stderr, "  metric CRS       EPSG:%d\n", s.metric_epsg);
     std::fprintf(stderr, "  roads            %zu lines -> %zu arcs, %.2f km\n", s.roads, s.arcs,
                  s.arc_length_km);
+    std::fprintf(stderr, "  openings         %zu (sides that open onto a cross street at a node)\n", s.openings);
     if (opt.layers.region)
         std::fprintf(stderr, "  region           %s: %zu arcs owned, %zu read for their neighbours\n",
                      opt.layers.region->name().c_str(), s.arcs, s.arcs_not_owned);
@@ -283,6 +286,12 @@ int main(int argc, char **argv) {
                 return usage_error("--max-distance-m needs a number > 0");
         } else if (a == "--split-on-profile") {
             opt.cast.split_on_profile = true;
+        } else if (a == "--no-openings") {
+            opt.openings.enabled = false;
+        } else if (a == "--opening-min-angle-deg") {
+            if (!number(opt.openings.min_angle_deg) || !(opt.openings.min_angle_deg > 0) ||
+                !(opt.openings.min_angle_deg <= 90))
+                return usage_error("--opening-min-angle-deg needs a number in (0, 90]");
         } else if (a == "--profile-threshold-m") {
             if (!number(opt.cast.profile_threshold_m) || opt.cast.profile_threshold_m <= 0)
                 return usage_error("--profile-threshold-m needs a number > 0");

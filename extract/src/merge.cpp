@@ -27,13 +27,13 @@ using DatasetPtr = std::unique_ptr<GDALDataset, DatasetCloser>;
 bool per_tile_key(const std::string &k) {
     static const std::set<std::string> keys = {
         "created_utc",         "param.region",         "param.region_bounds_deg",    "param.region_arcs",
-        "param.pieces_merged", "param.filler_heights", "param.height_raster_heights"};
+        "param.pieces_merged", "param.filler_heights", "param.height_raster_heights", "param.openings"};
     return keys.count(k) > 0;
 }
 
 // Counts summed over the tiles into the merged map's metadata.
 const char *const kSummedKeys[] = {"param.pieces_merged", "param.filler_heights",
-                                   "param.height_raster_heights"};
+                                   "param.height_raster_heights", "param.openings"};
 
 struct Tile {
     std::string path;
@@ -41,6 +41,7 @@ struct Tile {
     std::vector<InputRow> inputs;
     double bounds[4] = {0, 0, 0, 0};  // min lon, min lat, max lon, max lat
     long long arcs = 0;
+    std::vector<OpeningRow> openings;  // ut_openings (layout 1.2; none in an older tile)
 };
 
 DatasetPtr open_map(const std::string &path) {
@@ -96,6 +97,14 @@ Tile read_tile(const std::string &path) {
                     t.meta["param.region_bounds_deg"] + "'");
     query(ds.get(), "SELECT COUNT(*) FROM ut_arcs", path,
           [&](OGRFeature &f) { t.arcs = f.GetFieldAsInteger64(0); });
+    if (ds->GetLayerByName("ut_openings"))
+        query(ds.get(), "SELECT arc_id, side, start_m, end_m, node, cross_arc_id FROM ut_openings ORDER BY fid", path,
+              [&](OGRFeature &f) {
+                  t.openings.push_back(OpeningRow{f.GetFieldAsInteger64(0), f.GetFieldAsInteger64(5),
+                                                  std::string(f.GetFieldAsString(1)) == "left" ? +1 : -1,
+                                                  f.GetFieldAsDouble(2), f.GetFieldAsDouble(3),
+                                                  std::string(f.GetFieldAsString(4)) == "last"});
+              });
     return t;
 }
 
@@ -209,6 +218,8 @@ MergeSummary merge_trench_maps(const std::vector<std::string> &inputs, const std
         ::stat(t.path.c_str(), &st);
         rows.push_back(InputRow{t.path, "tile", static_cast<long long>(st.st_size), sha256_file(t.path)});
     }
+    std::vector<OpeningRow> openings;
+    for (const Tile &t : tiles) openings.insert(openings.end(), t.openings.begin(), t.openings.end());
     write_map_file(
         output_path,
         [&](OGRLayer &out) {
@@ -227,7 +238,7 @@ MergeSummary merge_trench_maps(const std::vector<std::string> &inputs, const std
                 }
             }
         },
-        meta, rows);
+        meta, rows, openings);
     return sum;
 }
 

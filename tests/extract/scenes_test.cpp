@@ -318,3 +318,162 @@ TEST(ExtractScene, CoincidentWallsCountAsOneWallAsTallAsTheTallest) {
     EXPECT_NEAR(rows[0].w_left_m, 8.0, kTolWidthM);
     EXPECT_NEAR(rows[0].h_left_m, 30.0, kTolHeightM);
 }
+
+namespace {
+
+struct OpeningRow {
+    long long arc_id = 0, cross_arc_id = 0;
+    std::string side, node;
+    double start_m = 0, end_m = 0, width_m = 0;
+};
+
+// ut_openings read back with GDAL (a GeoPackage attributes table, so GDAL lists it as a layer).
+std::vector<OpeningRow> read_openings(const std::string &path) {
+    std::vector<OpeningRow> rows;
+    GDALDataset *ds = static_cast<GDALDataset *>(
+        GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+    if (!ds) return rows;
+    if (OGRLayer *l = ds->GetLayerByName("ut_openings")) {
+        for (auto &f : *l) {
+            OpeningRow r;
+            r.arc_id = f->GetFieldAsInteger64("arc_id");
+            r.cross_arc_id = f->GetFieldAsInteger64("cross_arc_id");
+            r.side = f->GetFieldAsString("side");
+            r.node = f->GetFieldAsString("node");
+            r.start_m = f->GetFieldAsDouble("start_m");
+            r.end_m = f->GetFieldAsDouble("end_m");
+            r.width_m = f->GetFieldAsDouble("width_m");
+            rows.push_back(r);
+        }
+    }
+    GDALClose(ds);
+    return rows;
+}
+
+// The openings of one arc (found by its first vertex's name in the scene) on one side.
+std::vector<OpeningRow> of(const std::vector<OpeningRow> &all, long long arc_id, const std::string &side) {
+    std::vector<OpeningRow> out;
+    for (const OpeningRow &o : all)
+        if (o.arc_id == arc_id && o.side == side) out.push_back(o);
+    return out;
+}
+
+// The scene's cross streets are exact lines of facades: the openings are where one street's
+// facade line meets the other's, to float rounding (the map stores 17 digits).
+constexpr double kTolOpeningM = 0.01;
+
+struct Extracted {
+    std::vector<ArcRow> arcs;
+    std::vector<OpeningRow> openings;
+};
+
+Extracted extract_with_openings(const Scene &scene, ux::ExtractOptions opt = {}) {
+    TempDir dir;
+    write_roads(dir.file("roads.gpkg"), scene.roads);
+    write_buildings(dir.file("buildings.gpkg"), scene.buildings);
+    opt.layers.roads_path = dir.file("roads.gpkg");
+    opt.layers.buildings_path = dir.file("buildings.gpkg");
+    opt.output_path = dir.file("map.gpkg");
+    ux::run_extraction(opt);
+    return {read_arcs(opt.output_path), read_openings(opt.output_path)};
+}
+
+}  // namespace
+
+TEST(ExtractScene, CrossingOpensEachSideOverTheCrossStreet) {
+    // An X at (100, 0): A eastwards (facades y = 8 and y = -10), B northwards (facades x = 94 and
+    // x = 109). Four corner blocks, 20 m high.
+    Scene s;
+    s.roads.push_back(SceneRoad{{{0, 0}, {100, 0}, {200, 0}}, "residential", "A", 10});
+    s.roads.push_back(SceneRoad{{{100, -100}, {100, 0}, {100, 100}}, "residential", "B", 20});
+    s.buildings = {box(-20, 8, 94, 120, "20"), box(109, 8, 220, 120, "20"), box(-20, -120, 94, -10, "20"),
+                   box(109, -120, 220, -10, "20")};
+    const Extracted e = extract_with_openings(s);
+    ASSERT_EQ(e.arcs.size(), 4u);  // A: west, east; B: south, north (arcs by source id, then along)
+    const long long a_west = e.arcs[0].arc_id, a_east = e.arcs[1].arc_id;
+    const long long b_south = e.arcs[2].arc_id, b_north = e.arcs[3].arc_id;
+    ASSERT_EQ(e.openings.size(), 8u);  // two sides of four arcs
+    // A's west arc ends at the node: both sides open from x = 94 to 109 (along = x).
+    for (const char *side : {"left", "right"}) {
+        const auto o = of(e.openings, a_west, side);
+        ASSERT_EQ(o.size(), 1u) << side;
+        EXPECT_NEAR(o[0].start_m, 94.0, kTolOpeningM);
+        EXPECT_NEAR(o[0].end_m, 109.0, kTolOpeningM);
+        EXPECT_NEAR(o[0].width_m, 15.0, kTolOpeningM);
+        EXPECT_EQ(o[0].node, "last");
+        EXPECT_EQ(o[0].cross_arc_id, std::string(side) == "left" ? b_north : b_south);
+    }
+    // A's east arc starts at the node: along = x - 100.
+    for (const char *side : {"left", "right"}) {
+        const auto o = of(e.openings, a_east, side);
+        ASSERT_EQ(o.size(), 1u) << side;
+        EXPECT_NEAR(o[0].start_m, -6.0, kTolOpeningM);
+        EXPECT_NEAR(o[0].end_m, 9.0, kTolOpeningM);
+        EXPECT_EQ(o[0].node, "first");
+    }
+    // B's south arc (northwards, left = west) ends at the node: A's facades y = -10 and 8 are
+    // along 90 and 108.
+    for (const char *side : {"left", "right"}) {
+        const auto o = of(e.openings, b_south, side);
+        ASSERT_EQ(o.size(), 1u) << side;
+        EXPECT_NEAR(o[0].start_m, 90.0, kTolOpeningM);
+        EXPECT_NEAR(o[0].end_m, 108.0, kTolOpeningM);
+        EXPECT_EQ(o[0].cross_arc_id, std::string(side) == "left" ? a_west : a_east);
+    }
+    for (const char *side : {"left", "right"}) {
+        const auto o = of(e.openings, b_north, side);
+        ASSERT_EQ(o.size(), 1u) << side;
+        EXPECT_NEAR(o[0].start_m, -10.0, kTolOpeningM);
+        EXPECT_NEAR(o[0].end_m, 8.0, kTolOpeningM);
+    }
+}
+
+TEST(ExtractScene, TJunctionOpensOnlyTheSideTheStemLeavesFrom) {
+    // Main street eastwards along y = 0 (facades y = 8, y = -10), one block north along its
+    // whole length; the stem southwards from (100, 0) (facades x = 94 and 109).
+    Scene s;
+    s.roads.push_back(SceneRoad{{{0, 0}, {100, 0}, {200, 0}}, "residential", "Main", 10});
+    s.roads.push_back(SceneRoad{{{100, 0}, {100, -100}}, "residential", "Stem", 20});
+    s.buildings = {box(-20, 8, 220, 120, "20"), box(-20, -120, 94, -10, "20"), box(109, -120, 220, -10, "20")};
+    const Extracted e = extract_with_openings(s);
+    ASSERT_EQ(e.arcs.size(), 3u);
+    const long long west = e.arcs[0].arc_id, east = e.arcs[1].arc_id, stem = e.arcs[2].arc_id;
+    EXPECT_TRUE(of(e.openings, west, "left").empty());  // the north block is unbroken
+    EXPECT_TRUE(of(e.openings, east, "left").empty());
+    const auto w = of(e.openings, west, "right"), r = of(e.openings, east, "right");
+    ASSERT_EQ(w.size(), 1u);
+    ASSERT_EQ(r.size(), 1u);
+    EXPECT_NEAR(w[0].start_m, 94.0, kTolOpeningM);
+    EXPECT_NEAR(w[0].end_m, 109.0, kTolOpeningM);
+    EXPECT_NEAR(r[0].start_m, -6.0, kTolOpeningM);
+    EXPECT_NEAR(r[0].end_m, 9.0, kTolOpeningM);
+    // The stem runs south (left = east): the main street's facades y = 8 and -10 are along -8
+    // and 10 on both of its sides.
+    for (const char *side : {"left", "right"}) {
+        const auto o = of(e.openings, stem, side);
+        ASSERT_EQ(o.size(), 1u) << side;
+        EXPECT_NEAR(o[0].start_m, -8.0, kTolOpeningM);
+        EXPECT_NEAR(o[0].end_m, 10.0, kTolOpeningM);
+        EXPECT_EQ(o[0].node, "first");
+        EXPECT_EQ(o[0].cross_arc_id, std::string(side) == "left" ? east : west);
+    }
+    EXPECT_EQ(e.openings.size(), 4u);
+}
+
+TEST(ExtractScene, NoOpeningsWhenAskedAndAStraightContinuationIsNone) {
+    Scene s;
+    // Two lines meeting end to end at 10 degrees: a continuation, not a cross street.
+    s.roads.push_back(SceneRoad{{{0, 0}, {100, 0}}, "residential", "A", 10});
+    s.roads.push_back(SceneRoad{{{100, 0}, {200, 17.6}}, "residential", "A", 11});
+    s.buildings = {box(-20, 8, 220, 120, "20"), box(-20, -120, 220, -10, "20")};
+    EXPECT_TRUE(extract_with_openings(s).openings.empty());
+    ux::ExtractOptions opt;
+    opt.openings.enabled = false;
+    Scene x;
+    x.roads.push_back(SceneRoad{{{0, 0}, {100, 0}, {200, 0}}, "residential", "A", 10});
+    x.roads.push_back(SceneRoad{{{100, -100}, {100, 0}, {100, 100}}, "residential", "B", 20});
+    x.buildings = {box(-20, 8, 94, 120, "20"), box(109, 8, 220, 120, "20")};
+    const Extracted e = extract_with_openings(x, opt);
+    EXPECT_EQ(e.arcs.size(), 4u);
+    EXPECT_TRUE(e.openings.empty());
+}

@@ -12,6 +12,7 @@
 //   ut::extract::Summary s = ut::extract::run_extraction(opt);
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -70,12 +71,52 @@ struct SideProfile {
     HeightSource source = HeightSource::none;  // majority source of the hits; none if open
 };
 
+// Where one side of an arc opens onto a cross street at one of its end nodes (ut_openings,
+// layout 1.2): the stretch of that side's facade line that the cross street's corridor
+// crosses, along-track from the arc's first vertex (extended straight past its ends).
+struct Opening {
+    int side = 0;  // +1 left, -1 right
+    double start_m = 0.0, end_m = 0.0;
+    bool at_last_node = false;  // the node is the arc's last vertex (else its first)
+    std::int64_t cross_arc_id = 0;
+};
+
 struct ArcProfile {
     Arc arc;
     int stations = 0;         // stations along the arc (>= 1)
     int stations_inside = 0;  // stations inside a footprint (passage, bridge): not cast
     SideProfile left, right;
+    // Per cast station, in order: its along-track position on this arc and the facade distance
+    // it found each side (NaN: none within the cast, or a station inside a footprint).
+    std::vector<double> station_s_m, station_w_left_m, station_w_right_m;
+    std::vector<Opening> openings;  // find_openings(); sorted by side (left first), then start
 };
+
+struct OpeningOptions {
+    bool enabled = true;
+    // A street meeting the arc at a smaller angle is its continuation, not a cross street.
+    double min_angle_deg = 30.0;
+    // The cross street's facade distance each side is taken up to this (a side without a
+    // facade has the cast's 50 m: a driveway into an open yard is not a 100 m wide street).
+    double max_cross_half_width_m = 20.0;
+    // Within the arc, the opening stops at the first station (from the node inward) whose cast
+    // found this side's facade no farther than the side's width plus this.
+    double station_tolerance_m = 4.0;
+    std::size_t max_per_arc = 16;  // the SDK's UT_MAX_OPENINGS_PER_ARC; the widest are kept
+};
+
+// Fills each profile's openings from the road graph: at each end node of an arc (a vertex
+// shared, on a 1 cm grid, with the end of another arc), every other arc there at
+// min_angle_deg or more to it is a cross street on the side its direction leaves to; the
+// opening is where that side's facade line (at the arc's own facade distance) meets the cross
+// arc's two facade lines (at its left and right facade distances). Sides without a facade
+// (coverage 0) get none. The cross arc's facade distances are capped at
+// max_cross_half_width_m, and inside the arc the opening is cut back to the stations that
+// found no facade at the side's width (station_tolerance_m): the graph says where a street
+// meets, the stations how far the facade is really absent. cross_streets: arcs not written (a tile's neighbours) that still count
+// as cross streets; may be empty.
+void find_openings(std::vector<ArcProfile> &profiles, const std::vector<ArcProfile> &cross_streets,
+                   const OpeningOptions &options);
 
 struct CastStats {
     long stations = 0, stations_inside = 0, casts = 0, hits = 0;
@@ -119,6 +160,7 @@ void write_trench_map(const std::string &path, const std::vector<ArcProfile> &pr
 struct ExtractOptions {
     LayerOptions layers;
     CastOptions cast;
+    OpeningOptions openings;
     std::string output_path;
     // Optional: the map's quality report as JSON (report.cpp), written atomically after the map.
     std::string report_path;
@@ -142,6 +184,7 @@ struct Summary {
     double default_height_m = 0.0;
     int metric_epsg = 0;
     size_t arcs_not_owned = 0;  // with a region: arcs read around it that a neighbour owns
+    size_t openings = 0;        // rows of ut_openings
     double seconds_read = 0.0, seconds_cast = 0.0, seconds_write = 0.0;
 };
 
