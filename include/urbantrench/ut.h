@@ -44,7 +44,7 @@
  *        ut_trench 32, ut_classification 40, ut_map_info 96, ut_match 184, ut_arc 128,
  *        ut_map_region 80,
  *        ut_solver_config 536, ut_satellite_obs 80, ut_satellite_motion 64, ut_epoch 9464,
- *        ut_prediction 144, ut_facade 40,
+ *        ut_prediction 144, ut_facade 40, ut_opening 40,
  *        ut_sat_result 200, ut_integrity 88, ut_solution 432, ut_result 14840,
  *        ut_cn0_reference 768, ut_gnss_reflecting_plane 32,
  *        ut_gnss_single_sat_correction 88, ut_gnss_measurement_corrections 5744
@@ -164,6 +164,8 @@ typedef enum ut_status_code {
                                              min >= max (ut_map_open_region) */
     UT_ERR_MEMORY_TOO_SMALL = 113,        /* caller-provided memory smaller than its size query's
                                              answer (ut_solver_create_in, ut_map_from_arcs_in) */
+    UT_ERR_OPENING_INVALID = 114,         /* an opening (ut_opening) with end_m <= start_m or a side
+                                             other than +1 / -1 */
 
     /* 2xx: map */
     UT_ERR_MAP_NOT_FOUND = 200,           /* the file does not exist or cannot be opened for reading */
@@ -273,6 +275,77 @@ UT_API ut_status ut_classify(const ut_trench *trench, double street_azimuth_deg,
                       double lateral_offset_m, double sat_azimuth_deg, double sat_elevation_deg,
                       ut_classification *out);
 
+/*
+ * Streets that meet. The trench's facades are infinite lines; at an intersection one side of
+ * a street opens onto the cross street. An opening is the stretch of one side's facade line
+ * that the cross street's corridor crosses, as along-track positions (metres from the arc's
+ * first vertex, along it, extended straight past its ends). Maps of layout 1.2 carry them
+ * (ut_map_openings(); utrench-extract finds them from the road graph, extract/README.md).
+ */
+
+/** Most openings one arc may have (a map with more is UT_ERR_MAP_CORRUPT). */
+#define UT_MAX_OPENINGS_PER_ARC 16
+
+/** An opening applies while the antenna is within this distance (m) of it along the street. */
+#define UT_OPENING_MARGIN_M 10.0
+
+/** One opening of one side of an arc. An array element: fixed size for the major version. */
+typedef struct ut_opening {
+    double start_m;     /* along-track start, m from the arc's first vertex (may be < 0) */
+    double end_m;       /* along-track end, > start_m (may exceed the arc's length); the opening's
+                           width along the arc is end_m - start_m */
+    int32_t side;       /* +1 left, -1 right of the arc's digitised direction */
+    uint32_t reserved0; /* zero */
+    double reserved[2]; /* zero */
+} ut_opening;
+
+/**
+ * ut_classify() with the openings of the street's facades, for an antenna near an intersection.
+ *
+ *  along_track_m        the antenna's along-track position on the same axis as the openings
+ *                       (ut_match.along_track_m for a matched arc), finite.
+ *  openings             num_openings openings (NULL when num_openings is 0): the street's own,
+ *                       as ut_map_openings() gives them; at most UT_MAX_OPENINGS_PER_ARC.
+ *  other arguments      as ut_classify().
+ *
+ * Rule. The direct ray of a satellite on side s leaves the antenna toward side s's facade
+ * line (the line at w_s' from the antenna) and meets it at along-track position
+ *     hit_m = along_track_m + w_s' * cos(beta) / |sin(beta)|.
+ * An opening of side s lets it through when
+ *  (1) the antenna is near it: start_m - UT_OPENING_MARGIN_M <= along_track_m <= end_m +
+ *      UT_OPENING_MARGIN_M (the opening spans the cross street's width, so this is "within
+ *      the cross street's half width plus 10 m of the node");
+ *  (2) start_m <= hit_m <= end_m: the ray passes the facade line inside the opening;
+ *  (3) in the cross street's corridor, bounded along the street by walls across it at start_m
+ *      and end_m as high as side s's facade (h_s'), the ray clears the wall it runs toward:
+ *      |edge_m - along_track_m| * tan(el) >= h_s' * |cos(beta)|, edge_m = end_m when
+ *      cos(beta) > 0 else start_m; a ray with cos(beta) = 0 runs down the corridor and is in
+ *      view.
+ * Such a satellite is LOS (extra_path_m 0, reflecting_side 0). Otherwise the result is
+ * ut_classify()'s, whatever the openings (reflections are not moved by them). el_los_deg and
+ * el_one_reflection_deg are always the trench's without openings. With num_openings 0, or
+ * openings that fail (1), the result is ut_classify()'s bit for bit. Openings are taken as
+ * given (none is checked against the trench), so a cross street must be perpendicular enough
+ * for the walls in (3) to be a fair picture (the extractor keeps cross streets at 30 deg or
+ * more to the arc).
+ *
+ * Returns the statuses of ut_classify() (in its order, before the openings are read), then
+ * UT_ERR_NULL_ARGUMENT (openings NULL with num_openings > 0), UT_ERR_NOT_FINITE (along_track_m
+ * or an opening's start_m / end_m), UT_ERR_OPENING_INVALID (end_m <= start_m, side not +1 or -1,
+ * num_openings > UT_MAX_OPENINGS_PER_ARC), UT_ERR_STRUCT_VERSION (reserved fields not zero).
+ * Pure: no I/O, no globals, no allocation; thread-safe.
+ *
+ * Example (a right side open from 40 m to 52 m, the antenna at 45 m):
+ *     ut_opening o = {0};
+ *     o.start_m = 40.0; o.end_m = 52.0; o.side = -1;
+ *     ut_classify_with_openings(&t, 0.0, 1.5, 0.0, 45.0, &o, 1, 90.0, 20.0, &c);  (c.path: LOS)
+ */
+UT_API ut_status ut_classify_with_openings(const ut_trench *trench, double street_azimuth_deg,
+                                           double antenna_height_m, double lateral_offset_m, double along_track_m,
+                                           const ut_opening *openings, size_t num_openings,
+                                           double sat_azimuth_deg, double sat_elevation_deg,
+                                           ut_classification *out);
+
 /* ------------------------------------------------------------------------- */
 /* Trench map                                                                */
 /* ------------------------------------------------------------------------- */
@@ -326,7 +399,14 @@ typedef struct ut_map ut_map;
  *                              envelope accepted), or an arc exceeds the size limits: more
  *                              than 10,000 vertices, a segment over 5 km or a length over
  *                              50 km (chords between vertices on the ellipsoid). The limits
- *                              bound one arc's cost: at most about 1 MB of index.
+ *                              bound one arc's cost: at most about 1 MB of index. Of the
+ *                              optional ut_openings table (layout 1.2; a map without it has
+ *                              no openings): a column missing, a side other than 'left' or
+ *                              'right', start_m or end_m not a finite number, end_m <= start_m,
+ *                              an opening over 500 m wide, starting more than 500 m before its
+ *                              arc or ending more than 50.5 km after its start, more than
+ *                              UT_MAX_OPENINGS_PER_ARC on one arc (rows of arcs the map does
+ *                              not hold are ignored).
  *   UT_ERR_MAP_EMPTY           the map holds no arcs.
  *   UT_ERR_OUT_OF_MEMORY       the arcs and their index do not fit in memory.
  *
@@ -543,6 +623,31 @@ UT_API ut_status ut_map_match(const ut_map *map, double lat_deg, double lon_deg,
  */
 UT_API ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon_deg, double heading_deg,
                             double max_distance_m, ut_match *matches, size_t capacity, size_t *count);
+
+/**
+ * The openings of one arc (see "Streets that meet"): writes up to capacity of them into
+ * openings[0 .. min(capacity, *count)), sorted by side (left first), then start_m; *count
+ * receives the arc's number of openings (0 .. UT_MAX_OPENINGS_PER_ARC), whatever capacity. A map
+ * of layout 1.1 or older, or one from ut_map_from_arcs(), has none: UT_OK with *count 0.
+ * Reserved fields are written as zero. Entries past what is written are left untouched.
+ *
+ *  arc_id    an arc of the map (ut_match.arc_id).
+ *  openings  may be NULL when capacity is 0; UT_MAX_OPENINGS_PER_ARC entries always suffice.
+ *
+ * Returns UT_OK, or UT_ERR_NULL_ARGUMENT (map or count NULL, or openings NULL with capacity >
+ * 0), UT_ERR_MAP_NO_ARC_NEAR (no arc with this arc_id in the map, or in the region's box of a
+ * map opened by region). Allocates nothing; thread-safe on one handle. The solver uses them
+ * itself (ut_solve(): the matched arc's openings, at the match's along_track_m).
+ *
+ * Example:
+ *     ut_opening o[UT_MAX_OPENINGS_PER_ARC];
+ *     size_t n = 0;
+ *     if (ut_map_openings(map, m.arc_id, o, UT_MAX_OPENINGS_PER_ARC, &n) == UT_OK)
+ *         ut_classify_with_openings(&m.trench, m.street_azimuth_deg, 1.5, m.lateral_offset_m,
+ *                                   m.along_track_m, o, n, az, el, &c);
+ */
+UT_API ut_status ut_map_openings(const ut_map *map, int64_t arc_id, ut_opening *openings, size_t capacity,
+                                 size_t *count);
 
 /*
  * Maps of a region: a country-size GeoPackage in bounded memory and time. Instead of every
@@ -1044,7 +1149,10 @@ typedef struct ut_epoch {
        vertical planes parallel to the axis at w_left_m/w_right_m from it), the four
        *_spread_m (they set the CDF widths and the extra-path variances; NaN or negative
        counts as 0). The others
-       are copied to the result untouched. */
+       are copied to the result untouched, except that arc_id, arc_length_m and
+       along_track_m choose the openings: when the solver's map holds an arc with that
+       arc_id and that arc_length_m (as a match from ut_map_candidates() on it does), its
+       openings apply at along_track_m, as for the solver's own match (ut_solve()). */
     int use_street_override;
     ut_match street_override;
     /* Version 2: per satellite (motion[i] belongs to sats[i]), what the receiver's Doppler and
@@ -1196,6 +1304,13 @@ typedef struct ut_result {
  * of the first failed mode in the order STANDARD, LOS_ONLY, CORRECTED, PROBABILISTIC; *result
  * is filled in every case except UT_ERR_NULL_ARGUMENT, so check each solution's status.
  * UT_ERR_INTERNAL if an unexpected error was caught. Allocates nothing.
+ *
+ * Streets that meet: the matched arc's openings (the map's, see ut_map_openings(); also for an
+ * override that names an arc of the map) apply as ut_classify_with_openings() states, at the
+ * match's along_track_m (the rough fix's, not the iterate's) and the iterate's lateral offset:
+ * a satellite in view through an opening is LOS in LOS-only and corrected, and has P0 = 1 in
+ * the probabilistic mode (as above a facade below the antenna). A map without openings gives
+ * the results it gave before them, bit for bit.
  *
  * Worst-case cost, bounded by counts, not by time, whatever the configuration says: each
  * mode runs at most max_iterations (<= 100) Gauss-Newton iterations, each O(n) in the

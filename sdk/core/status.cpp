@@ -43,6 +43,8 @@ extern "C" const char *ut_status_str(ut_status status) {
             return "invalid region box (longitude outside [-180, 180], or min >= max)";
         case UT_ERR_MEMORY_TOO_SMALL:
             return "the caller-provided memory is smaller than its size query asks for";
+        case UT_ERR_OPENING_INVALID:
+            return "invalid opening (end_m <= start_m, a side other than +1 / -1, or too many)";
         case UT_ERR_MAP_NOT_FOUND:
             return "map file not found or not readable";
         case UT_ERR_MAP_NOT_GEOPACKAGE:

@@ -118,6 +118,24 @@ struct Region {
     double min_lat_deg = -90, min_lon_deg = -180, max_lat_deg = 90, max_lon_deg = 180;
 };
 
+// Where one side of an arc opens onto a cross street (layout 1.2's ut_openings): the along-track
+// interval of that side's facade line, metres from the arc's first vertex (may pass its ends).
+struct Opening {
+    uint32_t arc;  // index into MapData::arcs
+    int32_t side;  // +1 left, -1 right
+    double start_m, end_m;
+};
+
+// An opening is at most this wide and starts at most this far before its arc (and ends at most
+// this far past the longest arc): a cross street's corridor, well above any street's width
+// (the extractor's cast is 50 m).
+inline constexpr double kMaxOpeningReach_m = 500.0;
+
+inline bool opening_valid(const Opening &o) {
+    return o.start_m < o.end_m && o.end_m - o.start_m <= kMaxOpeningReach_m && o.start_m >= -kMaxOpeningReach_m &&
+           o.end_m <= kMaxArcLength_m + kMaxOpeningReach_m;
+}
+
 struct MapData {
     Array<Arc> arcs;
     Array<double> lat_rad, lon_rad;  // per vertex; released by build_index (not needed after)
@@ -134,6 +152,9 @@ struct MapData {
     ut_map_info info{};
     double lon_centre_deg = 0;
     Region region;
+    // Sorted by arc (then side, start): an arc's are found by binary search. Empty for maps
+    // without the table and for ut_map_from_arcs().
+    std::vector<Opening> openings;
 };
 
 // The range checks of one arc's attributes (schema/trench_map.sql), whatever its source.
@@ -149,6 +170,13 @@ ut_status append_arc(Arc arc, const double *lon_lat_deg, size_t num_points, MapD
 // With a region, only the arcs whose vertices' bounding box meets it (through the
 // GeoPackage R-tree when the file has one), and data->region is set to it.
 ut_status read_map_file(const char *path, MapData *data, const Region *region = nullptr);
+
+// The openings of arc index `arc`: [*first, *first + *count) in data.openings. No allocation.
+void arc_openings(const MapData &data, uint32_t arc, size_t *first, size_t *count);
+
+// The openings of the map's arc that m was matched to (same arc_id and arc_length_m), into out;
+// returns how many (0 when the map has no such arc, or no openings). No allocation.
+size_t match_openings(const ut_map *map, const ut_match &m, ut_opening out[UT_MAX_OPENINGS_PER_ARC]);
 
 // Heap the map's arrays hold, in bytes (their capacities).
 size_t memory_bytes(const MapData &data);

@@ -294,7 +294,7 @@ ut_status build_index(MapData *d) {
 size_t memory_bytes(const MapData &d) {
     auto bytes = [](const auto &v) { return v.capacity() * sizeof(v[0]); };
     return bytes(d.arcs) + bytes(d.lat_rad) + bytes(d.lon_rad) + bytes(d.ecef_m) + bytes(d.along_m) +
-           bytes(d.chord_m) + bytes(d.grid.cell_start) + bytes(d.grid.segments);
+           bytes(d.chord_m) + bytes(d.grid.cell_start) + bytes(d.grid.segments) + bytes(d.openings);
 }
 
 ut_status query_candidates(const MapData &d, double lat_deg, double lon_deg, double heading_deg,

@@ -157,6 +157,9 @@ ut_status check_version(sqlite3 *db, MapData *data) {
     return UT_OK;
 }
 
+// Optional tables of layout 1.2 (schema/README.md).
+constexpr const char *kOpeningsTable = "ut_openings";
+
 ut_status check_tables(sqlite3 *db) {
     Db reference;
     if (sqlite3_open_v2(":memory:", reference.out(), SQLITE_OPEN_READWRITE | SQLITE_OPEN_MEMORY, nullptr) !=
@@ -179,6 +182,9 @@ ut_status check_tables(sqlite3 *db) {
         ut_status s = column_names(reference.get(), table, &required);
         if (s != UT_OK) return UT_ERR_INTERNAL;
         if ((s = column_names(db, table, &present)) != UT_OK) return s;
+        // A table added by a later minor may be absent (a map of an older minor); present, it
+        // must be whole.
+        if (present.empty() && table == kOpeningsTable) continue;
         // Extra columns are fine (a newer minor layout, or extractor additions).
         for (const std::string &column : required) {
             bool found = false;
@@ -342,6 +348,43 @@ ut_status read_arcs(sqlite3 *db, MapData *data, const Region *region) {
     return data->arcs.empty() ? UT_ERR_MAP_EMPTY : UT_OK;
 }
 
+// The openings of the loaded arcs (layout 1.2, optional): per arc through the table's arc_id
+// index, so a region map reads only its own. Checked as the schema says, with the SDK's own
+// limits (UT_MAX_OPENINGS_PER_ARC per arc, opening_valid()).
+ut_status read_openings(sqlite3 *db, MapData *data) {
+    data->openings.clear();
+    bool exists = false;
+    ut_status s = table_exists(db, kOpeningsTable, &exists);
+    if (s != UT_OK || !exists) return s;
+    Statement st(db,
+                 "SELECT side, start_m, end_m FROM ut_openings WHERE arc_id = ?1 ORDER BY side, start_m, end_m");
+    if (st.prepare_rc() != SQLITE_OK) return status_from_sqlite(st.prepare_rc());
+    for (size_t a = 0; a < data->arcs.size(); ++a) {
+        const Arc &arc = data->arcs[a];
+        sqlite3_reset(st.get());
+        sqlite3_bind_int64(st.get(), 1, arc.arc_id);
+        int rc = 0, n = 0;
+        while ((rc = sqlite3_step(st.get())) == SQLITE_ROW) {
+            if (++n > UT_MAX_OPENINGS_PER_ARC) return UT_ERR_MAP_CORRUPT;
+            const char *side = reinterpret_cast<const char *>(sqlite3_column_text(st.get(), 0));
+            Opening o{};
+            o.arc = static_cast<uint32_t>(a);
+            if (side != nullptr && std::strcmp(side, "left") == 0)
+                o.side = +1;
+            else if (side != nullptr && std::strcmp(side, "right") == 0)
+                o.side = -1;
+            else
+                return UT_ERR_MAP_CORRUPT;
+            if (!column_number(st.get(), 1, &o.start_m) || !column_number(st.get(), 2, &o.end_m))
+                return UT_ERR_MAP_CORRUPT;
+            if (!opening_valid(o)) return UT_ERR_MAP_CORRUPT;
+            data->openings.push_back(o);
+        }
+        if (rc != SQLITE_DONE) return status_from_sqlite(rc);
+    }
+    return UT_OK;
+}
+
 ut_status read_open_database(sqlite3 *db, MapData *data, const Region *region) {
     // A writer holding a lock briefly is waited for (utrench-extract itself renames a finished file).
     sqlite3_busy_timeout(db, 2000);
@@ -349,7 +392,8 @@ ut_status read_open_database(sqlite3 *db, MapData *data, const Region *region) {
     if (s != UT_OK) return s;
     if ((s = check_version(db, data)) != UT_OK) return s;
     if ((s = check_tables(db)) != UT_OK) return s;
-    return read_arcs(db, data, region);
+    if ((s = read_arcs(db, data, region)) != UT_OK) return s;
+    return read_openings(db, data);
 }
 
 bool same_file(const struct stat &a, const struct stat &b) {

@@ -60,7 +60,17 @@ static Street make_street(const ut_match &m, double height_m) {
     s.w_right_spread_m = spread_or_zero(m.w_right_spread_m);
     s.h_left_spread_m = spread_or_zero(m.h_left_spread_m);
     s.h_right_spread_m = spread_or_zero(m.h_right_spread_m);
+    s.num_openings = 0;
+    s.along_track_m = m.along_track_m;
     return s;
+}
+
+// The matched arc's openings, if the map has any: the map's arc with the match's arc_id and
+// arc_length_m (an override made from this map's candidates is one).
+static void load_openings(const ut_map *map, const ut_match &m, Street *s) {
+    ut_opening o[UT_MAX_OPENINGS_PER_ARC];
+    s->num_openings = ut::map::match_openings(map, m, o);
+    for (size_t k = 0; k < s->num_openings; ++k) s->openings[k] = {o[k].start_m, o[k].end_m, o[k].side};
 }
 
 // LOS geometry of satellite i seen from receiver r, and its image geometry in street
@@ -80,6 +90,7 @@ void evaluate_geometry(const ut_solver &s, int i, const Vec3 &r, const Street *s
     const double sin_a = st.sin_azimuth, cos_a = st.cos_azimuth;
     // sin(az - alpha) from the horizontal components, without an atan2.
     g->sin_beta = g->cos_el > 0.0 ? (u_enu.x() * cos_a - u_enu.y() * sin_a) / g->cos_el : 0.0;
+    g->cos_beta = g->cos_el > 0.0 ? (u_enu.x() * sin_a + u_enu.y() * cos_a) / g->cos_el : 1.0;
     if (u_enu.z() <= 0.0) g->cos_el = 1.0;
     g->on_right = g->u_los.dot(st.left_normal) < 0.0;
     // One reflection on the opposite facade; two: the opposite one, then the satellite side.
@@ -119,16 +130,37 @@ double clamp_inside(const Street &st, double offset_m) {
     return offset_m < lo ? lo : (offset_m > hi ? hi : offset_m);
 }
 
+// The direct ray in view through an opening of the matched arc (ut_classify_with_openings).
+static bool through_opening(const ut_solver &s, const SatGeometry &g, double offset_m) {
+    const Street &st = s.street;
+    return st.num_openings > 0 &&
+           ut::trench::direct_through_opening(
+               st.trench, s.cfg.antenna_height_m, clamp_inside(st, offset_m), st.along_track_m, st.openings,
+               st.num_openings, UT_OPENING_MARGIN_M, g.sin_beta, g.cos_beta, g.sin_el, g.cos_el);
+}
+
+static void make_los(ut::trench::Geometry *det) {
+    det->path = UT_PATH_LOS;
+    det->extra_path_m = 0.0;
+    det->reflecting_side = 0;
+}
+
 // The state alone (the boundary elevations are NaN): what the iterations need.
 ut::trench::Geometry classify_at(const ut_solver &s, const SatGeometry &g, double offset_m) {
-    return ut::trench::classify_state(s.street.trench, s.cfg.antenna_height_m,
-                                      clamp_inside(s.street, offset_m), g.sin_beta, g.sin_el, g.cos_el);
+    ut::trench::Geometry det =
+        ut::trench::classify_state(s.street.trench, s.cfg.antenna_height_m, clamp_inside(s.street, offset_m),
+                                   g.sin_beta, g.sin_el, g.cos_el);
+    if (det.path != UT_PATH_LOS && through_opening(s, g, offset_m)) make_los(&det);
+    return det;
 }
 
 // With el01 and el12, for the report.
 ut::trench::Geometry classify_full(const ut_solver &s, const SatGeometry &g, double offset_m) {
-    return ut::trench::classify(s.street.trench, s.cfg.antenna_height_m, clamp_inside(s.street, offset_m),
-                                g.sin_beta, g.sin_el, g.cos_el);
+    ut::trench::Geometry det =
+        ut::trench::classify(s.street.trench, s.cfg.antenna_height_m, clamp_inside(s.street, offset_m),
+                             g.sin_beta, g.sin_el, g.cos_el);
+    if (det.path != UT_PATH_LOS && through_opening(s, g, offset_m)) make_los(&det);
+    return det;
 }
 
 // A boundary elevation atan2(rise, run) (rise >= 0, run > 0) against the satellite's: the
@@ -269,7 +301,9 @@ void trench_probabilities(const ut_solver &s, const SatGeometry &g, double offse
     const double lat_var = s.lateral_var_m2;
 
     double s01 = 1.0, s12 = 1.0;
-    if (h_s > 0.0 && a > 0.0) {
+    // In view through an opening (t->det is then LOS): P0 = 1, as for a facade below the antenna.
+    const bool opened = st.num_openings > 0 && t->det.path == UT_PATH_LOS && through_opening(s, g, offset_m);
+    if (h_s > 0.0 && a > 0.0 && !opened) {
         // el01 = atan(H a / W_s'), el12 = atan(H a / (W_s' + 2 W_o')), never formed.
         const Boundary b01 = boundary(g, h_s * a, w_s), b12 = boundary(g, h_s * a, w_s + 2.0 * w_o);
         if (c.prob_form == UT_PROB_RAMP) {
@@ -428,6 +462,7 @@ static ut_status solve_epoch(ut_solver &s, const ut_epoch &caller_epoch, ut_resu
         }
         if (s.has_street) {
             s.street = make_street(res->street, e.rough_height_m);
+            load_openings(s.map, res->street, &s.street);
             res->has_street = 1;
         }
     }

@@ -33,6 +33,7 @@
 #include "integrity/monitor.hpp"
 #include "integrity/protection.hpp"
 #include "integrity/statistics.hpp"
+#include "map/map_data.hpp"
 #include "solve/atmosphere.hpp"
 #include "solve/mixture.hpp"
 #include "trench/trench.hpp"
@@ -61,6 +62,10 @@ struct Street {
     Vec3 left_normal;     // horizontal unit vector pointing to the left facade
     double c_left, c_right;
     double w_left_spread_m, w_right_spread_m, h_left_spread_m, h_right_spread_m;
+    // The matched arc's openings (ut.h "Streets that meet") and the match's along-track position.
+    ut::trench::Opening openings[UT_MAX_OPENINGS_PER_ARC];
+    size_t num_openings;
+    double along_track_m;
 };
 
 struct SatInput {
@@ -90,7 +95,7 @@ struct SatInput {
 struct SatGeometry {
     Vec3 u_los, u_one, u_two;                // unit vectors receiver -> (image) satellite
     double range_los, extra_one, extra_two;  // m
-    double sin_el, cos_el, sin_beta;
+    double sin_el, cos_el, sin_beta, cos_beta;
     bool on_right;
 };
 

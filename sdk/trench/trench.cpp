@@ -79,4 +79,29 @@ Geometry classify(const ut_trench &trench, double antenna_height_m, double later
     return g;
 }
 
+bool direct_through_opening(const ut_trench &trench, double antenna_height_m, double lateral_offset_m,
+                            double along_track_m, const Opening *openings, size_t num_openings, double margin_m,
+                            double sin_beta, double cos_beta, double sin_el, double cos_el) {
+    const double a = std::fabs(sin_beta);
+    if (a == 0.0) return false;  // along the axis: LOS already, no facade met
+    const bool sat_on_right = sin_beta > 0.0;
+    const EffectiveTrench et = effective(trench, antenna_height_m, lateral_offset_m, sat_on_right);
+    const int side = sat_on_right ? -1 : +1;
+    // Where the ray meets the satellite-side facade line, along the street.
+    const double hit_m = along_track_m + et.w_sat_side_m * cos_beta / a;
+    for (size_t k = 0; k < num_openings; ++k) {
+        const Opening &o = openings[k];
+        if (o.side != side) continue;
+        if (along_track_m < o.start_m - margin_m || along_track_m > o.end_m + margin_m) continue;
+        if (hit_m < o.start_m || hit_m > o.end_m) continue;
+        if (cos_beta == 0.0 || et.h_sat_side_m <= 0.0) return true;
+        // Inside the corridor the ray runs on until it reaches the opening's far end along the
+        // street, horizontal distance |edge - along| / |cos beta|, rising tan(el) per metre.
+        const double edge_m = cos_beta > 0.0 ? o.end_m : o.start_m;
+        if (std::fabs(edge_m - along_track_m) * sin_el >= et.h_sat_side_m * std::fabs(cos_beta) * cos_el)
+            return true;
+    }
+    return false;
+}
+
 }  // namespace ut::trench

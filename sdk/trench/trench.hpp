@@ -2,6 +2,8 @@
 // No I/O, no globals, no allocation. The C API in api_trench.cpp validates and converts.
 #pragma once
 
+#include <cstddef>
+
 #include "urbantrench/ut.h"
 
 namespace ut::trench {
@@ -36,5 +38,20 @@ Geometry classify(const ut_trench &trench, double antenna_height_m, double later
 // no transcendental function, for the solver's inner loop.
 Geometry classify_state(const ut_trench &trench, double antenna_height_m, double lateral_offset_m,
                         double sin_beta, double sin_el, double cos_el);
+
+// Where the satellite-side facade is open onto a cross street (ut_opening; ut.h has the rule).
+struct Opening {
+    double start_m, end_m;  // along the street, start < end
+    int side;               // +1 left, -1 right
+};
+
+// True when the direct ray is in view through an opening of the satellite-side facade (ut.h,
+// ut_classify_with_openings): the antenna is within margin_m of the opening along the street,
+// the ray meets that facade's line inside the opening, and it leaves the cross street's
+// corridor (walls across the street at the opening's ends, as high as the facade) above them
+// or runs down it. cos_beta = cos(sat azimuth - street azimuth). Inputs valid (caller-checked).
+bool direct_through_opening(const ut_trench &trench, double antenna_height_m, double lateral_offset_m,
+                            double along_track_m, const Opening *openings, size_t num_openings, double margin_m,
+                            double sin_beta, double cos_beta, double sin_el, double cos_el);
 
 }  // namespace ut::trench

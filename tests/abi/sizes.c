@@ -33,6 +33,7 @@ int main(void) {
     UT_PRINT_SIZE(ut_epoch);
     UT_PRINT_SIZE(ut_prediction);
     UT_PRINT_SIZE(ut_facade);
+    UT_PRINT_SIZE(ut_opening);
     UT_PRINT_SIZE(ut_sat_result);
     UT_PRINT_SIZE(ut_integrity);
     UT_PRINT_SIZE(ut_solution);

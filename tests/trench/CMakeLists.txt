@@ -1,4 +1,5 @@
 ut_add_gtest(trench_classify_test classify_test.cpp)
+ut_add_gtest(trench_openings_test openings_test.cpp)
 
 # The public header compiles as C99 on its own, with strict warnings.
 add_executable(trench_header_c_test header_c_test.c)
