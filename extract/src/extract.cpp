@@ -175,7 +175,7 @@ Summary run_extraction(const ExtractOptions &opt) {
     meta["param.profile_min_length_m"] = num(opt.cast.profile_min_length_m);
     meta["param.openings_rule"] = opt.openings.enabled
                                       ? "road graph: cross arcs at end nodes, their facade lines on the arc's"
-                                      : "none (--no-openings)";
+                                      : "none (without --openings)";
     meta["param.opening_min_angle_deg"] = num(opt.openings.min_angle_deg);
     meta["param.openings"] = std::to_string(sum.openings);
     meta["param.storey_height_m"] = num(lo.storey_height_m);

@@ -62,7 +62,8 @@ const char *kUsage =
     "  --split-on-profile       also split arcs where width or height changes clearly\n"
     "  --profile-threshold-m X  change that counts as clear (default 4)\n"
     "  --profile-min-length-m X minimum length of a changed stretch (default 20)\n"
-    "  --no-openings            write no ut_openings (where a side opens onto a cross street)\n"
+    "  --openings               write ut_openings: where a side opens onto a cross street at a\n"
+    "                           node, which the SDK then classifies with (off by default)\n"
     "  --opening-min-angle-deg X  a street meeting at less than this is a continuation (default 30)\n"
     "  --threads N              worker threads (default: hardware); output does not depend on it\n"
     "Tiles of a larger map (extract/README.md, docs/scale.md):\n"
@@ -286,6 +287,8 @@ int main(int argc, char **argv) {
                 return usage_error("--max-distance-m needs a number > 0");
         } else if (a == "--split-on-profile") {
             opt.cast.split_on_profile = true;
+        } else if (a == "--openings") {
+            opt.openings.enabled = true;
         } else if (a == "--no-openings") {
             opt.openings.enabled = false;
         } else if (a == "--opening-min-angle-deg") {

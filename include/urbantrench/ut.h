@@ -280,7 +280,9 @@ UT_API ut_status ut_classify(const ut_trench *trench, double street_azimuth_deg,
  * a street opens onto the cross street. An opening is the stretch of one side's facade line
  * that the cross street's corridor crosses, as along-track positions (metres from the arc's
  * first vertex, along it, extended straight past its ends). Maps of layout 1.2 carry them
- * (ut_map_openings(); utrench-extract finds them from the road graph, extract/README.md).
+ * (ut_map_openings(); utrench-extract --openings finds them from the road graph,
+ * extract/README.md; its default writes none, since on the Berlin drive the rule below made
+ * the probabilistic mode worse, so the SDK only uses them where a map has them).
  */
 
 /** Most openings one arc may have (a map with more is UT_ERR_MAP_CORRUPT). */

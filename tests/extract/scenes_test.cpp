@@ -367,7 +367,13 @@ struct Extracted {
     std::vector<OpeningRow> openings;
 };
 
-Extracted extract_with_openings(const Scene &scene, ux::ExtractOptions opt = {}) {
+ux::ExtractOptions with_openings() {
+    ux::ExtractOptions opt;
+    opt.openings.enabled = true;
+    return opt;
+}
+
+Extracted extract_with_openings(const Scene &scene, ux::ExtractOptions opt = with_openings()) {
     TempDir dir;
     write_roads(dir.file("roads.gpkg"), scene.roads);
     write_buildings(dir.file("buildings.gpkg"), scene.buildings);
@@ -460,15 +466,14 @@ TEST(ExtractScene, TJunctionOpensOnlyTheSideTheStemLeavesFrom) {
     EXPECT_EQ(e.openings.size(), 4u);
 }
 
-TEST(ExtractScene, NoOpeningsWhenAskedAndAStraightContinuationIsNone) {
+TEST(ExtractScene, NoOpeningsByDefaultAndAStraightContinuationIsNone) {
     Scene s;
     // Two lines meeting end to end at 10 degrees: a continuation, not a cross street.
     s.roads.push_back(SceneRoad{{{0, 0}, {100, 0}}, "residential", "A", 10});
     s.roads.push_back(SceneRoad{{{100, 0}, {200, 17.6}}, "residential", "A", 11});
     s.buildings = {box(-20, 8, 220, 120, "20"), box(-20, -120, 220, -10, "20")};
     EXPECT_TRUE(extract_with_openings(s).openings.empty());
-    ux::ExtractOptions opt;
-    opt.openings.enabled = false;
+    const ux::ExtractOptions opt;  // the default: no openings
     Scene x;
     x.roads.push_back(SceneRoad{{{0, 0}, {100, 0}, {200, 0}}, "residential", "A", 10});
     x.roads.push_back(SceneRoad{{{100, -100}, {100, 0}, {100, 100}}, "residential", "B", 20});

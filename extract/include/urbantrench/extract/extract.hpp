@@ -93,7 +93,9 @@ struct ArcProfile {
 };
 
 struct OpeningOptions {
-    bool enabled = true;
+    // Off by default (utrench-extract --openings): on the Berlin drive the SDK's rule made the
+    // probabilistic mode's h50 and h95 worse (extract/README.md).
+    bool enabled = false;
     // A street meeting the arc at a smaller angle is its continuation, not a cross street.
     double min_angle_deg = 30.0;
     // The cross street's facade distance each side is taken up to this (a side without a
