@@ -4,6 +4,7 @@
 // Helsinki and Monaco (skipped when UT_DATA_DIR is absent), with tiles that cut many arcs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <functional>
@@ -575,4 +576,57 @@ TEST(Tiles, AnEmptyTileMergesWithItsNeighbours) {
               0)
         << log;
     EXPECT_EQ(read_arcs(d.file("m.gpkg")).size(), read_arcs(d.file("w.gpkg")).size());
+}
+
+namespace {
+
+// The rows of ut_openings, sorted, one string each (17 digits), read with GDAL.
+std::vector<std::string> opening_rows(const std::string &path) {
+    std::vector<std::string> rows;
+    GDALDataset *ds = static_cast<GDALDataset *>(
+        GDALOpenEx(path.c_str(), GDAL_OF_VECTOR | GDAL_OF_READONLY, nullptr, nullptr, nullptr));
+    if (!ds) return rows;
+    OGRLayer *res = ds->ExecuteSQL(
+        "SELECT arc_id, side, printf('%.9f', start_m), printf('%.9f', end_m), node, cross_arc_id FROM ut_openings",
+        nullptr, nullptr);
+    if (res) {
+        for (auto &f : *res) {
+            std::string r;
+            for (int i = 0; i < 6; ++i) r += std::string(f->GetFieldAsString(i)) + ";";
+            rows.push_back(r);
+        }
+        ds->ReleaseResultSet(res);
+    }
+    GDALClose(ds);
+    std::sort(rows.begin(), rows.end());
+    return rows;
+}
+
+}  // namespace
+
+TEST(Tiles, TwoBoxesMergedHaveTheOpeningsOfOneRun) {
+    // A node on the tiles' edge gets the openings an untiled run gives it: each tile casts the
+    // neighbour's arcs that meet its own as cross streets, and the merge copies the rows.
+    TempDir d;
+    write_grid_scene(d);
+    const std::string in = "--roads '" + d.file("roads.gpkg") + "' --buildings '" + d.file("buildings.gpkg") +
+                           "' --openings";
+    std::string log;
+    ASSERT_EQ(run_cli(in + " -q -o '" + d.file("whole.gpkg") + "'", &log), 0) << log;
+    const Survey s = survey(in);
+    const double lon = split_lon(d.file("roads.gpkg"));
+    char west[200], east[200], common[100];
+    std::snprintf(west, sizeof west, "--bbox %.12f,40,%.12f,60", lon - 1.0, lon);
+    std::snprintf(east, sizeof east, "--bbox %.12f,40,%.12f,60", lon, lon + 1.0);
+    std::snprintf(common, sizeof common, " --default-height-m %.17g --metric-epsg %d -q", s.default_height_m,
+                  s.metric_epsg);
+    ASSERT_EQ(run_cli(in + " " + west + common + " -o '" + d.file("w.gpkg") + "'", &log), 0) << log;
+    ASSERT_EQ(run_cli(in + " " + east + common + " -o '" + d.file("e.gpkg") + "'", &log), 0) << log;
+    ASSERT_EQ(run_merge("-o '" + d.file("m.gpkg") + "' '" + d.file("w.gpkg") + "' '" + d.file("e.gpkg") + "'",
+                        &log),
+              0)
+        << log;
+    const std::vector<std::string> whole = opening_rows(d.file("whole.gpkg"));
+    EXPECT_GT(whole.size(), 10u);
+    EXPECT_EQ(opening_rows(d.file("m.gpkg")), whole);
 }
