@@ -20,7 +20,7 @@ void arc_openings(const MapData &data, uint32_t arc, size_t *first, size_t *coun
 
 size_t match_openings(const ut_map *map, const ut_match &m, ut_opening out[UT_MAX_OPENINGS_PER_ARC]) {
     if (map == nullptr) return 0;
-    const std::vector<Arc> &arcs = map->data.arcs;
+    const auto &arcs = map->data.arcs;
     const auto it = std::lower_bound(arcs.begin(), arcs.end(), m.arc_id,
                                      [](const Arc &a, int64_t id) { return a.arc_id < id; });
     // The same arc as the map's: its id and its length (a match made on this map carries both).
@@ -44,7 +44,7 @@ size_t match_openings(const ut_map *map, const ut_match &m, ut_opening out[UT_MA
 extern "C" ut_status ut_map_openings(const ut_map *map, int64_t arc_id, ut_opening *openings, size_t capacity,
                                      size_t *count) {
     if (map == nullptr || count == nullptr || (openings == nullptr && capacity > 0)) return UT_ERR_NULL_ARGUMENT;
-    const std::vector<ut::map::Arc> &arcs = map->data.arcs;
+    const auto &arcs = map->data.arcs;
     const auto it = std::lower_bound(arcs.begin(), arcs.end(), arc_id,
                                      [](const ut::map::Arc &a, int64_t id) { return a.arc_id < id; });
     if (it == arcs.end() || it->arc_id != arc_id) return UT_ERR_MAP_NO_ARC_NEAR;
