@@ -43,7 +43,7 @@ foreach(part ${UT_CORE_PARTS})
   file(GLOB part_sources CONFIGURE_DEPENDS "${UT_ROOT}/sdk/${part}/*.cpp")
   list(APPEND UT_CORE_SOURCES ${part_sources})
 endforeach()
-foreach(map_source map_api map_arcs map_index)
+foreach(map_source map_api map_arcs map_index map_openings)
   list(APPEND UT_CORE_SOURCES ${UT_ROOT}/sdk/map/${map_source}.cpp)
 endforeach()
 # The map's layout version, from schema/trench_map.sql as the host SDK gets it.
