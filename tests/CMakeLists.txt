@@ -12,6 +12,14 @@ function(ut_add_gtest name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "UT_DATA_DIR=${UT_DATA_DIR}")
 endfunction()
 
+# The fuzzers are compiled by clang through custom commands (the project's compiler is GCC);
+# IMPLICIT_DEPENDS does not see headers through their -I paths, so a changed header once left
+# a stale object whose struct layout no longer matched (a false crash). Every fuzz command
+# therefore depends on every header of the project.
+file(GLOB_RECURSE UT_FUZZ_HEADER_DEPENDS CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/include/*.h ${PROJECT_SOURCE_DIR}/sdk/*.hpp ${PROJECT_SOURCE_DIR}/tools/*.hpp
+  ${PROJECT_SOURCE_DIR}/extract/*.hpp ${PROJECT_SOURCE_DIR}/tests/*.hpp)
+
 # Each part of the project keeps its tests in a folder of its own with its own CMakeLists.txt.
 # UT_TEST_DIRS, when set, names the only folders to build (the ARM build: the SDK's own).
 set(UT_TEST_DIRS "" CACHE STRING "Test folders to build (empty: all)")

@@ -36,6 +36,7 @@ if(UT_CLANGXX)
     COMMAND ${UT_CLANGXX} ${ut_xfuzz_flags} -fsanitize=fuzzer ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_attributes.cpp
             ${PROJECT_SOURCE_DIR}/extract/src/attributes.cpp -o ${ut_xfuzz_exe}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_attributes.cpp ${PROJECT_SOURCE_DIR}/extract/src/attributes.cpp
+            ${UT_FUZZ_HEADER_DEPENDS}
     IMPLICIT_DEPENDS CXX ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_attributes.cpp VERBATIM)
   add_custom_target(extract_fuzzers ALL DEPENDS ${ut_xfuzz_exe})
   file(COPY ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/attributes DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus)

@@ -29,7 +29,7 @@ if(UT_CLANGXX)
     add_custom_command(OUTPUT ${obj}
       COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/fuzz_obj
       COMMAND ${UT_CLANGXX} ${ut_fuzz_flags} -fsanitize=fuzzer-no-link -c ${src} -o ${obj}
-      DEPENDS ${src} IMPLICIT_DEPENDS CXX ${src} VERBATIM)
+      DEPENDS ${src} ${UT_FUZZ_HEADER_DEPENDS} IMPLICIT_DEPENDS CXX ${src} VERBATIM)
     list(APPEND ut_fuzz_objs ${obj})
   endforeach()
   set(ut_fuzzers)
@@ -38,7 +38,7 @@ if(UT_CLANGXX)
     add_custom_command(OUTPUT ${exe}
       COMMAND ${UT_CLANGXX} ${ut_fuzz_flags} -fsanitize=fuzzer ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${name}.cpp
               ${ut_fuzz_objs} -o ${exe}
-      DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${name}.cpp ${ut_fuzz_objs}
+      DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${name}.cpp ${ut_fuzz_objs} ${UT_FUZZ_HEADER_DEPENDS}
       IMPLICIT_DEPENDS CXX ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_${name}.cpp VERBATIM)
     list(APPEND ut_fuzzers ${exe})
   endforeach()

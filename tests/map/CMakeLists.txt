@@ -30,6 +30,7 @@ if(UT_CLANGXX AND NOT CMAKE_CROSSCOMPILING)
       COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/fuzz_obj
       COMMAND ${UT_CLANGXX} ${ut_map_fuzz_flags} -fsanitize=fuzzer-no-link -c ${PROJECT_SOURCE_DIR}/sdk/${src} -o ${obj}
       DEPENDS ${PROJECT_SOURCE_DIR}/sdk/${src} ${PROJECT_BINARY_DIR}/generated/map/trench_map_schema.h
+              ${UT_FUZZ_HEADER_DEPENDS}
       IMPLICIT_DEPENDS CXX ${PROJECT_SOURCE_DIR}/sdk/${src} VERBATIM)
     list(APPEND ut_map_fuzz_objs ${obj})
   endforeach()
@@ -39,7 +40,7 @@ if(UT_CLANGXX AND NOT CMAKE_CROSSCOMPILING)
     add_custom_command(OUTPUT ${exe}
       COMMAND ${UT_CLANGXX} ${ut_map_fuzz_flags} -fsanitize=fuzzer ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_map_${name}.cpp
               ${ut_map_fuzz_objs} -lsqlite3 -o ${exe}
-      DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_map_${name}.cpp ${ut_map_fuzz_objs}
+      DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_map_${name}.cpp ${ut_map_fuzz_objs} ${UT_FUZZ_HEADER_DEPENDS}
       IMPLICIT_DEPENDS CXX ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_map_${name}.cpp VERBATIM)
     list(APPEND ut_map_fuzzers ${exe})
     file(COPY ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/${name} DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus)

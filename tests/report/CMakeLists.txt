@@ -45,7 +45,7 @@ if(UT_CLANGXX AND TARGET utrench_report)
       ${PROJECT_SOURCE_DIR}/tools/common/src/safe_output.cpp)
   add_custom_command(OUTPUT ${ut_rfuzz_exe}
     COMMAND ${UT_CLANGXX} ${ut_rfuzz_flags} -fsanitize=fuzzer ${ut_rfuzz_sources} -o ${ut_rfuzz_exe}
-    DEPENDS ${ut_rfuzz_sources} VERBATIM)
+    DEPENDS ${ut_rfuzz_sources} ${UT_FUZZ_HEADER_DEPENDS} VERBATIM)
   add_custom_target(report_fuzzers ALL DEPENDS ${ut_rfuzz_exe})
   file(COPY ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/csv DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus)
   add_test(NAME report_fuzz_csv
