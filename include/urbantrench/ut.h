@@ -60,7 +60,8 @@
  *    the deepest use found by painting a thread's stack over every mode, both mixture methods,
  *    both probability forms and state decisions, the monitor with exclusions, with a map
  *    match and with an override, at UT_MAX_SATELLITES satellites of five constellations,
- *    rounded up. The test fails if the measurement exceeds it or falls below half of it.
+ *    rounded up. The test fails if the measurement exceeds it, or (in the RelWithDebInfo build
+ *    the figures are measured in) falls below half of it.
  *    Measured: 13,935 bytes with the closed form (the default), 29,007 with
  *    UT_MIXTURE_ENUMERATION (its depth-first walk recurses once per satellite with more than
  *    one possible state; its partial sums live in the solver's heap workspace).
