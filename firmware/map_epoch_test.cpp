@@ -20,27 +20,12 @@
 #include <cstdlib>
 
 #include "solve/synthetic.hpp"
+#include "test_support.hpp"
 #include "urbantrench/ut.h"
-
-extern "C" {
-void *__real_malloc(std::size_t n);
-void *__real_calloc(std::size_t n, std::size_t m);
-void *__real_realloc(void *p, std::size_t n);
-}
 
 namespace {
 
-volatile bool g_counting = false;
-long g_allocations = 0;
-void note() {
-    if (g_counting) ++g_allocations;
-}
-
-int g_passed = 0, g_failed = 0;
-void check(bool ok, const char *what, double value = 0.0) {
-    (ok ? g_passed : g_failed) += 1;
-    std::printf("%s %s (%.6g)\n", ok ? "ok  " : "FAIL", what, value);
-}
+using fw_test::check;
 
 unsigned char g_map_memory[32 * 1024];
 unsigned char g_solver_memory[400 * 1024];
@@ -77,21 +62,6 @@ double error_m(const ut_solution &s, const Eigen::Vector3d &truth) {
 
 }  // namespace
 
-extern "C" {
-void *__wrap_malloc(std::size_t n) {
-    note();
-    return __real_malloc(n);
-}
-void *__wrap_calloc(std::size_t n, std::size_t m) {
-    note();
-    return __real_calloc(n, m);
-}
-void *__wrap_realloc(void *p, std::size_t n) {
-    note();
-    return __real_realloc(p, n);
-}
-}
-
 int main() {
     static double main_street[2 * 5], parallel_street[2 * 4], cross_street[2 * 3];
     for (double offset : {0.0, 2.5, -3.0}) {
@@ -124,8 +94,8 @@ int main() {
         ut_test::ecef_to_latlon(rough_ecef, &g_epoch.rough_lat_deg, &g_epoch.rough_lon_deg);
         g_epoch.use_street_override = 0;
 
-        g_allocations = 0;
-        g_counting = true;
+        fw_test::allocations = 0;
+        fw_test::counting = true;
         std::size_t need = 0;
         const ut_status size_status = ut_map_from_arcs_memory_size(arcs, 3, &need);
         ut_map *map = nullptr;
@@ -144,12 +114,12 @@ int main() {
         const ut_status solver_status = ut_solver_create_in(&c, map, g_solver_memory, sizeof g_solver_memory, &s);
         const ut_status solve_status = s != nullptr ? ut_solve(s, &g_epoch, &g_result) : UT_ERR_NO_MAP;
         ut_solver_destroy(s);
-        g_counting = false;
+        fw_test::counting = false;
         std::printf("map of 3 arcs: %lu bytes of the arena; %ld allocation(s) from the size query to the solve\n",
-                    static_cast<unsigned long>(need), g_allocations);
+                    static_cast<unsigned long>(need), fw_test::allocations);
         check(size_status == UT_OK && map_status == UT_OK && need <= sizeof g_map_memory, "map built in the arena",
               static_cast<double>(need));
-        check(g_allocations == 0, "nothing allocates", static_cast<double>(g_allocations));
+        check(fw_test::allocations == 0, "nothing allocates", static_cast<double>(fw_test::allocations));
 
         // The scene's answer: the main street; in its plane the rough fix is 6 m along from
         // the truth's foot (s = 0 at the arc's middle vertex, 200 m from its first) and
@@ -188,6 +158,5 @@ int main() {
               "a NaN height: UT_ERR_MAP_CORRUPT");
         ut_map_close(map);  // frees nothing: the arena is reused by the next scene
     }
-    std::printf("%d passed, %d failed\n", g_passed, g_failed);
-    return g_failed == 0 && g_passed > 0 ? 0 : 1;
+    return fw_test::finish();
 }

@@ -20,30 +20,14 @@
 #include <new>
 
 #include "solve/synthetic.hpp"
+#include "test_support.hpp"
 #include "urbantrench/ut.h"
-
-extern "C" {
-void *__real_malloc(std::size_t n);
-void *__real_calloc(std::size_t n, std::size_t m);
-void *__real_realloc(void *p, std::size_t n);
-}
 
 namespace {
 
-volatile bool g_counting = false;
-long g_allocations = 0;
-std::size_t g_bytes = 0;
 // The solver's memory; ut_solver_memory_size() says how much of it is needed (printed).
 unsigned char g_arena[400 * 1024];
-void note(std::size_t n) {
-    if (g_counting) ++g_allocations, g_bytes += n;
-}
-
-int g_passed = 0, g_failed = 0;
-void check(bool ok, const char *what, double value = 0.0) {
-    (ok ? g_passed : g_failed) += 1;
-    std::printf("%s %s (%.6g)\n", ok ? "ok  " : "FAIL", what, value);
-}
+using fw_test::check;
 
 // Stack painting: fill kPaintBytes below the caller's stack pointer with a pattern, run the
 // call, find the deepest word that changed.
@@ -80,45 +64,30 @@ std::size_t g_max_stack = 0;
 ut_status solve(const ut_solver_config &c, const char *label) {
     ut_solver *s = nullptr;
     std::size_t need = 0;
-    g_allocations = 0, g_bytes = 0, g_counting = true;
+    fw_test::allocations = 0, fw_test::bytes = 0, fw_test::counting = true;
     const ut_status ms = ut_solver_memory_size(&c, &need);
     const ut_status cs = ut_solver_create_in(&c, nullptr, g_arena, sizeof g_arena, &s);
-    g_counting = false;
+    fw_test::counting = false;
     std::printf("%s: ut_solver_create_in: %lu bytes of the arena, %ld allocation(s)\n", label,
-                static_cast<unsigned long>(need), g_allocations);
-    check(ms == UT_OK && cs == UT_OK && g_allocations == 0, "ut_solver_create_in allocates nothing", static_cast<double>(g_allocations));
+                static_cast<unsigned long>(need), fw_test::allocations);
+    check(ms == UT_OK && cs == UT_OK && fw_test::allocations == 0, "ut_solver_create_in allocates nothing", static_cast<double>(fw_test::allocations));
     if (cs != UT_OK) return cs;
-    g_allocations = 0, g_bytes = 0;
+    fw_test::allocations = 0, fw_test::bytes = 0;
     const uintptr_t top = stack_pointer();
     const uintptr_t lo = paint(top);
-    g_counting = true;
+    fw_test::counting = true;
     const ut_status st = ut_solve(s, &g_epoch, &g_result);
-    g_counting = false;
+    fw_test::counting = false;
     const std::size_t used = stack_used(lo, top);
     g_max_stack = used > g_max_stack ? used : g_max_stack;
     std::printf("%s: ut_solve: status %d, stack %lu bytes\n", label, static_cast<int>(st), static_cast<unsigned long>(used));
-    check(g_allocations == 0, "ut_solve allocates nothing", static_cast<double>(g_allocations));
+    check(fw_test::allocations == 0, "ut_solve allocates nothing", static_cast<double>(fw_test::allocations));
     check(used < kStackBudget, "ut_solve stack below the budget", static_cast<double>(used));
     ut_solver_destroy(s);  // frees nothing: the arena is reused by the next solver
     return st;
 }
 
 }  // namespace
-
-extern "C" {
-void *__wrap_malloc(std::size_t n) {
-    note(n);
-    return __real_malloc(n);
-}
-void *__wrap_calloc(std::size_t n, std::size_t m) {
-    note(n * m);
-    return __real_calloc(n, m);
-}
-void *__wrap_realloc(void *p, std::size_t n) {
-    note(n);
-    return __real_realloc(p, n);
-}
-}
 
 int main() {
     std::printf("UrbanTrench core on bare metal: sizeof ut_epoch %lu, ut_result %lu, ut_solver_config %lu\n",
@@ -178,6 +147,5 @@ int main() {
         }
     }
     std::printf("deepest ut_solve stack: %lu bytes\n", static_cast<unsigned long>(g_max_stack));
-    std::printf("%d passed, %d failed\n", g_passed, g_failed);
-    return g_failed == 0 && g_passed > 0 ? 0 : 1;
+    return fw_test::finish();
 }
