@@ -18,6 +18,7 @@
 #include "citygen.hpp"
 #include "output.hpp"
 #include "route.hpp"
+#include "scene_from_layers.hpp"
 #include "simulate.hpp"
 #include "urbantrench/extract/layers.hpp"
 #include "ut/gnss/rinex_nav.hpp"
@@ -88,33 +89,8 @@ struct SimArgs {
     ut::sim::CityOptions city;
 };
 
-// Reads the command line into a. Returns -1 to go on, or the exit status (0 after -h).
-int parse_args(int argc, char **argv, SimArgs &a_) {
-    auto &layers = a_.layers;
-    auto &cfg = a_.cfg;
-    auto &out_dir = a_.out_dir;
-    auto &route_path = a_.route_path;
-    auto &route_layer = a_.route_layer;
-    auto &gen_city = a_.gen_city;
-    auto &gen_nav = a_.gen_nav;
-    auto &city_dir = a_.city_dir;
-    auto &trajectory_path = a_.trajectory_path;
-    auto &trajectory_start = a_.trajectory_start;
-    auto &placeholder_heights_m = a_.placeholder_heights_m;
-    auto &no_buildings = a_.no_buildings;
-    auto &quiet = a_.quiet;
-    auto &have_week = a_.have_week;
-    auto &have_tow = a_.have_tow;
-    auto &start_week = a_.start_week;
-    auto &max_bounces = a_.max_bounces;
-    auto &start_tow = a_.start_tow;
-    auto &antenna_h = a_.antenna_h;
-    auto &threshold = a_.threshold;
-    auto &bounce_loss = a_.bounce_loss;
-    auto &mask = a_.mask;
-    auto &receiver = a_.receiver;
-    auto &systems = a_.systems;
-    auto &city = a_.city;
+// Reads the command line into sa. Returns -1 to go on, or the exit status (0 after -h).
+int parse_args(int argc, char **argv, SimArgs &sa) {
     ut::cli::Args args(argc, argv);
     while (args.next()) {
         const std::string &a = args.option();
@@ -122,103 +98,103 @@ int parse_args(int argc, char **argv, SimArgs &a_) {
             std::printf("%s", kUsage);
             return 0;
         } else if (a == "-o")
-            out_dir = args.value();
+            sa.out_dir = args.value();
         else if (a == "--osm")
-            layers.osm_path = args.value();
+            sa.layers.osm_path = args.value();
         else if (a == "--buildings")  // PATH[:LAYER], as utrench-extract takes it
-            ut::extract::split_path_layer(args.value(), layers.buildings_path, layers.buildings_layer);
+            ut::extract::split_path_layer(args.value(), sa.layers.buildings_path, sa.layers.buildings_layer);
         else if (a == "--buildings-layer")
-            layers.buildings_layer = args.value();
+            sa.layers.buildings_layer = args.value();
         else if (a == "--roads")
-            ut::extract::split_path_layer(args.value(), layers.roads_path, layers.roads_layer);
+            ut::extract::split_path_layer(args.value(), sa.layers.roads_path, sa.layers.roads_layer);
         else if (a == "--roads-layer")
-            layers.roads_layer = args.value();
+            sa.layers.roads_layer = args.value();
         else if (a == "--height-field")
-            layers.height_field = args.value();
+            sa.layers.height_field = args.value();
         else if (a == "--levels-field")
-            layers.levels_field = args.value();
+            sa.layers.levels_field = args.value();
         else if (a == "--storey-height-m")
-            layers.storey_height_m = args.number();
+            sa.layers.storey_height_m = args.number();
         else if (a == "--default-height-m")
-            layers.default_height_m = args.number();
+            sa.layers.default_height_m = args.number();
         else if (a == "--city")
-            city_dir = args.value();
+            sa.city_dir = args.value();
         else if (a == "--no-buildings")
-            no_buildings = true;
+            sa.no_buildings = true;
         else if (a == "--placeholder-heights-m") {
-            placeholder_heights_m = args.numbers();
+            sa.placeholder_heights_m = args.numbers();
         } else if (a == "--route")
-            route_path = args.value();
+            sa.route_path = args.value();
         else if (a == "--route-layer")
-            route_layer = args.value();
+            sa.route_layer = args.value();
         else if (a == "--trajectory")
-            trajectory_path = args.value();
+            sa.trajectory_path = args.value();
         else if (a == "--trajectory-start") {
             int w = 0;
             double tow = 0;
             args.week_tow(&w, &tow);
-            trajectory_start = ut::gnss::GpsTime{w, tow};
+            sa.trajectory_start = ut::gnss::GpsTime{w, tow};
         } else if (a == "--nav")
-            cfg.nav_paths.push_back(args.value());
+            sa.cfg.nav_paths.push_back(args.value());
         else if (a == "--start") {
             const std::string v = args.value();
-            if (!parse_start(v, &cfg.start))
+            if (!parse_start(v, &sa.cfg.start))
                 usage_error("--start wants \"YYYY-MM-DD HH:MM:SS\", got '" + v + "'");
-            cfg.start_set = true;
+            sa.cfg.start_set = true;
         } else if (a == "--start-week") {
-            start_week = static_cast<int>(args.number());
-            have_week = true;
+            sa.start_week = static_cast<int>(args.number());
+            sa.have_week = true;
         } else if (a == "--start-tow-s") {
-            start_tow = args.number();
-            have_tow = true;
+            sa.start_tow = args.number();
+            sa.have_tow = true;
         } else if (a == "--duration-s") {
-            cfg.duration_s = args.number();
-            a_.duration_set = true;  // a trajectory then does not set it
+            sa.cfg.duration_s = args.number();
+            sa.duration_set = true;  // a trajectory then does not set it
         } else if (a == "--rate-hz")
-            cfg.rate_hz = args.number();
+            sa.cfg.rate_hz = args.number();
         else if (a == "--receiver")
-            receiver = args.value();
+            sa.receiver = args.value();
         else if (a == "--tracking-threshold-dbhz")
-            threshold = args.number();
+            sa.threshold = args.number();
         else if (a == "--bounce-loss-db")
-            bounce_loss = args.number();
+            sa.bounce_loss = args.number();
         else if (a == "--elevation-mask-deg")
-            mask = args.number();
+            sa.mask = args.number();
         else if (a == "--antenna-height-m")
-            antenna_h = args.number();
+            sa.antenna_h = args.number();
         else if (a == "--ground-height-m")
-            cfg.ground_height_m = args.number();
+            sa.cfg.ground_height_m = args.number();
         else if (a == "--systems")
-            systems = args.value();
+            sa.systems = args.value();
         else if (a == "--max-bounces")
-            max_bounces = static_cast<int>(args.number());
+            sa.max_bounces = static_cast<int>(args.number());
         else if (a == "--scatter-loss-db")
-            cfg.trace.scatter_loss_db = args.number();
+            sa.cfg.trace.scatter_loss_db = args.number();
         else if (a == "--no-scattering")
-            cfg.trace.scattering = false;
+            sa.cfg.trace.scattering = false;
         else if (a == "--seed")
-            cfg.seed = static_cast<std::uint64_t>(args.number());
+            sa.cfg.seed = static_cast<std::uint64_t>(args.number());
         else if (a == "--threads")
-            cfg.threads = static_cast<int>(args.number());
+            sa.cfg.threads = static_cast<int>(args.number());
         else if (a == "--quiet")
-            quiet = true;
+            sa.quiet = true;
         else if (a == "--generate-city")
-            gen_city = args.value();
+            sa.gen_city = args.value();
         else if (a == "--generate-nav")
-            gen_nav = args.value();
+            sa.gen_nav = args.value();
         else if (a == "--blocks")
-            city.blocks_x = city.blocks_y = static_cast<int>(args.number());
+            sa.city.blocks_x = sa.city.blocks_y = static_cast<int>(args.number());
         else if (a == "--origin") {
             const std::string v = args.value();
-            if (std::sscanf(v.c_str(), "%lf,%lf", &city.origin_lat_deg, &city.origin_lon_deg) != 2)
+            if (std::sscanf(v.c_str(), "%lf,%lf", &sa.city.origin_lat_deg, &sa.city.origin_lon_deg) != 2)
                 usage_error("--origin wants LAT,LON");
         } else
             usage_error("unknown option '" + a + "'");
     }
-    if (have_week != have_tow) usage_error("--start-week and --start-tow-s go together");
-    if (have_week) {
-        cfg.start = ut::gnss::GpsTime{start_week, start_tow}.normalised();
-        cfg.start_set = true;
+    if (sa.have_week != sa.have_tow) usage_error("--start-week and --start-tow-s go together");
+    if (sa.have_week) {
+        sa.cfg.start = ut::gnss::GpsTime{sa.start_week, sa.start_tow}.normalised();
+        sa.cfg.start_set = true;
     }
     return -1;
 }
@@ -380,16 +356,7 @@ void build_city(const SimArgs &a, City &c) {
     }
     if (!no_buildings)
         for (const auto &b : data.buildings) {
-            ut::sim::Building sb2;
-            std::vector<Eigen::Vector2d> ring;
-            for (const auto &p : b.outer) ring.emplace_back(p.x_m, p.y_m);
-            sb2.rings.push_back(ring);
-            for (const auto &hole : b.holes) {
-                std::vector<Eigen::Vector2d> hr;
-                for (const auto &p : hole) hr.emplace_back(p.x_m, p.y_m);
-                sb2.rings.push_back(hr);
-            }
-            sb2.height_m = b.height_m;
+            ut::sim::Building sb2 = ut::sim::building_from_layers(b);
             if (fill_height_m > 0 && placeholder(b.height_m)) {
                 sb2.height_m = fill_height_m;
                 ++filled;

@@ -23,6 +23,7 @@
 #include "range_error.hpp"
 #include "run.hpp"
 #include "scene.hpp"
+#include "scene_from_layers.hpp"
 #include "skymask.hpp"
 #include "sky.hpp"
 #include "stations.hpp"
@@ -117,19 +118,7 @@ Buildings load_buildings(const ut::extract::LayerOptions &layers) {
     Buildings b;
     b.data = ut::extract::read_layers(layers);
     std::vector<ut::sim::Building> sb;
-    for (const auto &src : b.data.buildings) {
-        ut::sim::Building s;
-        std::vector<Eigen::Vector2d> ring;
-        for (const auto &p : src.outer) ring.emplace_back(p.x_m, p.y_m);
-        s.rings.push_back(ring);
-        for (const auto &h : src.holes) {
-            std::vector<Eigen::Vector2d> r;
-            for (const auto &p : h) r.emplace_back(p.x_m, p.y_m);
-            s.rings.push_back(r);
-        }
-        s.height_m = src.height_m;
-        sb.push_back(std::move(s));
-    }
+    for (const auto &src : b.data.buildings) sb.push_back(ut::sim::building_from_layers(src));
     b.scene = ut::sim::Scene(std::move(sb));
     return b;
 }
