@@ -35,17 +35,11 @@ ut_status open_file(const char *path, const ut::map::Region *region, std::unique
     return UT_OK;
 }
 
-}  // namespace
-
-extern "C" {
-
-ut_status ut_map_open(const char *path, ut_map **map) {
-    if (map == nullptr) return UT_ERR_NULL_ARGUMENT;
-    *map = nullptr;
-    if (path == nullptr) return UT_ERR_NULL_ARGUMENT;
+// open_file() behind the C API: the handle into *map on UT_OK, every exception a status.
+ut_status open_guarded(const char *path, const ut::map::Region *region, ut_map **map) {
     try {
         std::unique_ptr<ut_map> handle;
-        const ut_status s = open_file(path, nullptr, &handle);
+        const ut_status s = open_file(path, region, &handle);
         if (s == UT_OK) *map = handle.release();
         return s;
     } catch (const std::bad_alloc &) {
@@ -55,6 +49,17 @@ ut_status ut_map_open(const char *path, ut_map **map) {
     }
 }
 
+}  // namespace
+
+extern "C" {
+
+ut_status ut_map_open(const char *path, ut_map **map) {
+    if (map == nullptr) return UT_ERR_NULL_ARGUMENT;
+    *map = nullptr;
+    if (path == nullptr) return UT_ERR_NULL_ARGUMENT;
+    return open_guarded(path, nullptr, map);
+}
+
 ut_status ut_map_open_region(const char *path, double min_lat_deg, double min_lon_deg, double max_lat_deg,
                              double max_lon_deg, ut_map **map) {
     if (map == nullptr) return UT_ERR_NULL_ARGUMENT;
@@ -62,22 +67,13 @@ ut_status ut_map_open_region(const char *path, double min_lat_deg, double min_lo
     if (path == nullptr) return UT_ERR_NULL_ARGUMENT;
     const ut_status box = check_box(min_lat_deg, min_lon_deg, max_lat_deg, max_lon_deg);
     if (box != UT_OK) return box;
-    try {
-        ut::map::Region region;
-        region.whole = false;
-        region.min_lat_deg = min_lat_deg;
-        region.min_lon_deg = min_lon_deg;
-        region.max_lat_deg = max_lat_deg;
-        region.max_lon_deg = max_lon_deg;
-        std::unique_ptr<ut_map> handle;
-        const ut_status s = open_file(path, &region, &handle);
-        if (s == UT_OK) *map = handle.release();
-        return s;
-    } catch (const std::bad_alloc &) {
-        return UT_ERR_OUT_OF_MEMORY;
-    } catch (...) {
-        return UT_ERR_INTERNAL;
-    }
+    ut::map::Region region;
+    region.whole = false;
+    region.min_lat_deg = min_lat_deg;
+    region.min_lon_deg = min_lon_deg;
+    region.max_lat_deg = max_lat_deg;
+    region.max_lon_deg = max_lon_deg;
+    return open_guarded(path, &region, map);
 }
 
 ut_status ut_map_recentre(ut_map *map, double lat_deg, double lon_deg) {
