@@ -4,7 +4,6 @@
 
 #include "common/temp_dir.hpp"
 
-#include <atomic>
 #include <filesystem>
 #include <mutex>
 #include <fstream>
@@ -14,7 +13,6 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 namespace ut_report_test {
 
