@@ -22,7 +22,10 @@ add_test(NAME extract_tiles_driver
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/extract_tiles_test.py
           --bin-dir $<TARGET_FILE_DIR:utrench-extract> --script ${PROJECT_SOURCE_DIR}/scripts/extract-tiles
           --default-data-dir ${UT_DATA_DIR})
-set_tests_properties(extract_tiles_driver PROPERTIES SKIP_RETURN_CODE 77)
+# The build's (absolute) data folder, as the GoogleTest programs get it: the UT_DATA_DIR that
+# `make test` exports is relative to the checkout, not to this test's working directory,
+# and made the driver skip for "real data absent".
+set_tests_properties(extract_tiles_driver PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "UT_DATA_DIR=${UT_DATA_DIR}")
 
 # libFuzzer target for the attribute parsers, built with clang++ from their sources (they
 # need no GDAL), as tests/gnss builds its parser fuzzers; a short run on the seeds in
