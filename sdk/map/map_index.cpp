@@ -9,6 +9,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <new>
+#include <type_traits>
 
 #include <Eigen/Dense>
 
@@ -117,58 +119,72 @@ ut_status build_grid(MapData *d) {
     return UT_OK;
 }
 
+// One arc among the best so far: where on it the query came nearest, and its score.
+struct Candidate {
+    double score;
+    int64_t arc_id;         // the arc's id, the first tie-break
+    uint32_t arc_index;     // into MapData::arcs
+    uint32_t vertex_index;  // first vertex of the nearest segment, the second tie-break
+    double t;               // the nearest point's position on that segment, [0, 1]
+    double distance_m;
+    double side;            // > 0 left of the segment, < 0 right, 0 on it
+};
+
 // Strict total order, so that the answer does not depend on the order cells are visited.
-inline bool better(double score_a, int64_t arc_id_a, double vertex_a, const ut_match &b) {
-    if (score_a != b.score) return score_a < b.score;
-    if (arc_id_a != b.arc_id) return arc_id_a < b.arc_id;
-    return vertex_a < b.arc_length_m;
+inline bool better(const Candidate &a, const Candidate &b) {
+    if (a.score != b.score) return a.score < b.score;
+    if (a.arc_id != b.arc_id) return a.arc_id < b.arc_id;
+    return a.vertex_index < b.vertex_index;
 }
 
-// The best arcs so far, one entry per arc, in the caller's ut_match array. Until finish()
-// overwrites an entry with the answer it holds the search state: source_id = arc index,
-// arc_length_m = first vertex of the segment, along_track_m = t on it, lateral_offset_m =
-// side. Exact with bounded memory because an arc's score is the minimum over its
-// segments: an evicted arc scored no better than the list's worst, which only improves.
+// The best arcs so far, one entry per arc, sorted best first. The candidates live in the
+// caller's ut_match array, one in each slot (a query allocates nothing), until finish()
+// turns each into the answer in its own slot. Exact with bounded memory because an arc's
+// score is the minimum over its segments: an evicted arc scored no better than the list's
+// worst, which only improves.
+static_assert(sizeof(Candidate) <= sizeof(ut_match) && alignof(Candidate) <= alignof(ut_match),
+              "a candidate must fit in the ut_match slot it borrows");
+static_assert(std::is_trivially_copyable_v<Candidate> && std::is_trivially_destructible_v<ut_match>,
+              "the slots are reused as raw storage");
+
 class TopArcs {
   public:
     TopArcs(ut_match *slots, size_t capacity) : slots_(slots), capacity_(capacity) {}
 
     size_t size() const { return size_; }
     bool full() const { return size_ == capacity_; }
-    double worst_score() const { return slots_[size_ - 1].score; }
+    double worst_score() const { return at(size_ - 1).score; }
+    const Candidate &at(size_t i) const { return *std::launder(reinterpret_cast<const Candidate *>(&slots_[i])); }
 
     void offer(const MapData &d, uint32_t arc, uint32_t vertex, double t, double distance_m, double side,
                double score) {
-        const int64_t arc_id = d.arcs[arc].arc_id;
-        const double vertex_key = static_cast<double>(vertex);
-        if (full() && !better(score, arc_id, vertex_key, slots_[size_ - 1])) return;
+        const Candidate c{score, d.arcs[arc].arc_id, arc, vertex, t, distance_m, side};
+        if (full() && !better(c, at(size_ - 1))) return;
         size_t existing = size_;
         for (size_t i = 0; i < size_; ++i)
-            if (slots_[i].source_id == static_cast<int64_t>(arc)) {
+            if (at(i).arc_index == arc) {
                 existing = i;
                 break;
             }
         size_t end;  // entries [pos, end) shift right by one
         if (existing < size_) {
-            if (!better(score, arc_id, vertex_key, slots_[existing])) return;
+            if (!better(c, at(existing))) return;
             end = existing;
+        } else if (full()) {
+            end = size_ - 1;
         } else {
-            end = full() ? size_ - 1 : size_++;
+            end = size_++;
+            ::new (static_cast<void *>(&slots_[end])) Candidate(c);  // the slot now holds a candidate
         }
         size_t pos = end;
-        while (pos > 0 && better(score, arc_id, vertex_key, slots_[pos - 1])) --pos;
-        for (size_t i = end; i > pos; --i) slots_[i] = slots_[i - 1];
-        ut_match &m = slots_[pos];
-        m.score = score;
-        m.arc_id = arc_id;
-        m.arc_length_m = vertex_key;
-        m.source_id = static_cast<int64_t>(arc);
-        m.along_track_m = t;
-        m.distance_m = distance_m;
-        m.lateral_offset_m = side;
+        while (pos > 0 && better(c, at(pos - 1))) --pos;
+        for (size_t i = end; i > pos; --i) slot(i) = at(i - 1);
+        slot(pos) = c;
     }
 
   private:
+    Candidate &slot(size_t i) { return *std::launder(reinterpret_cast<Candidate *>(&slots_[i])); }
+
     ut_match *slots_;
     size_t capacity_;
     size_t size_ = 0;
@@ -177,14 +193,14 @@ class TopArcs {
 // The street azimuth is taken in the tangent plane at the query point, where the receiver
 // and its satellites' azimuths are (and where the heading is given), not at the matched
 // point: the two differ by the meridian convergence, about 1e-3 deg over 50 m at 60 deg N.
-void finish(const MapData &d, const Eigen::Matrix3d &query_enu, bool has_heading, double heading_deg,
-            ut_match *m) {
-    const Arc &arc = d.arcs[static_cast<size_t>(m->source_id)];
-    const uint32_t v = static_cast<uint32_t>(m->arc_length_m);
-    const double t = m->along_track_m;
-    const double side = m->lateral_offset_m;
-    const double score = m->score;
-    const double distance_m = m->distance_m;
+ut_match finish(const MapData &d, const Eigen::Matrix3d &query_enu, bool has_heading, double heading_deg,
+                const Candidate &c) {
+    const Arc &arc = d.arcs[c.arc_index];
+    const uint32_t v = c.vertex_index;
+    const double t = c.t;
+    const double side = c.side;
+    const double score = c.score;
+    const double distance_m = c.distance_m;
 
     const double *p0 = &d.ecef_m[3 * static_cast<size_t>(v)];
     const Eigen::Vector3d a(p0[0], p0[1], p0[2]);
@@ -213,7 +229,7 @@ void finish(const MapData &d, const Eigen::Matrix3d &query_enu, bool has_heading
     out.w_right_spread_m = arc.w_right_spread_m;
     out.h_left_spread_m = arc.h_left_spread_m;
     out.h_right_spread_m = arc.h_right_spread_m;
-    *m = out;
+    return out;
 }
 
 }  // namespace
@@ -386,7 +402,11 @@ ut_status query_candidates(const MapData &d, double lat_deg, double lon_deg, dou
         *count = 0;
         return UT_ERR_MAP_NO_ARC_NEAR;
     }
-    for (size_t i = 0; i < top.size(); ++i) finish(d, query_enu, has_heading, heading_deg, &matches[i]);
+    // Each slot's candidate is read whole before its answer is written over it.
+    for (size_t i = 0; i < top.size(); ++i) {
+        const Candidate c = top.at(i);
+        ::new (static_cast<void *>(&matches[i])) ut_match(finish(d, query_enu, has_heading, heading_deg, c));
+    }
     *count = top.size();
     return UT_OK;
 }
