@@ -6,7 +6,7 @@ if(UT_BUILD_TESTS)
   add_test(NAME examples.sky_table COMMAND ut_sky_table)
 endif()
 
-# The solver's epoch loop, from C and from C++ (owned by the solver work).
+# The solver's epoch loop, from C and from C++.
 add_executable(ut_epoch_loop epoch_loop.c)
 target_link_libraries(ut_epoch_loop PRIVATE urbantrench_sdk m)
 ut_project_warnings(ut_epoch_loop)

@@ -23,11 +23,12 @@ get_filename_component(UT_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/.." ABSOLUTE)
 include(${UT_ROOT}/cmake/UtWarnings.cmake)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
-# arm-none-eabi sizes enums to their values (-fshort-enums is its default), which changes the
-# layout of every struct with an enum field and fails the solver's check that C enums are
-# int-sized. Once ut.h gives every enum at the API a fixed-width integer type (issue 13 §1)
-# that no longer matters; until then the core and its programs use int-sized enums (the
-# linker then warns that newlib's objects use the other size: no enum crosses between them).
+# arm-none-eabi sizes enums to their values (-fshort-enums is its default), which would change
+# the layout of every struct with an enum field and fail the solver's check that C enums are
+# int-sized. ut.h gives every enum at the API a fixed-width integer type (ut_status is an
+# int32_t), so the target's default is harmless; a ut.h without those types is built with
+# int-sized enums instead (the linker then warns that newlib's objects use the other size: no
+# enum crosses between them).
 file(STRINGS "${UT_ROOT}/include/urbantrench/ut.h" ut_fixed_width_enums REGEX "^typedef int32_t ut_status;")
 if(NOT ut_fixed_width_enums)
   message(STATUS "ut.h has enum-typed fields: building with -fno-short-enums")

@@ -1,5 +1,5 @@
 // A map of a million arcs or more, opened whole and by region: open time, peak and kept
-// heap, bytes per arc, matching speed and a recentre (issue 13, section 3).
+// heap, bytes per arc, matching speed and a recentre.
 //
 // The map is a city replicated on a square lattice of copies (each shifted by the city's
 // extent plus 50 m, arc ids renumbered), written with the tests' GeoPackage writer and the

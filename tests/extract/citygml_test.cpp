@@ -244,8 +244,8 @@ TEST(CityGml, BerlinLod2TileHeightsAgreeWithTheModelsMeasuredHeight) {
     EXPECT_LT(p90, 2.0);
 }
 
-// The same streets from the OpenStreetMap vector tiles and from the LoD2 tile (issue: the
-// comparison OSM against a 3D model). The facades are the same walls: widths agree to
+// The same streets from the OpenStreetMap vector tiles and from the LoD2 tile: the map from
+// footprints against the map from a 3D model. The facades are the same walls: widths agree to
 // about a metre on most sides; heights differ more (OSM heights are storeys x 3.66 or tags).
 TEST(CityGml, BerlinStreetsFromOsmAndFromTheLod2ModelShareTheirFacades) {
     const std::string data = ut_test::data_dir();

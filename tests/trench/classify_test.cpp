@@ -34,7 +34,7 @@ ut_classification classify_ok(const ut_trench &t, double street_az_deg, double a
     return c;
 }
 
-// One random case, with the traits the issue asks the sample to cover.
+// One random case: a trench, a street azimuth, an antenna height and offset, a satellite.
 struct Case {
     ut_trench trench;
     double street_az_deg, antenna_h_m, offset_m, sat_az_deg, sat_el_deg;
