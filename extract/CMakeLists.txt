@@ -11,21 +11,10 @@ find_package(citygml CONFIG REQUIRED)
 # CityJSON buildings (--cityjson): Debian's nlohmann-json3-dev (header only).
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 
-# The map's SQL is the single source of the project tables: embed it at build time so
-# the installed binary does not need the source tree.
-set(UT_SCHEMA_SQL "${PROJECT_SOURCE_DIR}/schema/trench_map.sql")
-set(UT_SCHEMA_HEADER "${CMAKE_CURRENT_BINARY_DIR}/generated/ut_schema_sql.hpp")
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${UT_SCHEMA_SQL}")
-file(READ "${UT_SCHEMA_SQL}" UT_SCHEMA_TEXT)
-file(WRITE "${UT_SCHEMA_HEADER}.in"
-  "// Generated from schema/trench_map.sql by extract/CMakeLists.txt; do not edit.\n"
-  "#pragma once\n"
-  "namespace ut { namespace extract {\n"
-  "inline const char *trench_map_schema_sql() {\n"
-  "    return R\"ut_schema_sql(${UT_SCHEMA_TEXT})ut_schema_sql\";\n"
-  "}\n"
-  "}}\n")
-configure_file("${UT_SCHEMA_HEADER}.in" "${UT_SCHEMA_HEADER}" COPYONLY)
+# The map's SQL is the single source of the project tables: embedded (as the SDK's map
+# reader gets it) so that the installed binary does not need the source tree.
+include(${PROJECT_SOURCE_DIR}/cmake/EmbedSchema.cmake)
+ut_embed_schema(${CMAKE_CURRENT_BINARY_DIR}/generated/map/trench_map_schema.h)
 
 add_library(urbantrench_extract
   src/attributes.cpp

@@ -48,8 +48,8 @@ foreach(map_source map_api map_arcs map_index map_openings)
   list(APPEND UT_CORE_SOURCES ${UT_ROOT}/sdk/map/${map_source}.cpp)
 endforeach()
 # The map's layout version, from schema/trench_map.sql as the host SDK gets it.
-set(UT_SCHEMA_ROOT ${UT_ROOT})
-include(${UT_ROOT}/sdk/map/schema.cmake)
+include(${UT_ROOT}/cmake/EmbedSchema.cmake)
+ut_embed_schema(${PROJECT_BINARY_DIR}/generated/map/trench_map_schema.h)
 add_library(urbantrench_core STATIC ${UT_CORE_SOURCES})
 target_include_directories(urbantrench_core PUBLIC ${UT_ROOT}/include PRIVATE ${UT_ROOT}/sdk
   ${PROJECT_BINARY_DIR}/generated)

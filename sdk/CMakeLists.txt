@@ -24,8 +24,9 @@ set(UT_CXX_RUNTIME_LIBS "${UT_CXX_RUNTIME_LIBS}" PARENT_SCOPE)
 target_link_libraries(urbantrench_sdk INTERFACE ${UT_CXX_RUNTIME_LIBS})
 target_compile_definitions(urbantrench_sdk PRIVATE EIGEN_MPL2_ONLY)
 ut_project_warnings(urbantrench_sdk)
-# The map reader checks maps against schema/trench_map.sql, embedded at build time.
-include(${CMAKE_CURRENT_LIST_DIR}/map/schema.cmake)
+# The map reader checks maps against schema/trench_map.sql, embedded at configure time.
+include(${PROJECT_SOURCE_DIR}/cmake/EmbedSchema.cmake)
+ut_embed_schema(${PROJECT_BINARY_DIR}/generated/map/trench_map_schema.h)
 install(TARGETS urbantrench_sdk EXPORT UrbanTrenchTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk)
 

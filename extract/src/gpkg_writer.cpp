@@ -18,7 +18,7 @@
 #include "urbantrench/extract/extract.hpp"
 #include "gpkg_writer.hpp"
 #include "urbantrench_tools/safe_output.hpp"
-#include "ut_schema_sql.hpp"
+#include "map/trench_map_schema.h"
 
 #ifndef UT_SOFTWARE_VERSION
 #define UT_SOFTWARE_VERSION "unknown"
@@ -61,7 +61,7 @@ std::string sql_quote(const std::string &s) {
 
 // Statements of the schema file, comments removed.
 std::vector<std::string> schema_statements() {
-    std::istringstream in(trench_map_schema_sql());
+    std::istringstream in(map_schema::kSql);
     std::string line, text;
     while (std::getline(in, line)) {
         const size_t c = line.find("--");
