@@ -35,22 +35,15 @@ if(NOT ut_fixed_width_enums)
   add_compile_options(-fno-short-enums)
 endif()
 
-# The core: every source of these parts of sdk/, and of sdk/map the files without SQLite: the
-# C API of arcs and queries, the per-arc checks, the index (not map_open.cpp, map_reader.cpp,
-# gpkg_geometry.cpp: the GeoPackage reader).
-set(UT_CORE_PARTS core trench solve integrity evidence)
-set(UT_CORE_SOURCES)
-foreach(part ${UT_CORE_PARTS})
-  file(GLOB part_sources CONFIGURE_DEPENDS "${UT_ROOT}/sdk/${part}/*.cpp")
-  list(APPEND UT_CORE_SOURCES ${part_sources})
-endforeach()
-foreach(map_source map_api map_arcs map_index map_openings)
-  list(APPEND UT_CORE_SOURCES ${UT_ROOT}/sdk/map/${map_source}.cpp)
-endforeach()
+# The core: the SDK's sources without SQLite (sdk/sources.cmake): core, trench, solve,
+# integrity, evidence, and of sdk/map the C API of arcs and queries, the per-arc checks, the
+# index and the openings (not map_open.cpp, map_reader.cpp, gpkg_geometry.cpp: the GeoPackage
+# reader).
+include(${UT_ROOT}/sdk/sources.cmake)
 # The map's layout version, from schema/trench_map.sql as the host SDK gets it.
 include(${UT_ROOT}/cmake/EmbedSchema.cmake)
 ut_embed_schema(${PROJECT_BINARY_DIR}/generated/map/trench_map_schema.h)
-add_library(urbantrench_core STATIC ${UT_CORE_SOURCES})
+add_library(urbantrench_core STATIC ${UT_SDK_NO_SQLITE_SOURCES})
 target_include_directories(urbantrench_core PUBLIC ${UT_ROOT}/include PRIVATE ${UT_ROOT}/sdk
   ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(urbantrench_core PRIVATE Eigen3::Eigen)

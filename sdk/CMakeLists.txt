@@ -1,6 +1,6 @@
-# The SDK links only Eigen and SQLite. Every .cpp under sdk/ belongs to it, so that
-# each part (trench, map, solve, integrity) can add files without touching this list.
-file(GLOB_RECURSE UT_SDK_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+# The SDK links only Eigen and SQLite. Its sources are listed in sources.cmake, which the
+# firmware build and tests/abi include too.
+include(${CMAKE_CURRENT_SOURCE_DIR}/sources.cmake)
 # Static: the tests and tools link it and reach the SDK's internals (sdk/*.hpp).
 add_library(urbantrench_sdk STATIC ${UT_SDK_SOURCES})
 add_library(UrbanTrench::sdk ALIAS urbantrench_sdk)

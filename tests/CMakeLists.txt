@@ -20,19 +20,15 @@ file(GLOB_RECURSE UT_FUZZ_HEADER_DEPENDS CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/include/*.h ${PROJECT_SOURCE_DIR}/sdk/*.hpp ${PROJECT_SOURCE_DIR}/tools/*.hpp
   ${PROJECT_SOURCE_DIR}/extract/*.hpp ${PROJECT_SOURCE_DIR}/tests/*.hpp)
 
-# Each part of the project keeps its tests in a folder of its own with its own CMakeLists.txt.
+# Each part of the project keeps its tests in a folder of its own with its own CMakeLists.txt
+# (common/ holds the helpers they share). A folder whose part is not built returns early.
 # UT_TEST_DIRS, when set, names the only folders to build (the ARM build: the SDK's own).
+set(ut_test_dirs abi arch common_io extract gnss integrity map package predict replay report sim solve trench)
 set(UT_TEST_DIRS "" CACHE STRING "Test folders to build (empty: all)")
-file(GLOB ut_test_dirs LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*")
 if(UT_TEST_DIRS)
-  set(ut_test_dirs)
-  foreach(dir ${UT_TEST_DIRS})
-    list(APPEND ut_test_dirs "${CMAKE_CURRENT_SOURCE_DIR}/${dir}")
-  endforeach()
+  set(ut_test_dirs ${UT_TEST_DIRS})
+  list(SORT ut_test_dirs)
 endif()
-list(SORT ut_test_dirs)
 foreach(dir ${ut_test_dirs})
-  if(IS_DIRECTORY "${dir}" AND EXISTS "${dir}/CMakeLists.txt")
-    add_subdirectory("${dir}")
-  endif()
+  add_subdirectory(${dir})
 endforeach()

@@ -28,8 +28,8 @@ ut_add_gtest(ut_abi_test abi_test.cpp LIBS Eigen3::Eigen)
 # Stack and heap: measured on an SDK built without the sanitizers (their redzones and
 # interceptors would be measured too), so a sanitizer build compiles its own plain copy.
 if(UT_SANITIZE)
-  file(GLOB_RECURSE ut_abi_sdk_sources CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/sdk/*.cpp")
-  add_library(ut_abi_sdk_plain STATIC ${ut_abi_sdk_sources})
+  include(${PROJECT_SOURCE_DIR}/sdk/sources.cmake)
+  add_library(ut_abi_sdk_plain STATIC ${UT_SDK_SOURCES})
   set_target_properties(ut_abi_sdk_plain PROPERTIES COMPILE_OPTIONS "" LINK_OPTIONS ""
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
   target_include_directories(ut_abi_sdk_plain PUBLIC ${PROJECT_SOURCE_DIR}/include

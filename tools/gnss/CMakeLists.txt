@@ -1,9 +1,8 @@
 # urbantrench_gnss: RINEX/SP3/truth readers, broadcast orbits and atmospheric corrections
 # for the offline tools (replay, simulator). Never linked into the SDK.
-file(GLOB UT_GNSS_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+include(${CMAKE_CURRENT_SOURCE_DIR}/sources.cmake)
 add_library(urbantrench_gnss STATIC ${UT_GNSS_SOURCES})
-target_include_directories(urbantrench_gnss
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/sdk)
+target_include_directories(urbantrench_gnss PUBLIC ${UT_GNSS_INCLUDE_DIR} ${PROJECT_SOURCE_DIR}/sdk)
 target_link_libraries(urbantrench_gnss PUBLIC urbantrench_sdk Eigen3::Eigen)
 ut_project_warnings(urbantrench_gnss)
 
