@@ -44,7 +44,7 @@ include(${UT_ROOT}/sdk/sources.cmake)
 include(${UT_ROOT}/cmake/EmbedSchema.cmake)
 ut_embed_schema(${PROJECT_BINARY_DIR}/generated/map/trench_map_schema.h)
 add_library(urbantrench_core STATIC ${UT_SDK_NO_SQLITE_SOURCES})
-target_include_directories(urbantrench_core PUBLIC ${UT_ROOT}/include PRIVATE ${UT_ROOT}/sdk
+target_include_directories(urbantrench_core PUBLIC ${UT_ROOT}/include PRIVATE ${UT_SDK_PRIVATE_INCLUDE_DIRS}
   ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(urbantrench_core PRIVATE Eigen3::Eigen)
 target_compile_definitions(urbantrench_core PRIVATE EIGEN_MPL2_ONLY)
@@ -56,7 +56,7 @@ ut_project_warnings(urbantrench_core)
 # One epoch, solved on the target: the noise-free synthetic scene of tests/solve (truth
 # known), run under qemu-arm as a semihosting program (newlib's rdimon).
 add_executable(solve_epoch_test solve_epoch_test.cpp test_support.cpp)
-target_include_directories(solve_epoch_test PRIVATE ${UT_ROOT}/tests ${UT_ROOT}/sdk)
+target_include_directories(solve_epoch_test PRIVATE ${UT_ROOT}/tests ${UT_SDK_PRIVATE_INCLUDE_DIRS})
 target_link_libraries(solve_epoch_test PRIVATE urbantrench_core Eigen3::Eigen m)
 target_compile_options(solve_epoch_test PRIVATE ${UT_FIRMWARE_CXX_FLAGS})
 target_link_options(solve_epoch_test PRIVATE --specs=rdimon.specs -Wl,--gc-sections
@@ -67,7 +67,7 @@ set_tests_properties(firmware.solve_one_epoch PROPERTIES TIMEOUT 300)
 # A map on the target: a hand-built street of known widths and heights from arcs in a static
 # arena (ut_map_from_arcs_in), a rough fix matched on it, the synthetic epoch solved with it.
 add_executable(map_epoch_test map_epoch_test.cpp test_support.cpp)
-target_include_directories(map_epoch_test PRIVATE ${UT_ROOT}/tests ${UT_ROOT}/sdk)
+target_include_directories(map_epoch_test PRIVATE ${UT_ROOT}/tests ${UT_SDK_PRIVATE_INCLUDE_DIRS})
 target_link_libraries(map_epoch_test PRIVATE urbantrench_core Eigen3::Eigen m)
 target_compile_options(map_epoch_test PRIVATE ${UT_FIRMWARE_CXX_FLAGS})
 target_link_options(map_epoch_test PRIVATE --specs=rdimon.specs -Wl,--gc-sections

@@ -10,7 +10,7 @@ set_target_properties(urbantrench_sdk PROPERTIES OUTPUT_NAME urbantrench EXPORT_
   C_VISIBILITY_PRESET hidden CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_include_directories(urbantrench_sdk
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
+  PRIVATE ${UT_SDK_PRIVATE_INCLUDE_DIRS} ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(urbantrench_sdk PRIVATE Eigen3::Eigen SQLite::SQLite3 Threads::Threads)
 # The archive is C++: a C-only consumer (linked by the C compiler driver) needs the C++
 # runtime too. It is what the C++ driver links beyond the C driver (GCC: stdc++ and m),
@@ -24,6 +24,14 @@ set(UT_CXX_RUNTIME_LIBS "${UT_CXX_RUNTIME_LIBS}" PARENT_SCOPE)
 target_link_libraries(urbantrench_sdk INTERFACE ${UT_CXX_RUNTIME_LIBS})
 target_compile_definitions(urbantrench_sdk PRIVATE EIGEN_MPL2_ONLY)
 ut_project_warnings(urbantrench_sdk)
+# urbantrench_core_internal: the SDK's WGS84 geodesy and angle helpers (core/include:
+# core/geodesy.hpp, core/angles.hpp) for the tools and tests that need them, without the
+# rest of sdk/ on their include path. Header-only as a target: core/geodesy.cpp is compiled
+# once, into the SDK, which it links, so that no program links two copies of it.
+add_library(urbantrench_core_internal INTERFACE)
+target_include_directories(urbantrench_core_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
+target_link_libraries(urbantrench_core_internal INTERFACE urbantrench_sdk Eigen3::Eigen)
+
 # The map reader checks maps against schema/trench_map.sql, embedded at configure time.
 include(${PROJECT_SOURCE_DIR}/cmake/EmbedSchema.cmake)
 ut_embed_schema(${PROJECT_BINARY_DIR}/generated/map/trench_map_schema.h)

@@ -41,3 +41,6 @@ set(UT_SDK_GPKG_SOURCES
 # All of them, in path order (the order of the objects in the archive).
 set(UT_SDK_SOURCES ${UT_SDK_NO_SQLITE_SOURCES} ${UT_SDK_GPKG_SOURCES})
 list(SORT UT_SDK_SOURCES)
+# Private to the SDK and its own tests; core/include (geodesy, angles) is also shared with the
+# tools through urbantrench_core_internal.
+set(UT_SDK_PRIVATE_INCLUDE_DIRS ${ut_sdk_dir} ${ut_sdk_dir}/core/include)

@@ -33,7 +33,7 @@ if(UT_SANITIZE)
   set_target_properties(ut_abi_sdk_plain PROPERTIES COMPILE_OPTIONS "" LINK_OPTIONS ""
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
   target_include_directories(ut_abi_sdk_plain PUBLIC ${PROJECT_SOURCE_DIR}/include
-    PRIVATE ${PROJECT_SOURCE_DIR}/sdk ${PROJECT_BINARY_DIR}/generated)
+    PRIVATE ${UT_SDK_PRIVATE_INCLUDE_DIRS} ${PROJECT_BINARY_DIR}/generated)
   target_link_libraries(ut_abi_sdk_plain PRIVATE Eigen3::Eigen SQLite::SQLite3 Threads::Threads)
   target_compile_definitions(ut_abi_sdk_plain PRIVATE EIGEN_MPL2_ONLY)
   add_dependencies(ut_abi_sdk_plain urbantrench_sdk)  # the generated schema header

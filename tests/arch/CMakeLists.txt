@@ -1,7 +1,7 @@
 # Cross-architecture agreement (make test-arm): ut_arch_dump prints every number of a fixed
 # set of solves; a build for another CPU compares its output with this machine's.
 add_executable(ut_arch_dump arch_dump.cpp)
-target_link_libraries(ut_arch_dump PRIVATE urbantrench_sdk Eigen3::Eigen)
+target_link_libraries(ut_arch_dump PRIVATE urbantrench_sdk urbantrench_core_internal Eigen3::Eigen)
 target_include_directories(ut_arch_dump PRIVATE ${PROJECT_SOURCE_DIR}/sdk ${PROJECT_SOURCE_DIR}/tests)
 ut_project_warnings(ut_arch_dump)
 

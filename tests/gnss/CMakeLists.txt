@@ -18,7 +18,7 @@ if(UT_CLANGXX)
       ${PROJECT_SOURCE_DIR}/sdk/core/geodesy.cpp)
   get_target_property(ut_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
   set(ut_fuzz_flags -std=c++17 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
-      -fno-sanitize-recover=undefined -I${UT_GNSS_INCLUDE_DIR} -I${PROJECT_SOURCE_DIR}/sdk)
+      -fno-sanitize-recover=undefined -I${UT_GNSS_INCLUDE_DIR} -I${PROJECT_SOURCE_DIR}/sdk/core/include)
   foreach(inc ${ut_eigen_inc})
     list(APPEND ut_fuzz_flags -isystem ${inc})
   endforeach()

@@ -17,7 +17,7 @@ find_program(UT_CLANGXX NAMES clang++ clang++-14)
 if(UT_CLANGXX AND NOT CMAKE_CROSSCOMPILING)
   get_target_property(ut_map_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
   set(ut_map_fuzz_flags -std=c++17 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
-      -fno-sanitize-recover=undefined -DEIGEN_MPL2_ONLY -I${PROJECT_SOURCE_DIR}/sdk
+      -fno-sanitize-recover=undefined -DEIGEN_MPL2_ONLY -I${PROJECT_SOURCE_DIR}/sdk -I${PROJECT_SOURCE_DIR}/sdk/core/include
       -I${PROJECT_SOURCE_DIR}/include -I${PROJECT_BINARY_DIR}/generated)
   foreach(inc ${ut_map_eigen_inc})
     list(APPEND ut_map_fuzz_flags -isystem ${inc})

@@ -13,9 +13,9 @@ if(TARGET urbantrench_gnss AND TARGET urbantrench_extract AND EXISTS "${CMAKE_CU
     find_package(GDAL REQUIRED)
   endif()
   add_library(urbantrench_sim STATIC simulate.cpp route.cpp citygen.cpp output.cpp realism.cpp)
-  target_include_directories(urbantrench_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/sdk)
+  target_include_directories(urbantrench_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(urbantrench_sim PUBLIC urbantrench_sim_geom urbantrench_gnss urbantrench_extract
-                        urbantrench_sdk Threads::Threads PRIVATE GDAL::GDAL)
+                        urbantrench_sdk urbantrench_core_internal Threads::Threads PRIVATE GDAL::GDAL)
   ut_project_warnings(urbantrench_sim)
   # The tools' command line (urbantrench_tools/cli.hpp); its safe outputs are compiled into
   # urbantrench_extract, so only the headers are needed here.
