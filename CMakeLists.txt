@@ -85,7 +85,7 @@ install(EXPORT UrbanTrenchTargets NAMESPACE UrbanTrench::
         DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/UrbanTrench" COMPONENT sdk)
 # pkg-config for builds that are not CMake: Libs has the shared library when it is built,
 # Libs.private (pkg-config --static) what the static archive needs, the C++ runtime included.
-set(UT_PC_PRIVATE_LIBS "-lsqlite3 -lpthread")
+set(UT_PC_PRIVATE_LIBS "-lsqlite3")
 foreach(lib ${UT_CXX_RUNTIME_LIBS})
   string(APPEND UT_PC_PRIVATE_LIBS " -l${lib}")
 endforeach()

@@ -11,7 +11,9 @@ set_target_properties(urbantrench_sdk PROPERTIES OUTPUT_NAME urbantrench EXPORT_
 target_include_directories(urbantrench_sdk
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${UT_SDK_PRIVATE_INCLUDE_DIRS} ${PROJECT_BINARY_DIR}/generated)
-target_link_libraries(urbantrench_sdk PRIVATE Eigen3::Eigen SQLite::SQLite3 Threads::Threads)
+# No Threads: the SDK starts no thread and takes no lock (ut.h "Threads": a map handle is
+# immutable once open, one solver per thread).
+target_link_libraries(urbantrench_sdk PRIVATE Eigen3::Eigen SQLite::SQLite3)
 # The archive is C++: a C-only consumer (linked by the C compiler driver) needs the C++
 # runtime too. It is what the C++ driver links beyond the C driver (GCC: stdc++ and m),
 # carried by the target (and by urbantrench.pc), so that find_package users need nothing more.
@@ -54,7 +56,7 @@ if(UT_BUILD_SHARED)
     target_compile_definitions(urbantrench_sdk PRIVATE UT_BUILDING_SHARED)
   endif()
   target_link_libraries(urbantrench_sdk_shared PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,urbantrench_sdk>"
-    SQLite::SQLite3 Threads::Threads)
+    SQLite::SQLite3)
   target_link_options(urbantrench_sdk_shared PRIVATE
     "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/urbantrench.map" "LINKER:--no-undefined")
   install(TARGETS urbantrench_sdk_shared EXPORT UrbanTrenchTargets

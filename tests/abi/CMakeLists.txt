@@ -34,7 +34,7 @@ if(UT_SANITIZE)
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
   target_include_directories(ut_abi_sdk_plain PUBLIC ${PROJECT_SOURCE_DIR}/include
     PRIVATE ${UT_SDK_PRIVATE_INCLUDE_DIRS} ${PROJECT_BINARY_DIR}/generated)
-  target_link_libraries(ut_abi_sdk_plain PRIVATE Eigen3::Eigen SQLite::SQLite3 Threads::Threads)
+  target_link_libraries(ut_abi_sdk_plain PRIVATE Eigen3::Eigen SQLite::SQLite3)
   target_compile_definitions(ut_abi_sdk_plain PRIVATE EIGEN_MPL2_ONLY)
   add_dependencies(ut_abi_sdk_plain urbantrench_sdk)  # the generated schema header
   set(ut_abi_sdk ut_abi_sdk_plain)
