@@ -3,7 +3,7 @@
 # from ut::map_schema::kSql and the SDK's map reader checks a map against the same text and
 # against the layout (kLayoutMajor, kLayoutMinor) its header comment declares. Written at
 # configure time, with the SQL file a configure dependency: an edit to it reconfigures.
-# Included by sdk/ and extract/, and by firmware/CMakeLists.txt, a project of its own.
+# Included by sdk/ and extract/, and by the projects of their own firmware/ and tests/fuzz/.
 get_filename_component(UT_EMBED_SCHEMA_ROOT "${CMAKE_CURRENT_LIST_DIR}/.." ABSOLUTE)
 
 function(ut_embed_schema header)

@@ -27,25 +27,12 @@ add_test(NAME extract_tiles_driver
 # and made the driver skip for "real data absent".
 set_tests_properties(extract_tiles_driver PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT "UT_DATA_DIR=${UT_DATA_DIR}")
 
-# libFuzzer target for the attribute parsers, built with clang++ from their sources (they
-# need no GDAL), as tests/gnss builds its parser fuzzers; a short run on the seeds in
-# fuzz_seeds/attributes (values and other_tags taken from the Helsinki extract).
-find_program(UT_CLANGXX NAMES clang++ clang++-14)
-if(UT_CLANGXX)
-  set(ut_xfuzz_flags -std=c++17 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
-      -fno-sanitize-recover=undefined -I${PROJECT_SOURCE_DIR}/extract/include -I${PROJECT_SOURCE_DIR}/extract/src)
-  set(ut_xfuzz_exe ${CMAKE_CURRENT_BINARY_DIR}/fuzz_attributes)
-  add_custom_command(OUTPUT ${ut_xfuzz_exe}
-    COMMAND ${UT_CLANGXX} ${ut_xfuzz_flags} -fsanitize=fuzzer ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_attributes.cpp
-            ${PROJECT_SOURCE_DIR}/extract/src/attributes.cpp -o ${ut_xfuzz_exe}
-    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_attributes.cpp ${PROJECT_SOURCE_DIR}/extract/src/attributes.cpp
-            ${UT_FUZZ_HEADER_DEPENDS}
-    IMPLICIT_DEPENDS CXX ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_attributes.cpp VERBATIM)
-  add_custom_target(extract_fuzzers ALL DEPENDS ${ut_xfuzz_exe})
+# The attribute parsers' fuzzer (tests/fuzz, built with clang++ from their sources: they
+# need no GDAL); a short run on the seeds in fuzz_seeds/attributes (values and other_tags
+# taken from the Helsinki extract).
+if(UT_FUZZ_EXTRACT)
   file(COPY ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/attributes DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus)
   add_test(NAME extract_fuzz_attributes
-    COMMAND ${ut_xfuzz_exe} -runs=20000 -max_total_time=8 -timeout=10 -rss_limit_mb=2048 -max_len=4096
-            ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus/attributes)
-else()
-  message(STATUS "clang++ not found: the extractor's attribute fuzz target is not built")
+    COMMAND ${UT_FUZZ_BINARY_DIR}/fuzz_attributes -runs=20000 -max_total_time=8 -timeout=10 -rss_limit_mb=2048
+            -max_len=4096 ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus/attributes)
 endif()

@@ -31,24 +31,11 @@ if(TARGET utrench_report)
                    --component horizontal -o ${CMAKE_CURRENT_BINARY_DIR}/cli_stanford)
 endif()
 
-# libFuzzer target for the CSV readers (CsvTable, load_epochs), built with clang++ from
-# the reader sources as tests/gnss does; a short run is a test, `make fuzz` a long one.
-find_program(UT_CLANGXX NAMES clang++ clang++-14)
-if(UT_CLANGXX AND TARGET utrench_report)
-  set(ut_rfuzz_flags -std=c++17 -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
-      -fno-sanitize-recover=undefined -I${PROJECT_SOURCE_DIR}/tools/report/src
-      -I${PROJECT_SOURCE_DIR}/tools/common/include)
-  set(ut_rfuzz_exe ${CMAKE_CURRENT_BINARY_DIR}/fuzz_report_csv)
-  set(ut_rfuzz_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_report_csv.cpp
-      ${PROJECT_SOURCE_DIR}/tools/report/src/table_io.cpp
-      ${PROJECT_SOURCE_DIR}/tools/report/src/replay_data.cpp
-      ${PROJECT_SOURCE_DIR}/tools/common/src/safe_output.cpp)
-  add_custom_command(OUTPUT ${ut_rfuzz_exe}
-    COMMAND ${UT_CLANGXX} ${ut_rfuzz_flags} -fsanitize=fuzzer ${ut_rfuzz_sources} -o ${ut_rfuzz_exe}
-    DEPENDS ${ut_rfuzz_sources} ${UT_FUZZ_HEADER_DEPENDS} VERBATIM)
-  add_custom_target(report_fuzzers ALL DEPENDS ${ut_rfuzz_exe})
+# The CSV readers' fuzzer (CsvTable, load_epochs; tests/fuzz, built with clang++ from the
+# reader sources); a short run is a test, `make fuzz` a long one.
+if(UT_FUZZ_REPORT)
   file(COPY ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_seeds/csv DESTINATION ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus)
   add_test(NAME report_fuzz_csv
-    COMMAND ${ut_rfuzz_exe} -runs=20000 -max_total_time=8 -timeout=10 -rss_limit_mb=2048 -max_len=4096
-            ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus/csv)
+    COMMAND ${UT_FUZZ_BINARY_DIR}/fuzz_report_csv -runs=20000 -max_total_time=8 -timeout=10 -rss_limit_mb=2048
+            -max_len=4096 ${CMAKE_CURRENT_BINARY_DIR}/fuzz_corpus/csv)
 endif()

@@ -6,14 +6,3 @@ add_library(urbantrench_gnss STATIC ${UT_GNSS_SOURCES})
 target_include_directories(urbantrench_gnss PUBLIC ${UT_GNSS_INCLUDE_DIR})
 target_link_libraries(urbantrench_gnss PUBLIC urbantrench_sdk urbantrench_core_internal Eigen3::Eigen)
 ut_project_warnings(urbantrench_gnss)
-
-# The parsers alone (no orbit code), for the libFuzzer targets built with clang++.
-set(UT_GNSS_PARSER_SOURCES
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/types.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/text_fields.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/rinex_obs.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/rinex_nav.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/truth.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/sp3.cpp
-  CACHE INTERNAL "Parser sources of urbantrench_gnss")
-set(UT_GNSS_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/include CACHE INTERNAL "")

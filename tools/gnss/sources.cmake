@@ -1,5 +1,5 @@
-# urbantrench_gnss's sources, named once; absolute paths, so that other CMakeLists.txt can
-# include this file.
+# urbantrench_gnss's sources, for tools/gnss/CMakeLists.txt and the parser fuzzers of
+# tests/fuzz (which compile them with clang and libFuzzer). Absolute paths.
 set(UT_GNSS_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/src/corrections.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/ephemeris.cpp
