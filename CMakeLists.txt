@@ -1,4 +1,11 @@
 cmake_minimum_required(VERSION 3.16)
+# C++17 is asked for by each target (target_compile_features) and extensions are off, so
+# the compilers get -std=c++17, not their default gnu++17: with CMP0128 NEW the standard
+# flag is added whenever the extensions setting differs from the compiler's default, even
+# where the default standard already satisfies cxx_std_17.
+if(POLICY CMP0128)
+  cmake_policy(SET CMP0128 NEW)
+endif()
 # The version is the public header's (UT_VERSION_MAJOR/MINOR/PATCH), so that the library's
 # SONAME, the package version and ut_version_number() cannot disagree.
 file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/urbantrench/ut.h" ut_version_lines
@@ -9,8 +16,6 @@ foreach(part MAJOR MINOR PATCH)
 endforeach()
 project(UrbanTrench VERSION ${ut_version_MAJOR}.${ut_version_MINOR}.${ut_version_PATCH} LANGUAGES C CXX)
 
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_C_STANDARD 99)
 set(CMAKE_C_STANDARD_REQUIRED ON)

@@ -54,6 +54,7 @@ endforeach()
 target_include_directories(urbantrench_extract PRIVATE ${ut_safeio_dir}/include)
 target_link_libraries(urbantrench_extract PRIVATE GDAL::GDAL Boost::headers citygml::citygml nlohmann_json::nlohmann_json Threads::Threads)
 target_compile_definitions(urbantrench_extract PRIVATE UT_SOFTWARE_VERSION="${PROJECT_VERSION}")
+target_compile_features(urbantrench_extract PUBLIC cxx_std_17)
 ut_project_warnings(urbantrench_extract)
 
 add_executable(utrench-extract src/main.cpp)

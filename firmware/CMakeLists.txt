@@ -8,10 +8,15 @@
 #
 # docs/firmware.md: the target, sizes, stack, and what is left.
 cmake_minimum_required(VERSION 3.16)
+# As in the host build: C++17 is asked for by each target (target_compile_features) and
+# extensions are off, so the compiler gets -std=c++17, not its default gnu++17 (CMP0128 NEW:
+# the standard flag is added whenever the extensions setting differs from the compiler's
+# default, even where the default standard already satisfies cxx_std_17).
+if(POLICY CMP0128)
+  cmake_policy(SET CMP0128 NEW)
+endif()
 project(UrbanTrenchFirmware LANGUAGES C CXX)
 
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -44,6 +49,7 @@ include(${UT_ROOT}/sdk/sources.cmake)
 include(${UT_ROOT}/cmake/EmbedSchema.cmake)
 ut_embed_schema(${PROJECT_BINARY_DIR}/generated/map/trench_map_schema.h)
 add_library(urbantrench_core STATIC ${UT_SDK_NO_SQLITE_SOURCES})
+target_compile_features(urbantrench_core PRIVATE cxx_std_17)
 target_include_directories(urbantrench_core PUBLIC ${UT_ROOT}/include PRIVATE ${UT_SDK_PRIVATE_INCLUDE_DIRS}
   ${PROJECT_BINARY_DIR}/generated)
 target_link_libraries(urbantrench_core PRIVATE Eigen3::Eigen)
@@ -58,6 +64,7 @@ ut_project_warnings(urbantrench_core)
 add_executable(solve_epoch_test solve_epoch_test.cpp test_support.cpp)
 target_include_directories(solve_epoch_test PRIVATE ${UT_ROOT}/tests ${UT_SDK_PRIVATE_INCLUDE_DIRS})
 target_link_libraries(solve_epoch_test PRIVATE urbantrench_core Eigen3::Eigen m)
+target_compile_features(solve_epoch_test PRIVATE cxx_std_17)
 target_compile_options(solve_epoch_test PRIVATE ${UT_FIRMWARE_CXX_FLAGS})
 target_link_options(solve_epoch_test PRIVATE --specs=rdimon.specs -Wl,--gc-sections
   -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,-Map=solve_epoch_test.map)
@@ -69,6 +76,7 @@ set_tests_properties(firmware.solve_one_epoch PROPERTIES TIMEOUT 300)
 add_executable(map_epoch_test map_epoch_test.cpp test_support.cpp)
 target_include_directories(map_epoch_test PRIVATE ${UT_ROOT}/tests ${UT_SDK_PRIVATE_INCLUDE_DIRS})
 target_link_libraries(map_epoch_test PRIVATE urbantrench_core Eigen3::Eigen m)
+target_compile_features(map_epoch_test PRIVATE cxx_std_17)
 target_compile_options(map_epoch_test PRIVATE ${UT_FIRMWARE_CXX_FLAGS})
 target_link_options(map_epoch_test PRIVATE --specs=rdimon.specs -Wl,--gc-sections
   -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
@@ -80,6 +88,7 @@ set_tests_properties(firmware.map_one_epoch PROPERTIES TIMEOUT 300)
 foreach(variant size_probe size_baseline)
   add_executable(${variant} size_probe.cpp)
   target_link_libraries(${variant} PRIVATE urbantrench_core m)
+  target_compile_features(${variant} PRIVATE cxx_std_17)
   target_compile_options(${variant} PRIVATE ${UT_FIRMWARE_CXX_FLAGS})
   target_link_options(${variant} PRIVATE --specs=nosys.specs --specs=nano.specs -Wl,--gc-sections
     -Wl,-Map=${variant}.map)

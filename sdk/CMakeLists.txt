@@ -4,6 +4,8 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/sources.cmake)
 # Static: the tests and tools link it and reach the SDK's internals (sdk/*.hpp).
 add_library(urbantrench_sdk STATIC ${UT_SDK_SOURCES})
 add_library(UrbanTrench::sdk ALIAS urbantrench_sdk)
+# C++17 inside; its interface is ut.h, C99, so nothing is asked of a consumer.
+target_compile_features(urbantrench_sdk PRIVATE cxx_std_17)
 # Only what ut.h marks UT_API is public; everything else is hidden (ut.h "Binary compatibility").
 set_target_properties(urbantrench_sdk PROPERTIES OUTPUT_NAME urbantrench EXPORT_NAME sdk
   VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
@@ -33,6 +35,7 @@ ut_project_warnings(urbantrench_sdk)
 add_library(urbantrench_core_internal INTERFACE)
 target_include_directories(urbantrench_core_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
 target_link_libraries(urbantrench_core_internal INTERFACE urbantrench_sdk Eigen3::Eigen)
+target_compile_features(urbantrench_core_internal INTERFACE cxx_std_17)
 
 # The map reader checks maps against schema/trench_map.sql, embedded at configure time.
 include(${PROJECT_SOURCE_DIR}/cmake/EmbedSchema.cmake)

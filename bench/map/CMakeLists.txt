@@ -5,6 +5,7 @@ add_executable(ut_map_region_bench map_region_bench.cpp)
 target_link_libraries(ut_map_region_bench PRIVATE urbantrench_sdk urbantrench_core_internal SQLite::SQLite3 Threads::Threads)
 target_include_directories(ut_map_region_bench PRIVATE ${PROJECT_SOURCE_DIR}/sdk ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(ut_map_region_bench PRIVATE UT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_features(ut_map_region_bench PRIVATE cxx_std_17)
 ut_project_warnings(ut_map_region_bench)
 if(UT_BUILD_TESTS)
   add_test(NAME ut_map_region_bench.smoke

@@ -36,6 +36,7 @@ if(UT_SANITIZE)
     PRIVATE ${UT_SDK_PRIVATE_INCLUDE_DIRS} ${PROJECT_BINARY_DIR}/generated)
   target_link_libraries(ut_abi_sdk_plain PRIVATE Eigen3::Eigen SQLite::SQLite3)
   target_compile_definitions(ut_abi_sdk_plain PRIVATE EIGEN_MPL2_ONLY)
+  target_compile_features(ut_abi_sdk_plain PRIVATE cxx_std_17)
   add_dependencies(ut_abi_sdk_plain urbantrench_sdk)  # the generated schema header
   set(ut_abi_sdk ut_abi_sdk_plain)
 else()
@@ -49,6 +50,7 @@ target_link_libraries(ut_abi_resources PRIVATE ${ut_abi_sdk} SQLite::SQLite3 Eig
 target_include_directories(ut_abi_resources PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/include)
 target_compile_definitions(ut_abi_resources PRIVATE UT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   $<$<CONFIG:RelWithDebInfo>:UT_STACK_FIGURE_BUILD>)
+target_compile_features(ut_abi_resources PRIVATE cxx_std_17)
 ut_project_warnings(ut_abi_resources)
 add_test(NAME abi.stack_and_heap_as_documented COMMAND ut_abi_resources ${CMAKE_CURRENT_BINARY_DIR})
 set_tests_properties(abi.stack_and_heap_as_documented PROPERTIES TIMEOUT 600)

@@ -3,6 +3,7 @@
 add_executable(ut_arch_dump arch_dump.cpp)
 target_link_libraries(ut_arch_dump PRIVATE urbantrench_sdk urbantrench_core_internal Eigen3::Eigen)
 target_include_directories(ut_arch_dump PRIVATE ${PROJECT_SOURCE_DIR}/sdk ${PROJECT_SOURCE_DIR}/tests)
+target_compile_features(ut_arch_dump PRIVATE cxx_std_17)
 ut_project_warnings(ut_arch_dump)
 
 # UT_HOST_ARCH_DUMP: the host's ut_arch_dump (a build for this machine). Given, as in a

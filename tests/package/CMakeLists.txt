@@ -6,6 +6,7 @@ add_executable(ut_package_make_map make_map.cpp)
 target_link_libraries(ut_package_make_map PRIVATE SQLite::SQLite3)
 target_include_directories(ut_package_make_map PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(ut_package_make_map PRIVATE UT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_features(ut_package_make_map PRIVATE cxx_std_17)
 ut_project_warnings(ut_package_make_map)
 find_program(UT_PKG_CONFIG NAMES pkg-config pkgconf)
 add_test(NAME package.find_package_consumer

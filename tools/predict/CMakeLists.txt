@@ -13,6 +13,7 @@ if(TARGET urbantrench_gnss AND TARGET urbantrench_extract)
   target_include_directories(urbantrench_predict PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(urbantrench_predict PUBLIC urbantrench_sdk urbantrench_gnss urbantrench_sim_geom utrench_report
                         Eigen3::Eigen Threads::Threads PRIVATE GDAL::GDAL)
+  target_compile_features(urbantrench_predict PUBLIC cxx_std_17)
   ut_project_warnings(urbantrench_predict)
 
   add_executable(utrench-predict src/main.cpp)

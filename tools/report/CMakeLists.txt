@@ -9,6 +9,7 @@ pkg_check_modules(UT_REPORT_FONTCONFIG REQUIRED IMPORTED_TARGET fontconfig)
 add_library(utrench_table_io STATIC src/table_io.cpp)
 target_include_directories(utrench_table_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(utrench_table_io PUBLIC urbantrench_safeio)
+target_compile_features(utrench_table_io PUBLIC cxx_std_17)
 ut_project_warnings(utrench_table_io)
 
 add_library(utrench_report STATIC
@@ -19,6 +20,7 @@ add_library(utrench_report STATIC
   src/report.cpp)
 target_include_directories(utrench_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(utrench_report PUBLIC PkgConfig::UT_REPORT_CAIRO utrench_table_io PRIVATE PkgConfig::UT_REPORT_FONTCONFIG)
+target_compile_features(utrench_report PUBLIC cxx_std_17)
 ut_project_warnings(utrench_report)
 
 add_executable(utrench-stanford src/stanford_main.cpp)
@@ -34,6 +36,7 @@ if(TARGET urbantrench_gnss)
   add_library(utrench_rtkpos STATIC src/rtklib_pos.cpp)
   target_include_directories(utrench_rtkpos PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(utrench_rtkpos PUBLIC urbantrench_gnss urbantrench_core_internal Eigen3::Eigen utrench_table_io)
+  target_compile_features(utrench_rtkpos PUBLIC cxx_std_17)
   ut_project_warnings(utrench_rtkpos)
   add_executable(utrench-rtkpos src/rtkpos_main.cpp)
   target_link_libraries(utrench-rtkpos PRIVATE utrench_rtkpos)

@@ -5,6 +5,7 @@
 add_library(urbantrench_sim_geom STATIC scene.cpp raytrace.cpp skymask.cpp)
 target_include_directories(urbantrench_sim_geom PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(urbantrench_sim_geom PUBLIC Eigen3::Eigen)
+target_compile_features(urbantrench_sim_geom PUBLIC cxx_std_17)
 ut_project_warnings(urbantrench_sim_geom)
 
 if(TARGET urbantrench_gnss AND TARGET urbantrench_extract AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/simulate.cpp")
@@ -16,6 +17,7 @@ if(TARGET urbantrench_gnss AND TARGET urbantrench_extract AND EXISTS "${CMAKE_CU
   target_include_directories(urbantrench_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(urbantrench_sim PUBLIC urbantrench_sim_geom urbantrench_gnss urbantrench_extract
                         urbantrench_sdk urbantrench_core_internal Threads::Threads PRIVATE GDAL::GDAL)
+  target_compile_features(urbantrench_sim PUBLIC cxx_std_17)
   ut_project_warnings(urbantrench_sim)
   # The tools' command line (urbantrench_tools/cli.hpp); its safe outputs are compiled into
   # urbantrench_extract, so only the headers are needed here.
