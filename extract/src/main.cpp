@@ -11,6 +11,7 @@
 
 #include "attributes.hpp"
 #include "urbantrench/extract/extract.hpp"
+#include "urbantrench_tools/cli.hpp"
 #include "urbantrench_tools/safe_output.hpp"
 
 #ifndef UT_SOFTWARE_VERSION
@@ -23,6 +24,7 @@ constexpr int kExitOk = 0;
 constexpr int kExitInput = 1;  // a fatal problem with the inputs or the output
 constexpr int kExitUsage = 2;  // bad command line
 
+const char *kUsageHint = "(see utrench-extract --help)\n";
 const char *kUsage =
     "usage: utrench-extract (--osm FILE.osm.pbf | --roads PATH[:LAYER] --buildings PATH[:LAYER]) -o MAP.gpkg "
     "[options]\n"
@@ -93,16 +95,7 @@ bool path_exists(const std::string &p) {
     return ::stat(p.c_str(), &st) == 0;
 }
 
-bool parse_double(const char *s, double &v) {
-    char *end = nullptr;
-    v = std::strtod(s, &end);
-    return end != s && *end == '\0' && std::isfinite(v);
-}
-
-int usage_error(const std::string &msg) {
-    std::fprintf(stderr, "utrench-extract: %s\n(see utrench-extract --help)\n", msg.c_str());
-    return kExitUsage;
-}
+using ut::cli::UsageError;  // guarded_main prints it, then kUsageHint, and exits kExitUsage
 
 void print_summary(const ut::extract::Summary &s, const ut::extract::ExtractOptions &opt) {
     std::fprintf(stderr, "utrench-extract: wrote %s\n", opt.output_path.c_str());
@@ -166,27 +159,25 @@ std::string survey_json(const ut::extract::LayerData &data) {
     return out + "}\n";
 }
 
-}  // namespace
-
-int main(int argc, char **argv) {
-    // SIGINT exits 130, SIGTERM 143, after removing the temp map of the write phase.
-    ut::io::install_signal_cleanup();
+int run(int argc, char **argv) {
     ut::extract::ExtractOptions opt;
     bool quiet = false, survey = false;
     std::string tile_arg, bbox_arg;
     double halo_m = -1.0;
     std::string roads_arg, buildings_arg;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        auto value = [&](const char *name) -> const char * {
-            if (i + 1 >= argc) return nullptr;
-            (void)name;
-            return argv[++i];
-        };
-        auto number = [&](double &out) -> bool {
-            const char *v = value(a.c_str());
-            return v && parse_double(v, out);
-        };
+    ut::cli::Args args(argc, argv);
+    // The option's number where ok(x) holds; otherwise (also missing or not a number) msg.
+    auto number_if = [&args](const std::string &msg, auto ok) {
+        const double x = args.number(msg);
+        if (!ok(x)) throw UsageError{msg};
+        return x;
+    };
+    auto positive = [](double x) { return x > 0; };
+    auto whole = [](double lo, double hi) {
+        return [=](double x) { return x >= lo && x <= hi && x == std::floor(x); };
+    };
+    while (args.next()) {
+        const std::string a = args.option();
         if (a == "-h" || a == "--help") {
             std::fputs(kUsage, stdout);
             return kExitOk;
@@ -194,83 +185,59 @@ int main(int argc, char **argv) {
             std::printf("utrench-extract %s\n", UT_SOFTWARE_VERSION);
             return kExitOk;
         } else if (a == "--osm") {
-            const char *v = value("--osm");
-            if (!v) return usage_error("--osm needs a file");
-            opt.layers.osm_path = v;
+            opt.layers.osm_path = args.value("--osm needs a file");
         } else if (a == "--roads") {
-            const char *v = value("--roads");
-            if (!v) return usage_error("--roads needs PATH[:LAYER]");
-            roads_arg = v;
+            roads_arg = args.value("--roads needs PATH[:LAYER]");
         } else if (a == "--buildings") {
-            const char *v = value("--buildings");
-            if (!v) return usage_error("--buildings needs PATH[:LAYER]");
-            buildings_arg = v;
+            buildings_arg = args.value("--buildings needs PATH[:LAYER]");
         } else if (a == "--citygml") {
-            const char *v = value("--citygml");
-            if (!v) return usage_error("--citygml needs a CityGML file");
-            opt.layers.citygml_path = v;
+            opt.layers.citygml_path = args.value("--citygml needs a CityGML file");
         } else if (a == "--cityjson") {
-            const char *v = value("--cityjson");
-            if (!v) return usage_error("--cityjson needs a CityJSON file");
-            opt.layers.cityjson_path = v;
+            opt.layers.cityjson_path = args.value("--cityjson needs a CityJSON file");
         } else if (a == "--height-raster" || a == "--dsm" || a == "--dtm") {
-            const char *v = value(a.c_str());
-            if (!v) return usage_error(a + " needs a raster file");
             (a == "--height-raster" ? opt.layers.height_raster_path
-                                    : a == "--dsm" ? opt.layers.dsm_path : opt.layers.dtm_path) = v;
+                                    : a == "--dsm" ? opt.layers.dsm_path : opt.layers.dtm_path) =
+                args.value(a + " needs a raster file");
         } else if (a == "--model-srs" || a == "--citygml-srs") {
-            const char *v = value(a.c_str());
-            if (!v) return usage_error(a + " needs a CRS (e.g. EPSG:25833)");
-            opt.layers.model_srs = v;
+            opt.layers.model_srs = args.value(a + " needs a CRS (e.g. EPSG:25833)");
         } else if (a == "--height-map") {
-            const char *v = value("--height-map");
-            if (!v) return usage_error("--height-map needs a file name (GeoTIFF)");
-            opt.height_map_path = v;
+            opt.height_map_path = args.value("--height-map needs a file name (GeoTIFF)");
         } else if (a == "--height-map-cell-m") {
-            if (!number(opt.height_map_cell_m) || !(opt.height_map_cell_m > 0))
-                return usage_error("--height-map-cell-m needs a number > 0");
+            opt.height_map_cell_m = number_if("--height-map-cell-m needs a number > 0", positive);
         } else if (a == "--report") {
-            const char *v = value("--report");
-            if (!v) return usage_error("--report needs a file name (JSON)");
-            opt.report_path = v;
+            opt.report_path = args.value("--report needs a file name (JSON)");
         } else if (a == "-o" || a == "--output") {
-            const char *v = value("-o");
-            if (!v) return usage_error("-o needs a file name");
-            opt.output_path = v;
+            opt.output_path = args.value("-o needs a file name");
         } else if (a == "--height-field" || a == "--min-height-field" || a == "--levels-field" ||
                    a == "--road-class-field" || a == "--name-field") {
-            const char *v = value(a.c_str());
-            if (!v || !*v) return usage_error(a + " needs a field name");
+            const std::string v = args.value(a + " needs a field name");
+            if (v.empty()) throw UsageError{a + " needs a field name"};
             if (a == "--height-field") opt.layers.height_field = v;
             if (a == "--min-height-field") opt.layers.min_height_field = v;
             if (a == "--levels-field") opt.layers.levels_field = v;
             if (a == "--road-class-field") opt.layers.road_class_field = v;
             if (a == "--name-field") opt.layers.name_field = v;
         } else if (a == "--road-classes") {
-            const char *v = value(a.c_str());
-            if (!v) return usage_error("--road-classes needs a comma-separated list");
-            opt.layers.road_classes = ut::extract::parse_road_classes(v);
-            if (opt.layers.road_classes.empty()) return usage_error("--road-classes: empty list");
+            opt.layers.road_classes =
+                ut::extract::parse_road_classes(args.value("--road-classes needs a comma-separated list"));
+            if (opt.layers.road_classes.empty()) throw UsageError{"--road-classes: empty list"};
         } else if (a == "--keep-tunnels") {
             opt.layers.skip_tunnels = false;
         } else if (a == "--storey-height-m") {
-            if (!number(opt.layers.storey_height_m) || opt.layers.storey_height_m <= 0)
-                return usage_error("--storey-height-m needs a number > 0");
+            opt.layers.storey_height_m = number_if("--storey-height-m needs a number > 0", positive);
         } else if (a == "--unknown-height-values") {
-            const char *v = value(a.c_str());
+            const std::string msg = "--unknown-height-values needs heights like 3.66,4 (metres) or none";
             std::vector<double> fillers;
-            if (!v || !ut::extract::parse_unknown_height_values(v, fillers))
-                return usage_error("--unknown-height-values needs heights like 3.66,4 (metres) or none");
+            if (!ut::extract::parse_unknown_height_values(args.value(msg), fillers)) throw UsageError{msg};
             opt.layers.unknown_height_values = fillers;
         } else if (a == "--default-height-m") {
-            if (!number(opt.layers.default_height_m) || opt.layers.default_height_m <= 0)
-                return usage_error("--default-height-m needs a number > 0");
+            opt.layers.default_height_m = number_if("--default-height-m needs a number > 0", positive);
         } else if (a == "--merge-tolerance-m") {
-            if (!number(opt.layers.merge_tolerance_m) || opt.layers.merge_tolerance_m < 0)
-                return usage_error("--merge-tolerance-m needs a number >= 0");
+            opt.layers.merge_tolerance_m =
+                number_if("--merge-tolerance-m needs a number >= 0", [](double x) { return x >= 0; });
         } else if (a == "--merge-pieces") {
-            const char *v = value(a.c_str());
-            const std::string m = v ? v : "";
+            const std::string msg = "--merge-pieces needs auto, always or never";
+            const std::string m = args.value(msg);
             if (m == "auto")
                 opt.layers.merge_pieces = ut::extract::LayerOptions::Merge::automatic;
             else if (m == "always")
@@ -278,13 +245,11 @@ int main(int argc, char **argv) {
             else if (m == "never")
                 opt.layers.merge_pieces = ut::extract::LayerOptions::Merge::never;
             else
-                return usage_error("--merge-pieces needs auto, always or never");
+                throw UsageError{msg};
         } else if (a == "--station-spacing-m") {
-            if (!number(opt.cast.station_spacing_m) || opt.cast.station_spacing_m <= 0)
-                return usage_error("--station-spacing-m needs a number > 0");
+            opt.cast.station_spacing_m = number_if("--station-spacing-m needs a number > 0", positive);
         } else if (a == "--max-distance-m") {
-            if (!number(opt.cast.max_distance_m) || opt.cast.max_distance_m <= 0)
-                return usage_error("--max-distance-m needs a number > 0");
+            opt.cast.max_distance_m = number_if("--max-distance-m needs a number > 0", positive);
         } else if (a == "--split-on-profile") {
             opt.cast.split_on_profile = true;
         } else if (a == "--openings") {
@@ -292,67 +257,57 @@ int main(int argc, char **argv) {
         } else if (a == "--no-openings") {
             opt.openings.enabled = false;
         } else if (a == "--opening-min-angle-deg") {
-            if (!number(opt.openings.min_angle_deg) || !(opt.openings.min_angle_deg > 0) ||
-                !(opt.openings.min_angle_deg <= 90))
-                return usage_error("--opening-min-angle-deg needs a number in (0, 90]");
+            opt.openings.min_angle_deg = number_if("--opening-min-angle-deg needs a number in (0, 90]",
+                                                   [](double x) { return x > 0 && x <= 90; });
         } else if (a == "--profile-threshold-m") {
-            if (!number(opt.cast.profile_threshold_m) || opt.cast.profile_threshold_m <= 0)
-                return usage_error("--profile-threshold-m needs a number > 0");
+            opt.cast.profile_threshold_m = number_if("--profile-threshold-m needs a number > 0", positive);
         } else if (a == "--profile-min-length-m") {
-            if (!number(opt.cast.profile_min_length_m) || opt.cast.profile_min_length_m <= 0)
-                return usage_error("--profile-min-length-m needs a number > 0");
+            opt.cast.profile_min_length_m = number_if("--profile-min-length-m needs a number > 0", positive);
         } else if (a == "--threads") {
-            double t = 0;
-            if (!number(t) || t < 1 || t > 1024 || t != std::floor(t))
-                return usage_error("--threads needs a whole number >= 1");
-            opt.cast.threads = static_cast<int>(t);
+            opt.cast.threads =
+                static_cast<int>(number_if("--threads needs a whole number >= 1", whole(1, 1024)));
         } else if (a == "--tile" || a == "--bbox") {
-            const char *v = value(a.c_str());
-            if (!v) return usage_error(a + (a == "--tile" ? " needs Z/X/Y" : " needs W,S,E,N in degrees"));
-            (a == "--tile" ? tile_arg : bbox_arg) = v;
+            (a == "--tile" ? tile_arg : bbox_arg) =
+                args.value(a + (a == "--tile" ? " needs Z/X/Y" : " needs W,S,E,N in degrees"));
         } else if (a == "--halo-m") {
-            if (!number(halo_m) || halo_m < 0) return usage_error("--halo-m needs a number >= 0");
+            halo_m = number_if("--halo-m needs a number >= 0", [](double x) { return x >= 0; });
         } else if (a == "--metric-epsg") {
-            double e = 0;
-            if (!number(e) || e < 1 || e > 999999 || e != std::floor(e))
-                return usage_error("--metric-epsg needs an EPSG code (a whole number)");
-            opt.layers.metric_epsg = static_cast<int>(e);
+            opt.layers.metric_epsg = static_cast<int>(
+                number_if("--metric-epsg needs an EPSG code (a whole number)", whole(1, 999999)));
         } else if (a == "--survey") {
             survey = true;
         } else if (a == "--hash-cache") {
-            const char *v = value(a.c_str());
-            if (!v) return usage_error("--hash-cache needs a file (JSON)");
-            opt.hash_cache_path = v;
+            opt.hash_cache_path = args.value("--hash-cache needs a file (JSON)");
         } else if (a == "-q" || a == "--quiet") {
             quiet = true;
         } else {
-            return usage_error("unknown argument '" + a + "'");
+            throw UsageError{"unknown argument '" + a + "'"};
         }
     }
-    if (!tile_arg.empty() && !bbox_arg.empty()) return usage_error("give --tile or --bbox, not both");
+    if (!tile_arg.empty() && !bbox_arg.empty()) throw UsageError{"give --tile or --bbox, not both"};
     if (!tile_arg.empty() || !bbox_arg.empty()) {
         ut::extract::Region region;
         std::string why;
         if (!(tile_arg.empty() ? ut::extract::parse_bbox(bbox_arg, region, &why)
                                : ut::extract::parse_tile(tile_arg, region, &why)))
-            return usage_error(why);
+            throw UsageError{why};
         region.halo_m = halo_m >= 0 ? halo_m : std::max(50.0, opt.cast.max_distance_m);
         opt.layers.region = region;
     } else if (halo_m >= 0) {
-        return usage_error("--halo-m goes with --tile or --bbox");
+        throw UsageError{"--halo-m goes with --tile or --bbox"};
     }
-    if (opt.output_path.empty() && !survey) return usage_error("no output given (-o MAP.gpkg)");
+    if (opt.output_path.empty() && !survey) throw UsageError{"no output given (-o MAP.gpkg)"};
     if (!opt.layers.height_raster_path.empty() && (!opt.layers.dsm_path.empty() || !opt.layers.dtm_path.empty()))
-        return usage_error("give --height-raster (an nDSM) or --dsm with --dtm, not both");
+        throw UsageError{"give --height-raster (an nDSM) or --dsm with --dtm, not both"};
     if (opt.layers.dsm_path.empty() != opt.layers.dtm_path.empty())
-        return usage_error("--dsm and --dtm go together (or give an nDSM with --height-raster)");
+        throw UsageError{"--dsm and --dtm go together (or give an nDSM with --height-raster)"};
     const int building_sources =
         !buildings_arg.empty() + !opt.layers.citygml_path.empty() + !opt.layers.cityjson_path.empty();
-    if (building_sources > 1) return usage_error("give one of --buildings, --citygml and --cityjson");
+    if (building_sources > 1) throw UsageError{"give one of --buildings, --citygml and --cityjson"};
     if (opt.layers.osm_path.empty() && (roads_arg.empty() || building_sources == 0))
-        return usage_error("give --osm FILE, or --roads and --buildings (or --citygml, --cityjson)");
+        throw UsageError{"give --osm FILE, or --roads and --buildings (or --citygml, --cityjson)"};
     if (!opt.layers.osm_path.empty() && (!roads_arg.empty() || building_sources > 0))
-        return usage_error("give either --osm or --roads with a buildings input, not both");
+        throw UsageError{"give either --osm or --roads with a buildings input, not both"};
     if (!roads_arg.empty())
         ut::extract::split_path_layer(roads_arg, opt.layers.roads_path, opt.layers.roads_layer);
     if (!buildings_arg.empty())
@@ -380,4 +335,12 @@ int main(int argc, char **argv) {
         std::fprintf(stderr, "utrench-extract: error: unexpected failure; no map written\n");
         return kExitInput;
     }
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    // SIGINT exits 130, SIGTERM 143, after removing the temp map of the write phase (the
+    // cleanup guarded_main installs); a bad command line exits kExitUsage.
+    return ut::cli::guarded_main("utrench-extract", kUsageHint, kExitUsage, argc, argv, run);
 }

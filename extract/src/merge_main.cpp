@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "urbantrench/extract/extract.hpp"
+#include "urbantrench_tools/cli.hpp"
 #include "urbantrench_tools/safe_output.hpp"
 
 #ifndef UT_SOFTWARE_VERSION
@@ -27,20 +28,15 @@ const char *kUsage =
     "  -q, --quiet             no summary\n"
     "Exit status: 0 merged, 1 refused or failed (message on stderr), 2 bad command line.\n";
 
-int usage_error(const std::string &msg) {
-    std::fprintf(stderr, "utrench-merge: %s\n(see utrench-merge --help)\n", msg.c_str());
-    return 2;
-}
+const char *kUsageHint = "(see utrench-merge --help)\n";
 
-}  // namespace
-
-int main(int argc, char **argv) {
-    ut::io::install_signal_cleanup();
+int run(int argc, char **argv) {
     std::string output;
     std::vector<std::string> inputs;
     bool quiet = false;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
+    ut::cli::Args args(argc, argv);
+    while (args.next()) {
+        const std::string a = args.option();
         if (a == "-h" || a == "--help") {
             std::fputs(kUsage, stdout);
             return 0;
@@ -48,25 +44,24 @@ int main(int argc, char **argv) {
             std::printf("utrench-merge %s\n", UT_SOFTWARE_VERSION);
             return 0;
         } else if (a == "-o" || a == "--output") {
-            if (i + 1 >= argc) return usage_error("-o needs a file name");
-            output = argv[++i];
-        } else if (a == "--list") {
-            if (i + 1 >= argc) return usage_error("--list needs a file");
-            std::ifstream list(argv[++i]);
-            if (!list) return usage_error(std::string("cannot read the list '") + argv[i] + "'");
+            output = args.value("-o needs a file name");
+        } else if (a == "--list") {  // may be given more than once
+            const std::string path = args.value("--list needs a file");
+            std::ifstream list(path);
+            if (!list) throw ut::cli::UsageError{"cannot read the list '" + path + "'"};
             std::string line;
             while (std::getline(list, line))
                 if (!line.empty() && line[0] != '#') inputs.push_back(line);
         } else if (a == "-q" || a == "--quiet") {
             quiet = true;
         } else if (!a.empty() && a[0] == '-') {
-            return usage_error("unknown option '" + a + "'");
+            throw ut::cli::UsageError{"unknown option '" + a + "'"};
         } else {
             inputs.push_back(a);
         }
     }
-    if (output.empty()) return usage_error("no output given (-o MAP.gpkg)");
-    if (inputs.empty()) return usage_error("no tile maps given");
+    if (output.empty()) throw ut::cli::UsageError{"no output given (-o MAP.gpkg)"};
+    if (inputs.empty()) throw ut::cli::UsageError{"no tile maps given"};
     try {
         const ut::extract::MergeSummary s = ut::extract::merge_trench_maps(inputs, output);
         if (!quiet)
@@ -79,4 +74,11 @@ int main(int argc, char **argv) {
                      ::stat(output.c_str(), &st) == 0 ? " (the existing output left as it was)" : "");
         return 1;
     }
+}
+
+}  // namespace
+
+// A bad command line: the message and kUsageHint, exit 2; the signal cleanup is installed first.
+int main(int argc, char **argv) {
+    return ut::cli::guarded_main("utrench-merge", kUsageHint, 2, argc, argv, run);
 }

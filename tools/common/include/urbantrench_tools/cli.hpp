@@ -74,11 +74,22 @@ class Args {
         if (i_ + 1 >= argc_) throw UsageError{option_ + " needs a value"};
         return argv_[++i_];
     }
+    // The same with the tool's own message for a missing value.
+    std::string value(const std::string &missing) {
+        if (i_ + 1 >= argc_) throw UsageError{missing};
+        return argv_[++i_];
+    }
     // The value as a finite number.
     double number() {
         const std::string v = value();
         double x = 0.0;
         if (!parse_number(v, &x)) throw UsageError{option_ + ": '" + v + "' is not a number"};
+        return x;
+    }
+    // The same with the tool's own message for a missing value or one that is not a number.
+    double number(const std::string &bad) {
+        double x = 0.0;
+        if (!parse_number(value(bad), &x)) throw UsageError{bad};
         return x;
     }
     // A finite number > 0.
