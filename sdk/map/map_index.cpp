@@ -154,7 +154,9 @@ class TopArcs {
     size_t size() const { return size_; }
     bool full() const { return size_ == capacity_; }
     double worst_score() const { return at(size_ - 1).score; }
-    const Candidate &at(size_t i) const { return *std::launder(reinterpret_cast<const Candidate *>(&slots_[i])); }
+    const Candidate &at(size_t i) const {
+        return *std::launder(reinterpret_cast<const Candidate *>(&slots_[i]));
+    }
 
     void offer(const MapData &d, uint32_t arc, uint32_t vertex, double t, double distance_m, double side,
                double score) {
