@@ -127,7 +127,7 @@ struct Candidate {
     uint32_t vertex_index;  // first vertex of the nearest segment, the second tie-break
     double t;               // the nearest point's position on that segment, [0, 1]
     double distance_m;
-    double side;            // > 0 left of the segment, < 0 right, 0 on it
+    double side;            // > 0: the query is left of the segment, < 0 right, 0 on its line
 };
 
 // Strict total order, so that the answer does not depend on the order cells are visited.
