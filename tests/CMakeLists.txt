@@ -47,6 +47,8 @@ if(UT_CLANGXX AND NOT CMAKE_CROSSCOMPILING)
   if("report" IN_LIST ut_test_dirs AND TARGET utrench_report)
     set(UT_FUZZ_REPORT ON)
   endif()
+endif()
+if(UT_FUZZ_GNSS OR UT_FUZZ_MAP OR UT_FUZZ_EXTRACT OR UT_FUZZ_REPORT)
   include(ExternalProject)
   ExternalProject_Add(ut_fuzzers
     SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/fuzz
@@ -57,7 +59,7 @@ if(UT_CLANGXX AND NOT CMAKE_CROSSCOMPILING)
                -DUT_FUZZ_EXTRACT=${UT_FUZZ_EXTRACT} -DUT_FUZZ_REPORT=${UT_FUZZ_REPORT}
     INSTALL_COMMAND ""
     BUILD_ALWAYS ON)
-elseif(NOT CMAKE_CROSSCOMPILING)
+elseif(NOT UT_CLANGXX AND NOT CMAKE_CROSSCOMPILING)
   message(STATUS "clang++ not found: the fuzz targets are not built")
 endif()
 
