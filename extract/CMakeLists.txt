@@ -10,6 +10,8 @@ find_package(Boost 1.66 REQUIRED)
 find_package(citygml CONFIG REQUIRED)
 # CityJSON buildings (--cityjson): Debian's nlohmann-json3-dev (header only).
 find_package(nlohmann_json 3 CONFIG REQUIRED)
+# SHA-256 of the inputs and of the arc ids: OpenSSL's libcrypto (Debian libssl-dev).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 
 # The map's SQL is the single source of the project tables: embedded (as the SDK's map
 # reader gets it) so that the installed binary does not need the source tree.
@@ -52,7 +54,7 @@ foreach(src ${ut_safeio_sources})
   target_sources(urbantrench_extract PRIVATE "${src}")
 endforeach()
 target_include_directories(urbantrench_extract PRIVATE ${ut_safeio_dir}/include)
-target_link_libraries(urbantrench_extract PRIVATE GDAL::GDAL Boost::headers citygml::citygml nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(urbantrench_extract PRIVATE GDAL::GDAL Boost::headers citygml::citygml nlohmann_json::nlohmann_json OpenSSL::Crypto Threads::Threads)
 target_compile_definitions(urbantrench_extract PRIVATE UT_SOFTWARE_VERSION="${PROJECT_VERSION}")
 target_compile_features(urbantrench_extract PUBLIC cxx_std_17)
 ut_project_warnings(urbantrench_extract)
