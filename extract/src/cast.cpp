@@ -2,8 +2,11 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <condition_variable>
+#include <exception>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -13,6 +16,7 @@
 #include "urbantrench/extract/extract.hpp"
 #include "arc_ids.hpp"
 #include "geometry.hpp"
+#include "parallel.hpp"
 
 namespace bg = boost::geometry;
 namespace bgi = boost::geometry::index;
@@ -73,7 +77,8 @@ struct Index {
     bgi::rtree<EdgeValue, bgi::rstar<16>> edges;
     bgi::rtree<BoxValue, bgi::rstar<16>> boxes;
 
-    Index(const std::vector<Building> &b, double clearance_m) : buildings(b) {
+    // threads > 1: the two trees are packed side by side (the same trees as one after the other).
+    Index(const std::vector<Building> &b, double clearance_m, int threads) : buildings(b) {
         std::vector<EdgeValue> ev;
         std::vector<BoxValue> bv;
         for (std::uint32_t i = 0; i < b.size(); ++i) {
@@ -92,8 +97,14 @@ struct Index {
             add_ring(bd.outer);
             for (const Ring &h : bd.holes) add_ring(h);
         }
-        edges = bgi::rtree<EdgeValue, bgi::rstar<16>>(ev.begin(), ev.end());
-        boxes = bgi::rtree<BoxValue, bgi::rstar<16>>(bv.begin(), bv.end());
+        if (threads > 1) {
+            std::thread box_thread([&] { boxes = bgi::rtree<BoxValue, bgi::rstar<16>>(bv.begin(), bv.end()); });
+            edges = bgi::rtree<EdgeValue, bgi::rstar<16>>(ev.begin(), ev.end());
+            box_thread.join();
+        } else {
+            edges = bgi::rtree<EdgeValue, bgi::rstar<16>>(ev.begin(), ev.end());
+            boxes = bgi::rtree<BoxValue, bgi::rstar<16>>(bv.begin(), bv.end());
+        }
     }
 
     bool inside_any(const XY &p, std::vector<BoxValue> &scratch) const {
@@ -299,21 +310,49 @@ std::vector<ArcProfile> cast_one(const Arc &arc, const Index &index, const CastO
 
 std::vector<ArcProfile> cast_arcs(const std::vector<Arc> &arcs, const std::vector<Building> &buildings,
                                   const CastOptions &opt, CastStats *stats_out,
-                                  const std::function<void(size_t, size_t)> &progress) {
+                                  const std::function<void(size_t, size_t)> &progress,
+                                  const std::function<void(const ArcProfile &)> &ready) {
     if (!(opt.station_spacing_m > 0.0)) throw Error("station spacing must be > 0 m");
     if (!(opt.max_distance_m > 0.0)) throw Error("max distance must be > 0 m");
-    const Index index(buildings, opt.min_height_clearance_m);
+    if (ready && opt.split_on_profile) throw Error("cast_arcs: no ordered hand-over with split_on_profile");
+    const Index index(buildings, opt.min_height_clearance_m, resolve_threads(opt.threads));
     std::vector<std::vector<ArcProfile>> per_arc(arcs.size());
-    int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::thread::hardware_concurrency());
-    threads = std::max(1, std::min(threads, static_cast<int>(std::max<size_t>(1, arcs.size()))));
+    const int threads = std::min(resolve_threads(opt.threads), static_cast<int>(std::max<size_t>(1, arcs.size())));
     std::atomic<size_t> next{0}, done{0};
     std::mutex mutex;
     std::vector<CastStats> stats(static_cast<size_t>(threads));
+    // The hand-over in order: arc i is handed over once it and every arc before it is cast.
+    std::unique_ptr<std::atomic<bool>[]> cast_done(new std::atomic<bool>[arcs.size()]);
+    for (size_t i = 0; i < arcs.size(); ++i) cast_done[i].store(false, std::memory_order_relaxed);
+    std::mutex handover_mutex;
+    std::condition_variable handover;
+    std::atomic<bool> stop{false};
+    std::atomic<size_t> awaited{std::numeric_limits<size_t>::max()};  // the arc the hand-over sleeps on
+    std::exception_ptr ready_error;
     auto work = [&](int tid) {
+        // Counted here and stored once: the workers' counters side by side in one cache line
+        // would be written by every cast of every thread.
+        CastStats mine;
+        struct Store {
+            CastStats &to, &from;
+            ~Store() { to = from; }
+        } store{stats[static_cast<size_t>(tid)], mine};
         for (;;) {
+            if (stop.load(std::memory_order_relaxed)) break;
             const size_t i = next.fetch_add(1);
             if (i >= arcs.size()) break;
-            per_arc[i] = cast_one(arcs[i], index, opt, stats[static_cast<size_t>(tid)]);
+            per_arc[i] = cast_one(arcs[i], index, opt, mine);
+            if (ready) {
+                // A wake-up only for the arc the hand-over sleeps on (a futex call per arc
+                // would cost more than the hand-over saves). Sequentially consistent, as the
+                // hand-over's store of awaited and load of cast_done: one of the two threads
+                // sees the other's store, so the wake-up is never lost.
+                cast_done[i].store(true);
+                if (awaited.load() == i) {
+                    std::lock_guard<std::mutex> lock(handover_mutex);
+                    handover.notify_one();
+                }
+            }
             const size_t d = done.fetch_add(1) + 1;
             if (progress) {
                 std::lock_guard<std::mutex> lock(mutex);
@@ -321,10 +360,30 @@ std::vector<ArcProfile> cast_arcs(const std::vector<Arc> &arcs, const std::vecto
             }
         }
     };
+    std::thread hand_over;
+    if (ready)
+        hand_over = std::thread([&] {
+            try {
+                for (size_t i = 0; i < arcs.size(); ++i) {
+                    if (!cast_done[i].load()) {
+                        std::unique_lock<std::mutex> lock(handover_mutex);
+                        awaited.store(i);
+                        handover.wait(lock, [&] { return cast_done[i].load(); });
+                        awaited.store(std::numeric_limits<size_t>::max(), std::memory_order_relaxed);
+                    }
+                    for (const ArcProfile &ap : per_arc[i]) ready(ap);
+                }
+            } catch (...) {
+                ready_error = std::current_exception();
+                stop = true;
+            }
+        });
     std::vector<std::thread> pool;
     for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
     work(0);
     for (auto &t : pool) t.join();
+    if (hand_over.joinable()) hand_over.join();
+    if (ready_error) std::rethrow_exception(ready_error);
 
     std::vector<ArcProfile> out;
     out.reserve(arcs.size());

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <future>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -11,7 +13,9 @@
 
 #include "urbantrench/extract/extract.hpp"
 
+#include "gpkg_writer.hpp"
 #include "height_map.hpp"
+#include "parallel.hpp"
 #include "report.hpp"
 #include "urbantrench_tools/safe_output.hpp"
 
@@ -94,11 +98,21 @@ Summary run_extraction(const ExtractOptions &opt) {
                     "--max-distance-m");
     HashCache cache;
     if (!opt.hash_cache_path.empty()) cache = read_hash_cache(opt.hash_cache_path);
+    const HashCache *known_hashes = opt.hash_cache_path.empty() ? nullptr : &cache;
+    const std::vector<InputFile> inputs = map_inputs(opt.layers);
+    const int threads = resolve_threads(opt.cast.threads);
+    // With threads to spare, the inputs are hashed (for ut_inputs) while they are read and
+    // cast, not after.
+    std::future<std::vector<InputRow>> hashing;
+    if (threads > 1)
+        hashing = std::async(std::launch::async, [&inputs, known_hashes] { return input_rows(inputs, known_hashes); });
     Summary sum;
     const bool bar = opt.progress && ::isatty(::fileno(stderr));
     if (bar) std::fprintf(stderr, "reading inputs...\n");
     auto t0 = std::chrono::steady_clock::now();
-    LayerData data = read_layers(opt.layers);
+    LayerOptions layer_options = opt.layers;
+    layer_options.threads = threads;
+    LayerData data = read_layers(layer_options);
     sum.seconds_read = seconds_since(t0);
     sum.buildings = data.buildings.size();
     sum.roads = data.roads.size();
@@ -137,7 +151,15 @@ Summary run_extraction(const ExtractOptions &opt) {
             std::fflush(stderr);
         };
     }
-    std::vector<ArcProfile> profiles = cast_arcs(arcs, data.buildings, opt.cast, &sum.cast, progress);
+    // With threads to spare (and arc ids known before the cast: no split on the profile), the
+    // arcs go into the map while the others are still cast; the rest of the map follows.
+    std::unique_ptr<MapWriter> writer;
+    std::function<void(const ArcProfile &)> ready;
+    if (threads > 1 && !opt.cast.split_on_profile) {
+        writer = std::make_unique<MapWriter>(opt.output_path);
+        ready = [&writer, &data](const ArcProfile &ap) { writer->add_arc(ap, data.frame); };
+    }
+    std::vector<ArcProfile> profiles = cast_arcs(arcs, data.buildings, opt.cast, &sum.cast, progress, ready);
     // Openings at the nodes; in a tile, a neighbour's arc that meets one of its arcs is cast
     // too (as a cross street only, not written), so that a node on the edge gets the
     // openings an untiled run gives it.
@@ -210,10 +232,13 @@ Summary run_extraction(const ExtractOptions &opt) {
         meta["param.region_bounds_deg"] = bounds.str();
         meta["param.region_arcs"] = std::to_string(profiles.size());
     }
-    const std::vector<InputFile> inputs = map_inputs(lo);
     meta["param.height_raster_heights"] = std::to_string(data.raster_heights);
     t0 = std::chrono::steady_clock::now();
-    write_trench_map(opt.output_path, profiles, data.frame, meta, inputs, opt.hash_cache_path.empty() ? nullptr : &cache);
+    const std::vector<InputRow> rows = hashing.valid() ? hashing.get() : input_rows(inputs, known_hashes);
+    if (writer)
+        writer->finish_trench_map(profiles, data.frame, meta, rows);
+    else
+        write_trench_map_rows(opt.output_path, profiles, data.frame, meta, rows);
     sum.seconds_write = seconds_since(t0);
     if (!opt.report_path.empty()) {
         ut::io::AtomicFile report;

@@ -131,9 +131,8 @@ void input_files(const InputFile &in, std::vector<std::pair<std::string, InputFi
     }
 }
 
-void write_arcs(OGRLayer &layer, const std::vector<ArcProfile> &profiles, const MetricFrame &frame,
-                GdalErrors &errors) {
-    for (const ArcProfile &ap : profiles) {
+void write_arc(OGRLayer &layer, const ArcProfile &ap, const MetricFrame &frame, GdalErrors &errors) {
+    {
         OGRFeature f(layer.GetLayerDefn());
         OGRLineString ls;
         for (const XY &p : ap.arc.points) {
@@ -175,9 +174,9 @@ std::string num17(double v) {
     return s.str();
 }
 
-void write_all(const std::string &tmp, const std::function<void(OGRLayer &)> &write_features,
-               const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows,
-               const std::vector<OpeningRow> &openings) {
+// The new map's schema, then the map reopened (so that GDAL sees ut_arcs as a feature
+// layer) inside a transaction that finish_map() commits.
+GDALDataset *create_map(const std::string &tmp) {
     GdalErrors errors;
     GDALDriver *drv = GetGDALDriverManager()->GetDriverByName("GPKG");
     if (!drv) throw Error("GDAL has no GPKG driver");
@@ -209,17 +208,26 @@ void write_all(const std::string &tmp, const std::function<void(OGRLayer &)> &wr
     GDALClose(ds);
     errors.check("cannot write '" + tmp + "'");
 
-    // Reopen so that GDAL sees ut_arcs as a feature layer.
     ds = static_cast<GDALDataset *>(
         GDALOpenEx(tmp.c_str(), GDAL_OF_VECTOR | GDAL_OF_UPDATE, nullptr, nullptr, nullptr));
     if (!ds) throw Error("cannot reopen '" + tmp + "': " + errors.first_failure);
-    try {
-        OGRLayer *layer = ds->GetLayerByName("ut_arcs");
-        if (!layer) throw Error("ut_arcs is not a layer of the new GeoPackage");
-        if (ds->StartTransaction() != OGRERR_NONE) throw Error("cannot start a transaction");
-        write_features(*layer);
-        errors.check("cannot write arcs");
+    if (!ds->GetLayerByName("ut_arcs")) {
+        GDALClose(ds);
+        throw Error("ut_arcs is not a layer of the new GeoPackage");
+    }
+    if (ds->StartTransaction() != OGRERR_NONE) {
+        GDALClose(ds);
+        throw Error("cannot start a transaction");
+    }
+    return ds;
+}
 
+// The rest of the map after its arcs: metadata, openings and inputs in the same
+// transaction, the commit, the R-tree; closes ds.
+void finish_map(GDALDataset *ds, const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows,
+                const std::vector<OpeningRow> &openings, const std::string &tmp) {
+    GdalErrors errors;
+    try {
         std::map<std::string, std::string> meta = metadata;
         meta["layout_version_major"] = "1";
         meta["layout_version_minor"] = "2";
@@ -265,6 +273,7 @@ std::vector<InputRow> input_rows(const std::vector<InputFile> &inputs, const Has
     std::vector<std::pair<std::string, InputFile>> files;
     for (const InputFile &in : inputs) input_files(in, files);
     std::vector<InputRow> rows;
+    std::map<std::string, std::string> hashed;  // a file given twice (roads and buildings) is read once
     for (const auto &f : files) {
         struct stat st;
         if (::stat(f.first.c_str(), &st) != 0) throw Error("input '" + f.first + "' vanished before it was hashed");
@@ -275,7 +284,10 @@ std::vector<InputRow> input_rows(const std::vector<InputFile> &inputs, const Has
             if (it != cache->end() && it->second.size_bytes == size && it->second.mtime_ns == mtime_ns_of(st))
                 hash = it->second.sha256;
         }
-        if (hash.empty()) hash = sha256_file(f.first);
+        if (hash.empty()) {
+            auto seen = hashed.find(f.first);
+            hash = seen != hashed.end() ? seen->second : (hashed[f.first] = sha256_file(f.first));
+        }
         rows.push_back(InputRow{f.first, f.second.role, size, hash});
     }
     return rows;
@@ -316,51 +328,93 @@ void write_hash_cache(const std::string &path, const std::vector<InputFile> &inp
 void write_trench_map(const std::string &path, const std::vector<ArcProfile> &profiles,
                       const MetricFrame &frame, const std::map<std::string, std::string> &metadata,
                       const std::vector<InputFile> &inputs, const HashCache *cache) {
-    std::map<std::string, std::string> meta = metadata;
-    meta["metric_crs"] = "EPSG:" + std::to_string(frame.epsg());
-    const std::vector<InputRow> rows = input_rows(inputs, cache);
-    std::vector<OpeningRow> openings;
-    for (const ArcProfile &ap : profiles)
-        for (const Opening &o : ap.openings)
-            openings.push_back(OpeningRow{ap.arc.arc_id, o.cross_arc_id, o.side, o.start_m, o.end_m, o.at_last_node});
-    write_map_file(
-        path,
-        [&](OGRLayer &layer) {
-            GdalErrors errors;
-            write_arcs(layer, profiles, frame, errors);
-        },
-        meta, rows, openings);
+    write_trench_map_rows(path, profiles, frame, metadata, input_rows(inputs, cache));
+}
+
+void write_trench_map_rows(const std::string &path, const std::vector<ArcProfile> &profiles,
+                           const MetricFrame &frame, const std::map<std::string, std::string> &metadata,
+                           const std::vector<InputRow> &rows) {
+    MapWriter writer(path);
+    for (const ArcProfile &ap : profiles) writer.add_arc(ap, frame);
+    writer.finish_trench_map(profiles, frame, metadata, rows);
 }
 
 void write_map_file(const std::string &path, const std::function<void(OGRLayer &)> &write_features,
                     const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows,
                     const std::vector<OpeningRow> &openings) {
+    MapWriter writer(path);
+    {
+        GdalErrors errors;
+        write_features(writer.arcs_layer());
+        errors.check("cannot write arcs");
+    }
+    writer.finish(metadata, rows, openings);
+}
+
+MapWriter::MapWriter(const std::string &path) {
     GDALAllRegister();
     if (path.empty()) throw Error("no output path given (-o FILE.gpkg)");
     // Only a regular file or a new name is replaced (never /dev/null, a FIFO, a socket, a
     // folder); a symlink to a regular file is kept and the map replaces its target.
-    std::string target;
-    const std::string refused = ut::io::check_output_path(path, &target);
+    const std::string refused = ut::io::check_output_path(path, &target_);
     if (!refused.empty()) throw Error(refused);
-    const std::string tmp = temp_path_for(target);
-    remove_temp(tmp);
+    tmp_ = temp_path_for(target_);
+    remove_temp(tmp_);
     // From here a SIGINT/SIGTERM (with ut::io::install_signal_cleanup()) removes the temp
     // map and its -journal.
-    if (!ut::io::register_temp(tmp)) throw Error("cannot register the temp map '" + tmp + "' for cleanup");
+    if (!ut::io::register_temp(tmp_)) throw Error("cannot register the temp map '" + tmp_ + "' for cleanup");
     try {
-        write_all(tmp, write_features, metadata, rows, openings);
+        ds_ = create_map(tmp_);
     } catch (...) {
-        remove_temp(tmp);
-        ut::io::unregister_temp(tmp);
+        abandon();
         throw;
     }
-    if (std::rename(tmp.c_str(), target.c_str()) != 0) {
-        const std::string why = std::strerror(errno);
-        remove_temp(tmp);
-        ut::io::unregister_temp(tmp);
-        throw Error("cannot rename the finished map to '" + target + "': " + why);
-    }
-    ut::io::unregister_temp(tmp);
+}
+
+MapWriter::~MapWriter() {
+    if (ds_) GDALClose(ds_);
+    ds_ = nullptr;
+    if (!tmp_.empty()) abandon();
+}
+
+void MapWriter::abandon() {
+    remove_temp(tmp_);
+    ut::io::unregister_temp(tmp_);
+    tmp_.clear();
+}
+
+OGRLayer &MapWriter::arcs_layer() {
+    if (!ds_) throw Error("the map '" + target_ + "' is no longer open");
+    return *ds_->GetLayerByName("ut_arcs");
+}
+
+void MapWriter::add_arc(const ArcProfile &ap, const MetricFrame &frame) {
+    GdalErrors errors;
+    write_arc(arcs_layer(), ap, frame, errors);
+}
+
+void MapWriter::finish_trench_map(const std::vector<ArcProfile> &profiles, const MetricFrame &frame,
+                                  const std::map<std::string, std::string> &metadata,
+                                  const std::vector<InputRow> &rows) {
+    std::map<std::string, std::string> meta = metadata;
+    meta["metric_crs"] = "EPSG:" + std::to_string(frame.epsg());
+    std::vector<OpeningRow> openings;
+    for (const ArcProfile &ap : profiles)
+        for (const Opening &o : ap.openings)
+            openings.push_back(OpeningRow{ap.arc.arc_id, o.cross_arc_id, o.side, o.start_m, o.end_m, o.at_last_node});
+    finish(meta, rows, openings);
+}
+
+void MapWriter::finish(const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows,
+                       const std::vector<OpeningRow> &openings) {
+    if (!ds_) throw Error("the map '" + target_ + "' is no longer open");
+    GDALDataset *ds = ds_;
+    ds_ = nullptr;  // finish_map closes it, whatever happens
+    finish_map(ds, metadata, rows, openings, tmp_);
+    if (std::rename(tmp_.c_str(), target_.c_str()) != 0)
+        throw Error("cannot rename the finished map to '" + target_ + "': " + std::strerror(errno));
+    ut::io::unregister_temp(tmp_);
+    tmp_.clear();
 }
 
 }  // namespace extract

@@ -9,6 +9,7 @@
 
 #include "urbantrench/extract/extract.hpp"
 
+class GDALDataset;
 class OGRLayer;
 
 namespace ut {
@@ -31,6 +32,40 @@ struct OpeningRow {
 
 // The rows of these inputs (a folder: one per file), each file hashed. Throws Error.
 std::vector<InputRow> input_rows(const std::vector<InputFile> &inputs, const HashCache *cache = nullptr);
+
+// write_trench_map() with the input rows already made (input_rows(), e.g. on another
+// thread while the map was extracted).
+void write_trench_map_rows(const std::string &path, const std::vector<ArcProfile> &profiles,
+                           const MetricFrame &frame, const std::map<std::string, std::string> &metadata,
+                           const std::vector<InputRow> &rows);
+
+// A map being written, atomically: the schema goes into a temp file beside the target
+// when it is made, the arcs one by one (from any one thread at a time), and finish()
+// commits, builds the R-tree and renames the file onto the target. Destroyed unfinished
+// (an error, an exception), it removes the temp file and leaves the target untouched.
+// Throws Error.
+class MapWriter {
+public:
+    explicit MapWriter(const std::string &path);
+    ~MapWriter();
+    MapWriter(const MapWriter &) = delete;
+    MapWriter &operator=(const MapWriter &) = delete;
+
+    OGRLayer &arcs_layer();
+    void add_arc(const ArcProfile &profile, const MetricFrame &frame);
+    // The metadata (the writer adds layout_version_major/minor, created_utc,
+    // software_version), the input rows and openings, then commit, R-tree, rename.
+    void finish(const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows,
+                const std::vector<OpeningRow> &openings);
+    // finish() for a trench map: metric_crs added to the metadata, the openings of the profiles.
+    void finish_trench_map(const std::vector<ArcProfile> &profiles, const MetricFrame &frame,
+                           const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows);
+
+private:
+    void abandon();
+    std::string target_, tmp_;
+    GDALDataset *ds_ = nullptr;
+};
 
 // Writes a map atomically (temp file beside the target, renamed when complete): the
 // schema, ut_arcs filled by write_features inside one transaction, the metadata (the

@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 #include <sys/stat.h>
+#include <thread>
 
 #include <boost/geometry.hpp>
 #include <boost/geometry/index/rtree.hpp>
@@ -26,6 +27,7 @@
 #include "cityjson.hpp"
 #include "height_raster.hpp"
 #include "osm_tags.hpp"
+#include "parallel.hpp"
 #include "validate.hpp"
 
 namespace bg = boost::geometry;
@@ -425,7 +427,8 @@ struct Reader {
         }
     }
 
-    void add_building_geometry(RawBuilding b, OGRGeometry *g) {
+    // Takes the geometry (a feature's, by OGRFeature::StealGeometry(): no copy).
+    void add_building_geometry(RawBuilding b, GeomPtr g) {
         if (!g || g->IsEmpty()) {
             warn("building: empty geometry");
             return;
@@ -436,12 +439,12 @@ struct Reader {
             warn("building: not a polygon");
             return;
         }
-        b.geom.reset(g->clone());
+        b.geom = std::move(g);
         buildings.push_back(std::move(b));
         ++out.building_features_read;
     }
 
-    void add_road_geometry(RawRoad r, OGRGeometry *g) {
+    void add_road_geometry(RawRoad r, GeomPtr g) {
         if (!g || g->IsEmpty()) {
             warn("road: empty geometry");
             return;
@@ -451,7 +454,7 @@ struct Reader {
             warn("road: not a line");
             return;
         }
-        r.geom.reset(g->clone());
+        r.geom = std::move(g);
         r.order = roads.size();
         roads.push_back(std::move(r));
         ++out.road_features_read;
@@ -530,7 +533,7 @@ struct Reader {
                     r.id = feature_id(f.get(), l_id, -1);
                     r.name = field_string(f.get(), l_name);
                     r.road_class = hw;
-                    add_road_geometry(std::move(r), f->GetGeometryRef());
+                    add_road_geometry(std::move(r), GeomPtr(f->StealGeometry()));
                 } else if (want_buildings && tags.has("building:part")) {
                     // Closed building:part ways are not areas in GDAL's default osmconf.ini.
                     auto *ls = dynamic_cast<OGRLineString *>(f->GetGeometryRef());
@@ -547,7 +550,7 @@ struct Reader {
                     auto *ring = new OGRLinearRing();
                     ring->addSubLineString(ls);
                     poly.addRingDirectly(ring);
-                    add_building_geometry(std::move(b), &poly);
+                    add_building_geometry(std::move(b), GeomPtr(poly.clone()));
                 }
             } else if (layer == polys && want_buildings) {
                 const std::string bld = field_string(f.get(), p_bld);
@@ -560,10 +563,120 @@ struct Reader {
                 b.id = feature_id(f.get(), p_id, p_way);
                 b.is_part = is_part;
                 read_height(b, tags.get("height"), tags.get("building:levels"), tags.get("min_height"));
-                add_building_geometry(std::move(b), f->GetGeometryRef());
+                add_building_geometry(std::move(b), GeomPtr(f->StealGeometry()));
             }
         }
         gdal.check_read("osm", path);
+    }
+
+    // The fields of a buildings layer that read_building_feature() reads.
+    struct BuildingFields {
+        int height = -1, min_height = -1, levels = -1, tags = -1, id = -1, way = -1, building = -1;
+    };
+    struct BuildingCounts {
+        long polygons_seen = 0, features_seen = 0;
+    };
+
+    void read_building_feature(OGRFeature &f, const BuildingFields &k, BuildingCounts &n) {
+        ++n.features_seen;
+        if (const OGRGeometry *g = f.GetGeometryRef()) {
+            const auto t = wkbFlatten(g->getGeometryType());
+            if (t == wkbPolygon || t == wkbMultiPolygon || t == wkbCurvePolygon || t == wkbMultiSurface)
+                ++n.polygons_seen;
+        }
+        RawBuilding b;
+        b.id = feature_id(&f, k.id, k.way);
+        const OsmTags tags(field_string(&f, k.tags));
+        if (k.building >= 0 && k.tags >= 0) {
+            // An OSM-derived layer holding more than buildings: keep buildings and parts.
+            const std::string bld = field_string(&f, k.building);
+            const std::string part = tags.get("building:part");
+            const bool is_building = !bld.empty() && bld != "no";
+            b.is_part = !is_building && !part.empty() && part != "no";
+            if (!is_building && !b.is_part) return;
+        }
+        std::string h = field_string(&f, k.height), l = field_string(&f, k.levels),
+                    mh = field_string(&f, k.min_height);
+        if (h.empty()) h = tags.get("height");
+        if (l.empty()) l = tags.get("building:levels");
+        if (mh.empty()) mh = tags.get("min_height");
+        read_height(b, h, l, mh);
+        add_building_geometry(std::move(b), GeomPtr(f.StealGeometry()));
+    }
+
+    // A whole GeoPackage buildings layer read by `threads` readers, each over its own
+    // connection and a range of feature ids. The ranges, taken in order, give the features
+    // in the order of one reader (GeoPackage tables iterate by their integer primary key),
+    // so the result is that of read_buildings() with one thread. False (nothing read) when
+    // the layer is not one to split: another driver, a filter, or too few features.
+    bool read_buildings_by_id_range(const std::string &path, GDALDataset &ds, OGRLayer &layer,
+                                    const BuildingFields &k, BuildingCounts &n, int threads) {
+        const long long per_reader = std::max(1L, opt.min_buildings_per_reader);
+        if (threads < 2 || filter || driver_name(&ds) != "GPKG") return false;
+        const std::string fid = layer.GetFIDColumn() ? layer.GetFIDColumn() : "";
+        if (fid.empty() || fid.find('"') != std::string::npos) return false;
+        const std::string table = layer.GetName();
+        if (table.find('"') != std::string::npos) return false;
+        long long lo = 0, hi = -1, count = 0;
+        {
+            const std::string sql = "SELECT MIN(\"" + fid + "\"), MAX(\"" + fid + "\"), COUNT(*) FROM \"" + table + "\"";
+            OGRLayer *res = ds.ExecuteSQL(sql.c_str(), nullptr, "SQLITE");
+            if (!res) return false;
+            std::unique_ptr<OGRFeature> row(res->GetNextFeature());
+            if (row && row->IsFieldSetAndNotNull(0) && row->IsFieldSetAndNotNull(1)) {
+                lo = row->GetFieldAsInteger64(0);
+                hi = row->GetFieldAsInteger64(1);
+                count = row->GetFieldAsInteger64(2);
+            }
+            ds.ReleaseResultSet(res);
+        }
+        if (count < 2 * per_reader || hi < lo) return false;
+        const long long readers = std::min<long long>(threads, count / per_reader);
+        struct Part {
+            LayerData out;
+            std::vector<RawBuilding> buildings;
+            BuildingCounts n;
+            long failures = 0;
+            std::string first_failure;
+        };
+        std::vector<Part> parts(static_cast<size_t>(readers));
+        const long double span = static_cast<long double>(hi) - static_cast<long double>(lo) + 1.0L;
+        auto bound = [&](long long r) {
+            return r >= readers ? hi + 1 : lo + static_cast<long long>(span * r / readers);
+        };
+        for_each_chunk(static_cast<int>(readers), parts.size(), [&](int, size_t r) {
+            Part &p = parts[r];
+            GdalWarningCounter counter(p.out.warnings);
+            Reader rd{opt, p.out, {}, {}, classes, {}, counter, nullptr, fillers};
+            DatasetPtr own = open_vector(path, "buildings");
+            OGRLayer *l = own->GetLayerByName(table.c_str());
+            if (!l) throw Error("buildings layer '" + table + "' of '" + path + "' vanished while read");
+            const std::string where = "\"" + fid + "\" >= " + std::to_string(bound(static_cast<long long>(r))) +
+                                      " AND \"" + fid + "\" < " + std::to_string(bound(static_cast<long long>(r) + 1));
+            if (l->SetAttributeFilter(where.c_str()) != OGRERR_NONE)
+                throw Error("buildings layer '" + table + "' of '" + path + "': cannot select a range of ids");
+            counter.start_read();
+            l->ResetReading();
+            for (;;) {
+                std::unique_ptr<OGRFeature> f(l->GetNextFeature());
+                if (!f) break;
+                rd.read_building_feature(*f, k, p.n);
+            }
+            p.buildings = std::move(rd.buildings);
+            p.failures = counter.failures;
+            p.first_failure = counter.first_failure;
+        });
+        for (Part &p : parts) {
+            for (RawBuilding &b : p.buildings) buildings.push_back(std::move(b));
+            for (const auto &kv : p.out.warnings) out.warnings[kv.first] += kv.second;
+            out.building_features_read += p.out.building_features_read;
+            out.filler_heights += p.out.filler_heights;
+            n.polygons_seen += p.n.polygons_seen;
+            n.features_seen += p.n.features_seen;
+            if (p.failures > 0 && gdal.failures == 0) gdal.first_failure = p.first_failure;
+            gdal.failures += p.failures;
+        }
+        return true;
     }
 
     void read_buildings(const std::string &path, const std::string &layer_name,
@@ -575,51 +688,29 @@ struct Reader {
         const std::string desc = "buildings layer '" + std::string(layer->GetName()) + "' of '" + path + "'";
         srs = keep_srs(layer->GetSpatialRef(), desc);
         OGRFeatureDefn *defn = layer->GetLayerDefn();
-        const int h_idx = find_field(defn, opt.height_field, {"height", "render_height", "HEIGHT", "Height"},
-                                     "height", desc);
-        use_fillers(h_idx >= 0 ? defn->GetFieldDefn(h_idx)->GetNameRef() : "");
-        const int mh_idx =
-            find_field(defn, opt.min_height_field, {"min_height", "render_min_height"}, "min height", desc);
-        const int l_idx = find_field(defn, opt.levels_field, {"building:levels", "levels", "building_levels"},
-                                     "levels", desc);
-        const int tags_idx = defn->GetFieldIndex("other_tags");
-        const int id_idx = defn->GetFieldIndex("osm_id"), way_idx = defn->GetFieldIndex("osm_way_id");
-        const int bld_idx = defn->GetFieldIndex("building");
-        long polygons_seen = 0, features_seen = 0;
+        BuildingFields k;
+        k.height = find_field(defn, opt.height_field, {"height", "render_height", "HEIGHT", "Height"}, "height", desc);
+        use_fillers(k.height >= 0 ? defn->GetFieldDefn(k.height)->GetNameRef() : "");
+        k.min_height = find_field(defn, opt.min_height_field, {"min_height", "render_min_height"}, "min height", desc);
+        k.levels = find_field(defn, opt.levels_field, {"building:levels", "levels", "building_levels"}, "levels", desc);
+        k.tags = defn->GetFieldIndex("other_tags");
+        k.id = defn->GetFieldIndex("osm_id");
+        k.way = defn->GetFieldIndex("osm_way_id");
+        k.building = defn->GetFieldIndex("building");
+        BuildingCounts n;
         apply_filter(layer, desc);
         gdal.start_read();
-        layer->ResetReading();
-        for (;;) {
-            std::unique_ptr<OGRFeature> f(layer->GetNextFeature());
-            if (!f) break;
-            ++features_seen;
-            if (const OGRGeometry *g = f->GetGeometryRef()) {
-                const auto t = wkbFlatten(g->getGeometryType());
-                if (t == wkbPolygon || t == wkbMultiPolygon || t == wkbCurvePolygon || t == wkbMultiSurface)
-                    ++polygons_seen;
+        if (!read_buildings_by_id_range(path, *ds, *layer, k, n, resolve_threads(opt.threads))) {
+            layer->ResetReading();
+            for (;;) {
+                std::unique_ptr<OGRFeature> f(layer->GetNextFeature());
+                if (!f) break;
+                read_building_feature(*f, k, n);
             }
-            RawBuilding b;
-            b.id = feature_id(f.get(), id_idx, way_idx);
-            const OsmTags tags(field_string(f.get(), tags_idx));
-            if (bld_idx >= 0 && tags_idx >= 0) {
-                // An OSM-derived layer holding more than buildings: keep buildings and parts.
-                const std::string bld = field_string(f.get(), bld_idx);
-                const std::string part = tags.get("building:part");
-                const bool is_building = !bld.empty() && bld != "no";
-                b.is_part = !is_building && !part.empty() && part != "no";
-                if (!is_building && !b.is_part) continue;
-            }
-            std::string h = field_string(f.get(), h_idx), l = field_string(f.get(), l_idx),
-                        mh = field_string(f.get(), mh_idx);
-            if (h.empty()) h = tags.get("height");
-            if (l.empty()) l = tags.get("building:levels");
-            if (mh.empty()) mh = tags.get("min_height");
-            read_height(b, h, l, mh);
-            add_building_geometry(std::move(b), f->GetGeometryRef());
         }
         gdal.check_read("buildings", path);
-        if (polygons_seen == 0 && !filter)
-            throw Error(desc + " has no polygon geometries (" + std::to_string(features_seen) +
+        if (n.polygons_seen == 0 && !filter)
+            throw Error(desc + " has no polygon geometries (" + std::to_string(n.features_seen) +
                         " features): not a buildings layer");
     }
 
@@ -674,7 +765,7 @@ struct Reader {
                 warn(std::string("building: ") + format + " height above 1000 m (skipped)");
                 continue;
             }
-            add_building_geometry(std::move(b), footprint.get());
+            add_building_geometry(std::move(b), std::move(footprint));
         }
     }
 
@@ -719,7 +810,7 @@ struct Reader {
             r.id = feature_id(f.get(), id_idx, -1);
             r.name = field_string(f.get(), name_idx);
             r.road_class = cls;
-            add_road_geometry(std::move(r), g);
+            add_road_geometry(std::move(r), GeomPtr(f->StealGeometry()));
         }
         gdal.check_read("roads", path);
         if (lines_seen == 0 && !filter)
@@ -773,12 +864,12 @@ void collect_polygons(const OGRGeometry *g, std::vector<const OGRPolygon *> &pol
 constexpr double kMinFootprintAreaM2 = 1.0;
 
 // Valid metric footprint geometry or nullptr (counted).
-GeomPtr clean_footprint(GeomPtr g, Reader &rd, const char *what) {
+GeomPtr clean_footprint(GeomPtr g, std::map<std::string, long> &warnings, const char *what) {
     if (wkbFlatten(g->getGeometryType()) == wkbCurvePolygon ||
         wkbFlatten(g->getGeometryType()) == wkbMultiSurface)
         g.reset(g->getLinearGeometry());
     if (g->IsEmpty()) {
-        rd.warn(std::string(what) + ": empty geometry");
+        ++warnings[std::string(what) + ": empty geometry"];
         return nullptr;
     }
     // GEOS explains each invalid ring as a warning; the reason count below is enough.
@@ -788,10 +879,10 @@ GeomPtr clean_footprint(GeomPtr g, Reader &rd, const char *what) {
     CPLPopErrorHandler();
     if (!valid) {
         if (!fixed || fixed->IsEmpty()) {
-            rd.warn(std::string(what) + ": invalid geometry (skipped)");
+            ++warnings[std::string(what) + ": invalid geometry (skipped)"];
             return nullptr;
         }
-        rd.warn(std::string(what) + ": invalid geometry (repaired)");
+        ++warnings[std::string(what) + ": invalid geometry (repaired)"];
         g = std::move(fixed);
     }
     return g;
@@ -1029,9 +1120,42 @@ LayerData read_layers(const LayerOptions &opt) {
         if (!opt.osm_path.empty()) {
             rd.read_osm(opt.osm_path, b_srs);
             r_srs = b_srs;
-        } else {
+        } else if (resolve_threads(opt.threads) < 2) {
             read_road_pass();
             read_building_pass();
+        } else {
+            // Roads on a thread of their own while the buildings are read here; what each
+            // counts is added, and a failure is reported as a serial read reports it (the
+            // roads' first).
+            LayerData road_out;
+            std::exception_ptr road_error;
+            std::vector<std::unique_ptr<OGRSpatialReference>> road_srs;
+            std::vector<RawRoad> roads;
+            std::thread road_thread([&] {
+                try {
+                    GdalWarningCounter counter(road_out.warnings);
+                    Reader rr{opt, road_out, {}, {}, rd.classes, {}, counter, nullptr, {}};
+                    rr.read_roads(opt.roads_path, opt.roads_layer, r_srs);
+                    roads = std::move(rr.roads);
+                    road_srs = std::move(rr.srs_store);
+                } catch (...) {
+                    road_error = std::current_exception();
+                }
+            });
+            std::exception_ptr building_error;
+            try {
+                read_building_pass();
+            } catch (...) {
+                building_error = std::current_exception();
+            }
+            road_thread.join();
+            if (road_error) std::rethrow_exception(road_error);
+            if (building_error) std::rethrow_exception(building_error);
+            rd.roads = std::move(roads);
+            for (auto &srs : road_srs) rd.srs_store.push_back(std::move(srs));
+            out.roads_driver = road_out.roads_driver;
+            out.road_features_read += road_out.road_features_read;
+            for (const auto &kv : road_out.warnings) out.warnings[kv.first] += kv.second;
         }
     } else {
         // Pass 1: the roads that meet the region and its halo (an owned arc's midpoint lies
@@ -1253,48 +1377,85 @@ LayerData read_layers(const LayerOptions &opt) {
         rd.filter = nullptr;
         if (rd.buildings.empty()) return out;  // owned arcs in the open: every side open
     }
-    std::unique_ptr<OGRCoordinateTransformation> bld_to_wgs84(OGRCreateCoordinateTransformation(b_srs, &wgs84));
-    if (!bld_to_wgs84) throw Error("cannot transform the buildings' CRS to WGS84 (unreadable CRS)");
-
-    // Buildings: checked, projected, repaired; then tile pieces merged, heights assigned.
+    // Buildings: checked, projected, repaired (in chunks, on the read threads, put together
+    // in order); then tile pieces merged, heights assigned.
     std::vector<Footprint> fps;
     {
-        std::unique_ptr<OGRCoordinateTransformation> ct(OGRCreateCoordinateTransformation(b_srs, &metric));
-        if (!ct) throw Error("cannot transform the buildings' CRS to the metric CRS");
-        size_t off_earth = 0, far = 0;
-        for (auto &b : rd.buildings) {
-            std::vector<double> lon, lat;
-            collect_points(b.geom.get(), lon, lat);
-            transform_on_earth(*bld_to_wgs84, lon, lat);
-            bool off = false, away = false;
-            for (size_t i = 0; i < lon.size() && !off; ++i) {
-                if (std::isnan(lon[i]))
-                    off = true;
-                else if (great_circle_m(bulk.centre, LonLat{lon[i], lat[i]}) > bulk.far_limit_m)
-                    away = true;
+        constexpr size_t kChunk = 512;
+        struct Chunk {
+            std::vector<Footprint> fps;
+            std::map<std::string, long> warnings;
+            size_t off_earth = 0, far = 0;
+        };
+        struct Worker {
+            std::unique_ptr<OGRCoordinateTransformation> to_wgs84, to_metric;
+        };
+        const int threads = resolve_threads(opt.threads);
+        std::vector<Chunk> chunks(chunk_count(rd.buildings.size(), kChunk));
+        std::vector<Worker> workers(static_cast<size_t>(threads));
+        // Each worker's transformations are made on its own thread (PROJ's context is per
+        // thread), one at a time (a spatial reference is not safe to share while it is read).
+        std::mutex srs_lock;
+        auto make_transforms = [&](Worker &wk) {
+            std::lock_guard<std::mutex> hold(srs_lock);
+            wk.to_wgs84.reset(OGRCreateCoordinateTransformation(b_srs, &wgs84));
+            if (!wk.to_wgs84) throw Error("cannot transform the buildings' CRS to WGS84 (unreadable CRS)");
+            wk.to_metric.reset(OGRCreateCoordinateTransformation(b_srs, &metric));
+            if (!wk.to_metric) throw Error("cannot transform the buildings' CRS to the metric CRS");
+        };
+        make_transforms(workers[0]);  // here, first: an unusable CRS is an error even without buildings
+        for_each_chunk(threads, chunks.size(), [&](int w, size_t c) {
+            Worker &wk = workers[static_cast<size_t>(w)];
+            if (!wk.to_wgs84) make_transforms(wk);
+            Chunk &out_chunk = chunks[c];
+            // GDAL's own complaints while projecting and repairing: counted, as on the reader.
+            GdalWarningCounter counter(out_chunk.warnings);
+            auto warn = [&](const std::string &reason) { ++out_chunk.warnings[reason]; };
+            const size_t end = std::min(rd.buildings.size(), (c + 1) * kChunk);
+            for (size_t i = c * kChunk; i < end; ++i) {
+                RawBuilding &b = rd.buildings[i];
+                std::vector<double> lon, lat;
+                collect_points(b.geom.get(), lon, lat);
+                transform_on_earth(*wk.to_wgs84, lon, lat);
+                bool off = false, away = false;
+                for (size_t v = 0; v < lon.size() && !off; ++v) {
+                    if (std::isnan(lon[v]))
+                        off = true;
+                    else if (great_circle_m(bulk.centre, LonLat{lon[v], lat[v]}) > bulk.far_limit_m)
+                        away = true;
+                }
+                const char *what = b.is_part ? "building part" : "building";
+                if (off) {
+                    ++out_chunk.off_earth;
+                    warn(std::string(what) + ": vertex off the Earth (skipped)");
+                    continue;
+                }
+                if (away) {
+                    ++out_chunk.far;
+                    warn(std::string(what) + ": " + far_reason + " (skipped)");
+                    continue;
+                }
+                CPLPushErrorHandler(CPLQuietErrorHandler);
+                const OGRErr projected = b.geom->transform(wk.to_metric.get());
+                CPLPopErrorHandler();
+                if (projected != OGRERR_NONE) {
+                    warn(std::string(what) + ": cannot be projected (skipped)");
+                    continue;
+                }
+                GeomPtr g = clean_footprint(std::move(b.geom), out_chunk.warnings, what);
+                if (!g) continue;
+                out_chunk.fps.push_back(Footprint{b.id, std::move(g), b.height_m, b.levels, b.min_height_m, b.is_part,
+                                                  HeightSource::default_height, 1, b.measured_as});
             }
-            const char *what = b.is_part ? "building part" : "building";
-            if (off) {
-                ++off_earth;
-                rd.warn(std::string(what) + ": vertex off the Earth (skipped)");
-                continue;
-            }
-            if (away) {
-                ++far;
-                rd.warn(std::string(what) + ": " + far_reason + " (skipped)");
-                continue;
-            }
-            CPLPushErrorHandler(CPLQuietErrorHandler);
-            const OGRErr projected = b.geom->transform(ct.get());
-            CPLPopErrorHandler();
-            if (projected != OGRERR_NONE) {
-                rd.warn(std::string(what) + ": cannot be projected (skipped)");
-                continue;
-            }
-            GeomPtr g = clean_footprint(std::move(b.geom), rd, what);
-            if (!g) continue;
-            fps.push_back(Footprint{b.id, std::move(g), b.height_m, b.levels, b.min_height_m, b.is_part,
-                                    HeightSource::default_height, 1, b.measured_as});
+        });
+        size_t off_earth = 0, far = 0, kept = 0;
+        for (const Chunk &c : chunks) kept += c.fps.size();
+        fps.reserve(kept);
+        for (Chunk &c : chunks) {
+            for (Footprint &f : c.fps) fps.push_back(std::move(f));
+            for (const auto &kv : c.warnings) out.warnings[kv.first] += kv.second;
+            off_earth += c.off_earth;
+            far += c.far;
         }
         if (2 * off_earth > rd.buildings.size())
             throw Error(std::to_string(off_earth) + " of " + std::to_string(rd.buildings.size()) +
@@ -1333,8 +1494,12 @@ LayerData read_layers(const LayerOptions &opt) {
         }
     }
     // Parts over an outline without a measured height: the tallest part wins.
+    // (The outlines' tree only where some part has a height to give.)
+    const bool parts_with_height = std::any_of(fps.begin(), fps.end(), [](const Footprint &f) {
+        return f.is_part && f.source != HeightSource::default_height;
+    });
     std::vector<std::pair<BBox, size_t>> outline_boxes;
-    for (size_t i = 0; i < fps.size(); ++i)
+    for (size_t i = 0; i < fps.size() && parts_with_height; ++i)
         if (!fps[i].is_part) outline_boxes.emplace_back(envelope_of(fps[i].geom.get(), 0.0), i);
     bgi::rtree<std::pair<BBox, size_t>, bgi::rstar<16>> outline_tree(outline_boxes.begin(),
                                                                      outline_boxes.end());
@@ -1377,49 +1542,70 @@ LayerData read_layers(const LayerOptions &opt) {
     if (!std::isfinite(out.default_height_m) || out.default_height_m <= 0)
         out.default_height_m = opt.fallback_height_m;
 
-    for (size_t i = 0; i < fps.size(); ++i) {
-        Footprint &f = fps[i];
-        if (f.is_part && part_used[i]) continue;
-        if (f.is_part && f.source == HeightSource::default_height) {
-            // A part without height and without an outline: still a building.
-            ++rd.out.warnings["building part: no height, no outline (default height)"];
-        }
-        if (f.source == HeightSource::default_height) f.height_m = out.default_height_m;
-        if (f.min_height_m >= f.height_m) {
-            rd.warn(f.is_part ? "building part: min_height at or above its height, no facade (skipped)"
-                              : "building: min_height at or above its height, no facade (skipped)");
-            continue;
-        }
-        std::vector<const OGRPolygon *> polys;
-        collect_polygons(f.geom.get(), polys);
-        size_t added = 0, dropped = 0;
-        for (const OGRPolygon *p : polys) {
-            Building b;
-            b.source_id = f.id;
-            b.outer = ring_from(p->getExteriorRing());
-            if (p->get_Area() < kMinFootprintAreaM2 || b.outer.size() < 3) {
-                ++dropped;
-                continue;
+    // Footprints to the cast's buildings, in chunks on the read threads, put together in order.
+    {
+        constexpr size_t kChunk = 512;
+        struct Chunk {
+            std::vector<Building> buildings;
+            std::map<std::string, long> warnings;
+        };
+        std::vector<Chunk> chunks(chunk_count(fps.size(), kChunk));
+        for_each_chunk(resolve_threads(opt.threads), chunks.size(), [&](int, size_t c) {
+            Chunk &chunk = chunks[c];
+            auto warn = [&chunk](const char *reason) { ++chunk.warnings[reason]; };
+            const size_t end = std::min(fps.size(), (c + 1) * kChunk);
+            for (size_t i = c * kChunk; i < end; ++i) {
+                Footprint &f = fps[i];
+                if (f.is_part && part_used[i]) continue;
+                if (f.is_part && f.source == HeightSource::default_height) {
+                    // A part without height and without an outline: still a building.
+                    warn("building part: no height, no outline (default height)");
+                }
+                if (f.source == HeightSource::default_height) f.height_m = out.default_height_m;
+                if (f.min_height_m >= f.height_m) {
+                    warn(f.is_part ? "building part: min_height at or above its height, no facade (skipped)"
+                                   : "building: min_height at or above its height, no facade (skipped)");
+                    continue;
+                }
+                std::vector<const OGRPolygon *> polys;
+                collect_polygons(f.geom.get(), polys);
+                size_t added = 0, dropped = 0;
+                for (const OGRPolygon *p : polys) {
+                    Building b;
+                    b.source_id = f.id;
+                    b.outer = ring_from(p->getExteriorRing());
+                    if (p->get_Area() < kMinFootprintAreaM2 || b.outer.size() < 3) {
+                        ++dropped;
+                        continue;
+                    }
+                    ++added;
+                    orient(b.outer, true);
+                    for (int k = 0; k < p->getNumInteriorRings(); ++k) {
+                        Ring h = ring_from(p->getInteriorRing(k));
+                        if (h.size() < 3) continue;  // a hole without area: nothing is lost
+                        orient(h, false);
+                        b.holes.push_back(std::move(h));
+                    }
+                    b.height_m = f.height_m;
+                    b.min_height_m = f.min_height_m;
+                    b.height_source = f.source;
+                    b.pieces = f.pieces;
+                    chunk.buildings.push_back(std::move(b));
+                }
+                if (added == 0)
+                    warn(f.is_part ? "building part: no area (skipped)" : "building: no area (skipped)");
+                else if (dropped > 0)
+                    warn(f.is_part ? "building part: polygon under 1 m2 of a multipolygon (dropped)"
+                                   : "building: polygon under 1 m2 of a multipolygon (dropped)");
             }
-            ++added;
-            orient(b.outer, true);
-            for (int k = 0; k < p->getNumInteriorRings(); ++k) {
-                Ring h = ring_from(p->getInteriorRing(k));
-                if (h.size() < 3) continue;  // a hole without area: nothing is lost
-                orient(h, false);
-                b.holes.push_back(std::move(h));
-            }
-            b.height_m = f.height_m;
-            b.min_height_m = f.min_height_m;
-            b.height_source = f.source;
-            b.pieces = f.pieces;
-            out.buildings.push_back(std::move(b));
+        });
+        size_t total = 0;
+        for (const Chunk &c : chunks) total += c.buildings.size();
+        out.buildings.reserve(total);
+        for (Chunk &c : chunks) {
+            for (Building &b : c.buildings) out.buildings.push_back(std::move(b));
+            for (const auto &kv : c.warnings) out.warnings[kv.first] += kv.second;
         }
-        if (added == 0)
-            rd.warn(f.is_part ? "building part: no area (skipped)" : "building: no area (skipped)");
-        else if (dropped > 0)
-            rd.warn(f.is_part ? "building part: polygon under 1 m2 of a multipolygon (dropped)"
-                              : "building: polygon under 1 m2 of a multipolygon (dropped)");
     }
     if (out.buildings.empty() && !region) throw Error("no usable building footprints in the input");
     return out;

@@ -316,7 +316,9 @@ int run(int argc, char **argv) {
 
     try {
         if (survey) {
-            const std::string json = survey_json(ut::extract::read_layers(opt.layers));
+            ut::extract::LayerOptions layers = opt.layers;
+            layers.threads = opt.cast.threads;
+            const std::string json = survey_json(ut::extract::read_layers(layers));
             if (!opt.hash_cache_path.empty())
                 ut::extract::write_hash_cache(opt.hash_cache_path, ut::extract::map_inputs(opt.layers));
             std::fputs(json.c_str(), stdout);

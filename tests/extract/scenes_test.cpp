@@ -308,6 +308,149 @@ TEST(ExtractScene, SameOutputForOneAndTwoThreads) {
     for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].all_fields, b[i].all_fields) << "arc " << i;
 }
 
+TEST(ExtractScene, SameMapAndCountsWhateverTheReadThreads) {
+    // 10 x 10 streets 48 m apart; 4 x 4 small buildings in each of the 81 blocks (1,296: more
+    // than two chunks of footprints), among them some whose outline crosses itself (repaired),
+    // some with unparsable or missing heights: every warning count has to add up across the
+    // chunks, the side-by-side road and building reads and the id-range readers.
+    Scene s;
+    long long id = 1;
+    for (int i = 0; i < 10; ++i) {
+        SceneRoad ew{{}, "residential", "EW", id++}, ns{{}, "tertiary", "NS", id++};
+        for (int k = 0; k < 10; ++k) {
+            ew.pts.push_back({48.0 * k, 48.0 * i});
+            ns.pts.push_back({48.0 * i, 48.0 * k});
+        }
+        s.roads.push_back(ew);
+        s.roads.push_back(ns);
+    }
+    int n = 0;
+    for (int bi = 0; bi < 9; ++bi)
+        for (int bj = 0; bj < 9; ++bj)
+            for (int u = 0; u < 4; ++u)
+                for (int v = 0; v < 4; ++v, ++n) {
+                    const double x0 = 48.0 * bi + 7.0 + 9.0 * u, y0 = 48.0 * bj + 7.0 + 9.0 * v;
+                    const std::string h = n % 17 == 0 ? "tall" : n % 11 == 0 ? "" : std::to_string(6 + n % 23);
+                    if (n % 29 == 0)  // a bow tie: invalid, repaired
+                        s.buildings.push_back(
+                            SceneBuilding{{{x0, y0}, {x0 + 7, y0 + 7}, {x0 + 7, y0}, {x0, y0 + 7}}, h, ""});
+                    else
+                        s.buildings.push_back(box(x0, y0, x0 + 7.0, y0 + 7.0, h));
+                }
+    ASSERT_GT(s.buildings.size(), 1024u);
+    ux::ExtractOptions one, two, three;
+    one.cast.threads = 1;
+    two.cast.threads = 2;
+    three.cast.threads = 3;
+    three.layers.min_buildings_per_reader = 100;  // three id-range readers of the buildings layer
+    ux::Summary sa, sb, sc;
+    const auto a = extract(s, one, &sa), b = extract(s, two, &sb), c = extract(s, three, &sc);
+    ASSERT_GT(a.size(), 150u);
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_EQ(a.size(), c.size());
+    for (size_t i = 0; i < a.size(); ++i) {
+        EXPECT_EQ(a[i].all_fields, b[i].all_fields) << "arc " << i;
+        EXPECT_EQ(a[i].all_fields, c[i].all_fields) << "arc " << i;
+    }
+    EXPECT_GT(sa.warnings.at("building: invalid geometry (repaired)"), 0);
+    EXPECT_GT(sa.warnings.at("building: unparsable height"), 0);
+    for (const ux::Summary *o : {&sb, &sc}) {
+        EXPECT_EQ(o->warnings, sa.warnings);
+        EXPECT_EQ(o->buildings, sa.buildings);
+        EXPECT_EQ(o->roads, sa.roads);
+        EXPECT_EQ(o->building_height_sources, sa.building_height_sources);
+        EXPECT_EQ(o->default_height_m, sa.default_height_m);
+    }
+}
+
+TEST(CastArcs, ReadyGetsEveryProfileInOutputOrderAndItsErrorStopsTheCast) {
+    // A comb: one 400 m street east and 40 teeth north off it, blocks of 10 m wide buildings
+    // between the teeth; 3 threads, so that arcs finish out of order.
+    std::vector<ux::Road> roads;
+    ux::Road main_street;
+    main_street.source_id = 1;
+    main_street.road_class = "residential";
+    for (int k = 0; k <= 40; ++k) main_street.points.push_back(ux::XY{10.0 * k, 0.0});
+    roads.push_back(main_street);
+    std::vector<ux::Building> buildings;
+    for (int k = 0; k < 40; ++k) {
+        ux::Road tooth;
+        tooth.source_id = 100 + k;
+        tooth.road_class = "service";
+        tooth.points = {ux::XY{10.0 * k, 0.0}, ux::XY{10.0 * k, 30.0 + k}};
+        roads.push_back(tooth);
+        ux::Building b;
+        b.source_id = 1000 + k;
+        b.outer = {ux::XY{10.0 * k + 3, 6}, ux::XY{10.0 * k + 7, 6}, ux::XY{10.0 * k + 7, 20}, ux::XY{10.0 * k + 3, 20}};
+        b.height_m = 10.0 + k;
+        buildings.push_back(b);
+    }
+    const std::vector<ux::Arc> arcs = ux::split_roads(roads);
+    ASSERT_GT(arcs.size(), 70u);
+    ux::CastOptions opt;
+    opt.threads = 3;
+    std::vector<std::int64_t> handed;
+    const std::vector<ux::ArcProfile> profiles =
+        ux::cast_arcs(arcs, buildings, opt, nullptr, {}, [&](const ux::ArcProfile &ap) { handed.push_back(ap.arc.arc_id); });
+    ASSERT_EQ(handed.size(), profiles.size());
+    for (size_t i = 0; i < profiles.size(); ++i) EXPECT_EQ(handed[i], profiles[i].arc.arc_id) << i;
+    opt.threads = 1;
+    const std::vector<ux::ArcProfile> serial = ux::cast_arcs(arcs, buildings, opt);
+    ASSERT_EQ(serial.size(), profiles.size());
+    for (size_t i = 0; i < serial.size(); ++i) {
+        EXPECT_EQ(serial[i].left.width_m, profiles[i].left.width_m) << i;
+        EXPECT_EQ(serial[i].right.height_m, profiles[i].right.height_m) << i;
+    }
+
+    opt.threads = 3;
+    size_t calls = 0;
+    try {
+        ux::cast_arcs(arcs, buildings, opt, nullptr, {}, [&](const ux::ArcProfile &) {
+            if (++calls == 5) throw ux::Error("disk full");
+        });
+        ADD_FAILURE() << "the hand-over's error was swallowed";
+    } catch (const ux::Error &e) {
+        EXPECT_STREQ(e.what(), "disk full");
+    }
+    EXPECT_EQ(calls, 5u);
+    opt.split_on_profile = true;  // the pieces' ids come at the end: no hand-over
+    EXPECT_THROW(ux::cast_arcs(arcs, buildings, opt, nullptr, {}, [](const ux::ArcProfile &) {}), ux::Error);
+}
+
+TEST(ExtractScene, ReadErrorsAreTheSameWhateverTheThreads) {
+    // With threads the roads are read beside the buildings; a failure of either is still the
+    // one a serial read reports (the roads' first when both fail).
+    TempDir dir;
+    const Scene s = straight_street();
+    write_roads(dir.file("roads.gpkg"), s.roads);
+    write_buildings(dir.file("buildings.gpkg"), s.buildings);
+    auto message = [&](const std::string &roads, const std::string &buildings, int threads) {
+        ux::ExtractOptions opt;
+        opt.layers.roads_path = roads;
+        opt.layers.buildings_path = buildings;
+        opt.output_path = dir.file("map.gpkg");
+        opt.cast.threads = threads;
+        try {
+            ux::run_extraction(opt);
+        } catch (const ux::Error &e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    const std::string roads = dir.file("roads.gpkg"), buildings = dir.file("buildings.gpkg");
+    const std::string missing = dir.file("missing.gpkg");
+    for (const auto &pair : {std::make_pair(missing, buildings), std::make_pair(roads, missing),
+                             std::make_pair(missing, dir.file("also-missing.gpkg")),
+                             std::make_pair(buildings, roads)}) {
+        const std::string serial = message(pair.first, pair.second, 1);
+        EXPECT_NE(serial, "no error");
+        EXPECT_EQ(message(pair.first, pair.second, 2), serial);
+        EXPECT_EQ(message(pair.first, pair.second, 4), serial);
+    }
+    EXPECT_NE(message(missing, dir.file("also-missing.gpkg"), 2).find("roads"), std::string::npos);
+    EXPECT_FALSE(exists(dir.file("map.gpkg")));
+}
+
 TEST(ExtractScene, CoincidentWallsCountAsOneWallAsTallAsTheTallest) {
     // An outline 10 m high and a 30 m tower standing on the same street wall (y = 8).
     Scene s = straight_street();

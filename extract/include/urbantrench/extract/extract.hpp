@@ -126,10 +126,15 @@ struct CastStats {
 
 // Casts every arc against the buildings. Output order and content do not depend on the
 // thread count. progress (may be empty) is called with (arcs done, arcs total) from
-// worker threads, serialised.
+// worker threads, serialised. ready (may be empty) is given every profile, in output
+// order, as soon as it and those before it are cast, on a thread of its own while the cast
+// goes on (the map writer takes the arcs so); it may not be given with split_on_profile
+// (the pieces' ids are known only at the end). An exception from it stops the cast and is
+// rethrown.
 std::vector<ArcProfile> cast_arcs(const std::vector<Arc> &arcs, const std::vector<Building> &buildings,
                                   const CastOptions &options, CastStats *stats = nullptr,
-                                  const std::function<void(size_t, size_t)> &progress = {});
+                                  const std::function<void(size_t, size_t)> &progress = {},
+                                  const std::function<void(const ArcProfile &)> &ready = {});
 
 struct InputFile {
     std::string path, role;  // role: "osm", "roads", "buildings"
@@ -187,6 +192,8 @@ struct Summary {
     int metric_epsg = 0;
     size_t arcs_not_owned = 0;  // with a region: arcs read around it that a neighbour owns
     size_t openings = 0;        // rows of ut_openings
+    // Wall time of each stage; with threads the arcs are written while the cast goes on, so
+    // seconds_cast includes that and seconds_write is what is left (commit, R-tree, rename).
     double seconds_read = 0.0, seconds_cast = 0.0, seconds_write = 0.0;
 };
 

@@ -186,6 +186,14 @@ struct LayerOptions {
     int metric_epsg = 0;
     // Read only what the region needs (see Region); unset: everything.
     std::optional<Region> region;
+    // Threads for reading and preparing the layers (0 = hardware concurrency): roads and
+    // buildings read side by side, a GeoPackage buildings layer read in ranges of its
+    // feature ids, footprints projected and repaired in chunks. The result does not
+    // depend on it. run_extraction() sets it from CastOptions::threads.
+    int threads = 1;
+    // A GeoPackage buildings layer is split into id ranges only with at least this many
+    // features per reader (a reader costs a connection and its own pass over the index).
+    long min_buildings_per_reader = 4096;
 };
 
 std::vector<std::string> default_road_classes();
