@@ -131,40 +131,76 @@ void input_files(const InputFile &in, std::vector<std::pair<std::string, InputFi
     }
 }
 
-void write_arc(OGRLayer &layer, const ArcProfile &ap, const MetricFrame &frame, GdalErrors &errors) {
-    {
-        OGRFeature f(layer.GetLayerDefn());
-        OGRLineString ls;
-        for (const XY &p : ap.arc.points) {
-            double lon = 0, lat = 0;
-            frame.to_lonlat(p, lon, lat);
-            ls.addPoint(lon, lat);
-        }
-        f.SetGeometry(&ls);
-        f.SetField("arc_id", static_cast<GIntBig>(ap.arc.arc_id));
-        f.SetField("source_id", static_cast<GIntBig>(ap.arc.source_id));
-        if (!ap.arc.name.empty()) f.SetField("name", ap.arc.name.c_str());
-        if (!ap.arc.road_class.empty()) f.SetField("road_class", ap.arc.road_class.c_str());
-        f.SetField("length_m", ap.arc.length_m);
-        f.SetField("w_left_m", ap.left.width_m);
-        f.SetField("w_right_m", ap.right.width_m);
-        f.SetField("h_left_m", ap.left.height_m);
-        f.SetField("h_right_m", ap.right.height_m);
-        f.SetField("coverage_left", ap.left.coverage);
-        f.SetField("coverage_right", ap.right.coverage);
-        f.SetField("w_left_spread_m", ap.left.width_spread_m);
-        f.SetField("w_right_spread_m", ap.right.width_spread_m);
-        f.SetField("h_left_spread_m", ap.left.height_spread_m);
-        f.SetField("h_right_spread_m", ap.right.height_spread_m);
-        f.SetField("stations", ap.stations);
-        f.SetField("stations_left", ap.left.hits);
-        f.SetField("stations_right", ap.right.hits);
-        f.SetField("stations_inside", ap.stations_inside);
-        f.SetField("h_left_source", height_source_name(ap.left.source));
-        f.SetField("h_right_source", height_source_name(ap.right.source));
-        if (layer.CreateFeature(&f) != OGRERR_NONE)
-            throw Error("cannot write arc " + std::to_string(ap.arc.arc_id) + ": " + errors.first_failure);
+}  // namespace
+
+// The ut_arcs columns by index: SetField by name compares every field name per call.
+struct MapWriter::ArcFields {
+    int arc_id, source_id, name, road_class, length_m, w_left_m, w_right_m, h_left_m, h_right_m, coverage_left,
+        coverage_right, w_left_spread_m, w_right_spread_m, h_left_spread_m, h_right_spread_m, stations, stations_left,
+        stations_right, stations_inside, h_left_source, h_right_source;
+    explicit ArcFields(OGRFeatureDefn *d) {
+        auto at = [d](const char *column) {
+            const int i = d->GetFieldIndex(column);
+            if (i < 0) throw Error(std::string("the new map's ut_arcs has no column ") + column);
+            return i;
+        };
+        arc_id = at("arc_id");
+        source_id = at("source_id");
+        name = at("name");
+        road_class = at("road_class");
+        length_m = at("length_m");
+        w_left_m = at("w_left_m");
+        w_right_m = at("w_right_m");
+        h_left_m = at("h_left_m");
+        h_right_m = at("h_right_m");
+        coverage_left = at("coverage_left");
+        coverage_right = at("coverage_right");
+        w_left_spread_m = at("w_left_spread_m");
+        w_right_spread_m = at("w_right_spread_m");
+        h_left_spread_m = at("h_left_spread_m");
+        h_right_spread_m = at("h_right_spread_m");
+        stations = at("stations");
+        stations_left = at("stations_left");
+        stations_right = at("stations_right");
+        stations_inside = at("stations_inside");
+        h_left_source = at("h_left_source");
+        h_right_source = at("h_right_source");
     }
+};
+
+namespace {
+
+void write_arc(OGRLayer &layer, const MapWriter::ArcFields &k, const ArcProfile &ap, const MetricFrame &frame,
+               GdalErrors &errors) {
+    OGRFeature f(layer.GetLayerDefn());
+    std::vector<double> lon, lat;
+    frame.to_lonlat(ap.arc.points, lon, lat);
+    OGRLineString ls;
+    ls.setPoints(static_cast<int>(lon.size()), lon.data(), lat.data());
+    f.SetGeometry(&ls);
+    f.SetField(k.arc_id, static_cast<GIntBig>(ap.arc.arc_id));
+    f.SetField(k.source_id, static_cast<GIntBig>(ap.arc.source_id));
+    if (!ap.arc.name.empty()) f.SetField(k.name, ap.arc.name.c_str());
+    if (!ap.arc.road_class.empty()) f.SetField(k.road_class, ap.arc.road_class.c_str());
+    f.SetField(k.length_m, ap.arc.length_m);
+    f.SetField(k.w_left_m, ap.left.width_m);
+    f.SetField(k.w_right_m, ap.right.width_m);
+    f.SetField(k.h_left_m, ap.left.height_m);
+    f.SetField(k.h_right_m, ap.right.height_m);
+    f.SetField(k.coverage_left, ap.left.coverage);
+    f.SetField(k.coverage_right, ap.right.coverage);
+    f.SetField(k.w_left_spread_m, ap.left.width_spread_m);
+    f.SetField(k.w_right_spread_m, ap.right.width_spread_m);
+    f.SetField(k.h_left_spread_m, ap.left.height_spread_m);
+    f.SetField(k.h_right_spread_m, ap.right.height_spread_m);
+    f.SetField(k.stations, ap.stations);
+    f.SetField(k.stations_left, ap.left.hits);
+    f.SetField(k.stations_right, ap.right.hits);
+    f.SetField(k.stations_inside, ap.stations_inside);
+    f.SetField(k.h_left_source, height_source_name(ap.left.source));
+    f.SetField(k.h_right_source, height_source_name(ap.right.source));
+    if (layer.CreateFeature(&f) != OGRERR_NONE)
+        throw Error("cannot write arc " + std::to_string(ap.arc.arc_id) + ": " + errors.first_failure);
 }
 
 std::string num17(double v) {
@@ -390,7 +426,9 @@ OGRLayer &MapWriter::arcs_layer() {
 
 void MapWriter::add_arc(const ArcProfile &ap, const MetricFrame &frame) {
     GdalErrors errors;
-    write_arc(arcs_layer(), ap, frame, errors);
+    OGRLayer &layer = arcs_layer();
+    if (!fields_) fields_ = std::make_unique<ArcFields>(layer.GetLayerDefn());
+    write_arc(layer, *fields_, ap, frame, errors);
 }
 
 void MapWriter::finish_trench_map(const std::vector<ArcProfile> &profiles, const MetricFrame &frame,

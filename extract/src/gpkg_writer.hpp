@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -61,10 +62,13 @@ public:
     void finish_trench_map(const std::vector<ArcProfile> &profiles, const MetricFrame &frame,
                            const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows);
 
+    struct ArcFields;
+
 private:
     void abandon();
     std::string target_, tmp_;
     GDALDataset *ds_ = nullptr;
+    std::unique_ptr<ArcFields> fields_;
 };
 
 // Writes a map atomically (temp file beside the target, renamed when complete): the

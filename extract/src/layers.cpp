@@ -153,6 +153,22 @@ void MetricFrame::to_lonlat(const XY &p, double &lon_deg, double &lat_deg) const
     lat_deg = y;
 }
 
+void MetricFrame::to_lonlat(const std::vector<XY> &points, std::vector<double> &lon_deg,
+                            std::vector<double> &lat_deg) const {
+    if (!impl_) throw Error("metric frame not set");
+    lon_deg.resize(points.size());
+    lat_deg.resize(points.size());
+    for (size_t i = 0; i < points.size(); ++i) {
+        lon_deg[i] = points[i].x_m;
+        lat_deg[i] = points[i].y_m;
+    }
+    if (points.empty()) return;
+    std::vector<int> ok(points.size(), 0);
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->to_wgs84->Transform(static_cast<int>(points.size()), lon_deg.data(), lat_deg.data(), nullptr, ok.data());
+    if (std::find(ok.begin(), ok.end(), 0) != ok.end()) throw Error("cannot convert metric coordinates to lon/lat");
+}
+
 // ---------------------------------------------------------------- reading
 
 namespace {
@@ -604,8 +620,8 @@ struct Reader {
         add_building_geometry(std::move(b), GeomPtr(f.StealGeometry()));
     }
 
-    // A whole GeoPackage buildings layer read by `threads` readers, each over its own
-    // connection and a range of feature ids. The ranges, taken in order, give the features
+    // A whole GeoPackage buildings layer read by up to `threads` readers over ranges of
+    // feature ids, each range on a connection of its own. The ranges, taken in order, give the features
     // in the order of one reader (GeoPackage tables iterate by their integer primary key),
     // so the result is that of read_buildings() with one thread. False (nothing read) when
     // the layer is not one to split: another driver, a filter, or too few features.
@@ -631,7 +647,10 @@ struct Reader {
             ds.ReleaseResultSet(res);
         }
         if (count < 2 * per_reader || hi < lo) return false;
+        // Four ranges per thread, taken as the threads come free: ranges of equal ids are not
+        // of equal work (geometries differ), and a thread left alone at the end is time lost.
         const long long readers = std::min<long long>(threads, count / per_reader);
+        const long long ranges = std::min<long long>(4 * readers, count / per_reader);
         struct Part {
             LayerData out;
             std::vector<RawBuilding> buildings;
@@ -639,10 +658,10 @@ struct Reader {
             long failures = 0;
             std::string first_failure;
         };
-        std::vector<Part> parts(static_cast<size_t>(readers));
+        std::vector<Part> parts(static_cast<size_t>(ranges));
         const long double span = static_cast<long double>(hi) - static_cast<long double>(lo) + 1.0L;
         auto bound = [&](long long r) {
-            return r >= readers ? hi + 1 : lo + static_cast<long long>(span * r / readers);
+            return r >= ranges ? hi + 1 : lo + static_cast<long long>(span * r / ranges);
         };
         for_each_chunk(static_cast<int>(readers), parts.size(), [&](int, size_t r) {
             Part &p = parts[r];

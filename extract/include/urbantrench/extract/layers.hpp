@@ -99,6 +99,8 @@ class MetricFrame {
     std::string wkt() const;  // WKT2 of the CRS, empty if unset
     XY from_lonlat(double lon_deg, double lat_deg) const;
     void to_lonlat(const XY &p, double &lon_deg, double &lat_deg) const;
+    // Many points at once (one call into PROJ): the same values as one by one.
+    void to_lonlat(const std::vector<XY> &points, std::vector<double> &lon_deg, std::vector<double> &lat_deg) const;
 
   private:
     struct Impl;
@@ -191,8 +193,8 @@ struct LayerOptions {
     // feature ids, footprints projected and repaired in chunks. The result does not
     // depend on it. run_extraction() sets it from CastOptions::threads.
     int threads = 1;
-    // A GeoPackage buildings layer is split into id ranges only with at least this many
-    // features per reader (a reader costs a connection and its own pass over the index).
+    // A GeoPackage buildings layer is split into ranges of feature ids of at least this many
+    // features on average (each range costs a connection and its own pass over the index).
     long min_buildings_per_reader = 4096;
 };
 
