@@ -1,6 +1,7 @@
-// The C API of the trench map, except ut_map_open (map_open.cpp, the one that needs SQLite):
-// a build without the GeoPackage reader (firmware) keeps ut_map_from_arcs (and its
-// caller-memory form ut_map_from_arcs_in, which allocates nothing) and the queries.
+// The C API of the trench map, except ut_map_open (map_open.cpp, the one that needs SQLite)
+// and ut_map_from_blob (map_blob.cpp): a build without the GeoPackage reader (firmware) keeps
+// ut_map_from_arcs (and its caller-memory form ut_map_from_arcs_in, which allocates nothing;
+// both built by map_build.hpp) and the queries.
 // Exceptions stop here.
 #include <algorithm>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include "core/abi.hpp"
 #include "core/angles.hpp"
 #include "core/geodesy.hpp"
+#include "map/map_build.hpp"
 #include "map/map_data.hpp"
 #include "map/map_handle.hpp"
 #include "map/trench_map_schema.h"
@@ -19,146 +21,41 @@
 
 namespace {
 
-using ut::map::arena_piece;
-
-// What a map of these arcs takes, counted without building it.
-struct ArcsSize {
-    size_t num_arcs = 0;
-    size_t num_vertices = 0;  // kept: consecutive repeats dropped
-    size_t num_cells = 0;
-    size_t num_cell_segments = 0;
-    size_t bytes = 0;  // from a kArenaAlign-aligned start
-};
-
-ut::map::Arc to_arc(const ut_arc &a) {
-    ut::map::Arc arc{};
-    arc.arc_id = a.arc_id;
-    arc.source_id = a.source_id;
-    arc.trench = a.trench;
-    arc.coverage_left = a.coverage_left;
-    arc.coverage_right = a.coverage_right;
-    arc.w_left_spread_m = a.w_left_spread_m;
-    arc.w_right_spread_m = a.w_right_spread_m;
-    arc.h_left_spread_m = a.h_left_spread_m;
-    arc.h_right_spread_m = a.h_right_spread_m;
-    return arc;
-}
-
-// Every check of ut_map_from_arcs but the duplicate arc_id (which needs the arcs sorted),
-// and the bytes of the pieces build_in() will cut, in two passes over the caller's arcs: the
-// vertices' bounding box fixes the grid, then each segment's cells are counted as
-// build_index() will list them (the same vertices, the same functions). No allocation.
-ut_status measure(const ut_arc *arcs, size_t num_arcs, ArcsSize *out) {
-    if (arcs == nullptr && num_arcs > 0) return UT_ERR_NULL_ARGUMENT;
-    if (num_arcs == 0) return UT_ERR_MAP_EMPTY;
-    for (size_t i = 0; i < num_arcs; ++i) {
+// The caller's ut_arc array as a source of map_build.hpp.
+struct UtArcSource {
+    const ut_arc *arcs;
+    size_t n;
+    size_t num_arcs() const { return n; }
+    ut_status check(size_t i) const {
         if (arcs[i].lon_lat_deg == nullptr) return UT_ERR_NULL_ARGUMENT;
         if (arcs[i].reserved0 != 0 || !ut::abi::all_zero(arcs[i].reserved, sizeof arcs[i].reserved))
             return UT_ERR_STRUCT_VERSION;
+        return UT_OK;
     }
-    struct Box {
-        double min_lat = HUGE_VAL, min_lon = HUGE_VAL, max_lat = -HUGE_VAL, max_lon = -HUGE_VAL;
-    } box;
-    size_t num_vertices = 0;
-    for (size_t i = 0; i < num_arcs; ++i) {
-        if (!ut::map::arc_attributes_valid(to_arc(arcs[i]))) return UT_ERR_MAP_CORRUPT;
-        if (arcs[i].num_vertices > ut::map::kMaxArcVertices) return UT_ERR_MAP_CORRUPT;
-        if (num_vertices + arcs[i].num_vertices > UINT32_MAX / 2) return UT_ERR_OUT_OF_MEMORY;
-        uint32_t kept = 0;
-        const ut_status s = ut::map::walk_arc_points(
-            arcs[i].lon_lat_deg, arcs[i].num_vertices,
-            [](void *context, double lat_rad, double lon_rad) {
-                Box *b = static_cast<Box *>(context);
-                const double lat = lat_rad * ut::kDegPerRad, lon = lon_rad * ut::kDegPerRad;
-                b->min_lat = std::min(b->min_lat, lat);
-                b->max_lat = std::max(b->max_lat, lat);
-                b->min_lon = std::min(b->min_lon, lon);
-                b->max_lon = std::max(b->max_lon, lon);
-            },
-            &box, &kept);
-        if (s != UT_OK) return s;
-        num_vertices += kept;
+    ut::map::Arc attributes(size_t i) const {
+        const ut_arc &a = arcs[i];
+        ut::map::Arc arc{};
+        arc.arc_id = a.arc_id;
+        arc.source_id = a.source_id;
+        arc.trench = a.trench;
+        arc.coverage_left = a.coverage_left;
+        arc.coverage_right = a.coverage_right;
+        arc.w_left_spread_m = a.w_left_spread_m;
+        arc.w_right_spread_m = a.w_right_spread_m;
+        arc.h_left_spread_m = a.h_left_spread_m;
+        arc.h_right_spread_m = a.h_right_spread_m;
+        return arc;
     }
-    struct Segments {
-        ut::map::Grid grid;
-        bool first = true;
-        double lat_rad = 0, lon_rad = 0;
-        double ecef_m[3] = {0, 0, 0};
-        size_t count = 0;
-    } seg;
-    ut::map::grid_layout(box.min_lat, box.min_lon, box.max_lat, box.max_lon, &seg.grid);
-    for (size_t i = 0; i < num_arcs; ++i) {
-        seg.first = true;
-        uint32_t kept = 0;
-        ut::map::walk_arc_points(
-            arcs[i].lon_lat_deg, arcs[i].num_vertices,
-            [](void *context, double lat_rad, double lon_rad) {
-                Segments *g = static_cast<Segments *>(context);
-                const Eigen::Vector3d e = ut::geodetic_to_ecef({lat_rad, lon_rad, 0.0});
-                const double ecef_m[3] = {e.x(), e.y(), e.z()};
-                if (!g->first)
-                    g->count += ut::map::segment_cell_count(g->grid, g->lat_rad, g->lon_rad, lat_rad, lon_rad,
-                                                            ut::map::chord_between(g->ecef_m, ecef_m));
-                g->first = false;
-                g->lat_rad = lat_rad;
-                g->lon_rad = lon_rad;
-                for (int k = 0; k < 3; ++k) g->ecef_m[k] = ecef_m[k];
-            },
-            &seg, &kept);
+    uint32_t num_points(size_t i) const { return arcs[i].num_vertices; }
+    ut::map::LonLatPairs points(size_t i) const { return ut::map::LonLatPairs{arcs[i].lon_lat_deg}; }
+    size_t num_openings() const { return 0; }
+    ut::map::Opening opening(size_t) const { return ut::map::Opening{}; }
+    // The map's layout version is the one this SDK reads.
+    void layout(int *major, int *minor) const {
+        *major = ut::map_schema::kLayoutMajor;
+        *minor = ut::map_schema::kLayoutMinor;
     }
-    if (seg.count >= UINT32_MAX) return UT_ERR_OUT_OF_MEMORY;
-    ArcsSize z;
-    z.num_arcs = num_arcs;
-    z.num_vertices = num_vertices;
-    z.num_cells = static_cast<size_t>(seg.grid.nx) * static_cast<size_t>(seg.grid.ny);
-    z.num_cell_segments = seg.count;
-    // The pieces in build_in()'s order: the handle, arcs, lat and lon (released by
-    // build_index, but an arena does not take bytes back), ECEF, along, chord, the grid.
-    const size_t nv = num_vertices;
-    z.bytes = arena_piece(sizeof(ut_map)) + arena_piece(num_arcs * sizeof(ut::map::Arc)) +
-              2 * arena_piece(nv * sizeof(double)) + arena_piece(3 * nv * sizeof(double)) +
-              2 * arena_piece(nv * sizeof(double)) + arena_piece((z.num_cells + 1) * sizeof(uint32_t)) +
-              arena_piece(z.num_cell_segments * sizeof(ut::map::CellSegment));
-    *out = z;
-    return UT_OK;
-}
-
-// Builds the map in memory (bytes of it, at least size.bytes + kArenaAlign - 1), the handle
-// at its first aligned byte and every array after it. Allocates nothing.
-ut_status build_in(const ut_arc *arcs, const ArcsSize &size, void *memory, size_t bytes, ut_map **out) {
-    const uintptr_t address = reinterpret_cast<uintptr_t>(memory);
-    const uintptr_t aligned = (address + ut::map::kArenaAlign - 1) & ~static_cast<uintptr_t>(ut::map::kArenaAlign - 1);
-    unsigned char *base = reinterpret_cast<unsigned char *>(aligned);
-    ut::map::Arena arena;
-    arena.base = base + arena_piece(sizeof(ut_map));
-    arena.size = bytes - (aligned - address) - arena_piece(sizeof(ut_map));
-    ut_map *m = ::new (static_cast<void *>(base)) ut_map(arena);
-    ut::map::MapData &d = m->data;
-    d.arcs.reserve(size.num_arcs);
-    d.lat_rad.reserve(size.num_vertices);
-    d.lon_rad.reserve(size.num_vertices);
-    ut_status s = UT_OK;
-    for (size_t i = 0; i < size.num_arcs && s == UT_OK; ++i)
-        s = ut::map::append_arc(to_arc(arcs[i]), arcs[i].lon_lat_deg, arcs[i].num_vertices, &d);
-    // In arc_id order, as the GeoPackage reader reads them: the same arcs make the same map
-    // (the vertices stay in the caller's order, which no answer depends on).
-    std::sort(d.arcs.begin(), d.arcs.end(),
-              [](const ut::map::Arc &a, const ut::map::Arc &b) { return a.arc_id < b.arc_id; });
-    for (size_t k = 1; k < d.arcs.size() && s == UT_OK; ++k)
-        if (d.arcs[k - 1].arc_id == d.arcs[k].arc_id) s = UT_ERR_MAP_CORRUPT;
-    if (s == UT_OK) {
-        d.info.layout_version_major = ut::map_schema::kLayoutMajor;
-        d.info.layout_version_minor = ut::map_schema::kLayoutMinor;
-        s = ut::map::build_index(&d);
-    }
-    if (s != UT_OK) {
-        m->~ut_map();
-        return s;
-    }
-    m->block_bytes = bytes;
-    *out = m;
-    return UT_OK;
-}
+};
 
 }  // namespace
 
@@ -167,56 +64,22 @@ extern "C" {
 ut_status ut_map_from_arcs_memory_size(const ut_arc *arcs, size_t num_arcs, size_t *bytes) {
     if (bytes == nullptr) return UT_ERR_NULL_ARGUMENT;
     *bytes = 0;
-    ArcsSize size;
-    const ut_status s = measure(arcs, num_arcs, &size);
-    if (s != UT_OK) return s;
-    *bytes = size.bytes + ut::map::kArenaAlign - 1;
-    return UT_OK;
+    if (arcs == nullptr && num_arcs > 0) return UT_ERR_NULL_ARGUMENT;
+    return ut::map::memory_size_of(UtArcSource{arcs, num_arcs}, bytes);
 }
 
 ut_status ut_map_from_arcs_in(const ut_arc *arcs, size_t num_arcs, void *memory, size_t bytes, ut_map **map) {
     if (map == nullptr) return UT_ERR_NULL_ARGUMENT;
     *map = nullptr;
-    if (memory == nullptr) return UT_ERR_NULL_ARGUMENT;
-    try {
-        ArcsSize size;
-        const ut_status s = measure(arcs, num_arcs, &size);
-        if (s != UT_OK) return s;
-        if (bytes < size.bytes + ut::map::kArenaAlign - 1) return UT_ERR_MEMORY_TOO_SMALL;
-        ut_map *m = nullptr;
-        const ut_status b = build_in(arcs, size, memory, bytes, &m);
-        if (b != UT_OK) return b;
-        m->caller_memory = true;
-        *map = m;
-        return UT_OK;
-    } catch (...) {
-        return UT_ERR_INTERNAL;  // no allocation to fail: a bug
-    }
+    if (memory == nullptr || (arcs == nullptr && num_arcs > 0)) return UT_ERR_NULL_ARGUMENT;
+    return ut::map::build_in_caller_memory(UtArcSource{arcs, num_arcs}, memory, bytes, map);
 }
 
 ut_status ut_map_from_arcs(const ut_arc *arcs, size_t num_arcs, ut_map **map) {
     if (map == nullptr) return UT_ERR_NULL_ARGUMENT;
     *map = nullptr;
-    try {
-        ArcsSize size;
-        const ut_status s = measure(arcs, num_arcs, &size);
-        if (s != UT_OK) return s;
-        // One heap block, built as ut_map_from_arcs_in builds in the caller's.
-        const size_t bytes = size.bytes + ut::map::kArenaAlign - 1;
-        void *block = ::operator new(bytes, std::nothrow);
-        if (block == nullptr) return UT_ERR_OUT_OF_MEMORY;
-        ut_map *m = nullptr;
-        const ut_status b = build_in(arcs, size, block, bytes, &m);
-        if (b != UT_OK) {
-            ::operator delete(block);
-            return b;
-        }
-        m->heap_block = block;
-        *map = m;
-        return UT_OK;
-    } catch (...) {
-        return UT_ERR_INTERNAL;
-    }
+    if (arcs == nullptr && num_arcs > 0) return UT_ERR_NULL_ARGUMENT;
+    return ut::map::build_in_heap_block(UtArcSource{arcs, num_arcs}, map);
 }
 
 void ut_map_close(ut_map *map) {

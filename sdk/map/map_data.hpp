@@ -148,13 +148,14 @@ struct MapData {
     explicit MapData(Arena *a)
         : arcs(MapAllocator<Arc>(a)), lat_rad(MapAllocator<double>(a)), lon_rad(MapAllocator<double>(a)),
           ecef_m(MapAllocator<double>(a)), along_m(MapAllocator<double>(a)), chord_m(MapAllocator<double>(a)),
-          grid(a) {}
+          grid(a), openings(MapAllocator<Opening>(a)) {}
     ut_map_info info{};
     double lon_centre_deg = 0;
     Region region;
-    // Sorted by arc (then side, start): an arc's are found by binary search. Empty for maps
-    // without the table and for ut_map_from_arcs().
-    std::vector<Opening> openings;
+    // Sorted by arc (then side, left first, start, end): an arc's are found by binary search.
+    // Empty for maps without the table and for ut_map_from_arcs(); a blob's are cut from its
+    // arena (ut_map_from_blob_in).
+    Array<Opening> openings;
 };
 
 // The range checks of one arc's attributes (schema/trench_map.sql), whatever its source.
@@ -163,13 +164,24 @@ bool arc_attributes_valid(const Arc &arc);
 // Checks and appends one arc (attributes in `arc`, vertices as lon, lat pairs in degrees):
 // consecutive repeats dropped, at least two distinct vertices, at most kMaxArcVertices, lon in
 // [-180, 180], lat in [-90, 90], segment and length limits. UT_ERR_MAP_CORRUPT (nothing
-// appended) or UT_ERR_OUT_OF_MEMORY (more than 2^31 vertices). map_arcs.cpp.
+// appended) or UT_ERR_OUT_OF_MEMORY (more than 2^31 vertices). map_arcs.cpp; for points of
+// another form, append_points() in map_build.hpp (the same checks, the same arithmetic).
 ut_status append_arc(Arc arc, const double *lon_lat_deg, size_t num_points, MapData *data);
+
+// The vertices of the arcs read, as the file has them (longitude, latitude pairs in degrees,
+// repeats included), for a writer that copies a map (map_blob_write.cpp): counts[i] pairs for
+// data->arcs[i], in the order they were read.
+struct SourceVertices {
+    std::vector<double> lon_lat_deg;
+    std::vector<uint32_t> counts;
+};
 
 // Reads and checks the file; fills everything but the grid. Allocates (open time only).
 // With a region, only the arcs whose vertices' bounding box meets it (through the
-// GeoPackage R-tree when the file has one), and data->region is set to it.
-ut_status read_map_file(const char *path, MapData *data, const Region *region = nullptr);
+// GeoPackage R-tree when the file has one), and data->region is set to it. With source,
+// also the vertices as read.
+ut_status read_map_file(const char *path, MapData *data, const Region *region = nullptr,
+                        SourceVertices *source = nullptr);
 
 // The openings of arc index `arc`: [*first, *first + *count) in data.openings. No allocation.
 void arc_openings(const MapData &data, uint32_t arc, size_t *first, size_t *count);
@@ -184,12 +196,6 @@ size_t memory_bytes(const MapData &data);
 // Builds vertices' derived arrays and the grid from data->arcs and the vertex coordinates.
 // UT_ERR_OUT_OF_MEMORY when the grid would list 2^32 segments or more.
 ut_status build_index(MapData *data);
-
-// Checks one arc's points as append_arc() does and calls keep(lat_rad, lon_rad) for each
-// vertex it would keep (consecutive repeats dropped), in order; *kept = their count. The
-// same statuses as append_arc (nothing kept is promised on failure). map_arcs.cpp.
-ut_status walk_arc_points(const double *lon_lat_deg, size_t num_points, void (*keep)(void *, double, double),
-                          void *context, uint32_t *kept);
 
 // The grid of a map whose vertices span [min, max] (degrees): origin, cell sizes and counts.
 void grid_layout(double min_lat_deg, double min_lon_deg, double max_lat_deg, double max_lon_deg, Grid *grid);

@@ -285,7 +285,7 @@ bool box_meets(const GpkgLineString &line, const Region &r) {
     return lat_hi >= r.min_lat_deg && lat_lo <= r.max_lat_deg && lon_hi >= r.min_lon_deg && lon_lo <= r.max_lon_deg;
 }
 
-ut_status read_arcs(sqlite3 *db, MapData *data, const Region *region) {
+ut_status read_arcs(sqlite3 *db, MapData *data, const Region *region, SourceVertices *source) {
     bool rtree = false;
     if (region != nullptr) {
         const ut_status s = has_rtree(db, &rtree);
@@ -343,6 +343,10 @@ ut_status read_arcs(sqlite3 *db, MapData *data, const Region *region) {
             line.points.empty() ? UT_ERR_MAP_CORRUPT
                                 : append_arc(arc, &line.points[0].lon_deg, line.points.size(), data);
         if (appended != UT_OK) return appended;
+        if (source != nullptr) {
+            for (const LonLat &p : line.points) source->lon_lat_deg.insert(source->lon_lat_deg.end(), {p.lon_deg, p.lat_deg});
+            source->counts.push_back(static_cast<uint32_t>(line.points.size()));
+        }
     }
     if (rc != SQLITE_DONE) return status_from_sqlite(rc);
     return data->arcs.empty() ? UT_ERR_MAP_EMPTY : UT_OK;
@@ -385,14 +389,14 @@ ut_status read_openings(sqlite3 *db, MapData *data) {
     return UT_OK;
 }
 
-ut_status read_open_database(sqlite3 *db, MapData *data, const Region *region) {
+ut_status read_open_database(sqlite3 *db, MapData *data, const Region *region, SourceVertices *source) {
     // A writer holding a lock briefly is waited for (utrench-extract itself renames a finished file).
     sqlite3_busy_timeout(db, 2000);
     ut_status s = check_geopackage(db);
     if (s != UT_OK) return s;
     if ((s = check_version(db, data)) != UT_OK) return s;
     if ((s = check_tables(db)) != UT_OK) return s;
-    if ((s = read_arcs(db, data, region)) != UT_OK) return s;
+    if ((s = read_arcs(db, data, region, source)) != UT_OK) return s;
     return read_openings(db, data);
 }
 
@@ -469,7 +473,8 @@ class PrivateCopy {
 // uncommitted write, the journal the pages that undo it, and only a connection with write
 // access may roll it back. The map stays untouched: the rollback happens on a private copy
 // of the two files, from which the committed state is read.
-ut_status read_rolled_back_copy(const std::string &path, MapData *data, const Region *region) {
+ut_status read_rolled_back_copy(const std::string &path, MapData *data, const Region *region,
+                                SourceVertices *source) {
     const std::string journal = path + "-journal";
     PrivateCopy copy;
     if (!copy.ok()) return UT_ERR_MAP_NOT_FOUND;
@@ -485,7 +490,7 @@ ut_status read_rolled_back_copy(const std::string &path, MapData *data, const Re
     if (sqlite3_open_v2(copy.map().c_str(), db.out(), SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, nullptr) !=
         SQLITE_OK)
         return UT_ERR_MAP_NOT_FOUND;
-    return read_open_database(db.get(), data, region);
+    return read_open_database(db.get(), data, region, source);
 }
 
 ut_status finish_read(ut_status s, MapData *data, const Region *region) {
@@ -495,7 +500,7 @@ ut_status finish_read(ut_status s, MapData *data, const Region *region) {
 
 }  // namespace
 
-ut_status read_map_file(const char *path, MapData *data, const Region *region) {
+ut_status read_map_file(const char *path, MapData *data, const Region *region, SourceVertices *source) {
     // SQLite keeps its journal beside the file a symbolic link points to, so all checks are
     // made on that file.
     char *resolved = realpath(path, nullptr);
@@ -521,9 +526,9 @@ ut_status read_map_file(const char *path, MapData *data, const Region *region) {
             const int rc = probe.prepare_rc() == SQLITE_OK ? sqlite3_step(probe.get()) : probe.prepare_rc();
             hot_journal = rc == SQLITE_READONLY_ROLLBACK;
         }
-        if (!hot_journal) return finish_read(read_open_database(db.get(), data, region), data, region);
+        if (!hot_journal) return finish_read(read_open_database(db.get(), data, region, source), data, region);
     }
-    return finish_read(read_rolled_back_copy(real_path, data, region), data, region);
+    return finish_read(read_rolled_back_copy(real_path, data, region, source), data, region);
 }
 
 }  // namespace ut::map
