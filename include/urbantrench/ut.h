@@ -107,9 +107,9 @@ extern "C" {
 #endif
 
 #define UT_VERSION_MAJOR 0
-#define UT_VERSION_MINOR 3
+#define UT_VERSION_MINOR 4
 #define UT_VERSION_PATCH 0
-/** The header's version as one number, MAJOR * 1000000 + MINOR * 1000 + PATCH (0.3.0: 3000). */
+/** The header's version as one number, MAJOR * 1000000 + MINOR * 1000 + PATCH (0.4.0: 4000). */
 #define UT_VERSION_NUMBER (UT_VERSION_MAJOR * 1000000 + UT_VERSION_MINOR * 1000 + UT_VERSION_PATCH)
 
 /** Largest struct_size accepted (see "Binary compatibility"). */
@@ -164,19 +164,26 @@ typedef enum ut_status_code {
     UT_ERR_REGION_INVALID = 112,          /* a map region box with a longitude outside [-180, 180] or
                                              min >= max (ut_map_open_region) */
     UT_ERR_MEMORY_TOO_SMALL = 113,        /* caller-provided memory smaller than its size query's
-                                             answer (ut_solver_create_in, ut_map_from_arcs_in) */
+                                             answer (ut_solver_create_in, ut_map_from_arcs_in,
+                                             ut_map_from_blob_in) */
     UT_ERR_OPENING_INVALID = 114,         /* an opening (ut_opening) with end_m <= start_m or a side
                                              other than +1 / -1 */
 
     /* 2xx: map */
     UT_ERR_MAP_NOT_FOUND = 200,           /* the file does not exist or cannot be opened for reading */
     UT_ERR_MAP_NOT_GEOPACKAGE = 201,      /* the file is not an SQLite GeoPackage */
-    UT_ERR_MAP_VERSION = 202,             /* the map's layout major version is not supported */
+    UT_ERR_MAP_VERSION = 202,             /* the map's layout major version (or a map blob's format
+                                             major version) is not supported */
     UT_ERR_MAP_CORRUPT = 203,             /* tables, columns or geometries are missing or malformed */
     UT_ERR_MAP_EMPTY = 204,               /* the map holds no arcs */
     UT_ERR_MAP_NO_ARC_NEAR = 205,         /* no arc within the requested distance */
     UT_ERR_MAP_OUTSIDE_REGION = 206,      /* the search reaches beyond the box a region map holds
                                              (ut_map_open_region): recentre it (ut_map_recentre) */
+    UT_ERR_MAP_NOT_BLOB = 207,            /* the bytes do not start with the UTB map blob's magic
+                                             (ut_map_from_blob; docs/map-blob.md) */
+    UT_ERR_MAP_TRUNCATED = 208,           /* a map blob shorter than its header or than the size
+                                             its header gives */
+    UT_ERR_MAP_CHECKSUM = 209,            /* a map blob whose CRC-32 does not match its bytes */
 
     /* 3xx: solve */
     UT_ERR_TOO_FEW_SATELLITES = 300,      /* fewer usable satellites than unknowns */
@@ -522,8 +529,111 @@ UT_API ut_status ut_map_from_arcs_memory_size(const ut_arc *arcs, size_t num_arc
  */
 UT_API ut_status ut_map_from_arcs_in(const ut_arc *arcs, size_t num_arcs, void *memory, size_t bytes, ut_map **map);
 
-/** Closes a map (from ut_map_open(), ut_map_from_arcs() or ut_map_from_arcs_in(), which frees
- *  nothing); NULL is accepted and ignored. */
+/*
+ * Maps from a UTB blob: the compiled flat form of a trench map (docs/map-blob.md), for firmware
+ * without SQLite or a file system. utrench-extract --blob writes one beside the GeoPackage, and
+ * utrench-map-blob converts an existing GeoPackage; the firmware keeps it in flash and hands
+ * its bytes over. Little-endian, fixed-width fields, a header with a magic, a format version,
+ * the counts and offsets of its sections and a CRC-32; the arcs with every ut_arc attribute,
+ * their vertices (longitude, latitude in degrees, doubles) and the arcs' openings (layout 1.2,
+ * ut_map_openings()), and the layout version of the map it was made from.
+ *
+ * The blob's arcs go through ut_map_from_arcs()'s checks and build: a blob made from a
+ * GeoPackage gives a map that answers every query, and ut_solve() with it, bit for bit as
+ * ut_map_open() on that GeoPackage (its openings and ut_map_info included). The blob is read
+ * byte by byte (any alignment, any host byte order) and only during the call: the map holds
+ * its own copy, so the blob may be freed or overwritten once the call returns.
+ *
+ * Checks, in this order, each with its own status (size_bytes may exceed the blob: the bytes
+ * past the size its header gives, e.g. a flash partition's padding, are ignored):
+ *   UT_ERR_NULL_ARGUMENT   blob or the output pointer is NULL (also memory, for _in).
+ *   UT_ERR_MAP_NOT_BLOB    the first min(size_bytes, 8) bytes are not the magic.
+ *   UT_ERR_MAP_TRUNCATED   fewer than 12 bytes (the magic and the format version).
+ *   UT_ERR_MAP_VERSION     a format major version other than this SDK's (1); any minor of it
+ *                          is read (minors only append fields and sections).
+ *   UT_ERR_MAP_TRUNCATED   fewer bytes than format 1.0's header (128).
+ *   UT_ERR_MAP_CORRUPT     a header size below 128 or not a multiple of 8, or a total size
+ *                          below the header size.
+ *   UT_ERR_MAP_TRUNCATED   fewer bytes than the total size the header gives.
+ *   UT_ERR_MAP_CHECKSUM    the CRC-32 of the blob does not match the header's.
+ *   UT_ERR_MAP_VERSION     the map's layout major (ut_map_info) is not the one this SDK reads.
+ *   UT_ERR_MAP_CORRUPT     a record size below format 1.0's or not a multiple of 8, a section
+ *                          not 8-aligned, before the header's end, past the total size (counts
+ *                          times record sizes computed without overflow) or overlapping another.
+ *   UT_ERR_MAP_EMPTY       no arcs.
+ *   UT_ERR_MAP_CORRUPT     arc ids not strictly ascending, an arc's vertex range not the one
+ *                          after the previous arc's (or not ending at the vertex count), then
+ *                          every check of ut_map_from_arcs() on each arc (attributes, NaN or
+ *                          out-of-range coordinates, fewer than two distinct vertices, 0 or
+ *                          more than 10,000 vertices, segment and length limits); an opening
+ *                          of an arc the blob does not have, a side other than +1 / -1, an
+ *                          interval ut_map_open() refuses, more than UT_MAX_OPENINGS_PER_ARC
+ *                          on an arc, or openings out of the map's order (arc, left side
+ *                          first, start, end).
+ *   UT_ERR_OUT_OF_MEMORY   more than 2^31 vertices or 2^32 index entries; for ut_map_from_blob()
+ *                          also a failed allocation.
+ * No malformed blob reads outside [blob, blob + size_bytes) or crashes (tests/map: every
+ * truncation and every single-byte change of a blob, under ASan and UBSan).
+ * ut_map_region_get().memory_bytes of such a map is the size of its block; whole_map is 1.
+ */
+
+/**
+ * Makes a map from a UTB blob: one heap block of ut_map_from_blob_memory_size() bytes, as
+ * ut_map_from_arcs() makes it (ut_map_from_blob_in() in it), nothing else allocated.
+ *
+ *  blob        the blob's first byte, any alignment; read during the call only.
+ *  size_bytes  the bytes readable at blob (at least the blob's total size).
+ *  map         receives the handle (NULL on failure); close it with ut_map_close().
+ *
+ * Returns UT_OK or a status of the list above. Thread-safe (the blob is only read).
+ *
+ * Example (a blob in a file, read whole):
+ *     ut_map *map = NULL;
+ *     ut_status s = ut_map_from_blob(bytes, n, &map);
+ *     if (s != UT_OK) fprintf(stderr, "map: %s\n", ut_status_str(s));
+ */
+UT_API ut_status ut_map_from_blob(const void *blob, size_t size_bytes, ut_map **map);
+
+/**
+ * The bytes ut_map_from_blob_in() needs for this blob: what ut_map_from_arcs_memory_size()
+ * gives for its arcs, plus 24 bytes per opening (rounded up to 16). Every check of the list
+ * above is made (the CRC included), by the passes the build makes, without allocating.
+ *
+ *  blob, size_bytes  as ut_map_from_blob()'s.
+ *  bytes             receives the size (0 on failure).
+ *
+ * Returns UT_OK or a status of the list above (UT_ERR_NULL_ARGUMENT also for bytes NULL).
+ * Allocates nothing; thread-safe.
+ */
+UT_API ut_status ut_map_from_blob_memory_size(const void *blob, size_t size_bytes, size_t *bytes);
+
+/**
+ * ut_map_from_blob() in memory the caller provides, for firmware without a heap: the same map,
+ * built without any allocation (no malloc, no operator new), nor do its queries allocate.
+ *
+ *  blob, size_bytes  as ut_map_from_blob()'s; only read during the call (the blob may stay
+ *                    in flash, or its RAM be reused once this returns).
+ *  memory            at least ut_map_from_blob_memory_size() bytes, any alignment (the map
+ *                    starts at its first 16-byte aligned byte). Owned by the map until
+ *                    ut_map_close(); the caller must not touch it meanwhile.
+ *  memory_bytes      the size of memory.
+ *  map               receives the handle (NULL on failure), which points into memory.
+ *
+ * ut_map_close() on such a map frees nothing. Returns UT_OK, a status of the list above, or
+ * UT_ERR_MEMORY_TOO_SMALL (memory_bytes below ut_map_from_blob_memory_size(), checked after the
+ * blob; nothing written to memory).
+ *
+ * Example (firmware, the blob linked into flash):
+ *     extern const unsigned char city_utb[]; extern const size_t city_utb_size;
+ *     static unsigned char map_memory[512 * 1024];
+ *     ut_map *map;
+ *     if (ut_map_from_blob_in(city_utb, city_utb_size, map_memory, sizeof map_memory, &map) == UT_OK) ...
+ */
+UT_API ut_status ut_map_from_blob_in(const void *blob, size_t size_bytes, void *memory, size_t memory_bytes,
+                                     ut_map **map);
+
+/** Closes a map (from ut_map_open(), ut_map_from_arcs(), ut_map_from_blob(), or their _in forms,
+ *  which free nothing); NULL is accepted and ignored. */
 UT_API void ut_map_close(ut_map *map);
 
 /** Summary of an open map. */
@@ -599,7 +709,7 @@ typedef struct ut_match {
  * UT_ERR_MAP_OUTSIDE_REGION (a map opened by region, ut_map_open_region(): the search box,
  * the latitudes and longitudes within max_distance_m * 1.001 + 1 m of the point, is not
  * wholly inside the region's box, so an arc that was not loaded could be nearer; never from
- * ut_map_open() or ut_map_from_arcs()).
+ * ut_map_open(), ut_map_from_arcs() or ut_map_from_blob()).
  * Served from memory: allocates nothing, no I/O, no locks; thread-safe on one handle.
  * Cost: proportional to the segments in the 100 m grid cells the search disc overlaps.
  *
@@ -631,7 +741,8 @@ UT_API ut_status ut_map_candidates(const ut_map *map, double lat_deg, double lon
  * The openings of one arc (see "Streets that meet"): writes up to capacity of them into
  * openings[0 .. min(capacity, *count)), sorted by side (left first), then start_m; *count
  * receives the arc's number of openings (0 .. UT_MAX_OPENINGS_PER_ARC), whatever capacity. A map
- * of layout 1.1 or older, or one from ut_map_from_arcs(), has none: UT_OK with *count 0.
+ * of layout 1.1 or older, or one from ut_map_from_arcs(), has none: UT_OK with *count 0 (a
+ * map from a blob has the openings of the map the blob was made from).
  * Reserved fields are written as zero. Entries past what is written are left untouched.
  *
  *  arc_id    an arc of the map (ut_match.arc_id).
@@ -699,7 +810,7 @@ UT_API ut_status ut_map_open_region(const char *path, double min_lat_deg, double
  * latitude and of longitude) centred on (lat_deg, lon_deg), shifted back inside
  * [-90, 90] x [-180, 180] where it would leave it, reading the file again. The handle stays
  * the same, so a solver made with it keeps its state. On any failure the map is unchanged
- * and still answers for its old box. A map from ut_map_open() or ut_map_from_arcs() holds
+ * and still answers for its old box. A map from ut_map_open(), ut_map_from_arcs() or a blob holds
  * every arc already: UT_OK, nothing done.
  *
  *  lat_deg  [-90, 90];  lon_deg  any finite longitude (taken modulo 360).
@@ -723,7 +834,8 @@ typedef struct ut_map_region {
     double min_lat_deg, min_lon_deg, max_lat_deg, max_lon_deg; /* the box asked for (after
                                   ut_map_recentre(), the current one); -90, -180, 90, 180 when whole */
     uint64_t memory_bytes;     /* heap the map's arrays hold, bytes (glibc adds its own overhead) */
-    int32_t whole_map;         /* 1: every arc of the source (ut_map_open, ut_map_from_arcs); 0: a region */
+    int32_t whole_map;         /* 1: every arc of the source (ut_map_open, ut_map_from_arcs,
+                                  ut_map_from_blob); 0: a region */
     uint32_t reserved0;        /* zero */
     double reserved[4];        /* zero */
 } ut_map_region;

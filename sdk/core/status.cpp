@@ -59,6 +59,12 @@ extern "C" const char *ut_status_str(ut_status status) {
             return "no arc within the search distance";
         case UT_ERR_MAP_OUTSIDE_REGION:
             return "the search reaches beyond the region the map holds (recentre it)";
+        case UT_ERR_MAP_NOT_BLOB:
+            return "the bytes are not a UTB map blob (wrong magic)";
+        case UT_ERR_MAP_TRUNCATED:
+            return "the map blob is truncated (shorter than its header or the size its header gives)";
+        case UT_ERR_MAP_CHECKSUM:
+            return "the map blob's CRC-32 does not match its bytes";
         case UT_ERR_TOO_FEW_SATELLITES:
             return "too few usable satellites";
         case UT_ERR_TOO_MANY_SATELLITES:

@@ -5,12 +5,14 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <new>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "common/counting_allocator.hpp"
+#include "map/map_blob.hpp"
 #include "map/map_test_util.hpp"
 #include "urbantrench/ut.h"
 
@@ -92,6 +94,58 @@ TEST(MapAllocation, FromArcsInAllocatesNothing) {
     EXPECT_LT(need, memory.size());
     EXPECT_GT(matched, 100);
     EXPECT_EQ(g_allocations.load(), 0);
+}
+
+// A map from a blob in caller memory: the size query, the build (CRC, checks, index) and the
+// queries allocate nothing, and it answers as the heap form of the same blob.
+TEST(MapAllocation, FromBlobInAllocatesNothing) {
+    const auto arcs = ut_test::random_arcs(300, 8, 60.17, 24.94, 1500.0);
+    std::vector<std::vector<double>> storage;
+    const std::vector<ut_arc> u = ut_test::to_ut_arcs(arcs, &storage);
+    std::vector<ut::map::BlobOpening> openings;
+    for (size_t i = 0; i < u.size(); i += 3) {
+        ut::map::BlobOpening o;
+        o.arc_id = u[i].arc_id;
+        o.side = i % 2 ? 1 : -1;
+        o.start_m = -5.0;
+        o.end_m = 8.0;
+        openings.push_back(o);
+    }
+    std::vector<unsigned char> blob;
+    ASSERT_EQ(ut::map::write_blob(u.data(), u.size(), openings.data(), openings.size(), ut::map::BlobMeta{}, &blob),
+              UT_OK);
+    ut_map *heap_map = nullptr;
+    ASSERT_EQ(ut_map_from_blob(blob.data(), blob.size(), &heap_map), UT_OK);
+    std::vector<unsigned char> memory(4 << 20);
+    std::vector<ut_match> in_answers(2000), heap_answers(2000);
+    for (int i = 0; i < 2000; ++i)
+        ut_map_match(heap_map, 60.17 + 0.00001 * i, 24.94 - 0.00001 * i, i % 2 ? NAN : 30.0, 80.0, &heap_answers[i]);
+    g_allocations = 0;
+    g_counting = true;
+    size_t need = 0;
+    const ut_status ss = ut_map_from_blob_memory_size(blob.data(), blob.size(), &need);
+    ut_map *map = nullptr;
+    const ut_status bs = ut_map_from_blob_in(blob.data(), blob.size(), memory.data(), memory.size(), &map);
+    int matched = 0;
+    size_t with_openings = 0;
+    for (int i = 0; i < 2000 && bs == UT_OK; ++i) {
+        matched += ut_map_match(map, 60.17 + 0.00001 * i, 24.94 - 0.00001 * i, i % 2 ? NAN : 30.0, 80.0,
+                                &in_answers[i]) == UT_OK;
+        ut_opening o[UT_MAX_OPENINGS_PER_ARC];
+        size_t n = 0;
+        if (ut_map_openings(map, u[static_cast<size_t>(i) % u.size()].arc_id, o, UT_MAX_OPENINGS_PER_ARC, &n) == UT_OK)
+            with_openings += n > 0;
+    }
+    g_counting = false;
+    EXPECT_EQ(ss, UT_OK);
+    ASSERT_EQ(bs, UT_OK);
+    EXPECT_LT(need, memory.size());
+    EXPECT_GT(matched, 100);
+    EXPECT_GT(with_openings, 500u);
+    EXPECT_EQ(g_allocations.load(), 0);
+    EXPECT_EQ(std::memcmp(in_answers.data(), heap_answers.data(), sizeof(ut_match) * in_answers.size()), 0);
+    ut_map_close(map);
+    ut_map_close(heap_map);
 }
 
 }  // namespace

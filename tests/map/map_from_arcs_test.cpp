@@ -19,37 +19,7 @@ namespace {
 
 constexpr double kLat = 60.1699, kLon = 24.9384;
 
-// The ut_arc view of the tests' arcs; vertices in `storage` (one vector per arc).
-std::vector<ut_arc> to_ut_arcs(const std::vector<ut_test::TestArc> &arcs, std::vector<std::vector<double>> *storage) {
-    storage->clear();
-    for (const ut_test::TestArc &a : arcs) {
-        std::vector<double> v;
-        for (const auto &p : a.points) {
-            v.push_back(p.lon_deg);
-            v.push_back(p.lat_deg);
-        }
-        storage->push_back(v);
-    }
-    std::vector<ut_arc> out;
-    for (size_t i = 0; i < arcs.size(); ++i) {
-        const ut_test::TestArc &a = arcs[i];
-        ut_arc u;
-        std::memset(&u, 0, sizeof u);
-        u.arc_id = a.arc_id;
-        u.source_id = a.source_id;
-        u.trench = {a.w_left_m, a.w_right_m, a.h_left_m, a.h_right_m};
-        u.coverage_left = a.coverage_left;
-        u.coverage_right = a.coverage_right;
-        u.w_left_spread_m = a.w_left_spread_m;
-        u.w_right_spread_m = a.w_right_spread_m;
-        u.h_left_spread_m = a.h_left_spread_m;
-        u.h_right_spread_m = a.h_right_spread_m;
-        u.lon_lat_deg = (*storage)[i].data();
-        u.num_vertices = static_cast<uint32_t>(a.points.size());
-        out.push_back(u);
-    }
-    return out;
-}
+using ut_test::to_ut_arcs;
 
 std::vector<ut_test::TestArc> city() {
     std::vector<ut_test::TestArc> arcs = ut_test::random_arcs(300, 11, kLat, kLon, 800.0);

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -11,6 +12,7 @@
 
 #include "common/temp_dir.hpp"
 #include "map/gpkg_test_writer.hpp"
+#include "urbantrench/ut.h"
 
 namespace ut_test {
 
@@ -67,6 +69,38 @@ inline std::vector<TestArc> random_arcs(int count, uint64_t seed, double centre_
         arcs.push_back(a);
     }
     return arcs;
+}
+
+// The ut_arc view of the tests' arcs; vertices in `storage` (one vector per arc).
+inline std::vector<ut_arc> to_ut_arcs(const std::vector<TestArc> &arcs, std::vector<std::vector<double>> *storage) {
+    storage->clear();
+    for (const TestArc &a : arcs) {
+        std::vector<double> v;
+        for (const auto &p : a.points) {
+            v.push_back(p.lon_deg);
+            v.push_back(p.lat_deg);
+        }
+        storage->push_back(v);
+    }
+    std::vector<ut_arc> out;
+    for (size_t i = 0; i < arcs.size(); ++i) {
+        const TestArc &a = arcs[i];
+        ut_arc u;
+        std::memset(&u, 0, sizeof u);
+        u.arc_id = a.arc_id;
+        u.source_id = a.source_id;
+        u.trench = {a.w_left_m, a.w_right_m, a.h_left_m, a.h_right_m};
+        u.coverage_left = a.coverage_left;
+        u.coverage_right = a.coverage_right;
+        u.w_left_spread_m = a.w_left_spread_m;
+        u.w_right_spread_m = a.w_right_spread_m;
+        u.h_left_spread_m = a.h_left_spread_m;
+        u.h_right_spread_m = a.h_right_spread_m;
+        u.lon_lat_deg = (*storage)[i].data();
+        u.num_vertices = static_cast<uint32_t>(a.points.size());
+        out.push_back(u);
+    }
+    return out;
 }
 
 }  // namespace ut_test
