@@ -1,5 +1,6 @@
 # The SDK core for bare-metal firmware: trench geometry, solver, integrity, evidence, and the
-# map's index and queries fed by ut_map_from_arcs(_in); no SQLite, no GeoPackage reader.
+# map's index and queries fed by ut_map_from_arcs(_in) or ut_map_from_blob(_in); no SQLite, no
+# GeoPackage reader.
 # Built with -fno-exceptions -fno-rtti; with ut_solver_create_in() and ut_map_from_arcs_in()
 # nothing allocates at all (solve_epoch_test.cpp and map_epoch_test.cpp check it).
 #
@@ -41,9 +42,10 @@ if(NOT ut_fixed_width_enums)
 endif()
 
 # The core: the SDK's sources without SQLite (sdk/sources.cmake): core, trench, solve,
-# integrity, evidence, and of sdk/map the C API of arcs and queries, the per-arc checks, the
-# index and the openings (not map_open.cpp, map_reader.cpp, gpkg_geometry.cpp: the GeoPackage
-# reader).
+# integrity, evidence, and of sdk/map the C API of arcs and queries, the UTB blob's reader
+# (ut_map_from_blob*), the per-arc checks, the index and the openings (not map_open.cpp,
+# map_reader.cpp, gpkg_geometry.cpp: the GeoPackage reader; nor map_blob_write.cpp, the host's
+# blob writer).
 include(${UT_ROOT}/sdk/sources.cmake)
 # The map's layout version, from schema/trench_map.sql as the host SDK gets it.
 include(${UT_ROOT}/cmake/EmbedSchema.cmake)
@@ -82,6 +84,18 @@ target_link_options(map_epoch_test PRIVATE --specs=rdimon.specs -Wl,--gc-section
   -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
 add_test(NAME firmware.map_one_epoch COMMAND map_epoch_test)
 set_tests_properties(firmware.map_one_epoch PROPERTIES TIMEOUT 300)
+
+# A map from a UTB blob compiled into the program (street_blob.inc, written on the host by
+# tests/map/map_blob_firmware_test.cpp): loaded into a static arena (ut_map_from_blob_in),
+# matched, the synthetic epoch solved with it.
+add_executable(blob_epoch_test blob_epoch_test.cpp test_support.cpp)
+target_include_directories(blob_epoch_test PRIVATE ${UT_ROOT}/tests ${UT_ROOT}/sdk)
+target_link_libraries(blob_epoch_test PRIVATE urbantrench_core Eigen3::Eigen m)
+target_compile_options(blob_epoch_test PRIVATE ${UT_FIRMWARE_CXX_FLAGS})
+target_link_options(blob_epoch_test PRIVATE --specs=rdimon.specs -Wl,--gc-sections
+  -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
+add_test(NAME firmware.blob_one_epoch COMMAND blob_epoch_test)
+set_tests_properties(firmware.blob_one_epoch PROPERTIES TIMEOUT 300)
 
 # The smallest program that solves: what the core adds to a firmware image (--gc-sections
 # keeps only what ut_solve reaches), against the same program without the SDK calls.

@@ -1,6 +1,7 @@
 // Bare-metal test of the map part of the core: a hand-built scene of three streets given as
-// arcs (the synthetic street of tests/solve, 8 / 10 m to the facades, 22 / 18 m high, at
-// azimuth 35 deg through the truth; a parallel street 90 m to its left; a cross street)
+// arcs (tests/map/street_scene.hpp: the synthetic street of tests/solve, 8 / 10 m to the
+// facades, 22 / 18 m high, at azimuth 35 deg through the truth; a parallel street 90 m to its
+// left; a cross street)
 // becomes a map in a static arena (ut_map_from_arcs_in), a rough fix is matched on it and
 // the synthetic epoch is solved with the map instead of the street override. Checked against
 // the scene's own answers, computed here in the street's plane (not by the SDK):
@@ -19,6 +20,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "map/street_scene.hpp"
 #include "solve/synthetic.hpp"
 #include "test_support.hpp"
 #include "urbantrench/ut.h"
@@ -32,30 +34,6 @@ unsigned char g_solver_memory[400 * 1024];
 ut_epoch g_epoch;
 ut_result g_result;
 
-// A street as its centreline: n points from s0 to s1 metres along azimuth_deg from the point
-// `origin_enu` (east, north of the truth) in the truth's tangent plane, as lon, lat pairs.
-void street_points(const ut_test::Scene &sc, double origin_e, double origin_n, double azimuth_deg, double s0,
-                   double s1, int n, double *lon_lat) {
-    const Eigen::Vector3d truth = ut_test::llh_to_ecef(sc.lat_deg, sc.lon_deg, 0.0);
-    const Eigen::Matrix3d enu = ut_test::enu_basis(sc.lat_deg, sc.lon_deg);
-    const double a = azimuth_deg * ut_test::kDeg;
-    for (int i = 0; i < n; ++i) {
-        const double s = s0 + (s1 - s0) * i / (n - 1);
-        const Eigen::Vector3d p_enu(origin_e + s * std::sin(a), origin_n + s * std::cos(a), 0.0);
-        ut_test::ecef_to_latlon(truth + enu.transpose() * p_enu, &lon_lat[2 * i + 1], &lon_lat[2 * i]);
-    }
-}
-
-ut_arc make_arc(int64_t id, double wl, double wr, double hl, double hr, const double *points, uint32_t n) {
-    ut_arc a{};
-    a.arc_id = id;
-    a.trench = {wl, wr, hl, hr};
-    a.coverage_left = a.coverage_right = 1.0;
-    a.lon_lat_deg = points;
-    a.num_vertices = n;
-    return a;
-}
-
 double error_m(const ut_solution &s, const Eigen::Vector3d &truth) {
     return (Eigen::Vector3d(s.ecef_m[0], s.ecef_m[1], s.ecef_m[2]) - truth).norm();
 }
@@ -63,25 +41,14 @@ double error_m(const ut_solution &s, const Eigen::Vector3d &truth) {
 }  // namespace
 
 int main() {
-    static double main_street[2 * 5], parallel_street[2 * 4], cross_street[2 * 3];
+    static ut_test::StreetScene scene;
     for (double offset : {0.0, 2.5, -3.0}) {
         ut_test::Scene sc;
         sc.lateral_offset_m = offset;
         const double az = sc.street_azimuth_deg * ut_test::kDeg;
-        // The left normal in east, north: the axis passes `offset` to the antenna's right.
         const double left_e = -std::cos(az), left_n = std::sin(az);
-        const double axis_e = -offset * left_e, axis_n = -offset * left_n;
-        street_points(sc, axis_e, axis_n, sc.street_azimuth_deg, -200.0, 200.0, 5, main_street);
-        street_points(sc, axis_e + 90.0 * left_e, axis_n + 90.0 * left_n, sc.street_azimuth_deg, -150.0, 150.0, 4,
-                      parallel_street);
-        // From the main street's point 150 m ahead, 80 m to the right.
-        street_points(sc, axis_e + 150.0 * std::sin(az), axis_n + 150.0 * std::cos(az), sc.street_azimuth_deg + 90.0,
-                      0.0, 80.0, 3, cross_street);
-        const ut_arc arcs[3] = {
-            make_arc(7, 5.0, 6.0, 12.0, 10.0, parallel_street, 4),
-            make_arc(3, sc.walls.w_left_m, sc.walls.w_right_m, sc.walls.h_left_m, sc.walls.h_right_m, main_street, 5),
-            make_arc(11, 7.0, 7.0, 15.0, 15.0, cross_street, 3),
-        };
+        ut_test::make_street_scene(sc, &scene);
+        const ut_arc *arcs = scene.arcs;
         std::printf("-- lateral offset %.1f m\n", offset);
 
         const ut_test::SynthTruth t =

@@ -6,7 +6,8 @@
 set(ut_sdk_dir "${CMAKE_CURRENT_LIST_DIR}")
 
 # Everything but the GeoPackage reader: the C API's status strings, geodesy, the trench,
-# the solver, integrity, evidence, and of the map the arcs' C API, checks, index and openings.
+# the solver, integrity, evidence, and of the map the arcs' C API, the blob's reader, checks,
+# index and openings.
 set(UT_SDK_NO_SQLITE_SOURCES
   ${ut_sdk_dir}/core/geodesy.cpp
   ${ut_sdk_dir}/core/status.cpp
@@ -29,12 +30,15 @@ set(UT_SDK_NO_SQLITE_SOURCES
   ${ut_sdk_dir}/evidence/epoch_memory.cpp
   ${ut_sdk_dir}/map/map_api.cpp
   ${ut_sdk_dir}/map/map_arcs.cpp
+  ${ut_sdk_dir}/map/map_blob.cpp
   ${ut_sdk_dir}/map/map_index.cpp
   ${ut_sdk_dir}/map/map_openings.cpp)
 
-# The GeoPackage reader (SQLite): ut_map_open, ut_map_open_region.
+# The GeoPackage reader (SQLite): ut_map_open, ut_map_open_region; and the blob writer, which
+# reads its map through it.
 set(UT_SDK_GPKG_SOURCES
   ${ut_sdk_dir}/map/gpkg_geometry.cpp
+  ${ut_sdk_dir}/map/map_blob_write.cpp
   ${ut_sdk_dir}/map/map_open.cpp
   ${ut_sdk_dir}/map/map_reader.cpp)
 

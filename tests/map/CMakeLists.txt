@@ -1,5 +1,5 @@
 ut_add_gtest(ut_map_test map_open_test.cpp map_openings_test.cpp map_match_test.cpp map_bruteforce_test.cpp map_from_arcs_test.cpp map_region_test.cpp
-  map_blob_test.cpp LIBS SQLite::SQLite3 Eigen3::Eigen)
+  map_blob_test.cpp map_blob_firmware_test.cpp LIBS SQLite::SQLite3 Eigen3::Eigen)
 # Its own program: it replaces the global operator new to count allocations.
 ut_add_gtest(ut_map_alloc_test map_alloc_test.cpp LIBS SQLite::SQLite3 Eigen3::Eigen)
 # Optional: opens a map made by the extractor from the real data (skips without either).
