@@ -35,6 +35,7 @@ add_library(urbantrench_extract
   src/gpkg_writer.cpp
   src/merge.cpp
   src/sha256.cpp
+  src/map_blob.cpp
   src/extract.cpp)
 add_library(UrbanTrench::extract ALIAS urbantrench_extract)
 set_target_properties(urbantrench_extract PROPERTIES OUTPUT_NAME urbantrench_extract EXPORT_NAME extract
@@ -55,6 +56,9 @@ foreach(src ${ut_safeio_sources})
 endforeach()
 target_include_directories(urbantrench_extract PRIVATE ${ut_safeio_dir}/include)
 target_link_libraries(urbantrench_extract PRIVATE GDAL::GDAL Boost::headers citygml::citygml nlohmann_json::nlohmann_json OpenSSL::Crypto Threads::Threads)
+# The map blob (--blob, utrench-map-blob) is made by the SDK's own GeoPackage reader and writer.
+target_link_libraries(urbantrench_extract PRIVATE urbantrench_sdk)
+target_include_directories(urbantrench_extract PRIVATE ${PROJECT_SOURCE_DIR}/sdk)
 target_compile_definitions(urbantrench_extract PRIVATE UT_SOFTWARE_VERSION="${PROJECT_VERSION}")
 target_compile_features(urbantrench_extract PUBLIC cxx_std_17)
 ut_project_warnings(urbantrench_extract)
@@ -71,9 +75,16 @@ target_include_directories(utrench-merge PRIVATE src ${ut_safeio_dir}/include)
 target_compile_definitions(utrench-merge PRIVATE UT_SOFTWARE_VERSION="${PROJECT_VERSION}")
 ut_project_warnings(utrench-merge)
 
+# A trench map GeoPackage as a UTB blob for firmware (docs/map-blob.md).
+add_executable(utrench-map-blob src/map_blob_main.cpp)
+target_link_libraries(utrench-map-blob PRIVATE urbantrench_extract urbantrench_sdk)
+target_include_directories(utrench-map-blob PRIVATE src ${ut_safeio_dir}/include ${PROJECT_SOURCE_DIR}/sdk)
+target_compile_definitions(utrench-map-blob PRIVATE UT_SOFTWARE_VERSION="${PROJECT_VERSION}")
+ut_project_warnings(utrench-map-blob)
+
 # Its own export set and component, so that installing only the SDK (component sdk)
 # yields a package config that does not refer to extractor files.
-install(TARGETS urbantrench_extract utrench-extract utrench-merge EXPORT UrbanTrenchExtractTargets
+install(TARGETS urbantrench_extract utrench-extract utrench-merge utrench-map-blob EXPORT UrbanTrenchExtractTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT extract
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT extract
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT extract)

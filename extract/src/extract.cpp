@@ -86,6 +86,13 @@ Summary run_extraction(const ExtractOptions &opt) {
             throw Error("--height-map names another output; choose another file");
         if (!(opt.height_map_cell_m > 0.0)) throw Error("--height-map-cell-m must be > 0");
     }
+    if (!opt.blob_path.empty()) {
+        const std::string bad = ut::io::check_output_path(opt.blob_path, nullptr);
+        if (!bad.empty()) throw Error("--blob: " + bad);
+        if (same_file(opt.blob_path, opt.output_path) || opt.blob_path == opt.output_path ||
+            opt.blob_path == opt.report_path || opt.blob_path == opt.height_map_path)
+            throw Error("--blob names another output; choose another file");
+    }
     for (const std::string *in :
          {&opt.layers.osm_path, &opt.layers.roads_path, &opt.layers.buildings_path, &opt.layers.citygml_path,
           &opt.layers.cityjson_path, &opt.layers.height_raster_path, &opt.layers.dsm_path, &opt.layers.dtm_path})
@@ -239,6 +246,13 @@ Summary run_extraction(const ExtractOptions &opt) {
         writer->finish_trench_map(profiles, data.frame, meta, rows);
     else
         write_trench_map_rows(opt.output_path, profiles, data.frame, meta, rows);
+    if (!opt.blob_path.empty()) {
+        try {
+            write_map_blob(opt.output_path, opt.blob_path);
+        } catch (const Error &e) {
+            throw Error(std::string("the map was written, but not the blob: ") + e.what());
+        }
+    }
     sum.seconds_write = seconds_since(t0);
     if (!opt.report_path.empty()) {
         ut::io::AtomicFile report;

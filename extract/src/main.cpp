@@ -82,6 +82,8 @@ const char *kUsage =
     "Output:\n"
     "  -o, --output FILE.gpkg   the trench map; written to a temp file, then renamed (a symlink to a\n"
     "                           file: its target is replaced; a device, FIFO or folder: refused)\n"
+    "  --blob FILE.utb          the map also as a UTB blob for firmware (docs/map-blob.md), written\n"
+    "                           atomically after the map (utrench-map-blob converts an existing map)\n"
     "  --report FILE.json      the map's quality report: heights by source, coverage, open and\n"
     "                           default sides, width/height spreads, sides that disagree with themselves\n"
     "  --height-map FILE.tif   the building heights used (band 1, m) and the facade cells (band 2)\n"
@@ -204,6 +206,8 @@ int run(int argc, char **argv) {
             opt.height_map_path = args.value("--height-map needs a file name (GeoTIFF)");
         } else if (a == "--height-map-cell-m") {
             opt.height_map_cell_m = number_if("--height-map-cell-m needs a number > 0", positive);
+        } else if (a == "--blob") {
+            opt.blob_path = args.value("--blob needs a file name (.utb)");
         } else if (a == "--report") {
             opt.report_path = args.value("--report needs a file name (JSON)");
         } else if (a == "-o" || a == "--output") {

@@ -9,12 +9,12 @@ if(NOT GDAL_FOUND)
 endif()
 ut_add_gtest(extract_test
   SOURCES scenes_test.cpp cli_inputs_test.cpp layers_test.cpp real_data_test.cpp brute_force_test.cpp citygml_test.cpp
-          robustness_test.cpp validate_test.cpp output_safety_test.cpp tiles_test.cpp
+          robustness_test.cpp validate_test.cpp output_safety_test.cpp tiles_test.cpp blob_cli_test.cpp
   LIBS urbantrench_extract GDAL::GDAL nlohmann_json::nlohmann_json)
 target_include_directories(extract_test PRIVATE ${PROJECT_SOURCE_DIR}/extract/src)
 target_compile_definitions(extract_test PRIVATE UT_EXTRACT_EXE="$<TARGET_FILE:utrench-extract>"
-                           UT_MERGE_EXE="$<TARGET_FILE:utrench-merge>")
-add_dependencies(extract_test utrench-extract utrench-merge)
+                           UT_MERGE_EXE="$<TARGET_FILE:utrench-merge>" UT_MAP_BLOB_EXE="$<TARGET_FILE:utrench-map-blob>")
+add_dependencies(extract_test utrench-extract utrench-merge utrench-map-blob)
 
 # scripts/extract-tiles on a Dask LocalCluster (Debian's python3-distributed; skipped
 # without it): a killed worker, a resumed run, the merged map against the untiled one.

@@ -177,6 +177,8 @@ struct ExtractOptions {
     bool progress = false;  // draw a progress bar on stderr
     // Optional: a hash cache (write_hash_cache) for the inputs' rows of ut_inputs.
     std::string hash_cache_path;
+    // Optional: the map also as a UTB blob (docs/map-blob.md, write_map_blob), after the map.
+    std::string blob_path;
 };
 
 struct Summary {
@@ -211,6 +213,18 @@ struct MergeSummary {
 // regions overlap, when an arc id is in two tiles, or when the tiles disagree on a
 // parameter, the metric CRS or the layout (the message names both tiles and the key).
 MergeSummary merge_trench_maps(const std::vector<std::string> &inputs, const std::string &output_path);
+
+// What write_map_blob wrote.
+struct BlobSummary {
+    size_t bytes = 0, arcs = 0;
+    size_t map_memory_bytes = 0;  // ut_map_from_blob_memory_size() on this machine
+};
+
+// Writes the UTB blob (docs/map-blob.md) of the trench map at map_path to blob_path, atomically
+// (a temp file in its folder, then renamed; a device, FIFO or folder refused): the map read by
+// the SDK's GeoPackage reader with every check of ut_map_open, its arcs, openings and layout
+// version, and the map file's SHA-256. Throws Error (the blob path left as it was).
+BlobSummary write_map_blob(const std::string &map_path, const std::string &blob_path);
 
 // SHA-256 of a file as 64 lowercase hex digits; throws Error if unreadable.
 std::string sha256_file(const std::string &path);
