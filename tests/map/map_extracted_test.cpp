@@ -1,6 +1,7 @@
 // Optional: a map written by utrench-extract from the real Helsinki extract, opened by
 // the SDK and matched against the brute force. Skips when the data or the extractor's
 // run is unavailable; the extractor's own tests judge the extractor.
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -10,6 +11,7 @@
 
 #include "map/gpkg_test_reader.hpp"
 #include "map/map_bruteforce.hpp"
+#include "map/map_compare.hpp"
 #include "map/map_test_util.hpp"
 #include "urbantrench/ut.h"
 #include "common/data_dir.hpp"
@@ -83,6 +85,39 @@ TEST(MapExtracted, HelsinkiMapMatchesLikeTheBruteForce) {
     }
     EXPECT_GT(compared, 200);
     ut_map_close(map);
+}
+
+// The Berlin map of the real drive (the vector tiles of Potsdamer Platz, with --openings so the
+// blob carries them) extracted with --blob: the blob's map answers every query at a grid over
+// the map memcmp-equal to ut_map_open's, has the same openings, and solves synthetic epochs at
+// 40 of its streets bit for bit as the GeoPackage's map.
+TEST(MapExtracted, BerlinBlobAnswersAndSolvesAsTheGeoPackage) {
+    const std::string tiles = ut_test::data_dir() + "/osm/berlin-potsdamer-2021-tiles/14";
+    if (!std::filesystem::exists(tiles)) GTEST_SKIP() << "no real data at " << tiles << " (set UT_DATA_DIR)";
+    ut_test::TempDir dir;
+    const std::string map_path = dir.file("berlin.gpkg"), blob_path = dir.file("berlin.utb");
+    const std::string cmd = std::string("\"") + UT_EXTRACT_EXE + "\" --buildings \"" + tiles + ":building\" --roads \"" +
+                            tiles + ":transportation\" --height-field render_height --openings -o \"" + map_path +
+                            "\" --blob \"" + blob_path + "\" --threads 1 -q > \"" + dir.file("extract.log") + "\" 2>&1";
+    if (std::system(cmd.c_str()) != 0 || !std::filesystem::exists(blob_path))
+        FAIL() << "utrench-extract did not produce a map and a blob: " << ut_test::read_text_file(dir.file("extract.log"));
+    const std::string bytes = ut_test::read_text_file(blob_path);
+    ut_map *file_map = nullptr, *blob_map = nullptr;
+    ASSERT_EQ(ut_map_open(map_path.c_str(), &file_map), UT_OK);
+    ASSERT_EQ(ut_map_from_blob(bytes.data(), bytes.size(), &blob_map), UT_OK);
+    ut_map_info info;
+    ASSERT_EQ(ut_map_info_get(file_map, &info), UT_OK);
+    EXPECT_GT(info.num_arcs, 500);
+    EXPECT_EQ(info.layout_version_minor, 2);
+    const std::vector<TestArc> arcs = ut_test::read_test_map_arcs(map_path);
+    const double lat0 = 0.5 * (info.min_lat_deg + info.max_lat_deg), lon0 = 0.5 * (info.min_lon_deg + info.max_lon_deg);
+    const double half_m = 0.5 * (info.max_lat_deg - info.min_lat_deg) * 111000.0;
+    ut_test::expect_same_answers(file_map, blob_map, arcs, lat0, lon0, half_m, 100);
+    ut_test::expect_same_solves(file_map, blob_map, arcs, 40);
+    std::printf("Berlin: %lld arcs, blob %zu bytes (%.1f per arc)\n", static_cast<long long>(info.num_arcs),
+                bytes.size(), static_cast<double>(bytes.size()) / static_cast<double>(info.num_arcs));
+    ut_map_close(file_map);
+    ut_map_close(blob_map);
 }
 
 }  // namespace
