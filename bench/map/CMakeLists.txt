@@ -11,3 +11,5 @@ if(UT_BUILD_TESTS)
   add_test(NAME ut_map_region_bench.smoke
     COMMAND ut_map_region_bench --copies 4 --queries 2000 --map ${CMAKE_CURRENT_BINARY_DIR}/region_smoke.gpkg)
 endif()
+# Loading a UTB blob (ut_map_from_blob, _in) against ut_map_open of its GeoPackage.
+ut_add_benchmark(ut_map_blob_bench map_blob_bench.cpp LIBS SQLite::SQLite3)
