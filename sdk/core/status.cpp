@@ -97,6 +97,8 @@ extern "C" const char *ut_status_str(ut_status status) {
             return "the covariance or a protection level is not finite and positive";
         case UT_ERR_SIGMA_OUT_OF_RANGE:
             return "a satellite sigma is outside [1e-3, 1e5] m";
+        case UT_ERR_NO_SOLUTION_YET:
+            return "no epoch solved yet since the solver was created or its evidence reset";
         case UT_ERR_OUT_OF_MEMORY:
             return "out of memory";
         case UT_ERR_INTERNAL:
