@@ -79,6 +79,11 @@
  *    ut_map_from_arcs_memory_size()); then nothing in the SDK allocates, ever. ut_map_from_arcs()
  *    keeps its map in one heap block of the same size (16 bytes per vertex more than
  *    ut_map_open(): the geodetic copy the index is built from stays in the block).
+ *    ut_map_from_blob_in() and ut_map_from_blob() take the same for the blob's arcs, plus 24
+ *    bytes per opening; the blob itself (flash, not RAM: it is only read while the map is
+ *    built) is 128 bytes of header, 112 per arc, 16 per vertex and 24 per opening: measured
+ *    196 bytes per arc on the Berlin map with openings, 886 KB of arena for its 2,490 arcs
+ *    (docs/firmware.md).
  */
 #ifndef URBANTRENCH_UT_H
 #define URBANTRENCH_UT_H
