@@ -5,7 +5,8 @@ function(ut_add_benchmark name)
   add_executable(${name} ${ARG_SOURCES} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE urbantrench_sdk urbantrench_core_internal benchmark::benchmark Threads::Threads
                         ${ARG_LIBS})
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/sdk ${PROJECT_SOURCE_DIR}/tests)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/sdk ${PROJECT_SOURCE_DIR}/sdk/map/include
+                             ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE UT_DATA_DIR="${UT_DATA_DIR}" UT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_features(${name} PRIVATE cxx_std_17)
   ut_project_warnings(${name})

@@ -56,9 +56,9 @@ foreach(src ${ut_safeio_sources})
 endforeach()
 target_include_directories(urbantrench_extract PRIVATE ${ut_safeio_dir}/include)
 target_link_libraries(urbantrench_extract PRIVATE GDAL::GDAL Boost::headers citygml::citygml nlohmann_json::nlohmann_json OpenSSL::Crypto Threads::Threads)
-# The map blob (--blob, utrench-map-blob) is made by the SDK's own GeoPackage reader and writer.
-target_link_libraries(urbantrench_extract PRIVATE urbantrench_sdk)
-target_include_directories(urbantrench_extract PRIVATE ${PROJECT_SOURCE_DIR}/sdk)
+# The map blob (--blob, utrench-map-blob) is made by the SDK's own GeoPackage reader and writer
+# (map/map_blob.hpp, the one SDK header the extractor includes; a build-time dependency only).
+target_link_libraries(urbantrench_extract PRIVATE urbantrench_sdk $<BUILD_INTERFACE:urbantrench_map_blob_internal>)
 target_compile_definitions(urbantrench_extract PRIVATE UT_SOFTWARE_VERSION="${PROJECT_VERSION}")
 target_compile_features(urbantrench_extract PUBLIC cxx_std_17)
 ut_project_warnings(urbantrench_extract)
@@ -77,8 +77,8 @@ ut_project_warnings(utrench-merge)
 
 # A trench map GeoPackage as a UTB blob for firmware (docs/map-blob.md).
 add_executable(utrench-map-blob src/map_blob_main.cpp)
-target_link_libraries(utrench-map-blob PRIVATE urbantrench_extract urbantrench_sdk)
-target_include_directories(utrench-map-blob PRIVATE src ${ut_safeio_dir}/include ${PROJECT_SOURCE_DIR}/sdk)
+target_link_libraries(utrench-map-blob PRIVATE urbantrench_extract urbantrench_map_blob_internal)
+target_include_directories(utrench-map-blob PRIVATE src ${ut_safeio_dir}/include)
 target_compile_definitions(utrench-map-blob PRIVATE UT_SOFTWARE_VERSION="${PROJECT_VERSION}")
 ut_project_warnings(utrench-map-blob)
 

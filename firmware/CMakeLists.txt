@@ -89,7 +89,7 @@ set_tests_properties(firmware.map_one_epoch PROPERTIES TIMEOUT 300)
 # tests/map/map_blob_firmware_test.cpp): loaded into a static arena (ut_map_from_blob_in),
 # matched, the synthetic epoch solved with it.
 add_executable(blob_epoch_test blob_epoch_test.cpp test_support.cpp)
-target_include_directories(blob_epoch_test PRIVATE ${UT_ROOT}/tests ${UT_ROOT}/sdk)
+target_include_directories(blob_epoch_test PRIVATE ${UT_ROOT}/tests ${UT_SDK_PRIVATE_INCLUDE_DIRS})
 target_link_libraries(blob_epoch_test PRIVATE urbantrench_core Eigen3::Eigen m)
 target_compile_options(blob_epoch_test PRIVATE ${UT_FIRMWARE_CXX_FLAGS})
 target_link_options(blob_epoch_test PRIVATE --specs=rdimon.specs -Wl,--gc-sections

@@ -37,6 +37,13 @@ target_include_directories(urbantrench_core_internal INTERFACE ${CMAKE_CURRENT_S
 target_link_libraries(urbantrench_core_internal INTERFACE urbantrench_sdk Eigen3::Eigen)
 target_compile_features(urbantrench_core_internal INTERFACE cxx_std_17)
 
+# urbantrench_map_blob_internal: the SDK's UTB blob writer and header reader (map/include:
+# map/map_blob.hpp) for utrench-extract --blob and utrench-map-blob, without the rest of sdk/.
+add_library(urbantrench_map_blob_internal INTERFACE)
+target_include_directories(urbantrench_map_blob_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/map/include)
+target_link_libraries(urbantrench_map_blob_internal INTERFACE urbantrench_sdk)
+target_compile_features(urbantrench_map_blob_internal INTERFACE cxx_std_17)
+
 # The map reader checks maps against schema/trench_map.sql, embedded at configure time.
 include(${PROJECT_SOURCE_DIR}/cmake/EmbedSchema.cmake)
 ut_embed_schema(${PROJECT_BINARY_DIR}/generated/map/trench_map_schema.h)

@@ -46,5 +46,6 @@ set(UT_SDK_GPKG_SOURCES
 set(UT_SDK_SOURCES ${UT_SDK_NO_SQLITE_SOURCES} ${UT_SDK_GPKG_SOURCES})
 list(SORT UT_SDK_SOURCES)
 # Private to the SDK and its own tests; core/include (geodesy, angles) is also shared with the
-# tools through urbantrench_core_internal.
-set(UT_SDK_PRIVATE_INCLUDE_DIRS ${ut_sdk_dir} ${ut_sdk_dir}/core/include)
+# tools through urbantrench_core_internal, and map/include (the UTB blob writer) with the
+# extractor through urbantrench_map_blob_internal.
+set(UT_SDK_PRIVATE_INCLUDE_DIRS ${ut_sdk_dir} ${ut_sdk_dir}/core/include ${ut_sdk_dir}/map/include)
