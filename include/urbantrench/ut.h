@@ -978,7 +978,11 @@ typedef enum ut_constellation_code {
 } ut_constellation_code;
 #define UT_NUM_CONSTELLATIONS 5
 
-/** Solution modes; a configuration selects them with a bitmask of UT_MODE_BIT(mode). */
+/** Solution modes; a configuration selects them with a bitmask of UT_MODE_BIT(mode). A mode's
+ *  answer for an epoch does not depend on which other modes are selected: the modes it starts
+ *  from (standard for all, corrected for LOS-only and probabilistic) are solved for it anyway,
+ *  and cost their solve. Across epochs the modes selected do matter in one way: the motion
+ *  state (ut_solver_predict) comes from the most informed mode that solved the epoch. */
 typedef int32_t ut_mode; /* one of ut_mode_code */
 typedef enum ut_mode_code {
     UT_MODE_STANDARD = 0,

@@ -489,11 +489,12 @@ static ut_status solve_epoch(ut_solver &s, const ut_epoch &caller_epoch, ut_resu
     const Kind kinds[UT_NUM_MODES] = {Kind::Standard, Kind::LosOnly, Kind::Corrected, Kind::Probabilistic};
     s.hypotheses = 0;
     s.mass_dropped = 0.0;
-    // Corrected from the standard solution; LOS-only from the corrected one (solved for it
-    // when not asked for): from a fix the NLOS biased, LOS-only has no model to pull it back
-    // and keeps the satellites that look LOS from there. Probabilistic from the corrected one
-    // when it was solved (its few EM iterations start closer), else from the standard one.
-    // Probabilistic last, as the per-satellite report reuses its state.
+    // Corrected from the standard solution; LOS-only from the corrected one: from a fix the
+    // NLOS biased, LOS-only has no model to pull it back and keeps the satellites that look LOS
+    // from there. Probabilistic from the corrected one when it stays in the street (its few EM
+    // iterations start closer), else from the standard one. Corrected is solved as a start when
+    // only the others are asked for, so that no mode's solution depends on which other modes
+    // were requested. Probabilistic last, as the per-satellite report reuses its state.
     const int trench_order[3] = {UT_MODE_CORRECTED, UT_MODE_LOS_ONLY, UT_MODE_PROBABILISTIC};
     bool corrected_ok = false, corrected_in_street = false;
     for (int m : trench_order) {
@@ -501,8 +502,9 @@ static ut_status solve_epoch(ut_solver &s, const ut_epoch &caller_epoch, ut_resu
         mo.iterations = 0;
         mo.used = 0;
         const bool wanted = (c.modes & UT_MODE_BIT(m)) != 0;
-        const bool los_start = m == UT_MODE_CORRECTED && (c.modes & UT_MODE_BIT(UT_MODE_LOS_ONLY)) != 0;
-        if (!wanted && !los_start) continue;
+        const bool as_start = m == UT_MODE_CORRECTED &&
+                              (c.modes & (UT_MODE_BIT(UT_MODE_LOS_ONLY) | UT_MODE_BIT(UT_MODE_PROBABILISTIC))) != 0;
+        if (!wanted && !as_start) continue;
         if (!s.has_street) {
             mo.status = street_status;
             continue;

@@ -118,18 +118,28 @@ TEST(Cn0Reference, PriorCannotCallNlosByItself) {
     ASSERT_EQ(r.report_mode, UT_MODE_PROBABILISTIC);
     const double f = c.prior_floor, k = c.cn0_prior_max_log_ratio;
     const double expected = (1.0 - f) * std::exp(-k) / ((1.0 - f) * std::exp(-k) + f);
-    int checked = 0;
+    // Satellites clear of the LOS boundary (by 1 degree) at the solution each solver reports:
+    // there the geometry's prior is 1 - f, and only the C/N0 moves it.
+    auto clear_los = [](const ut_result &res, size_t i) {
+        const ut_sat_result &sr = res.sats[i];
+        return sr.classification.path == UT_PATH_LOS && sr.classification.el_los_deg + 1.0 <= sr.elevation_deg;
+    };
+    int checked = 0, checked_fixed = 0;
     for (size_t i = 0; i < r.num_satellites; ++i) {
-        if (r.sats[i].classification.path != UT_PATH_LOS || r.sats[i].classification.el_los_deg + 1.0 >
-                                                                  r.sats[i].elevation_deg)
-            continue;
-        ++checked;
-        EXPECT_NEAR(r.sats[i].prob_los, expected, 1e-9) << "sat " << i;
-        EXPECT_GT(r.sats[i].prob_los, 0.5);
-        // The fixed curve holds the ratio at 6 nats: 0.85 e^-6 / (0.85 e^-6 + 0.15) = 0.014.
-        EXPECT_NEAR(rf.sats[i].prob_los, (1.0 - f) * std::exp(-6.0) / ((1.0 - f) * std::exp(-6.0) + f), 1e-9);
+        if (clear_los(r, i)) {
+            ++checked;
+            EXPECT_NEAR(r.sats[i].prob_los, expected, 1e-9) << "sat " << i;
+            EXPECT_GT(r.sats[i].prob_los, 0.5);
+        }
+        if (clear_los(rf, i)) {
+            ++checked_fixed;
+            // The fixed curve holds the ratio at 6 nats: 0.85 e^-6 / (0.85 e^-6 + 0.15) = 0.014.
+            EXPECT_NEAR(rf.sats[i].prob_los, (1.0 - f) * std::exp(-6.0) / ((1.0 - f) * std::exp(-6.0) + f), 1e-9)
+                << "sat " << i;
+        }
     }
     EXPECT_GE(checked, 4);
+    EXPECT_GE(checked_fixed, 4);
     (void)truth;
 }
 

@@ -312,10 +312,10 @@ TEST(Synthetic, CorrectedConvergesWhereTheEstimateLeavesTheTrench) {
 }
 
 TEST(Synthetic, AModeAnswersTheSameWhateverElseIsAsked) {
-    // LOS-only and corrected start from the same points whatever else is asked (LOS-only
-    // from the corrected solution, solved for it anyway), and so does the probabilistic mode
-    // when the corrected one is asked too: their answers move by less than a millimetre (the
-    // standard solve that is only a start is cut short).
+    // Every trench mode starts from the same point whatever else is asked (LOS-only and the
+    // probabilistic mode from the corrected solution, solved for them when not asked for):
+    // their answers move by less than a millimetre (the standard solve that is only a start is
+    // cut short).
     Scene sc;
     sc.lateral_offset_m = 1.0;
     const std::vector<SynthSat> sky = ut_test::robust_sky(sc, 7, 3, 2, 1, true);
@@ -329,7 +329,7 @@ TEST(Synthetic, AModeAnswersTheSameWhateverElseIsAsked) {
     ASSERT_EQ(ut_solve(s_all.get(), &e, &r_all), UT_OK);
     for (ut_mode m : {UT_MODE_LOS_ONLY, UT_MODE_CORRECTED, UT_MODE_PROBABILISTIC}) {
         ut_solver_config one = all;
-        one.modes = UT_MODE_BIT(m) | (m == UT_MODE_PROBABILISTIC ? UT_MODE_BIT(UT_MODE_CORRECTED) : 0u);
+        one.modes = UT_MODE_BIT(m);
         SolverPtr s_one = make_solver(one);
         ut_result r_one;
         ASSERT_EQ(ut_solve(s_one.get(), &e, &r_one), UT_OK) << "mode " << m;
