@@ -199,15 +199,16 @@ std::string truth_csv_text(const SimResult &r) {
 }
 
 std::string sat_truth_csv_text(const SimResult &r) {
-    std::string out = "gps_week,tow_s,sat,az_deg,el_deg,truth_path,extra_path_m,cn0_dbhz,tracked,error_m\n";
+    std::string out = "gps_week,tow_s,sat,az_deg,el_deg,truth_path,extra_path_m,cn0_dbhz,tracked,error_m,diffuse,path_cn0_dbhz\n";
     for (const auto &e : r.epochs)
         for (const auto &s : e.sats) {
             const bool has_path = s.path != TruthPath::blocked;
-            out += fmt("%d,%.3f,%s,%.3f,%.3f,%s,%s,%s,%d,%s\n", e.time.week, e.time.tow_s, s.sat.str().c_str(),
-                       s.az_deg, s.el_deg, truth_path_name(s.path),
+            out += fmt("%d,%.3f,%s,%.3f,%.3f,%s,%s,%s,%d,%s,%d,%s\n", e.time.week, e.time.tow_s,
+                       s.sat.str().c_str(), s.az_deg, s.el_deg, truth_path_name(s.path),
                        has_path ? num(s.extra_path_m, 3).c_str() : "",
                        has_path ? num(s.cn0_dbhz, 1).c_str() : "", s.tracked ? 1 : 0,
-                       s.tracked ? num(s.error_m, 3).c_str() : "");
+                       s.tracked ? num(s.error_m, 3).c_str() : "", s.diffuse ? 1 : 0,
+                       has_path ? num(s.path_cn0_dbhz, 1).c_str() : "");
         }
     return out;
 }

@@ -438,6 +438,7 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
             const Cand &c = cands[best];
             se.cn0_dbhz = std::round(step.cn0_dbhz / step_db) * step_db;
             se.extra_path_m = c.extra;
+            se.path_cn0_dbhz = c.cn0;
             se.diffuse = c.kind == PathKind::scattered;
             if (c.kind == PathKind::direct)
                 se.path = TruthPath::los;

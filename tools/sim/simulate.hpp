@@ -97,7 +97,8 @@ struct SatEpoch {
     double az_deg = 0.0, el_deg = 0.0;
     TruthPath path = TruthPath::blocked;
     double extra_path_m = 0.0;  // of the tracked (or strongest available) path
-    double cn0_dbhz = 0.0;      // of that path
+    double cn0_dbhz = 0.0;      // of that path: the receiver's estimate (filtered, rounded)
+    double path_cn0_dbhz = 0.0;  // of that path as it arrives, before the receiver's estimator
     bool tracked = false;
     bool diffuse = false;        // path == one by diffuse scattering, not a specular mirror
     double pseudorange_m = 0.0;  // valid when tracked
