@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <random>
 
 #include "raytrace.hpp"
@@ -172,11 +173,11 @@ TEST(SimRaytrace, TallBuildingBlocksAndNothingElseReflects) {
     EXPECT_TRUE(!r.has_diffraction || r.diffraction.loss_db > 30.0);
 }
 
-TEST(SimRaytrace, DiffuseScatteringFromLitFacadeBehindTheAntenna) {
-    // One wall 10 m east facing west, the satellite in the west: the wall is lit. Besides
-    // the mirror path (extra 2 W cos el, reflected 10 tan(el) above the antenna), the wall
-    // point level with the antenna scatters back: extra = 10 + 10 cos(el), with the lobe
-    // loss of the angle between the return ray and the specular one (el).
+TEST(SimRaytrace, MirrorPathCarriesTheFresnelPowerOfItsIncidence) {
+    // One concrete wall 10 m east facing west, the satellite in the west at 30 deg: the
+    // mirror path has extra 2 W cos el and meets the wall at theta_i = el from its normal,
+    // so its hands carry |r_s +- r_p|^2 / 4 of the textbook coefficients at cos el (less
+    // the roughness' 1 - S^2).
     const Scene scene({box(10.0, -500.0, 30.0, 500.0, 20.0)});
     const double el = 30.0 * kPi / 180.0;
     TraceOptions opt;
@@ -188,11 +189,92 @@ TEST(SimRaytrace, DiffuseScatteringFromLitFacadeBehindTheAntenna) {
     EXPECT_TRUE(r.direct_visible);
     ASSERT_EQ(r.reflections.size(), 1u);
     EXPECT_NEAR(r.reflections[0].extra_m, 2.0 * 10.0 * std::cos(el), 1e-6);
+    const std::complex<double> eps = opt.material.permittivity(299792458.0 / opt.wavelength_m);
+    const double c = std::cos(el), s2 = std::sin(el) * std::sin(el);
+    const std::complex<double> rs = (c - std::sqrt(eps - s2)) / (c + std::sqrt(eps - s2));
+    const std::complex<double> rp = (eps * c - std::sqrt(eps - s2)) / (eps * c + std::sqrt(eps - s2));
+    const double keep = 1.0 - opt.scatter_s * opt.scatter_s;
+    EXPECT_NEAR(r.reflections[0].rhcp, std::norm(rs + rp) / 4.0 * keep, 1e-12);
+    EXPECT_NEAR(r.reflections[0].lhcp, std::norm(rs - rp) / 4.0 * keep, 1e-12);
+    // A wall this steep to the wave turns most of it into the left hand.
+    EXPECT_GT(r.reflections[0].lhcp, 3.0 * r.reflections[0].rhcp);
+}
+
+TEST(SimRaytrace, FresnelCoefficientsAtNormalGrazingAndBrewster) {
+    // Textbook: at normal incidence r = (1 - n) / (1 + n) for s and -r for p; at grazing both
+    // -1; r_p vanishes at Brewster's angle tan(theta_B) = n (lossless).
+    const double n = 2.5;
+    const std::complex<double> eps(n * n, 0.0);
+    auto f = ut::sim::fresnel_coefficients(eps, 1.0);
+    EXPECT_NEAR(f.s.real(), (1.0 - n) / (1.0 + n), 1e-12);
+    EXPECT_NEAR(f.p.real(), -(1.0 - n) / (1.0 + n), 1e-12);
+    f = ut::sim::fresnel_coefficients(eps, 0.0);
+    EXPECT_NEAR(f.s.real(), -1.0, 1e-12);
+    EXPECT_NEAR(f.p.real(), -1.0, 1e-12);
+    const double theta_b = std::atan(n);
+    f = ut::sim::fresnel_coefficients(eps, std::cos(theta_b));
+    EXPECT_NEAR(std::abs(f.p), 0.0, 1e-12);
+    // Circular: at normal incidence all of it changes hand, at grazing none does; a
+    // conductor flips the hand at every angle with no loss.
+    ut::sim::Material m;
+    m.eps_a = n * n, m.sigma_c = 0.0;
+    auto cr = ut::sim::circular_reflection(m, 1.57542e9, 1.0);
+    EXPECT_NEAR(cr.co_power, 0.0, 1e-12);
+    EXPECT_NEAR(cr.cross_power, std::pow((n - 1.0) / (n + 1.0), 2), 1e-12);
+    cr = ut::sim::circular_reflection(m, 1.57542e9, 0.0);
+    EXPECT_NEAR(cr.co_power, 1.0, 1e-12);
+    EXPECT_NEAR(cr.cross_power, 0.0, 1e-12);
+    ut::sim::Material metal;
+    ASSERT_TRUE(ut::sim::Material::by_name("metal", &metal));
+    for (double c : {0.1, 0.5, 0.9}) {
+        cr = ut::sim::circular_reflection(metal, 1.57542e9, c);
+        EXPECT_NEAR(cr.co_power, 0.0, 1e-12);
+        EXPECT_NEAR(cr.cross_power, 1.0, 1e-12);
+    }
+    // ITU-R P.2040-1 concrete at L1: eps' 5.24, sigma = 0.0462 f^0.7822 (f GHz).
+    ut::sim::Material concrete;
+    ASSERT_TRUE(ut::sim::Material::by_name("concrete", &concrete));
+    const auto e = concrete.permittivity(1.57542e9);
+    EXPECT_NEAR(e.real(), 5.24, 1e-12);
+    EXPECT_NEAR(e.imag(), -17.98 * 0.0462 * std::pow(1.57542, 0.7822) / 1.57542, 1e-9);
+}
+
+TEST(SimRaytrace, ScatterLobeNormalisationMatchesClosedFormAtNormalIncidence) {
+    // At normal incidence psi is the angle from the normal: the integral over the
+    // hemisphere of ((1 + cos psi) / 2)^a is 4 pi (1 - 2^-(a + 1)) / (a + 1).
+    for (double a : {0.0, 1.0, 3.0, 6.0}) {
+        const double expect = 4.0 * kPi * (1.0 - std::pow(2.0, -(a + 1.0))) / (a + 1.0);
+        EXPECT_NEAR(ut::sim::scatter_lobe_norm_sr(a, 1.0), expect, 1e-3 * expect) << a;
+    }
+    // An isotropic lobe is 2 pi at any incidence.
+    EXPECT_NEAR(ut::sim::scatter_lobe_norm_sr(0.0, 0.3), 2.0 * kPi, 1e-9);
+}
+
+TEST(SimRaytrace, DiffuseScatteringOfASmallFacadeIsTheBistaticRadarEquation) {
+    // A 1 m x 1 m lit face (a post 1 m wide, its top 1 m above the antenna) 50 m east, the
+    // satellite in the west at 30 deg, an isotropic lobe and a flat antenna: the facade
+    // re-radiates S^2 cos(theta_i) dA of the power over 2 pi sr, so the path is
+    // S^2 cos(el) / (2 pi r^2) below the direct wave, delayed by r + r cos(el).
+    const Scene scene({box(50.0, -0.5, 51.0, 0.5, 2.5)});
+    TraceOptions opt;
+    opt.scatter_lobe = 0.0;
+    opt.antenna_rolloff_db = 0.0;
+    opt.scatter_patch_m = 1.0;
+    opt.max_scatter_loss_db = 80.0;
+    std::vector<int> visible;
+    const Eigen::Vector3d antenna(0.0, 0.0, 1.5);
+    ut::sim::visible_facades(scene, antenna, opt, &visible);
+    SatelliteRays r;
+    ut::sim::trace_satellite(scene, antenna, visible, sky(270.0, 30.0), opt, &r);
     ASSERT_EQ(r.scattered.size(), 1u);
-    EXPECT_NEAR(r.scattered[0].extra_m, 10.0 + 10.0 * std::cos(el), 1e-5);
-    const double lobe_db = -10.0 * opt.scatter_lobe * std::log10(0.5 * (1.0 + std::cos(el)));
-    EXPECT_NEAR(r.scattered[0].loss_db, opt.scatter_loss_db + lobe_db, 1e-6);
-    // With the satellite in the east the wall is in shadow: nothing scatters from it.
+    const double el = 30.0 * kPi / 180.0;
+    const double dist = std::hypot(50.0, 0.5);  // to the patch centre, 0.5 m above the antenna
+    const double power = opt.scatter_s * opt.scatter_s * std::cos(el) / (2.0 * kPi * dist * dist);
+    EXPECT_NEAR(r.scattered[0].loss_db, -10.0 * std::log10(power), 1e-6);
+    EXPECT_NEAR(r.scattered[0].extra_m, dist + 50.0 * std::cos(el) - 0.5 * std::sin(el), 1e-4);
+    EXPECT_NEAR(r.scattered[0].rhcp, 0.5 * power, 1e-12);
+    EXPECT_NEAR(r.scattered[0].lhcp, 0.5 * power, 1e-12);
+    // With the satellite in the east the face is in shadow: nothing scatters from it.
     ut::sim::trace_satellite(scene, antenna, visible, sky(90.0, 30.0), opt, &r);
     EXPECT_TRUE(r.scattered.empty());
 }

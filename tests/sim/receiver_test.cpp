@@ -62,6 +62,24 @@ TEST(SimReceiver, MultipathEnvelopeHandWorkedPoints) {
     EXPECT_NEAR(ut::sim::multipath_error_m(-0.6 * kChipM, 0.5, 0.5), -0.125 * kChipM, kTolM);
 }
 
+TEST(SimReceiver, PathLossIsTheHandsThroughTheAntennasRejection) {
+    // Left-hand power counts 10^(-X/10), X from the horizon's to the zenith's rejection
+    // linearly in sin(el); a flat bounce loss replaces it when set.
+    ut::sim::ReceiverModel rx = ut::sim::ReceiverModel::m8();
+    EXPECT_NEAR(ut::sim::lhcp_rejection_db(0.0, rx), rx.lhcp_rejection_horizon_db, 1e-12);
+    EXPECT_NEAR(ut::sim::lhcp_rejection_db(90.0, rx), rx.lhcp_rejection_zenith_db, 1e-12);
+    ut::sim::SignalPath p;
+    p.kind = ut::sim::PathKind::reflected;
+    p.bounces = 1;
+    p.rhcp = 0.0;
+    p.lhcp = 1.0;
+    EXPECT_NEAR(ut::sim::path_loss_db(p, 30.0, rx), 5.0 + 10.0 * 0.5, 1e-9);
+    p.rhcp = 0.1;
+    EXPECT_NEAR(ut::sim::path_loss_db(p, 30.0, rx), -10.0 * std::log10(0.1 + 0.1), 1e-9);
+    rx.bounce_loss_db = 2.0;
+    EXPECT_NEAR(ut::sim::path_loss_db(p, 30.0, rx), 2.0, 1e-12);
+}
+
 ut::sim::ReceiverModel plain_receiver() {
     ut::sim::ReceiverModel rx;
     rx.tracking_threshold_dbhz = 20.0;

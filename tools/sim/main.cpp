@@ -43,9 +43,11 @@ const char *kUsage =
     "TIME:  --start \"YYYY-MM-DD HH:MM:SS\" (GPST) | --start-week W --start-tow-s S\n"
     "       (default: first ephemeris + 1 h), --duration-s S (600), --rate-hz R (5)\n"
     "RECEIVER: --receiver high-sensitivity|geodetic|m8|f9p, --tracking-threshold-dbhz X,\n"
-    "       --bounce-loss-db X, --elevation-mask-deg X, --antenna-height-m X (1.5),\n"
+    "       --elevation-mask-deg X, --antenna-height-m X (1.5),\n"
     "       --ground-height-m X (30, ellipsoidal), --systems GREC, --max-bounces N (3)\n"
-    "       --scatter-loss-db X (diffuse facade scattering loss at 10 m), --no-scattering\n"
+    "       --bounce-loss-db X: a flat loss per reflection instead of the facades' Fresnel\n"
+    "       coefficients; --facade-material concrete|brick|glass|wood|metal (concrete),\n"
+    "       --scatter-s S (0.3, facade roughness: diffuse share S^2), --no-scattering (smooth)\n"
     "OTHER: --seed N (1), --threads N (all cores), --quiet\n";
 
 [[noreturn]] void usage_error(const std::string &msg) {
@@ -168,8 +170,13 @@ int parse_args(int argc, char **argv, SimArgs &sa) {
             sa.systems = args.value();
         else if (a == "--max-bounces")
             sa.max_bounces = static_cast<int>(args.number());
-        else if (a == "--scatter-loss-db")
-            sa.cfg.trace.scatter_loss_db = args.number();
+        else if (a == "--scatter-s")
+            sa.cfg.trace.scatter_s = args.number();
+        else if (a == "--facade-material") {
+            const std::string m = args.value();
+            if (!ut::sim::Material::by_name(m, &sa.cfg.trace.material))
+                usage_error("--facade-material is concrete, brick, glass, wood or metal");
+        }
         else if (a == "--no-scattering")
             sa.cfg.trace.scattering = false;
         else if (a == "--seed")

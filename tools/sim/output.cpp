@@ -305,7 +305,10 @@ std::string summary_json_text(const SimResult &r, const SimConfig &cfg, const Si
     o << "  \"seed\": " << cfg.seed << ",\n";
     o << "  \"receiver\": {\"preset\": \"" << cfg.receiver.name
       << "\", \"tracking_threshold_dbhz\": " << cfg.receiver.tracking_threshold_dbhz
-      << ", \"bounce_loss_db\": " << cfg.receiver.bounce_loss_db
+      << ", \"bounce_loss_db\": "
+      << (std::isfinite(cfg.receiver.bounce_loss_db) ? fmt("%g", cfg.receiver.bounce_loss_db) : std::string("null"))
+      << ", \"facade_material\": \"" << cfg.trace.material.name << "\""
+      << ", \"scatter_s\": " << (cfg.trace.scattering ? cfg.trace.scatter_s : 0.0)
       << ", \"elevation_mask_deg\": " << cfg.receiver.elevation_mask_deg << "},\n";
     o << "  \"rate_hz\": " << cfg.rate_hz << ",\n";
     o << "  \"epochs\": " << s.epochs << ",\n";

@@ -50,7 +50,8 @@ ReceiverModel ReceiverModel::geodetic() {
     r.acquisition_margin_db = 3.0;
     r.cn0_zenith_dbhz = 50.0;
     r.cn0_rolloff_db = 12.0;
-    r.bounce_loss_db = 9.0;  // better rejection of the left-hand polarised bounces
+    r.lhcp_rejection_zenith_db = 25.0;  // choke ring: better rejection of the left hand
+    r.lhcp_rejection_horizon_db = 10.0;
     r.dll_bandwidth_hz = 0.5;
     r.correlator_spacing_chips = 0.1;
     r.clock_bias_s = 1.0e-6;
@@ -79,6 +80,8 @@ ReceiverModel ReceiverModel::f9p() {
     r.cn0_zenith_dbhz = m8().cn0_zenith_dbhz + 7.0;
     r.tracking_threshold_dbhz = m8().tracking_threshold_dbhz + 7.0;
     r.correlator_spacing_chips = 0.2;
+    r.lhcp_rejection_zenith_db = 18.0;  // a better patch (axial ratio about 2 dB at zenith)
+    r.lhcp_rejection_horizon_db = 6.0;
     return r;
 }
 
@@ -145,6 +148,29 @@ double multipath_error_m(double delay_m, double alpha, double spacing_chips) {
 double cn0_open_sky_dbhz(double el_deg, const ReceiverModel &rx) {
     const double s = std::sin(std::max(el_deg, 0.0) * kPi / 180.0);
     return rx.cn0_zenith_dbhz - rx.cn0_rolloff_db * (1.0 - s) * (1.0 - s);
+}
+
+double lhcp_rejection_db(double el_deg, const ReceiverModel &rx) {
+    const double s = std::sin(std::clamp(el_deg, 0.0, 90.0) * kPi / 180.0);
+    return rx.lhcp_rejection_horizon_db + (rx.lhcp_rejection_zenith_db - rx.lhcp_rejection_horizon_db) * s;
+}
+
+double path_loss_db(const SignalPath &p, double el_deg, const ReceiverModel &rx) {
+    switch (p.kind) {
+        case PathKind::direct:
+            return 0.0;
+        case PathKind::diffracted:
+            return p.loss_db;
+        case PathKind::reflected:
+            if (std::isfinite(rx.bounce_loss_db)) return rx.bounce_loss_db * p.bounces;
+            break;
+        case PathKind::scattered:
+            break;
+    }
+    // A vertical facade sends the wave on at the satellite's elevation; a diffuse one from
+    // many, but the tracer has weighted those by the antenna's gain already.
+    const double g = p.rhcp + p.lhcp * std::pow(10.0, -lhcp_rejection_db(el_deg, rx) / 10.0);
+    return -10.0 * std::log10(std::max(g, 1e-30));
 }
 
 TrackingStep track_step(TrackingState *st, bool has_signal, double cn0_dbhz, double dt_s, const ReceiverModel &rx) {
@@ -320,6 +346,7 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
                                         std::sin(ae.elevation_rad));
                 TraceOptions opt = cfg.trace;
                 opt.wavelength_m = gs.wavelength_m;
+                opt.antenna_rolloff_db = rx.cn0_rolloff_db;
                 trace_satellite(world.scene, antenna, visible, u, opt, &rays);
                 gs.direct = rays.direct_visible;
                 if (rays.has_diffraction) gs.paths.push_back(rays.diffraction);
@@ -390,14 +417,8 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
             };
             std::vector<Cand> cands;
             if (gs.direct) cands.push_back({open + 0.25 * fade, 0.0, 0, PathKind::direct});
-            for (const auto &p : gs.paths) {
-                // Diffraction and scattering carry their own loss; a diffuse bounce also
-                // loses what a specular one does at the material.
-                const double loss = p.kind == PathKind::reflected   ? rx.bounce_loss_db * p.bounces
-                                    : p.kind == PathKind::scattered ? p.loss_db + rx.bounce_loss_db
-                                                                    : p.loss_db;
-                cands.push_back({open - loss + fade, p.extra_m, p.bounces, p.kind});
-            }
+            for (const auto &p : gs.paths)
+                cands.push_back({open - path_loss_db(p, gs.el_deg, rx) + fade, p.extra_m, p.bounces, p.kind});
             SatEpoch se;
             se.sat = gs.sat;
             se.az_deg = gs.az_deg;

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -26,7 +27,16 @@ struct ReceiverModel {
     double acquisition_margin_db = 6.0;     // a lost signal must come back this much stronger
     double cn0_zenith_dbhz = 47.0;          // open-sky C/N0 at zenith
     double cn0_rolloff_db = 13.0;           // antenna gain loss at the horizon, (1 - sin el)^2 shape
-    double bounce_loss_db = 6.0;            // per specular reflection (material + polarisation)
+    // Specular reflections lose what the facade's Fresnel coefficients and the antenna's
+    // rejection of the left hand give them (TraceOptions::material); a finite value here
+    // replaces that with a flat loss per bounce (the model before 2026-12-15).
+    double bounce_loss_db = std::numeric_limits<double>::quiet_NaN();
+    // Antenna rejection of left-hand circular polarisation (dB below the right hand), from
+    // lhcp_rejection_horizon_db at the horizon to lhcp_rejection_zenith_db at zenith,
+    // linear in sin(el): a patch's axial ratio of about 3 dB at zenith (15 dB) and 6-10 dB
+    // near the horizon (10-5 dB).
+    double lhcp_rejection_zenith_db = 15.0;
+    double lhcp_rejection_horizon_db = 5.0;
     double fading_sigma_db = 1.0;           // slow C/N0 fluctuation of a reflected/diffracted path
     double dll_bandwidth_hz = 1.0;
     double correlator_spacing_chips = 0.5;
@@ -56,6 +66,12 @@ struct ReceiverModel {
 
 // Open-sky C/N0 (dB-Hz) of the direct signal at an elevation, for the receiver.
 double cn0_open_sky_dbhz(double el_deg, const ReceiverModel &rx);
+// The antenna's rejection of left-hand polarisation (dB) for an arrival at el_deg.
+double lhcp_rejection_db(double el_deg, const ReceiverModel &rx);
+// Loss (dB, >= 0) of a path relative to the direct signal at the same elevation: the
+// path's right- and left-hand power shares through the antenna (or the flat per-bounce
+// loss of reflections when rx.bounce_loss_db is finite).
+double path_loss_db(const SignalPath &p, double el_deg, const ReceiverModel &rx);
 
 // One satellite's tracking loop across epochs (see ReceiverModel's continuity fields).
 struct TrackingState {
