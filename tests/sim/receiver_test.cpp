@@ -62,6 +62,37 @@ TEST(SimReceiver, MultipathEnvelopeHandWorkedPoints) {
     EXPECT_NEAR(ut::sim::multipath_error_m(-0.6 * kChipM, 0.5, 0.5), -0.125 * kChipM, kTolM);
 }
 
+TEST(SimReceiver, LockPointOfAStaticInPhasePairIsTheCoherentEnvelope) {
+    // No motion (no sweep), one in-phase reflection: |E|^2 - |L|^2 = (E - L)(E + L) has the
+    // zero of E - L, the envelope above.
+    for (double tau : {0.1, 0.3, 0.6, 1.0}) {
+        std::vector<ut::sim::CorrelatorPath> paths(2);
+        paths[1].delay_m = tau * kChipM;
+        paths[1].amplitude = 0.5;
+        paths[1].phase_rate = 1.0;
+        EXPECT_NEAR(ut::sim::dll_lock_point_m(paths, 0.0, 0.0, 0.5),
+                    ut::sim::multipath_error_m(tau * kChipM, 0.5, 0.5), 1e-6)
+            << tau;
+    }
+}
+
+TEST(SimReceiver, LockPointOfSweptPathsIsThePowerWeightedMeanDelay) {
+    // Phases swept through whole turns (a moving car), or diffuse power: the cross terms
+    // average out and, with every path within d/2 of the zero, |E|^2 - |L|^2 is linear in
+    // the delay per path: the loop sits at the power-weighted mean delay.
+    std::vector<ut::sim::CorrelatorPath> paths(3);
+    paths[0].delay_m = 10.0;
+    paths[1].delay_m = 40.0, paths[1].amplitude = std::sqrt(0.5), paths[1].phase_rate = 1.0;
+    paths[2].delay_m = 70.0, paths[2].amplitude = std::sqrt(0.25), paths[2].phase_rate = 2.0;
+    const double mean = (10.0 * 1.0 + 40.0 * 0.5 + 70.0 * 0.25) / 1.75;
+    EXPECT_NEAR(ut::sim::dll_lock_point_m(paths, 10.0, 2.0 * kPi, 0.5), mean, 1e-6);
+    paths[1].incoherent = paths[2].incoherent = true;
+    EXPECT_NEAR(ut::sim::dll_lock_point_m(paths, 10.0, 0.0, 0.5), mean, 1e-6);
+    // A lone path is tracked where it is.
+    paths.resize(1);
+    EXPECT_NEAR(ut::sim::dll_lock_point_m(paths, 0.0, 0.0, 0.5), 10.0, 1e-6);
+}
+
 TEST(SimReceiver, PathLossIsTheHandsThroughTheAntennasRejection) {
     // Left-hand power counts 10^(-X/10), X from the horizon's to the zenith's rejection
     // linearly in sin(el); a flat bounce loss replaces it when set.

@@ -145,6 +145,86 @@ double multipath_error_m(double delay_m, double alpha, double spacing_chips) {
     return sign * e_chips * kChipM;
 }
 
+double dll_lock_point_m(const std::vector<CorrelatorPath> &paths, double start_m, double sweep_rad,
+                        double spacing_chips, int samples) {
+    const double d = std::clamp(spacing_chips, 1e-6, 1.0);
+    samples = std::max(1, samples);
+    auto tri = [](double x) { return std::max(0.0, 1.0 - std::abs(x)); };
+    // Averaged |E|^2 - |L|^2 at code delay e (chips); > 0 when e is late.
+    auto disc = [&](double e) {
+        double incoherent = 0.0;
+        for (const auto &p : paths)
+            if (p.incoherent) {
+                const double t = p.delay_m / kChipM;
+                const double a2 = p.amplitude * p.amplitude;
+                incoherent += a2 * (tri(e - d / 2 - t) * tri(e - d / 2 - t) - tri(e + d / 2 - t) * tri(e + d / 2 - t));
+            }
+        double coherent = 0.0;
+        for (int s = 0; s < samples; ++s) {
+            const double frac = (s + 0.5) / samples - 0.5;
+            double er = 0, ei = 0, lr = 0, li = 0;
+            for (const auto &p : paths) {
+                if (p.incoherent) continue;
+                const double t = p.delay_m / kChipM;
+                const double ph = p.phase_rad + p.phase_rate * sweep_rad * frac;
+                const double c = p.amplitude * std::cos(ph), sn = p.amplitude * std::sin(ph);
+                const double re = tri(e - d / 2 - t), rl = tri(e + d / 2 - t);
+                er += c * re, ei += sn * re, lr += c * rl, li += sn * rl;
+            }
+            coherent += (er * er + ei * ei) - (lr * lr + li * li);
+        }
+        return incoherent + coherent / samples;
+    };
+    const double e0 = start_m / kChipM;
+    const double f0 = disc(e0);
+    if (f0 == 0.0) return start_m;
+    // Late (f > 0): the loop moves earlier, and the other way round.
+    const double step = f0 > 0 ? -0.02 : 0.02;
+    double a = e0, fa = f0;
+    for (int i = 1; i <= 100; ++i) {
+        double b = e0 + step * i;
+        const double fb = disc(b);
+        if ((fb > 0) != (fa > 0) || fb == 0.0) {
+            for (int it = 0; it < 40; ++it) {
+                const double m = 0.5 * (a + b), fm = disc(m);
+                if ((fm > 0) == (fa > 0)) {
+                    a = m;
+                    fa = fm;
+                } else {
+                    b = m;
+                }
+            }
+            return 0.5 * (a + b) * kChipM;
+        }
+        a = b;
+        fa = fb;
+    }
+    return start_m;
+}
+
+double correlator_prompt_power(const std::vector<CorrelatorPath> &paths, double at_m, double sweep_rad,
+                               int samples) {
+    samples = std::max(1, samples);
+    auto tri = [](double x) { return std::max(0.0, 1.0 - std::abs(x)); };
+    const double e = at_m / kChipM;
+    double incoherent = 0.0, coherent = 0.0;
+    for (const auto &p : paths)
+        if (p.incoherent) incoherent += p.amplitude * p.amplitude * std::pow(tri(e - p.delay_m / kChipM), 2);
+    for (int s = 0; s < samples; ++s) {
+        const double frac = (s + 0.5) / samples - 0.5;
+        double re = 0, im = 0;
+        for (const auto &p : paths) {
+            if (p.incoherent) continue;
+            const double ph = p.phase_rad + p.phase_rate * sweep_rad * frac;
+            const double r = tri(e - p.delay_m / kChipM);
+            re += p.amplitude * std::cos(ph) * r;
+            im += p.amplitude * std::sin(ph) * r;
+        }
+        coherent += re * re + im * im;
+    }
+    return incoherent + coherent / samples;
+}
+
 double cn0_open_sky_dbhz(double el_deg, const ReceiverModel &rx) {
     const double s = std::sin(std::max(el_deg, 0.0) * kPi / 180.0);
     return rx.cn0_zenith_dbhz - rx.cn0_rolloff_db * (1.0 - s) * (1.0 - s);
@@ -439,7 +519,35 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
                         best = i;
             const bool has_signal = !cands.empty();
             const bool was_tracked = ch.loop.tracked;
-            const TrackingStep step = track_step(&ch.loop, has_signal, has_signal ? cands[best].cn0 : 0.0, dt, rx);
+            // Where the loop settles on the sum of every path within reach: the locked one,
+            // the other specular and diffracted paths (their carrier phases swept against it
+            // by the car's motion within the loop's time constant) and the diffuse ones
+            // (power only); and the prompt power there, which is what the C/N0 estimator sees.
+            double target_m = 0.0, cn0_in = 0.0;
+            if (has_signal) {
+                const Cand &c = cands[best];
+                const double sweep =
+                    std::min(2.0 * kPi, 2.0 * kPi * 2.0 * er.vehicle.speed_m_s / gs.wavelength_m /
+                                            (4.0 * rx.dll_bandwidth_hz));
+                std::vector<CorrelatorPath> cps;
+                cps.reserve(cands.size());
+                int rate = 0;
+                for (size_t i = 0; i < cands.size(); ++i) {
+                    if (cands[i].cn0 < c.cn0 - 30.0) continue;
+                    CorrelatorPath cp;
+                    cp.delay_m = cands[i].extra;
+                    cp.amplitude = std::pow(10.0, (cands[i].cn0 - c.cn0) / 20.0);
+                    cp.incoherent = cands[i].kind == PathKind::scattered && i != best;
+                    cp.phase_rad = i == best ? 0.0
+                                             : 2.0 * kPi * (cands[i].extra - c.extra) / gs.wavelength_m +
+                                                   kPi * (cands[i].bounces - c.bounces);
+                    cp.phase_rate = i == best || cp.incoherent ? 0.0 : ++rate;
+                    cps.push_back(cp);
+                }
+                target_m = dll_lock_point_m(cps, c.extra, sweep, rx.correlator_spacing_chips);
+                cn0_in = c.cn0 + 10.0 * std::log10(std::max(1e-6, correlator_prompt_power(cps, target_m, sweep)));
+            }
+            const TrackingStep step = track_step(&ch.loop, has_signal, cn0_in, dt, rx);
             const double step_db = rx.cn0_report_step_db > 0 ? rx.cn0_report_step_db : 0.1;
             if (!has_signal) {
                 se.path = TruthPath::blocked;
@@ -459,7 +567,7 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
             const Cand &c = cands[best];
             se.cn0_dbhz = std::round(step.cn0_dbhz / step_db) * step_db;
             se.extra_path_m = c.extra;
-            se.path_cn0_dbhz = c.cn0;
+            se.path_cn0_dbhz = cn0_in;
             se.diffuse = c.kind == PathKind::scattered;
             if (c.kind == PathKind::direct)
                 se.path = TruthPath::los;
@@ -471,33 +579,8 @@ SimResult simulate(const World &world, const ut::gnss::EphemerisStore &store, co
                                            : TruthPath::multi;
             se.tracked = step.tracked;
             if (se.tracked) {
-                // Multipath from the strongest other path, averaged over the carrier-phase
-                // rotation that the car's motion sweeps within the loop's time constant.
-                double mp = 0.0;
-                size_t other = cands.size();
-                // Diffuse scattering adds up incoherently over many facets: no coherent
-                // multipath from it, only specular and diffracted paths distort the loop.
-                for (size_t i = 0; i < cands.size(); ++i)
-                    if (i != best && cands[i].kind != PathKind::scattered &&
-                        (other == cands.size() || cands[i].cn0 > cands[other].cn0))
-                        other = i;
-                if (other < cands.size()) {
-                    const double alpha = std::pow(10.0, (cands[other].cn0 - c.cn0) / 20.0);
-                    const double delay = cands[other].extra - c.extra;
-                    const double phase0 = 2.0 * kPi * delay / gs.wavelength_m + kPi * cands[other].bounces;
-                    const double sweep =
-                        std::min(2.0 * kPi, 2.0 * kPi * 2.0 * er.vehicle.speed_m_s / gs.wavelength_m /
-                                                (4.0 * rx.dll_bandwidth_hz));
-                    const int samples = 16;
-                    for (int s = 0; s < samples; ++s) {
-                        const double ph = phase0 + sweep * ((s + 0.5) / samples - 0.5);
-                        mp += multipath_error_m(delay, alpha * std::cos(ph), rx.correlator_spacing_chips);
-                    }
-                    mp /= samples;
-                }
-                const double target_m = c.extra + mp;
                 ch.code_error_m = was_tracked ? ch.code_error_m + dll_gain * (target_m - ch.code_error_m) : target_m;
-                const double noise = dll_noise_sigma_m(c.cn0, rx) * noise_draw;
+                const double noise = dll_noise_sigma_m(cn0_in, rx) * noise_draw;
                 se.error_m = ch.code_error_m + noise;
                 se.pseudorange_m = gs.range_m + ut::kSpeedOfLight_m_s * clock_s[k] - gs.sat_clock_m +
                                    gs.iono_m + gs.tropo_m + se.error_m;

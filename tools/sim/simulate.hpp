@@ -168,4 +168,27 @@ double dll_noise_sigma_m(double cn0_dbhz, const ReceiverModel &rx);
 // zero of the discriminator, exact for this model.
 double multipath_error_m(double delay_m, double alpha, double spacing_chips);
 
+// The code delay (m) where an early-minus-late power discriminator settles on a sum of
+// paths: the zero of |E|^2 - |L|^2 (triangular correlation, spacing_chips between early and
+// late) averaged over `samples` carrier phases. A coherent path's phase is phase_rad +
+// phase_rate * sweep_rad * ((s + 0.5) / samples - 0.5) at sample s (the car's motion
+// sweeping each reflection's phase against the others); an incoherent one (diffuse
+// scattering) adds its power only. With sweep_rad = 2 pi and distinct integer rates the
+// cross terms average out and the zero is the one of the power-weighted discriminator:
+// the power-weighted mean delay when every path lies within spacing/2 of it. The zero
+// nearest start_m, searched in 0.02-chip steps up to 2 chips away; start_m if none.
+struct CorrelatorPath {
+    double delay_m = 0.0;
+    double amplitude = 1.0;
+    double phase_rad = 0.0;
+    double phase_rate = 0.0;
+    bool incoherent = false;
+};
+double dll_lock_point_m(const std::vector<CorrelatorPath> &paths, double start_m, double sweep_rad,
+                        double spacing_chips, int samples = 16);
+// The prompt correlator's power at code delay at_m, averaged the same way (the signal power
+// a C/N0 estimator measures), in units of a lone path of amplitude 1.
+double correlator_prompt_power(const std::vector<CorrelatorPath> &paths, double at_m, double sweep_rad,
+                               int samples = 16);
+
 }  // namespace ut::sim
