@@ -47,7 +47,8 @@ const char *kUsage =
     "       --ground-height-m X (30, ellipsoidal), --systems GREC, --max-bounces N (3)\n"
     "       --bounce-loss-db X: a flat loss per reflection instead of the facades' Fresnel\n"
     "       coefficients; --facade-material concrete|brick|glass|wood|metal (concrete),\n"
-    "       --scatter-s S (0.3, facade roughness: diffuse share S^2), --no-scattering (smooth)\n"
+    "       --scatter-s S (0.3, facade roughness: diffuse share S^2), --scatter-lobe A (3, lobe\n"
+    "       ((1 + cos psi) / 2)^A around the specular direction), --no-scattering (smooth)\n"
     "OTHER: --seed N (1), --threads N (all cores), --quiet\n";
 
 [[noreturn]] void usage_error(const std::string &msg) {
@@ -172,6 +173,8 @@ int parse_args(int argc, char **argv, SimArgs &sa) {
             sa.max_bounces = static_cast<int>(args.number());
         else if (a == "--scatter-s")
             sa.cfg.trace.scatter_s = args.number();
+        else if (a == "--scatter-lobe")
+            sa.cfg.trace.scatter_lobe = args.number();
         else if (a == "--facade-material") {
             const std::string m = args.value();
             if (!ut::sim::Material::by_name(m, &sa.cfg.trace.material))
@@ -244,6 +247,9 @@ void configure(SimArgs &a) {
     if (!(cfg.duration_s > 0 && cfg.duration_s <= 86400)) usage_error("--duration-s must be in (0, 86400]");
     if (!(antenna_h > 0 && antenna_h < 10)) usage_error("--antenna-height-m must be in (0, 10)");
     if (max_bounces < 0 || max_bounces > 4) usage_error("--max-bounces must be 0..4");
+    if (!(cfg.trace.scatter_s >= 0 && cfg.trace.scatter_s <= 1)) usage_error("--scatter-s must be in [0, 1]");
+    if (!(cfg.trace.scatter_lobe >= 0 && cfg.trace.scatter_lobe <= 100))
+        usage_error("--scatter-lobe must be in [0, 100]");
     if (!ut::sim::ReceiverModel::by_name(receiver, &cfg.receiver))
         usage_error("--receiver is high-sensitivity, geodetic, m8 or f9p");
     if (std::isfinite(threshold)) cfg.receiver.tracking_threshold_dbhz = threshold;
