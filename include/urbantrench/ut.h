@@ -43,7 +43,7 @@
  *    the compiler, with and without -fshort-enums). On ILP32 targets size_t is 4 bytes.
  *        ut_trench 32, ut_classification 40, ut_map_info 96, ut_match 184, ut_arc 128,
  *        ut_map_region 80,
- *        ut_solver_config 536, ut_satellite_obs 80, ut_satellite_motion 64, ut_epoch 9464,
+ *        ut_solver_config 552, ut_satellite_obs 80, ut_satellite_motion 64, ut_epoch 9464,
  *        ut_prediction 144, ut_facade 40, ut_opening 40,
  *        ut_sat_result 200, ut_integrity 88, ut_solution 432, ut_result 14840,
  *        ut_cn0_reference 768, ut_gnss_reflecting_plane 32,
@@ -112,7 +112,7 @@ extern "C" {
 #endif
 
 #define UT_VERSION_MAJOR 0
-#define UT_VERSION_MINOR 4
+#define UT_VERSION_MINOR 5
 #define UT_VERSION_PATCH 0
 /** The header's version as one number, MAJOR * 1000000 + MINOR * 1000 + PATCH (0.4.0: 4000). */
 #define UT_VERSION_NUMBER (UT_VERSION_MAJOR * 1000000 + UT_VERSION_MINOR * 1000 + UT_VERSION_PATCH)
@@ -963,6 +963,18 @@ UT_API ut_status ut_map_region_get(const ut_map *map, ut_map_region *region);
  *   in time), Gaussian errors of the weights' variance otherwise, no bias.
  * The per-satellite street results (classification, probabilities, extra paths, facade) are
  * given at one report position (ut_result.report_mode).
+ *
+ * Road constraint (road_sigma_m > 0; off by default): for a vehicle, whose antenna is on the
+ * matched arc's carriageway. After the trench modes have solved, each one's position moves as
+ * by a measurement of its lateral offset o from the matched arc's axis, zero with sigma
+ * road_sigma_m: x += -P h o / S, S = h^T P h + road_sigma_m^2, h the street's horizontal
+ * left normal, P the mode's covariance (ut_solution.cov_*). It is made only when
+ * o^2 / S <= road_gate_chi2: a solution far across the axis says the match is the wrong arc
+ * (a parallel carriageway, the cross street at a junction) and is left as solved. The
+ * covariance and every protection level stay those of the satellites alone: they take no
+ * credit for a constraint that is only as right as the match. The standard mode is never
+ * moved. On the real Berlin drive (docs/calibration.md step 10) 3 m with the 2.71 gate took
+ * the probabilistic median from 10.6 to 8.5 m, its 95th percentile unchanged.
  */
 
 #define UT_MAX_SATELLITES 64
@@ -1019,6 +1031,7 @@ typedef enum ut_mixture_method_code {
    from an older caller's struct take the defaults listed here. */
 #define UT_SOLVER_CONFIG_SIZE_V1 488u
 #define UT_SOLVER_CONFIG_SIZE_V2 536u
+#define UT_SOLVER_CONFIG_SIZE_V3 552u
 
 typedef struct ut_solver_config {
     uint32_t struct_size;             /* sizeof(ut_solver_config) of the caller; ut_solver_config_init sets it */
@@ -1128,6 +1141,15 @@ typedef struct ut_solver_config {
     double prediction_accel_sigma_mps2;/* the prediction's acceleration noise (a car's), >= 0. Default 2 */
     double prediction_speed_sigma_mps;/* the speed sigma a prediction assumes when the epoch it starts
                                          from had no velocity, >= 0. Default 15 */
+    /* Version 3 (UT_SOLVER_CONFIG_SIZE_V3): the road constraint ("Road constraint"). */
+    double road_sigma_m;              /* a vehicle on the matched arc's carriageway: the trench modes'
+                                         positions are pulled toward the arc's axis as by a lateral
+                                         measurement of this sigma, [0, 1000]; 0 turns it off (a
+                                         pedestrian, a car park). Default 0 */
+    double road_gate_chi2;            /* the pull is made only when the solution's lateral offset
+                                         squared over its variance plus road_sigma_m^2 is at most
+                                         this (chi-square, 1 dof: 2.71 keeps 90 % of right matches),
+                                         > 0. Default 2.71 */
 } ut_solver_config;
 
 /**

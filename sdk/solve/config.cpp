@@ -71,6 +71,8 @@ ut_solver_config default_config() {
     c.range_rate_sigma_mps = 0.2;
     c.prediction_accel_sigma_mps2 = 2.0;
     c.prediction_speed_sigma_mps = 15.0;
+    c.road_sigma_m = 0.0;
+    c.road_gate_chi2 = 2.71;
     return c;
 }
 
@@ -135,6 +137,7 @@ bool config_valid(const ut_solver_config &c) {
     if (!in(c.range_rate_sigma_mps, 0.0, 1e3) || c.range_rate_sigma_mps <= 0.0) return false;
     if (!in(c.prediction_accel_sigma_mps2, 0.0, 1e3) || !in(c.prediction_speed_sigma_mps, 0.0, 1e4))
         return false;
+    if (!in(c.road_sigma_m, 0.0, 1e3) || !in(c.road_gate_chi2, 0.0, 1e6) || c.road_gate_chi2 <= 0.0) return false;
     return true;
 }
 

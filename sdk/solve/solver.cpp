@@ -10,7 +10,8 @@
 namespace ut::solver {
 
 // The struct sizes of each version, oldest first (ut.h "Binary compatibility").
-constexpr size_t kConfigVersions[] = {UT_SOLVER_CONFIG_SIZE_V1, UT_SOLVER_CONFIG_SIZE_V2};
+constexpr size_t kConfigVersions[] = {UT_SOLVER_CONFIG_SIZE_V1, UT_SOLVER_CONFIG_SIZE_V2,
+                                      UT_SOLVER_CONFIG_SIZE_V3};
 constexpr size_t kEpochVersions[] = {UT_EPOCH_SIZE_V1, UT_EPOCH_SIZE_V2};
 static_assert(kConfigVersions[std::size(kConfigVersions) - 1] == sizeof(ut_solver_config),
               "a new config field needs a new version size");
@@ -18,6 +19,8 @@ static_assert(kEpochVersions[std::size(kEpochVersions) - 1] == sizeof(ut_epoch),
               "a new epoch field needs a new version size");
 static_assert(offsetof(ut_solver_config, velocity_estimation) == UT_SOLVER_CONFIG_SIZE_V1,
               "version 2 of the config starts where version 1 ended");
+static_assert(offsetof(ut_solver_config, road_sigma_m) == UT_SOLVER_CONFIG_SIZE_V2,
+              "version 3 of the config starts where version 2 ended");
 static_assert(offsetof(ut_epoch, motion) == UT_EPOCH_SIZE_V1,
               "version 2 of the epoch starts where version 1 ended");
 
@@ -390,6 +393,31 @@ void state_means(const ut_solver &s, const SatGeometry &g, double mean[kNumState
     mean[kStateBlocked] = s.cfg.blocked_extra_path_mean_m;
 }
 
+// The road constraint (ut.h "Road constraint"): a vehicle's antenna lies on the matched
+// arc's carriageway, so each trench mode's position is moved as by a measurement of its
+// lateral offset from the arc's axis, zero with sigma road_sigma_m: x += K (0 - o), K = P h / S,
+// S = h^T P h + sigma^2, h the left normal. Only where the offset agrees with that
+// measurement (o^2 / S <= road_gate_chi2): a solution far across the axis says the match is
+// the wrong arc (a parallel carriageway, a cross street at a junction), and is left alone.
+// The covariances are left as they are: the levels take no credit for a constraint only as
+// right as the match, which they cannot see.
+static void hold_on_road(ut_solver &s) {
+    const ut_solver_config &c = s.cfg;
+    if (!(c.road_sigma_m > 0.0) || !s.has_street) return;
+    const double road_var = sqr(c.road_sigma_m);
+    Vec h = Vec::Zero();
+    h.head<3>() = s.street.left_normal;
+    for (int m : {UT_MODE_LOS_ONLY, UT_MODE_CORRECTED, UT_MODE_PROBABILISTIC}) {
+        ModeOutput &mo = s.out[m];
+        if (!(c.modes & UT_MODE_BIT(m)) || mo.status != UT_OK) continue;
+        const double offset = lateral_offset(s.street, mo.x.head<3>());
+        const Vec ph = mo.total_cov * h;
+        const double innovation_var = h.dot(ph) + road_var;
+        if (!(innovation_var > 0.0) || sqr(offset) > c.road_gate_chi2 * innovation_var) continue;
+        mo.x -= ph * (offset / innovation_var);
+    }
+}
+
 static ut_status solve_epoch(ut_solver &s, const ut_epoch &caller_epoch, ut_result *res) {
     const ut_solver_config &c = s.cfg;
     std::memset(static_cast<void *>(res), 0, sizeof *res);  // reserved fields and unused slots are zero
@@ -543,6 +571,7 @@ static ut_status solve_epoch(ut_solver &s, const ut_epoch &caller_epoch, ut_resu
     res->hypotheses_evaluated = s.hypotheses;
     res->probability_mass_dropped = s.mass_dropped;
 
+    hold_on_road(s);
     ut_status first_failure = UT_OK;
     for (int m = 0; m < UT_NUM_MODES; ++m) {
         if (!(c.modes & UT_MODE_BIT(m))) continue;

@@ -20,7 +20,7 @@ TEST(Version, LibraryMatchesHeader) {
     const std::string expected = std::to_string(UT_VERSION_MAJOR) + "." + std::to_string(UT_VERSION_MINOR) +
                                  "." + std::to_string(UT_VERSION_PATCH);
     EXPECT_EQ(std::string(ut_version()), expected);
-    EXPECT_STREQ(ut_version(), "0.4.0");  // the CMake project version is read from ut.h
+    EXPECT_STREQ(ut_version(), "0.5.0");  // the CMake project version is read from ut.h
     EXPECT_EQ(ut_version_number(), 4000);
 }
 

@@ -12,8 +12,9 @@ int main(void) {
     /* struct_size is the first field of the versioned structs; the newest sizes are theirs, and each
        version's fields start where the previous one ended. */
     if (offsetof(ut_solver_config, struct_size) != 0 || offsetof(ut_epoch, struct_size) != 0) return 1;
-    if (sizeof(ut_solver_config) != UT_SOLVER_CONFIG_SIZE_V2 || sizeof(ut_epoch) != UT_EPOCH_SIZE_V2) return 2;
+    if (sizeof(ut_solver_config) != UT_SOLVER_CONFIG_SIZE_V3 || sizeof(ut_epoch) != UT_EPOCH_SIZE_V2) return 2;
     if (offsetof(ut_solver_config, velocity_estimation) != UT_SOLVER_CONFIG_SIZE_V1 ||
+        offsetof(ut_solver_config, road_sigma_m) != UT_SOLVER_CONFIG_SIZE_V2 ||
         offsetof(ut_epoch, motion) != UT_EPOCH_SIZE_V1)
         return 4;
     /* Every enum-valued type is a 4-byte integer whatever the enum size. */

@@ -338,4 +338,64 @@ TEST(Synthetic, AModeAnswersTheSameWhateverElseIsAsked) {
     }
 }
 
+TEST(Synthetic, RoadConstraintIsALateralMeasurementOfTheTrenchModes) {
+    // ut.h "Road constraint": with road_sigma_m each trench mode's position moves by
+    // -P n o / (n^T P n + sigma^2), o its lateral offset from the arc's axis and P its
+    // position covariance, computed here from the unconstrained solution; the standard mode
+    // and every covariance and level stay as they were; the gate leaves a solution alone.
+    Scene sc;
+    sc.lateral_offset_m = 2.5;  // the antenna 2.5 m left of the axis
+    const std::vector<SynthSat> sky = ut_test::robust_sky(sc, 7, 3, 2, 1, true);
+    ut_epoch e;
+    const ut_test::SynthTruth truth = ut_test::make_epoch(sc, sky, &e);
+    for (int i = 0; i < static_cast<int>(e.num_satellites); ++i)
+        e.sats[i].pseudorange_m += 2.0 * std::sin(1.3 * i + 0.4);
+    const Eigen::Matrix3d enu = ut_test::enu_basis(sc.lat_deg, sc.lon_deg);
+    const Eigen::Vector3d n = enu.transpose() * ut_test::street_left_normal_enu(sc.street_azimuth_deg);
+    const Eigen::Vector3d axis_point = truth.ecef - sc.lateral_offset_m * n;
+
+    ut_solver_config off = ut_solver_config_default();
+    ut_solver_config on = off, gated = off;
+    on.road_sigma_m = gated.road_sigma_m = 3.0;
+    on.road_gate_chi2 = 1e6;
+    static ut_result r_off, r_on, r_gated;
+    ASSERT_EQ(ut_solve(make_solver(off).get(), &e, &r_off), UT_OK);
+    ASSERT_EQ(ut_solve(make_solver(on).get(), &e, &r_on), UT_OK);
+    int moved = 0;
+    for (ut_mode m : {UT_MODE_STANDARD, UT_MODE_LOS_ONLY, UT_MODE_CORRECTED, UT_MODE_PROBABILISTIC}) {
+        const ut_solution &a = r_off.solutions[m], &b = r_on.solutions[m];
+        Eigen::Matrix3d p;
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) p(i, j) = a.cov_ecef_m2[i][j];
+        const double offset = n.dot(position(a) - axis_point);
+        const Eigen::Vector3d expected =
+            m == UT_MODE_STANDARD ? position(a)
+                                  : Eigen::Vector3d(position(a) - p * n * (offset / (n.dot(p * n) + 9.0)));
+        // 0.1 mm: the test's normal is the street's at the truth, the solver's at the matched point.
+        EXPECT_LT((position(b) - expected).norm(), 1e-4) << "mode " << m;
+        if (m != UT_MODE_STANDARD) {
+            EXPECT_LT(std::fabs(n.dot(position(b) - axis_point)), std::fabs(offset)) << "mode " << m;
+            moved += (position(b) - position(a)).norm() > 0.1;
+        }
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) EXPECT_EQ(b.cov_ecef_m2[i][j], a.cov_ecef_m2[i][j]) << "mode " << m;
+        EXPECT_EQ(b.utpl_h_m, a.utpl_h_m) << "mode " << m;
+        EXPECT_EQ(b.hpl_m, a.hpl_m) << "mode " << m;
+        // A gate below this solution's own offset leaves it as solved.
+        gated.road_gate_chi2 = 0.5 * offset * offset / (n.dot(p * n) + 9.0);
+        ASSERT_EQ(ut_solve(make_solver(gated).get(), &e, &r_gated), UT_OK);
+        EXPECT_EQ((position(r_gated.solutions[m]) - position(a)).norm(), 0.0) << "mode " << m;
+    }
+    EXPECT_EQ(moved, 3);
+
+    ut_solver *bad = nullptr;
+    ut_solver_config neg = off;
+    neg.road_sigma_m = -1.0;
+    EXPECT_EQ(ut_solver_create(&neg, nullptr, &bad), UT_ERR_INVALID_CONFIG);
+    ut_solver_config no_gate = on;
+    no_gate.road_gate_chi2 = 0.0;
+    EXPECT_EQ(ut_solver_create(&no_gate, nullptr, &bad), UT_ERR_INVALID_CONFIG);
+    EXPECT_EQ(bad, nullptr);
+}
+
 }  // namespace

@@ -229,6 +229,8 @@ bool apply_solver_setting(const std::string &key, double value, ut_solver_config
         {"range_rate_sigma_mps", &cfg->range_rate_sigma_mps, nullptr},
         {"prediction_accel_sigma_mps2", &cfg->prediction_accel_sigma_mps2, nullptr},
         {"prediction_speed_sigma_mps", &cfg->prediction_speed_sigma_mps, nullptr},
+        {"road_sigma_m", &cfg->road_sigma_m, nullptr},
+        {"road_gate_chi2", &cfg->road_gate_chi2, nullptr},
     };
     if (key == "state_decision") {  // 0 evidence (default), 1 geometry alone (the paper's)
         cfg->state_decision = static_cast<ut_state_decision>(static_cast<int>(value));
@@ -275,6 +277,8 @@ std::string usage() {
            "                        the epoch had no Doppler, as standard), or the last standard fix and\n"
            "                        the heading of successive standard fixes\n"
            "  --no-doppler          give the solver no Doppler or carrier (as a receiver without them)\n"
+           "  --road-sigma-m M      the road constraint of a vehicle (ut.h): the trench modes' positions\n"
+           "                        pulled toward the matched arc's axis with this sigma (default 4; 0 off)\n"
            "  --set FIELD=VALUE     set a numeric ut_solver_config field (e.g. sigma0_m=2); repeatable;\n"
            "                        state_decision=1 decides LOS-only/corrected states by the geometry "
            "alone\n"
@@ -347,6 +351,8 @@ bool read_command_line(int argc, char **argv, std::ostream &out, Options &o) {
             if (v != "predicted" && v != "standard")
                 throw UsageError{"--rough-fix is predicted or standard, got '" + v + "'"};
             o.predicted_rough_fix = v == "predicted";
+        } else if (args.is("--road-sigma-m")) {
+            o.road_sigma_m = args.number_in(0.0, 1000.0);
         } else if (args.is("--no-doppler")) {
             o.use_doppler = false;
         } else if (args.is("--street-tracking")) {
@@ -544,6 +550,7 @@ int make_solvers(const Options &opt, const Inputs &in, std::ostream &err, Solver
                "its variance is added instead\n";
     // With RTKLIB weights the iono variance is already inside each sigma_m.
     if (opt.weights == WeightModel::Rtklib) cfg.iono_sigma_m = 0.0;
+    cfg.road_sigma_m = opt.road_sigma_m;  // a drive is a vehicle's; --set road_sigma_m overrides
     for (const auto &kv : opt.solver_settings) apply_solver_setting(kv.first, kv.second, &cfg, err);
     ut_solver *solver = nullptr;
     ut_status st = ut_solver_create(&cfg, sv->map.get(), &solver);

@@ -46,6 +46,9 @@ struct Options {
     bool predicted_rough_fix = true;
     // --no-doppler: the epochs carry no Doppler or carrier (ut_epoch.motion left empty).
     bool use_doppler = true;
+    // --road-sigma-m: ut_solver_config.road_sigma_m; a drive is a vehicle's, so on by default
+    // (docs/calibration.md step 10: 4 m, chosen on the first half of the Berlin drive).
+    double road_sigma_m = 4.0;
 };
 
 // Applies one --set to a configuration; false (and a message in err) for an unknown
