@@ -973,8 +973,8 @@ UT_API ut_status ut_map_region_get(const ut_map *map, ut_map_region *region);
  * (a parallel carriageway, the cross street at a junction) and is left as solved. The
  * covariance and every protection level stay those of the satellites alone: they take no
  * credit for a constraint that is only as right as the match. The standard mode is never
- * moved. On the real Berlin drive (docs/calibration.md step 10) 3 m with the 2.71 gate took
- * the probabilistic median from 10.6 to 8.5 m, its 95th percentile unchanged.
+ * moved. On the real Berlin drive (docs/calibration.md step 10) 4 m with the 2.71 gate took
+ * the probabilistic median from 10.6 to 8.4 m, its 95th percentile unchanged.
  */
 
 #define UT_MAX_SATELLITES 64
