@@ -115,9 +115,11 @@ struct Index {
         return false;
     }
 
-    // Distance to the first facade along p + t*d, t in (0, max]; -1 if none.
-    double cast(const XY &p, const XY &d, double max_m, std::uint32_t &hit_building,
-                std::vector<EdgeValue> &scratch, std::vector<std::pair<double, std::uint32_t>> &hits) const {
+    // Distance to the first facade along p + t*d, t in (0, max]; -1 if none. The facade's
+    // height is that of the wall hit (wall_heights_at()), with its ridge (NaN if unknown).
+    double cast(const XY &p, const XY &d, double max_m, std::uint32_t &hit_building, double &height_m,
+                double &ridge_m, std::vector<EdgeValue> &scratch,
+                std::vector<std::pair<double, std::uint32_t>> &hits) const {
         const XY end{p.x_m + d.x_m * max_m, p.y_m + d.y_m * max_m};
         const BSegment ray(BPoint(p.x_m, p.y_m), BPoint(end.x_m, end.y_m));
         BBox box(BPoint(std::min(p.x_m, end.x_m), std::min(p.y_m, end.y_m)),
@@ -144,10 +146,12 @@ struct Index {
         bool first = true;
         for (const auto &h : hits) {
             if (h.first > best + kCoincidentM) continue;
-            const double hh = buildings[h.second].height_m;
-            if (first || hh > buildings[hit_building].height_m ||
-                (hh == buildings[hit_building].height_m && h.second < hit_building)) {
+            double hh = 0.0, rr = 0.0;
+            wall_heights_at(buildings[h.second], p.x_m + d.x_m * h.first, p.y_m + d.y_m * h.first, hh, rr);
+            if (first || hh > height_m || (hh == height_m && h.second < hit_building)) {
                 hit_building = h.second;
+                height_m = hh;
+                ridge_m = rr;
                 first = false;
             }
         }
@@ -160,12 +164,13 @@ struct Station {
     bool inside = false;
     std::array<bool, 2> hit{{false, false}};
     std::array<double, 2> w{{0.0, 0.0}}, h{{0.0, 0.0}};
+    std::array<double, 2> ridge{{0.0, 0.0}};  // NaN: the wall hit has no ridge figure
     std::array<HeightSource, 2> src{{HeightSource::none, HeightSource::none}};
 };
 
 SideProfile aggregate_side(const std::vector<Station> &st, size_t i0, size_t i1, int side, double max_m) {
     SideProfile sp;
-    std::vector<double> w, h;
+    std::vector<double> w, h, ridge;
     std::array<int, kNumHeightSources> votes{};
     int cast = 0;
     for (size_t i = i0; i < i1; ++i) {
@@ -174,6 +179,7 @@ SideProfile aggregate_side(const std::vector<Station> &st, size_t i0, size_t i1,
         if (!st[i].hit[side]) continue;
         w.push_back(st[i].w[side]);
         h.push_back(st[i].h[side]);
+        if (std::isfinite(st[i].ridge[side])) ridge.push_back(st[i].ridge[side]);
         ++votes[static_cast<size_t>(st[i].src[side])];
     }
     sp.hits = static_cast<int>(w.size());
@@ -189,6 +195,7 @@ SideProfile aggregate_side(const std::vector<Station> &st, size_t i0, size_t i1,
     sp.height_m = median_of(h);
     sp.width_spread_m = scaled_mad(w, sp.width_m);
     sp.height_spread_m = scaled_mad(h, sp.height_m);
+    if (!ridge.empty()) sp.ridge_m = median_of(ridge);
     // Majority; ties go to the better-founded source (enum order).
     size_t best = 0;
     for (size_t k = 1; k < votes.size(); ++k)
@@ -264,14 +271,16 @@ std::vector<ArcProfile> cast_one(const Arc &arc, const Index &index, const CastO
         const XY normals[2] = {XY{-t.y_m, t.x_m}, XY{t.y_m, -t.x_m}};  // left, right
         for (int side = 0; side < 2; ++side) {
             std::uint32_t b = 0;
+            double height_m = 0.0, ridge_m = 0.0;
             ++stats.casts;
-            const double dist =
-                index.cast(p, normals[side], opt.max_distance_m, b, edge_scratch, hit_scratch);
+            const double dist = index.cast(p, normals[side], opt.max_distance_m, b, height_m, ridge_m,
+                                           edge_scratch, hit_scratch);
             if (dist < 0.0) continue;
             ++stats.hits;
             s.hit[side] = true;
             s.w[side] = dist;
-            s.h[side] = index.buildings[b].height_m;
+            s.h[side] = height_m;
+            s.ridge[side] = ridge_m;
             s.src[side] = index.buildings[b].height_source;
         }
     }
@@ -300,6 +309,8 @@ std::vector<ArcProfile> cast_one(const Arc &arc, const Index &index, const CastO
             ap.station_s_m.push_back(st[i].s_m - s0);
             ap.station_w_left_m.push_back(!st[i].inside && st[i].hit[0] ? st[i].w[0] : nan);
             ap.station_w_right_m.push_back(!st[i].inside && st[i].hit[1] ? st[i].w[1] : nan);
+            ap.station_h_left_m.push_back(!st[i].inside && st[i].hit[0] ? st[i].h[0] : nan);
+            ap.station_h_right_m.push_back(!st[i].inside && st[i].hit[1] ? st[i].h[1] : nan);
         }
         out.push_back(std::move(ap));
     }

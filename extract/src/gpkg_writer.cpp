@@ -137,7 +137,7 @@ void input_files(const InputFile &in, std::vector<std::pair<std::string, InputFi
 struct MapWriter::ArcFields {
     int arc_id, source_id, name, road_class, length_m, w_left_m, w_right_m, h_left_m, h_right_m, coverage_left,
         coverage_right, w_left_spread_m, w_right_spread_m, h_left_spread_m, h_right_spread_m, stations, stations_left,
-        stations_right, stations_inside, h_left_source, h_right_source;
+        stations_right, stations_inside, h_left_source, h_right_source, ridge_left_m, ridge_right_m;
     explicit ArcFields(OGRFeatureDefn *d) {
         auto at = [d](const char *column) {
             const int i = d->GetFieldIndex(column);
@@ -165,6 +165,8 @@ struct MapWriter::ArcFields {
         stations_inside = at("stations_inside");
         h_left_source = at("h_left_source");
         h_right_source = at("h_right_source");
+        ridge_left_m = at("ridge_left_m");
+        ridge_right_m = at("ridge_right_m");
     }
 };
 
@@ -199,6 +201,8 @@ void write_arc(OGRLayer &layer, const MapWriter::ArcFields &k, const ArcProfile 
     f.SetField(k.stations_inside, ap.stations_inside);
     f.SetField(k.h_left_source, height_source_name(ap.left.source));
     f.SetField(k.h_right_source, height_source_name(ap.right.source));
+    if (std::isfinite(ap.left.ridge_m)) f.SetField(k.ridge_left_m, ap.left.ridge_m);  // else NULL: unknown
+    if (std::isfinite(ap.right.ridge_m)) f.SetField(k.ridge_right_m, ap.right.ridge_m);
     if (layer.CreateFeature(&f) != OGRERR_NONE)
         throw Error("cannot write arc " + std::to_string(ap.arc.arc_id) + ": " + errors.first_failure);
 }
@@ -266,7 +270,7 @@ void finish_map(GDALDataset *ds, const std::map<std::string, std::string> &metad
     try {
         std::map<std::string, std::string> meta = metadata;
         meta["layout_version_major"] = "1";
-        meta["layout_version_minor"] = "2";
+        meta["layout_version_minor"] = std::to_string(map_schema::kLayoutMinor);
         meta["created_utc"] = utc_now();
         meta["software_version"] = UT_SOFTWARE_VERSION;
         for (const auto &kv : meta)

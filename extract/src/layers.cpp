@@ -58,6 +58,23 @@ const char *height_source_name(HeightSource source) {
     return "none";
 }
 
+void wall_heights_at(const Building &b, double x_m, double y_m, double &height_m, double &ridge_m) {
+    height_m = b.height_m;
+    ridge_m = b.ridge_m;
+    double best = kWallMatchM;
+    for (const Wall &w : b.walls) {
+        const double ex = w.b.x_m - w.a.x_m, ey = w.b.y_m - w.a.y_m, len2 = ex * ex + ey * ey;
+        double t = len2 > 0.0 ? ((x_m - w.a.x_m) * ex + (y_m - w.a.y_m) * ey) / len2 : 0.0;
+        t = std::min(1.0, std::max(0.0, t));
+        const double d = std::hypot(x_m - (w.a.x_m + t * ex), y_m - (w.a.y_m + t * ey));
+        if (d < best) {  // the first of equally near walls (at a corner): the model's order
+            best = d;
+            height_m = w.height_m;
+            ridge_m = w.ridge_m;
+        }
+    }
+}
+
 std::vector<double> default_unknown_height_values(const std::string &height_field_name) {
     if (height_field_name == "render_height") return {3.66};
     return {};
@@ -189,6 +206,8 @@ struct RawBuilding {
     double min_height_m = 0.0;
     bool is_part = false;
     HeightSource measured_as = HeightSource::measured;  // the source of a given height_m
+    double ridge_m = std::numeric_limits<double>::quiet_NaN();  // 3D models: above the ground
+    std::vector<Wall> walls;                                   // 3D models: source CRS until projected
 };
 
 struct RawRoad {
@@ -780,6 +799,15 @@ struct Reader {
             b.id = arc_id_of_key(std::string(format) + ":" + cb.id);
             b.height_m = cb.eave_z - cb.ground_z;
             b.measured_as = is_citygml ? HeightSource::citygml : HeightSource::cityjson;
+            b.ridge_m = cb.ridge_z - cb.ground_z;
+            for (const Model3dWall &w : cb.walls) {
+                if (w.eave_z - cb.ground_z > 1000.0) {
+                    warn(std::string("building: ") + format + " wall above 1000 m (building's eave used)");
+                    continue;
+                }
+                b.walls.push_back(Wall{XY{w.x0, w.y0}, XY{w.x1, w.y1}, w.eave_z - cb.ground_z,
+                                       std::max(w.ridge_z, w.eave_z) - cb.ground_z});
+            }
             if (b.height_m > 1000.0) {
                 warn(std::string("building: ") + format + " height above 1000 m (skipped)");
                 continue;
@@ -915,6 +943,8 @@ struct Footprint {
     HeightSource source = HeightSource::default_height;
     int pieces = 1;
     HeightSource measured_as = HeightSource::measured;
+    double ridge_m = std::numeric_limits<double>::quiet_NaN();
+    std::vector<Wall> walls;  // metric
 };
 
 using BPoint = bg::model::point<double, 2, bg::cs::cartesian>;
@@ -991,6 +1021,7 @@ std::vector<Footprint> merge_pieces(std::vector<Footprint> in, double tol_m, lon
             continue;
         }
         Footprint f = std::move(in[idx[0]]);
+        for (size_t k = 1; k < idx.size(); ++k) f.walls.insert(f.walls.end(), in[idx[k]].walls.begin(), in[idx[k]].walls.end());
         f.geom = std::move(shrunk);
         f.pieces = static_cast<int>(idx.size());
         merged += static_cast<long>(idx.size()) - 1;
@@ -1463,8 +1494,25 @@ LayerData read_layers(const LayerOptions &opt) {
                 }
                 GeomPtr g = clean_footprint(std::move(b.geom), out_chunk.warnings, what);
                 if (!g) continue;
+                if (!b.walls.empty()) {
+                    std::vector<double> wx, wy;
+                    for (const Wall &wall : b.walls)
+                        wx.insert(wx.end(), {wall.a.x_m, wall.b.x_m}), wy.insert(wy.end(), {wall.a.y_m, wall.b.y_m});
+                    std::vector<int> ok(wx.size(), 0);
+                    CPLPushErrorHandler(CPLQuietErrorHandler);
+                    wk.to_metric->Transform(static_cast<int>(wx.size()), wx.data(), wy.data(), nullptr, ok.data());
+                    CPLPopErrorHandler();
+                    std::vector<Wall> walls;
+                    for (size_t k = 0; k < b.walls.size(); ++k) {
+                        if (!ok[2 * k] || !ok[2 * k + 1]) continue;  // the footprint's own edges projected
+                        walls.push_back(Wall{XY{wx[2 * k], wy[2 * k]}, XY{wx[2 * k + 1], wy[2 * k + 1]},
+                                             b.walls[k].height_m, b.walls[k].ridge_m});
+                    }
+                    b.walls = std::move(walls);
+                }
                 out_chunk.fps.push_back(Footprint{b.id, std::move(g), b.height_m, b.levels, b.min_height_m, b.is_part,
-                                                  HeightSource::default_height, 1, b.measured_as});
+                                                  HeightSource::default_height, 1, b.measured_as, b.ridge_m,
+                                                  std::move(b.walls)});
             }
         });
         size_t off_earth = 0, far = 0, kept = 0;
@@ -1609,6 +1657,10 @@ LayerData read_layers(const LayerOptions &opt) {
                     b.min_height_m = f.min_height_m;
                     b.height_source = f.source;
                     b.pieces = f.pieces;
+                    if (f.source == f.measured_as) {  // the model's own heights, not a fallback
+                        b.ridge_m = f.ridge_m;
+                        b.walls = f.walls;
+                    }
                     chunk.buildings.push_back(std::move(b));
                 }
                 if (added == 0)

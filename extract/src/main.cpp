@@ -36,7 +36,7 @@ const char *kUsage =
     "  --roads PATH[:LAYER]     road lines (default layer: the only one, or transportation/roads/lines)\n"
     "  --buildings PATH[:LAYER] building footprints (default layer: the only one, or building/buildings)\n"
     "  --citygml FILE           buildings from a CityGML (1.0/2.0, LoD1/LoD2) model instead: a footprint\n"
-    "                           and the eave height per building and building part, source citygml\n"
+    "                           per building and building part, the height of each wall, source citygml\n"
     "  --cityjson FILE          buildings from a CityJSON (1.0/1.1/2.0) model instead, the same way,\n"
     "                           source cityjson (the highest LoD up to 2.x of each object)\n"
     "  --height-raster FILE     facade heights from an nDSM (any GDAL raster): the median of samples\n"

@@ -54,7 +54,7 @@ std::string quality_report_json(const ExtractOptions &opt, const Summary &sum, c
                       {"default_height_rule",
                        std::isfinite(opt.layers.default_height_m) ? "given" : "median of known heights"}};
     long open = 0, default_sides = 0, disagree = 0, disagree_w = 0, disagree_h = 0, arcs_with_default = 0;
-    std::vector<double> coverage, width, height, w_spread, h_spread;
+    std::vector<double> coverage, width, height, w_spread, h_spread, ridge, ridge_above;
     const double threshold = opt.cast.profile_threshold_m;
     for (const ArcProfile &ap : profiles) {
         bool arc_default = false;
@@ -69,6 +69,7 @@ std::string quality_report_json(const ExtractOptions &opt, const Summary &sum, c
             height.push_back(s->height_m);
             w_spread.push_back(s->width_spread_m);
             h_spread.push_back(s->height_spread_m);
+            if (std::isfinite(s->ridge_m)) ridge.push_back(s->ridge_m), ridge_above.push_back(s->ridge_m - s->height_m);
             const bool dw = s->width_spread_m > threshold, dh = s->height_spread_m > threshold;
             disagree_w += dw;
             disagree_h += dh;
@@ -101,6 +102,12 @@ std::string quality_report_json(const ExtractOptions &opt, const Summary &sum, c
           {"width", disagree_w},
           {"height", disagree_h},
           {"fraction_of_sides_with_facades", faced > 0 ? static_cast<double>(disagree) / faced : 0.0}}}};
+    // 3D models only (the map's ridge_left_m / ridge_right_m, layout 1.3): a 2D map's report is
+    // as before.
+    if (!ridge.empty())
+        r["sides"]["ridge"] = {{"count", static_cast<long>(ridge.size())},
+                               {"ridge_m", quantiles(ridge)},
+                               {"ridge_above_height_m", quantiles(ridge_above)}};
     r["warnings"] = counts(sum.warnings);
     return r.dump(2) + "\n";
 }

@@ -400,7 +400,9 @@ typedef struct ut_map ut_map;
  *                              schema/trench_map.sql this SDK was built with (1). Any
  *                              minor of that major is accepted (minors only add).
  *   UT_ERR_MAP_CORRUPT         a table or column of schema/trench_map.sql is missing
- *                              (extra ones are fine), a layout version key is missing or
+ *                              (extra ones are fine; the optional ut_openings table and the
+ *                              optional, unread ridge_left_m / ridge_right_m columns of
+ *                              layout 1.3 may be absent), a layout version key is missing or
  *                              not an integer, an arc attribute is NULL, not a number or
  *                              outside the schema's range (widths and length_m > 0, heights
  *                              and spreads >= 0, coverage in [0, 1], integer station counts

@@ -159,6 +159,10 @@ ut_status check_version(sqlite3 *db, MapData *data) {
 
 // Optional tables of layout 1.2 (schema/README.md).
 constexpr const char *kOpeningsTable = "ut_openings";
+// Optional columns of layout 1.3, which the SDK does not read (schema/README.md).
+bool optional_column(const std::string &table, const std::string &column) {
+    return table == "ut_arcs" && (column == "ridge_left_m" || column == "ridge_right_m");
+}
 
 ut_status check_tables(sqlite3 *db) {
     Db reference;
@@ -190,7 +194,7 @@ ut_status check_tables(sqlite3 *db) {
             bool found = false;
             for (const std::string &p : present)
                 found = found || sqlite3_stricmp(p.c_str(), column.c_str()) == 0;
-            if (!found) return UT_ERR_MAP_CORRUPT;
+            if (!found && !optional_column(table, column)) return UT_ERR_MAP_CORRUPT;
         }
     }
     return UT_OK;

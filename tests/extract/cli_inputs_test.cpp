@@ -204,7 +204,7 @@ TEST_F(ExtractCli, MapHasTheRtreeMetadataAndInputs) {
               "LINESTRING");
     EXPECT_EQ(scalar("PRAGMA user_version"), "10300");  // GeoPackage 1.3
     EXPECT_EQ(scalar("SELECT value FROM ut_metadata WHERE key = 'layout_version_major'"), "1");
-    EXPECT_EQ(scalar("SELECT value FROM ut_metadata WHERE key = 'layout_version_minor'"), "2");
+    EXPECT_EQ(scalar("SELECT value FROM ut_metadata WHERE key = 'layout_version_minor'"), "3");  // 1.3: the ridge columns
     EXPECT_EQ(scalar("SELECT value FROM ut_metadata WHERE key = 'metric_crs'"), "EPSG:32633");
     EXPECT_EQ(scalar("SELECT value FROM ut_metadata WHERE key = 'param.station_spacing_m'"), "5");
     EXPECT_FALSE(scalar("SELECT value FROM ut_metadata WHERE key = 'created_utc'").empty());

@@ -108,7 +108,7 @@ TEST(MapExtracted, BerlinBlobAnswersAndSolvesAsTheGeoPackage) {
     ut_map_info info;
     ASSERT_EQ(ut_map_info_get(file_map, &info), UT_OK);
     EXPECT_GT(info.num_arcs, 500);
-    EXPECT_EQ(info.layout_version_minor, 2);
+    EXPECT_EQ(info.layout_version_minor, 3);  // the extractor writes layout 1.3
     const std::vector<TestArc> arcs = ut_test::read_test_map_arcs(map_path);
     const double lat0 = 0.5 * (info.min_lat_deg + info.max_lat_deg), lon0 = 0.5 * (info.min_lon_deg + info.max_lon_deg);
     const double half_m = 0.5 * (info.max_lat_deg - info.min_lat_deg) * 111000.0;

@@ -182,6 +182,19 @@ TEST_F(MapOpen, MissingColumnIsCorrupt) {
     EXPECT_EQ(open_with(one_arc(), o), UT_ERR_MAP_CORRUPT);
 }
 
+// The ridge columns of layout 1.3 are optional: a 1.2 map has neither, and the SDK does not
+// read them (a value it would refuse as a height is no concern of it). Any other column of
+// ut_arcs stays required (MissingColumnIsCorrupt).
+TEST_F(MapOpen, MapWithoutTheOptionalRidgeColumnsOpens) {
+    MapOptions o;
+    o.layout_minor = "2";
+    o.extra_sql = {"ALTER TABLE ut_arcs DROP COLUMN ridge_left_m", "ALTER TABLE ut_arcs DROP COLUMN ridge_right_m"};
+    ASSERT_EQ(open_with(one_arc(), o), UT_OK);
+    o.layout_minor = "3";
+    o.extra_sql = {"UPDATE ut_arcs SET ridge_left_m = 14.5, ridge_right_m = NULL"};
+    EXPECT_EQ(open_with(one_arc(), o), UT_OK);
+}
+
 TEST_F(MapOpen, MissingColumnInAnotherProjectTableIsCorrupt) {
     MapOptions o;
     o.extra_sql = {"ALTER TABLE ut_inputs DROP COLUMN sha256"};

@@ -69,6 +69,9 @@ struct SideProfile {
     double width_spread_m = 0.0, height_spread_m = 0.0;  // scaled MAD (1.4826 * MAD) of the hits
     int hits = 0;
     HeightSource source = HeightSource::none;  // majority source of the hits; none if open
+    // Median, over the hits on a 3D model's walls, of the highest roof point over or behind
+    // the wall hit (>= its height where a roof rises behind it); NaN if no hit had one.
+    double ridge_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Where one side of an arc opens onto a cross street at one of its end nodes (ut_openings,
@@ -89,6 +92,8 @@ struct ArcProfile {
     // Per cast station, in order: its along-track position on this arc and the facade distance
     // it found each side (NaN: none within the cast, or a station inside a footprint).
     std::vector<double> station_s_m, station_w_left_m, station_w_right_m;
+    // ... and the height of the wall it hit each side (NaN where no facade was hit).
+    std::vector<double> station_h_left_m, station_h_right_m;
     std::vector<Opening> openings;  // find_openings(); sorted by side (left first), then start
 };
 

@@ -63,6 +63,14 @@ enum class HeightSource { citygml, cityjson, raster, measured, levels, parts, de
 inline constexpr std::size_t kNumHeightSources = 8;
 const char *height_source_name(HeightSource source);
 
+// A wall of a building from a 3D city model: a stretch of its footprint's outline with the
+// heights of the surfaces standing on it (model3d.hpp), metres above the building's ground.
+struct Wall {
+    XY a, b;                 // metric CRS, the footprint edge of the model
+    double height_m = 0.0;   // the wall's top, median along it: where the roof starts above it
+    double ridge_m = 0.0;    // the highest roof point over it or behind it (>= height_m)
+};
+
 // One building footprint (one polygon; a multipolygon source feature gives several
 // Building entries with the same source_id). Tile pieces of one building (MVT input)
 // are already merged into one footprint here.
@@ -74,7 +82,20 @@ struct Building {
     double min_height_m = 0.0;   // bottom of the facade above ground (0 unless the source says so)
     HeightSource height_source = HeightSource::default_height;
     int pieces = 1;  // source pieces merged into this footprint (MVT tile pieces)
+    // 3D city models only: the building's ridge above its ground (NaN for any other source)
+    // and its walls; a facade with no wall of its own within kWallMatchM has height_m and
+    // ridge_m (wall_heights_at()).
+    double ridge_m = std::numeric_limits<double>::quiet_NaN();
+    std::vector<Wall> walls;
 };
+
+// A hit on a footprint's outline belongs to the building's wall nearest to it, if one is this
+// close (the model's edge and the outline after union and repair are the same line to
+// centimetres; a hit farther from every wall is on an edge the model gave no surfaces).
+inline constexpr double kWallMatchM = 0.3;
+// The facade heights of building b where a cast hits its outline at (x_m, y_m): the nearest
+// wall's within kWallMatchM, else the building's (ridge NaN without a 3D model).
+void wall_heights_at(const Building &b, double x_m, double y_m, double &height_m, double &ridge_m);
 
 // One road line (not yet split at intersections).
 struct Road {
