@@ -242,29 +242,39 @@ Summary run_extraction(const ExtractOptions &opt) {
     meta["param.height_raster_heights"] = std::to_string(data.raster_heights);
     t0 = std::chrono::steady_clock::now();
     const std::vector<InputRow> rows = hashing.valid() ? hashing.get() : input_rows(inputs, known_hashes);
-    if (writer)
-        writer->finish_trench_map(profiles, data.frame, meta, rows);
-    else
-        write_trench_map_rows(opt.output_path, profiles, data.frame, meta, rows);
+    // Every output is written in full under its temporary name before any is put in place,
+    // so a failure (a full disk) leaves all the earlier ones as they were: the map, then
+    // the blob made from it, the report and the height map, then the renames, the map last.
+    if (!writer) {
+        writer = std::make_unique<MapWriter>(opt.output_path);
+        for (const ArcProfile &ap : profiles) writer->add_arc(ap, data.frame);
+    }
+    writer->finish_trench_map(profiles, data.frame, meta, rows, /*commit=*/false);
+    ut::io::AtomicFile blob, report, height_map;
     if (!opt.blob_path.empty()) {
         try {
-            write_map_blob(opt.output_path, opt.blob_path);
+            stage_map_blob(writer->staged_path(), opt.blob_path, blob);
         } catch (const Error &e) {
-            throw Error(std::string("the map was written, but not the blob: ") + e.what());
+            throw Error(std::string("cannot write the blob (no output replaced): ") + e.what());
         }
     }
     sum.seconds_write = seconds_since(t0);
     if (!opt.report_path.empty()) {
-        ut::io::AtomicFile report;
         std::string err = report.open(opt.report_path);
         if (err.empty()) {
             report.stream() << quality_report_json(opt, sum, data, profiles);
-            err = report.commit();
+            err = report.finish_writing();
         }
-        if (!err.empty()) throw Error("the map was written, but not the report: " + err);
+        if (!err.empty()) throw Error("cannot write the report (no output replaced): " + err);
     }
-    if (!opt.height_map_path.empty() && !data.buildings.empty()) write_height_map(opt.height_map_path, data.buildings, data.frame,
-                                                       opt.height_map_cell_m);
+    if (!opt.height_map_path.empty() && !data.buildings.empty())
+        write_height_map(opt.height_map_path, data.buildings, data.frame, opt.height_map_cell_m, 4e8, &height_map);
+    for (ut::io::AtomicFile *f : {&blob, &report, &height_map}) {
+        if (f->temp_path().empty()) continue;
+        if (const std::string err = f->commit(); !err.empty())
+            throw Error("cannot put " + f->target_path() + " in place (the map not replaced): " + err);
+    }
+    writer->commit();
     return sum;
 }
 

@@ -29,6 +29,15 @@ namespace extract {
 
 namespace {
 
+// SQLite says "disk I/O error" (SQLITE_IOERR_WRITE: EFBIG, EIO) or "database or disk is full"
+// (SQLITE_FULL: ENOSPC) when a write fails; the user should hear what that usually means.
+std::string with_disk_hint(const std::string &msg) {
+    if (msg.find("disk I/O error") != std::string::npos || msg.find("disk is full") != std::string::npos ||
+        msg.find("No space left") != std::string::npos || msg.find("too large") != std::string::npos)
+        return msg + " (disk full, or over a file size limit?)";
+    return msg;
+}
+
 // Collects GDAL failures while writing so that a failed statement becomes an Error
 // with GDAL's own message instead of a line on stderr.
 struct GdalErrors {
@@ -45,7 +54,7 @@ struct GdalErrors {
         if (!first_failure.empty()) {
             const std::string msg = what + ": " + first_failure;
             first_failure.clear();
-            throw Error(msg);
+            throw Error(with_disk_hint(msg));
         }
     }
 };
@@ -204,7 +213,7 @@ void write_arc(OGRLayer &layer, const MapWriter::ArcFields &k, const ArcProfile 
     if (std::isfinite(ap.left.ridge_m)) f.SetField(k.ridge_left_m, ap.left.ridge_m);  // else NULL: unknown
     if (std::isfinite(ap.right.ridge_m)) f.SetField(k.ridge_right_m, ap.right.ridge_m);
     if (layer.CreateFeature(&f) != OGRERR_NONE)
-        throw Error("cannot write arc " + std::to_string(ap.arc.arc_id) + ": " + errors.first_failure);
+        throw Error(with_disk_hint("cannot write arc " + std::to_string(ap.arc.arc_id) + ": " + errors.first_failure));
 }
 
 std::string num17(double v) {
@@ -250,7 +259,7 @@ GDALDataset *create_map(const std::string &tmp) {
 
     ds = static_cast<GDALDataset *>(
         GDALOpenEx(tmp.c_str(), GDAL_OF_VECTOR | GDAL_OF_UPDATE, nullptr, nullptr, nullptr));
-    if (!ds) throw Error("cannot reopen '" + tmp + "': " + errors.first_failure);
+    if (!ds) throw Error(with_disk_hint("cannot reopen '" + tmp + "': " + errors.first_failure));
     if (!ds->GetLayerByName("ut_arcs")) {
         GDALClose(ds);
         throw Error("ut_arcs is not a layer of the new GeoPackage");
@@ -290,7 +299,7 @@ void finish_map(GDALDataset *ds, const std::map<std::string, std::string> &metad
                  "INSERT INTO ut_inputs (path, role, size_bytes, sha256) VALUES (" + sql_quote(r.path) + ", " +
                      sql_quote(r.role) + ", " + std::to_string(r.size_bytes) + ", " + sql_quote(r.sha256) + ")",
                  errors, "cannot write inputs");
-        if (ds->CommitTransaction() != OGRERR_NONE) throw Error("cannot commit: " + errors.first_failure);
+        if (ds->CommitTransaction() != OGRERR_NONE) throw Error(with_disk_hint("cannot commit: " + errors.first_failure));
         errors.check("cannot commit");
         // The standard GeoPackage R-tree (rtree_ut_arcs_geom with its triggers), built once
         // from the finished table.
@@ -437,26 +446,36 @@ void MapWriter::add_arc(const ArcProfile &ap, const MetricFrame &frame) {
 
 void MapWriter::finish_trench_map(const std::vector<ArcProfile> &profiles, const MetricFrame &frame,
                                   const std::map<std::string, std::string> &metadata,
-                                  const std::vector<InputRow> &rows) {
+                                  const std::vector<InputRow> &rows, bool commit_now) {
     std::map<std::string, std::string> meta = metadata;
     meta["metric_crs"] = "EPSG:" + std::to_string(frame.epsg());
     std::vector<OpeningRow> openings;
     for (const ArcProfile &ap : profiles)
         for (const Opening &o : ap.openings)
             openings.push_back(OpeningRow{ap.arc.arc_id, o.cross_arc_id, o.side, o.start_m, o.end_m, o.at_last_node});
-    finish(meta, rows, openings);
+    finish(meta, rows, openings, commit_now);
 }
 
 void MapWriter::finish(const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows,
-                       const std::vector<OpeningRow> &openings) {
+                       const std::vector<OpeningRow> &openings, bool commit_now) {
     if (!ds_) throw Error("the map '" + target_ + "' is no longer open");
     GDALDataset *ds = ds_;
     ds_ = nullptr;  // finish_map closes it, whatever happens
     finish_map(ds, metadata, rows, openings, tmp_);
+    // On disk before the rename: a full disk that a file system reports only at fsync
+    // must fail the map, not leave a short one in place.
+    if (const std::string err = ut::io::sync_file(tmp_); !err.empty()) throw Error(err);
+    finished_ = true;
+    if (commit_now) commit();
+}
+
+void MapWriter::commit() {
+    if (!finished_) throw Error("the map '" + target_ + "' is not finished");
     if (std::rename(tmp_.c_str(), target_.c_str()) != 0)
         throw Error("cannot rename the finished map to '" + target_ + "': " + std::strerror(errno));
     ut::io::unregister_temp(tmp_);
     tmp_.clear();
+    finished_ = false;
 }
 
 }  // namespace extract

@@ -12,6 +12,9 @@
 
 class GDALDataset;
 class OGRLayer;
+namespace ut::io {
+class AtomicFile;
+}
 
 namespace ut {
 namespace extract {
@@ -57,10 +60,16 @@ public:
     // The metadata (the writer adds layout_version_major/minor, created_utc,
     // software_version), the input rows and openings, then commit, R-tree, rename.
     void finish(const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows,
-                const std::vector<OpeningRow> &openings);
+                const std::vector<OpeningRow> &openings, bool commit = true);
     // finish() for a trench map: metric_crs added to the metadata, the openings of the profiles.
+    // commit false: everything but the rename, the complete map left at staged_path() (fsynced)
+    // for commit(), so that other outputs made from it can be put in place first.
     void finish_trench_map(const std::vector<ArcProfile> &profiles, const MetricFrame &frame,
-                           const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows);
+                           const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows,
+                           bool commit = true);
+    const std::string &staged_path() const { return tmp_; }
+    // Renames the finished map onto the target.
+    void commit();
 
     struct ArcFields;
 
@@ -69,6 +78,7 @@ private:
     std::string target_, tmp_;
     GDALDataset *ds_ = nullptr;
     std::unique_ptr<ArcFields> fields_;
+    bool finished_ = false;  // complete at tmp_, not yet renamed
 };
 
 // Writes a map atomically (temp file beside the target, renamed when complete): the
@@ -79,6 +89,10 @@ private:
 void write_map_file(const std::string &path, const std::function<void(OGRLayer &)> &write_features,
                     const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows,
                     const std::vector<OpeningRow> &openings = {});
+
+// write_map_blob() without the rename: the complete blob written and fsynced in `staged`
+// (opened on blob_path here), for the caller to commit() with its other outputs.
+BlobSummary stage_map_blob(const std::string &map_path, const std::string &blob_path, ut::io::AtomicFile &staged);
 
 }  // namespace extract
 }  // namespace ut

@@ -31,7 +31,7 @@ OGRLinearRing *ring_of(const Ring &r) {
 }  // namespace
 
 void write_height_map(const std::string &path, const std::vector<Building> &buildings,
-                      const MetricFrame &frame, double cell_m, double max_cells) {
+                      const MetricFrame &frame, double cell_m, double max_cells, ut::io::AtomicFile *staged) {
     if (!(cell_m > 0.0)) throw Error("--height-map-cell-m must be > 0");
     if (buildings.empty()) throw Error("--height-map: no buildings to draw");
     double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
@@ -50,7 +50,8 @@ void write_height_map(const std::string &path, const std::vector<Building> &buil
                     std::to_string(static_cast<long long>(ny)) + " cells of " + std::to_string(cell_m) +
                     " m is too large; give a larger --height-map-cell-m");
 
-    ut::io::AtomicFile out;
+    ut::io::AtomicFile own;
+    ut::io::AtomicFile &out = staged ? *staged : own;
     if (const std::string err = out.open(path, ".tif", /*open_stream=*/false); !err.empty()) throw Error(err);
     GDALAllRegister();
     GDALDriver *gtiff = GetGDALDriverManager()->GetDriverByName("GTiff");
@@ -111,7 +112,8 @@ void write_height_map(const std::string &path, const std::vector<Building> &buil
     ds.reset();  // closes the file: every block on disk before the rename
     if (CPLGetLastErrorType() == CE_Failure)
         throw Error(std::string("--height-map: writing failed (disk full?): ") + CPLGetLastErrorMsg());
-    if (const std::string err = out.commit(); !err.empty()) throw Error("--height-map: " + err);
+    if (const std::string err = staged ? out.finish_writing() : out.commit(); !err.empty())
+        throw Error("--height-map: " + err);
 }
 
 }  // namespace extract

@@ -7,6 +7,10 @@
 
 #include "urbantrench/extract/layers.hpp"
 
+namespace ut::io {
+class AtomicFile;
+}
+
 namespace ut {
 namespace extract {
 
@@ -15,9 +19,11 @@ namespace extract {
 // (the taller where footprints overlap); band 2 (Float32) 1 on every cell a footprint's
 // outline touches (the facades), else 0 (GeoTIFF keeps one nodata value, 0, for both). Cells of
 // cell_m metres; more than max_cells cells is an Error. Written to a temporary file, then
-// renamed: a failure leaves an existing file as it was.
+// renamed: a failure leaves an existing file as it was. With `staged`, the complete file is
+// left in it, written and fsynced, for the caller to commit() (with the other outputs).
 void write_height_map(const std::string &path, const std::vector<Building> &buildings,
-                      const MetricFrame &frame, double cell_m, double max_cells = 4e8);
+                      const MetricFrame &frame, double cell_m, double max_cells = 4e8,
+                      ut::io::AtomicFile *staged = nullptr);
 
 }  // namespace extract
 }  // namespace ut

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "gpkg_writer.hpp"
 #include "map/map_blob.hpp"
 #include "urbantrench/extract/extract.hpp"
 #include "urbantrench/ut.h"
@@ -26,6 +27,13 @@ std::vector<unsigned char> hex_bytes(const std::string &hex) {
 }  // namespace
 
 BlobSummary write_map_blob(const std::string &map_path, const std::string &blob_path) {
+    ut::io::AtomicFile out;
+    const BlobSummary sum = stage_map_blob(map_path, blob_path, out);
+    if (const std::string err = out.commit(); !err.empty()) throw Error(err);
+    return sum;
+}
+
+BlobSummary stage_map_blob(const std::string &map_path, const std::string &blob_path, ut::io::AtomicFile &out) {
     const std::vector<unsigned char> sha = hex_bytes(sha256_file(map_path));
     std::vector<unsigned char> blob;
     const ut_status s = ut::map::blob_from_geopackage(map_path.c_str(), sha.data(), &blob);
@@ -42,11 +50,10 @@ BlobSummary write_map_blob(const std::string &map_path, const std::string &blob_
         sum.map_memory_bytes = static_cast<size_t>(region.memory_bytes);
         ut_map_close(map);
     }
-    ut::io::AtomicFile out;
     std::string err = out.open(blob_path);
     if (err.empty()) {
         out.stream().write(reinterpret_cast<const char *>(blob.data()), static_cast<std::streamsize>(blob.size()));
-        err = out.commit();
+        err = out.finish_writing();
     }
     if (!err.empty()) throw Error(err);
     return sum;

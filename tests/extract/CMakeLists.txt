@@ -10,6 +10,7 @@ endif()
 ut_add_gtest(extract_test
   SOURCES scenes_test.cpp cli_inputs_test.cpp layers_test.cpp real_data_test.cpp brute_force_test.cpp citygml_test.cpp
           robustness_test.cpp validate_test.cpp output_safety_test.cpp tiles_test.cpp blob_cli_test.cpp walls_test.cpp
+          disk_full_test.cpp
   LIBS urbantrench_extract GDAL::GDAL nlohmann_json::nlohmann_json)
 target_include_directories(extract_test PRIVATE ${PROJECT_SOURCE_DIR}/extract/src)
 target_compile_definitions(extract_test PRIVATE UT_EXTRACT_EXE="$<TARGET_FILE:utrench-extract>"

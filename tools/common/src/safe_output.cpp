@@ -63,12 +63,14 @@ std::string check_parent(const std::string &path, const std::string &shown) {
     return "";
 }
 
-void fsync_path(const std::string &path, int flags) {
+// 0, or the errno of a failed fsync or close: a file system that allocates late (delayed
+// allocation, NFS) reports a full disk there, not at write().
+int fsync_path(const std::string &path, int flags) {
     const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
-    if (fd >= 0) {
-        (void)fsync(fd);
-        close(fd);
-    }
+    if (fd < 0) return 0;  // nothing to flush that we could reach
+    int err = fsync(fd) == 0 || errno == EINVAL ? 0 : errno;  // EINVAL: a folder that cannot be synced
+    if (close(fd) != 0 && err == 0) err = errno;
+    return err;
 }
 
 // ---- the registry read by the signal handlers ----
@@ -292,6 +294,7 @@ void AtomicFile::discard() {
     unlink_with_companions(tmp_.c_str());
     unregister_temp(tmp_);
     active_ = false;
+    written_ = false;
 }
 
 std::string AtomicFile::open(const std::string &path, const std::string &temp_suffix, bool open_stream) {
@@ -327,8 +330,14 @@ std::string AtomicFile::open(const std::string &path, const std::string &temp_su
     return "";
 }
 
-std::string AtomicFile::commit() {
-    if (!active_) return "nothing to commit for " + target_;
+std::string sync_file(const std::string &path) {
+    const int err = fsync_path(path, O_RDONLY);
+    return err == 0 ? std::string() : "cannot write " + path + ": " + errno_text(err) + " (disk full?)";
+}
+
+std::string AtomicFile::finish_writing() {
+    if (!active_) return "nothing to finish for " + target_;
+    if (written_) return "";
     if (out_.is_open()) {
         out_.flush();
         const bool good = static_cast<bool>(out_);
@@ -338,7 +347,17 @@ std::string AtomicFile::commit() {
             return "write error on " + tmp_ + " (disk full?)";
         }
     }
-    fsync_path(tmp_, O_RDONLY);
+    if (const std::string err = sync_file(tmp_); !err.empty()) {
+        discard();
+        return err;
+    }
+    written_ = true;
+    return "";
+}
+
+std::string AtomicFile::commit() {
+    if (!active_) return "nothing to commit for " + target_;
+    if (const std::string err = finish_writing(); !err.empty()) return err;
     if (std::rename(tmp_.c_str(), target_.c_str()) != 0) {
         const std::string err = "cannot rename " + tmp_ + " onto " + target_ + ": " + errno_text(errno);
         discard();
@@ -346,7 +365,8 @@ std::string AtomicFile::commit() {
     }
     unregister_temp(tmp_);
     active_ = false;
-    fsync_path(dir_of(target_), O_RDONLY | O_DIRECTORY);
+    written_ = false;
+    (void)fsync_path(dir_of(target_), O_RDONLY | O_DIRECTORY);
     return "";
 }
 

@@ -70,8 +70,13 @@ class AtomicFile {
     std::ofstream &stream() { return out_; }
     const std::string &temp_path() const { return tmp_; }
     const std::string &target_path() const { return target_; }
-    // Flushes and closes the stream, fsyncs, renames onto the target and fsyncs the
-    // folder. "" or a message (then the temp is removed and the target untouched).
+    // Flushes and closes the stream and fsyncs the temp: the file is complete on disk
+    // under its temporary name, for a writer that puts several outputs in place together
+    // (commit() each once all are written). "" or a message (then the temp is removed and
+    // the target untouched). Idempotent.
+    std::string finish_writing();
+    // finish_writing() if not yet done, renames onto the target and fsyncs the folder. ""
+    // or a message (then the temp is removed and the target untouched).
     std::string commit();
     // Removes the temp without touching the target.
     void discard();
@@ -80,7 +85,11 @@ class AtomicFile {
     std::string target_, tmp_;
     std::ofstream out_;
     bool active_ = false;
+    bool written_ = false;  // finish_writing() done
 };
+
+// "" once the file at `path` is on disk (fsync), else a message naming it and the error.
+std::string sync_file(const std::string &path);
 
 // A folder written as one unit: everything goes into a sibling temp folder
 // (".NAME.tmpPID", registered for signal cleanup, holding the marker file), and commit()
