@@ -1,5 +1,6 @@
 #include "cityjson.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <cctype>
@@ -136,55 +137,49 @@ struct GeometryReader {
 
 }  // namespace
 
-Model3dRead read_cityjson(const std::string &path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error("cannot open CityJSON file '" + path + "'");
-    const json doc = json::parse(in, nullptr, /*allow_exceptions=*/false);
-    if (doc.is_discarded()) throw Error("CityJSON file '" + path + "' is not JSON (damaged or cut short?)");
-    if (!doc.is_object() || doc.value("type", "") != "CityJSON")
-        throw Error("'" + path + "' is JSON but not CityJSON (no \"type\": \"CityJSON\")");
-    Model3dRead out;
-    const std::string version =
-        doc.contains("version") && doc["version"].is_string() ? doc["version"].get<std::string>() : "";
-    if (version.empty() || (version[0] != '1' && version[0] != '2'))
-        ++out.warnings["cityjson: version '" + version + "' not 1.x or 2.x, read as 2.0"];
-    // Vertices, with the transform of 1.1 and 2.0 (optional in 1.0).
+namespace {
+
+struct Transform {
     double scale[3] = {1, 1, 1}, translate[3] = {0, 0, 0};
+};
+
+// The transform of 1.1 and 2.0 (optional in 1.0) of a CityJSON document; throws Error.
+Transform transform_of(const json &doc, const std::string &path) {
+    Transform t;
     try {
         if (doc.contains("transform")) {
-            const json &t = doc["transform"];
+            const json &tr = doc["transform"];
             for (int k = 0; k < 3; ++k)
-                scale[k] = t.at("scale").at(k).get<double>(),
-                translate[k] = t.at("translate").at(k).get<double>();
+                t.scale[k] = tr.at("scale").at(k).get<double>(), t.translate[k] = tr.at("translate").at(k).get<double>();
         }
     } catch (const json::exception &) {
         throw Error("CityJSON file '" + path + "': unreadable \"transform\"");
     }
-    Vertices vertices;
+    return t;
+}
+
+// The "vertices" of a document or a feature, through the transform; false when absent.
+bool vertices_of(const json &doc, const Transform &t, Vertices &vertices, Model3dRead &out) {
     const auto vs = doc.find("vertices");
-    if (vs == doc.end() || !vs->is_array())
-        throw Error("CityJSON file '" + path + "' has no \"vertices\" array");
+    if (vs == doc.end() || !vs->is_array()) return false;
+    vertices.points.clear();
     vertices.points.reserve(vs->size());
     long bad_vertices = 0;
     for (const json &v : *vs) {
         Model3dPoint p{NAN, NAN, NAN};
         if (v.is_array() && v.size() >= 3 && v[0].is_number() && v[1].is_number() && v[2].is_number())
-            p = {v[0].get<double>() * scale[0] + translate[0], v[1].get<double>() * scale[1] + translate[1],
-                 v[2].get<double>() * scale[2] + translate[2]};
+            p = {v[0].get<double>() * t.scale[0] + t.translate[0], v[1].get<double>() * t.scale[1] + t.translate[1],
+                 v[2].get<double>() * t.scale[2] + t.translate[2]};
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) ++bad_vertices;
         vertices.points.push_back(p);
     }
     if (bad_vertices > 0) out.warnings["cityjson: vertex not three finite numbers"] += bad_vertices;
-    if (doc.contains("metadata") && doc["metadata"].is_object()) {
-        const json &m = doc["metadata"];
-        const auto rs = m.find("referenceSystem");
-        if (rs != m.end() && rs->is_string()) out.srs_name = srs_of(rs->get<std::string>());
-    }
-    const auto objects = doc.find("CityObjects");
-    if (objects == doc.end() || !objects->is_object())
-        throw Error("CityJSON file '" + path + "' has no \"CityObjects\"");
-    GeometryReader reader{vertices};
-    for (auto it = objects->begin(); it != objects->end(); ++it) {
+    return true;
+}
+
+// Every Building and BuildingPart of a "CityObjects" object, in the object's order.
+void read_objects(const json &objects, GeometryReader &reader, Model3dRead &out) {
+    for (auto it = objects.begin(); it != objects.end(); ++it) {
         const json &o = it.value();
         if (!o.is_object()) continue;
         const std::string type = o.value("type", "");
@@ -225,6 +220,70 @@ Model3dRead read_cityjson(const std::string &path) {
             group->erase(bad, group->end());
         }
         add_model3d_building(it.key(), type == "BuildingPart", measured, s, &out);
+    }
+}
+
+}  // namespace
+
+Model3dRead read_cityjson(const std::string &path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw Error("cannot open CityJSON file '" + path + "'");
+    // CityJSON Text Sequences (CityJSONSeq, .jsonl): a first line that is a whole CityJSON
+    // object (the transform, the CRS, usually no objects), then one CityJSONFeature per line
+    // with its own vertices, read one at a time. Anything else is one document.
+    std::string first_line;
+    std::getline(in, first_line);
+    json doc = json::parse(first_line, nullptr, /*allow_exceptions=*/false);
+    std::string().swap(first_line);  // a minified document is all on its first line
+    const bool whole_first_line = !doc.is_discarded();
+    const bool sequence = whole_first_line && doc.is_object() && doc.value("type", "") == "CityJSON" &&
+                          in.peek() != std::ifstream::traits_type::eof();
+    if (!whole_first_line) {  // a document over several lines
+        in.clear();
+        in.seekg(0);
+        doc = json::parse(in, nullptr, /*allow_exceptions=*/false);
+    }
+    if (doc.is_discarded()) throw Error("CityJSON file '" + path + "' is not JSON (damaged or cut short?)");
+    if (!doc.is_object() || doc.value("type", "") != "CityJSON")
+        throw Error("'" + path + "' is JSON but not CityJSON (no \"type\": \"CityJSON\")");
+    Model3dRead out;
+    const std::string version =
+        doc.contains("version") && doc["version"].is_string() ? doc["version"].get<std::string>() : "";
+    if (version.empty() || (version[0] != '1' && version[0] != '2'))
+        ++out.warnings["cityjson: version '" + version + "' not 1.x or 2.x, read as 2.0"];
+    const Transform transform = transform_of(doc, path);
+    Vertices vertices;
+    if (!vertices_of(doc, transform, vertices, out) && !sequence)
+        throw Error("CityJSON file '" + path + "' has no \"vertices\" array");
+    if (doc.contains("metadata") && doc["metadata"].is_object()) {
+        const json &m = doc["metadata"];
+        const auto rs = m.find("referenceSystem");
+        if (rs != m.end() && rs->is_string()) out.srs_name = srs_of(rs->get<std::string>());
+    }
+    const auto objects = doc.find("CityObjects");
+    if ((objects == doc.end() || !objects->is_object()) && !sequence)
+        throw Error("CityJSON file '" + path + "' has no \"CityObjects\"");
+    GeometryReader reader{vertices};
+    if (objects != doc.end() && objects->is_object()) read_objects(*objects, reader, out);
+    if (sequence) {
+        doc = json();  // the header's objects are done with
+        std::string line;
+        long bad_lines = 0;
+        while (std::getline(in, line)) {
+            if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+            const json feature = json::parse(line, nullptr, /*allow_exceptions=*/false);
+            const auto fo = feature.is_object() ? feature.find("CityObjects") : feature.end();
+            if (feature.is_discarded() || !feature.is_object() || feature.value("type", "") != "CityJSONFeature" ||
+                fo == feature.end() || !fo->is_object() || !vertices_of(feature, transform, vertices, out)) {
+                ++bad_lines;  // a damaged or cut line loses its feature, not the file
+                continue;
+            }
+            read_objects(*fo, reader, out);
+        }
+        if (in.bad()) throw Error("cannot read CityJSON file '" + path + "' (read error)");
+        if (bad_lines > 0)
+            out.warnings["cityjson: sequence line not a CityJSONFeature with vertices and CityObjects (skipped)"] +=
+                bad_lines;
     }
     if (reader.bad_rings > 0)
         out.warnings["cityjson: ring with a bad vertex index or too few vertices (skipped)"] +=

@@ -147,6 +147,43 @@ std::string houses_cityjson() {
            objects.str() + R"(},"vertices":[)" + vertices.str() + "]}";
 }
 
+// The same houses as CityJSONSeq (.jsonl): a header line, then one CityJSONFeature per house
+// with its own vertices (indices from 0 in each feature); `damaged` adds a line cut short.
+std::string houses_cityjson_seq(bool damaged = false) {
+    std::ostringstream out;
+    out.precision(12);
+    out << R"({"type":"CityJSON","version":"2.0","transform":{"scale":[1,1,1],"translate":[0,0,0]},)"
+        << R"("metadata":{"referenceSystem":"https://www.opengis.net/def/crs/EPSG/0/25833"},"CityObjects":{},"vertices":[]})"
+        << "\n";
+    const std::vector<House> houses = scene_houses();
+    for (size_t b = 0; b < houses.size(); ++b) {
+        std::ostringstream bound, values, vertices;
+        vertices.precision(12);
+        size_t n = 0;
+        for (size_t i = 0; i < houses[b].faces.size(); ++i) {
+            const Face &f = houses[b].faces[i];
+            bound << (i ? "," : "") << "[[";
+            for (size_t k = 0; k < f.ring.size(); ++k) {
+                bound << (k ? "," : "") << n;
+                vertices << (n ? "," : "") << '[' << kOriginX + f.ring[k].x << ',' << kOriginY + f.ring[k].y << ','
+                         << f.ring[k].z << ']';
+                ++n;
+            }
+            bound << "]]";
+            const std::string t = f.type;
+            values << (i ? "," : "") << (t == "GroundSurface" ? 0 : t == "RoofSurface" ? 1 : 2);
+        }
+        const std::string line =
+            R"({"type":"CityJSONFeature","id":")" + houses[b].id + R"(","CityObjects":{")" + houses[b].id +
+            R"(":{"type":"Building","geometry":[{"type":"MultiSurface","lod":"2","boundaries":[)" + bound.str() +
+            R"(],"semantics":{"surfaces":[{"type":"GroundSurface"},{"type":"RoofSurface"},{"type":"WallSurface"}],"values":[)" +
+            values.str() + R"(]}}]}},"vertices":[)" + vertices.str() + "]}";
+        out << line << "\n";
+        if (damaged && b == 0) out << line.substr(0, line.size() / 2) << "\n";
+    }
+    return out.str();
+}
+
 // One road per wall to look at, each on its own (no shared vertex): its answer by hand.
 struct Expect {
     SceneRoad road;
@@ -321,6 +358,50 @@ TEST(Model3dWalls, CityJsonMapGivesEachSideTheWallItFaces) {
     TempDir dir;
     std::ofstream(dir.file("houses.city.json")) << houses_cityjson();
     check_scene("--cityjson", dir.file("houses.city.json"), ux::HeightSource::cityjson);
+}
+
+TEST(Model3dWalls, CityJsonSeqMapGivesEachSideTheWallItFaces) {
+    TempDir dir;
+    std::ofstream(dir.file("houses.city.jsonl")) << houses_cityjson_seq();
+    check_scene("--cityjson", dir.file("houses.city.jsonl"), ux::HeightSource::cityjson);
+}
+
+// CityJSONSeq, read a feature at a time, gives the buildings of the one-document file (in
+// the file's order; a document's objects come in the order of their ids); a damaged line
+// loses its feature only, counted.
+TEST(CityJsonSeq, SameBuildingsAsTheDocumentAndADamagedLineIsCounted) {
+    TempDir dir;
+    std::ofstream(dir.file("a.city.json")) << houses_cityjson();
+    std::ofstream(dir.file("a.city.jsonl")) << houses_cityjson_seq();
+    std::ofstream(dir.file("d.city.jsonl")) << houses_cityjson_seq(true);
+    auto by_id = [](ux::Model3dRead r) {
+        std::sort(r.buildings.begin(), r.buildings.end(), [](const auto &a, const auto &b) { return a.id < b.id; });
+        return r;
+    };
+    const ux::Model3dRead doc = by_id(ux::read_cityjson(dir.file("a.city.json")));
+    const ux::Model3dRead seq = by_id(ux::read_cityjson(dir.file("a.city.jsonl")));
+    const ux::Model3dRead damaged = by_id(ux::read_cityjson(dir.file("d.city.jsonl")));
+    EXPECT_EQ(seq.srs_name, "EPSG:25833");
+    ASSERT_EQ(doc.buildings.size(), 3u);
+    for (const ux::Model3dRead *r : {&seq, &damaged}) {
+        ASSERT_EQ(r->buildings.size(), doc.buildings.size());
+        for (size_t i = 0; i < doc.buildings.size(); ++i) {
+            const auto &a = doc.buildings[i], &b = r->buildings[i];
+            EXPECT_EQ(a.id, b.id);
+            EXPECT_EQ(a.ground_z, b.ground_z);
+            EXPECT_EQ(a.eave_z, b.eave_z);
+            EXPECT_EQ(a.ridge_z, b.ridge_z);
+            ASSERT_EQ(a.rings.size(), b.rings.size());
+            for (size_t k = 0; k < a.rings.size(); ++k) EXPECT_EQ(a.rings[k].x, b.rings[k].x);
+            ASSERT_EQ(a.walls.size(), b.walls.size());
+            for (size_t k = 0; k < a.walls.size(); ++k) EXPECT_EQ(a.walls[k].eave_z, b.walls[k].eave_z);
+        }
+    }
+    EXPECT_TRUE(seq.warnings.empty());
+    long counted = 0;
+    for (const auto &kv : damaged.warnings)
+        if (kv.first.find("sequence line") != std::string::npos) counted += kv.second;
+    EXPECT_EQ(counted, 1);
 }
 
 // A map from 2D footprints has no ridge: NULL in both columns, and the layout is 1.3.
