@@ -8,6 +8,9 @@ endif()
 find_package(Boost 1.66 REQUIRED)
 # CityGML buildings (--citygml): Debian's libcitygml-dev (scripts/install-deps).
 find_package(citygml CONFIG REQUIRED)
+# CityGML files streamed in batches of members (citygml.cpp): libxml2's xmlTextReader,
+# Debian's libxml2-dev (also a dependency of GDAL and libcitygml's own build).
+find_package(LibXml2 REQUIRED)
 # CityJSON buildings (--cityjson): Debian's nlohmann-json3-dev (header only).
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 # SHA-256 of the inputs and of the arc ids: OpenSSL's libcrypto (Debian libssl-dev).
@@ -55,7 +58,7 @@ foreach(src ${ut_safeio_sources})
   target_sources(urbantrench_extract PRIVATE "${src}")
 endforeach()
 target_include_directories(urbantrench_extract PRIVATE ${ut_safeio_dir}/include)
-target_link_libraries(urbantrench_extract PRIVATE GDAL::GDAL Boost::headers citygml::citygml nlohmann_json::nlohmann_json OpenSSL::Crypto Threads::Threads)
+target_link_libraries(urbantrench_extract PRIVATE GDAL::GDAL Boost::headers citygml::citygml LibXml2::LibXml2 nlohmann_json::nlohmann_json OpenSSL::Crypto Threads::Threads)
 # The map blob (--blob, utrench-map-blob) is made by the SDK's own GeoPackage reader and writer
 # (map/map_blob.hpp, the one SDK header the extractor includes; a build-time dependency only).
 target_link_libraries(urbantrench_extract PRIVATE urbantrench_sdk $<BUILD_INTERFACE:urbantrench_map_blob_internal>)

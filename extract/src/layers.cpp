@@ -756,7 +756,7 @@ struct Reader {
     // (the union of its rings) and the eave height above the ground per object (model3d.hpp).
     void read_model3d_buildings(const std::string &path, bool is_citygml, const OGRSpatialReference *&srs) {
         const char *format = is_citygml ? "CityGML" : "CityJSON";
-        Model3dRead in = is_citygml ? read_citygml(path) : read_cityjson(path);
+        Model3dRead in = is_citygml ? read_citygml(path, opt.citygml_batch_objects) : read_cityjson(path);
         out.buildings_driver = format;
         for (const auto &kv : in.warnings) out.warnings[kv.first] += kv.second;
         const std::string desc = std::string(format) + " file '" + path + "'";

@@ -37,6 +37,8 @@ const char *kUsage =
     "  --buildings PATH[:LAYER] building footprints (default layer: the only one, or building/buildings)\n"
     "  --citygml FILE           buildings from a CityGML (1.0/2.0, LoD1/LoD2) model instead: a footprint\n"
     "                           per building and building part, the height of each wall, source citygml\n"
+    "  --citygml-batch N        stream the CityGML file N top-level members at a time (default 64;\n"
+    "                           0: the whole file at once); the map does not depend on it\n"
     "  --cityjson FILE          buildings from a CityJSON (1.0/1.1/2.0) model or CityJSONSeq (.jsonl,\n"
     "                           read a feature at a time) instead, the same way, source cityjson\n"
     "                           (the highest LoD up to 2.x of each object)\n"
@@ -195,6 +197,9 @@ int run(int argc, char **argv) {
             buildings_arg = args.value("--buildings needs PATH[:LAYER]");
         } else if (a == "--citygml") {
             opt.layers.citygml_path = args.value("--citygml needs a CityGML file");
+        } else if (a == "--citygml-batch") {
+            opt.layers.citygml_batch_objects = static_cast<size_t>(
+                number_if("--citygml-batch needs a whole number >= 0", whole(0, 1e9)));
         } else if (a == "--cityjson") {
             opt.layers.cityjson_path = args.value("--cityjson needs a CityJSON file");
         } else if (a == "--height-raster" || a == "--dsm" || a == "--dtm") {

@@ -444,3 +444,70 @@ TEST(CityJson, BadInputIsCountedOrAClearError) {
             R"({"type":"CityJSON","version":"2.0","vertices":[[0,0,0]],"CityObjects":{"a":{"type":"Building","geometry":[{"type":"Solid","lod":2,"boundaries":"no"}]},"b":7}})"),
         "");
 }
+
+namespace {
+
+// Every figure of the buildings read, for equality across ways of reading one file.
+std::string describe(const ux::Model3dRead &r) {
+    std::ostringstream s;
+    s.precision(17);
+    s << r.srs_name << '\n';
+    for (const auto &b : r.buildings) {
+        s << b.id << ' ' << b.is_part << ' ' << b.ground_z << ' ' << b.eave_z << ' ' << b.ridge_z << ' '
+          << b.measured_height_m << ' ' << b.from_surfaces << " rings";
+        for (const auto &ring : b.rings)
+            for (size_t i = 0; i < ring.x.size(); ++i) s << ' ' << ring.x[i] << ',' << ring.y[i];
+        s << " walls";
+        for (const auto &w : b.walls) s << ' ' << w.x0 << ',' << w.y0 << ',' << w.x1 << ',' << w.y1 << ':' << w.eave_z << '/' << w.ridge_z;
+        s << '\n';
+    }
+    for (const auto &kv : r.warnings) s << kv.first << '=' << kv.second << '\n';
+    return s.str();
+}
+
+}  // namespace
+
+// The streamed reader (libxml2 batches of members, each parsed by libcitygml) gives what
+// libcitygml gives of the whole file, whatever the batch size.
+TEST(CityGml, BatchesOfAnySizeGiveTheBuildingsOfTheWholeFile) {
+    TempDir dir;
+    std::ofstream(dir.file("street.gml")) << street_model();
+    const std::string whole = describe(ux::read_citygml(dir.file("street.gml"), 0));
+    EXPECT_NE(whole.find("house"), std::string::npos);
+    for (const size_t batch : {size_t{1}, size_t{2}, size_t{256}})
+        EXPECT_EQ(describe(ux::read_citygml(dir.file("street.gml"), batch)), whole) << "batch " << batch;
+
+    const std::string path = ut_test::data_dir() + "/citygml/berlin-lod2-3900-5820/3900_5820.gml";
+    if (!std::ifstream(path)) GTEST_SKIP() << "no " << path << " (set UT_DATA_DIR)";
+    const std::string berlin = describe(ux::read_citygml(path, 0));
+    EXPECT_GT(berlin.size(), 10000u);
+    for (const size_t batch : {size_t{1}, size_t{7}, size_t{256}})
+        EXPECT_EQ(describe(ux::read_citygml(path, batch)), berlin) << "batch " << batch;
+}
+
+// The map from the Berlin tile: the same arcs, byte for byte in every field, whatever the
+// batch size and the thread count.
+TEST(CityGml, BerlinMapDoesNotDependOnBatchSizeOrThreads) {
+    const std::string data = ut_test::data_dir();
+    const std::string gml = data + "/citygml/berlin-lod2-3900-5820/3900_5820.gml";
+    const std::string tiles = data + "/osm/berlin-potsdamer-2021-tiles/14";
+    if (!std::ifstream(gml) || !std::ifstream(tiles + "/8800/5373.pbf"))
+        GTEST_SKIP() << "Berlin tiles or LoD2 tile not under UT_DATA_DIR";
+    TempDir dir;
+    std::vector<std::vector<ArcRow>> maps;
+    for (const char *how : {"--citygml-batch 0 --threads 1", "--citygml-batch 1 --threads 2",
+                            "--citygml-batch 9 --threads 1", "--threads 2"}) {
+        std::string log;
+        const std::string out = dir.file("m.gpkg");
+        ASSERT_EQ(run_cli("--roads '" + tiles + ":transportation' --citygml '" + gml + "' -q -o '" + out + "' " + how,
+                          &log),
+                  0)
+            << how << ": " << log;
+        maps.push_back(read_arcs(out));
+    }
+    ASSERT_GT(maps[0].size(), 100u);
+    for (size_t m = 1; m < maps.size(); ++m) {
+        ASSERT_EQ(maps[m].size(), maps[0].size());
+        for (size_t i = 0; i < maps[0].size(); ++i) EXPECT_EQ(maps[m][i].all_fields, maps[0][i].all_fields) << m;
+    }
+}

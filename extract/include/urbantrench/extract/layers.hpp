@@ -174,6 +174,9 @@ struct LayerOptions {
     // per Building and BuildingPart, height source "citygml" / "cityjson". model_srs (e.g.
     // "EPSG:25833") is used when the file names no CRS.
     std::string citygml_path, cityjson_path, model_srs;
+    // A CityGML file is streamed in batches of this many top-level members (0: the whole file
+    // at once); the buildings do not depend on it, memory does.
+    std::size_t citygml_batch_objects = 64;
     // Facade heights from a height raster for footprints of any source but a 3D model: an
     // nDSM (heights above ground), or a DSM with its DTM. Where a footprint has enough valid
     // samples (height_raster.hpp) the raster's height replaces the attribute's; source "raster".
