@@ -34,13 +34,15 @@ CREATE TABLE ut_arcs (
   -- (a passage or a building over the road) and were not cast. coverage_* and the
   -- medians use the other stations - stations_inside.
   stations_inside   INTEGER NOT NULL DEFAULT 0 CHECK (stations_inside >= 0),
-  -- Added in layout 1.3, optional for readers (absent in a map of 1.2 and before; a 1.2 reader
-  -- ignores them, extra columns): the ridge, a second figure beside h_left_m / h_right_m where a
-  -- roof rises behind the wall. The median, over the side's stations whose cast hit a wall of a
-  -- 3D city model, of the highest roof point over that wall or behind it, metres above the
-  -- building's ground; NULL where no station hit such a wall (2D footprints, open sides).
   ridge_left_m      REAL CHECK (ridge_left_m IS NULL OR ridge_left_m >= 0),
   ridge_right_m     REAL CHECK (ridge_right_m IS NULL OR ridge_right_m >= 0)
+  -- ridge_left_m and ridge_right_m: added in layout 1.3, optional for readers (absent in a
+  -- map of 1.2 and before; a 1.2 reader ignores them, extra columns; this comment stands after
+  -- them so that SQLite's ALTER TABLE ... DROP COLUMN can still edit the table's text): the
+  -- ridge, a second figure beside h_left_m / h_right_m where a roof rises behind the wall. The
+  -- median, over the side's stations whose cast hit a wall of a 3D city model, of the highest
+  -- roof point over that wall or behind it, metres above the building's ground; NULL where no
+  -- station hit such a wall (2D footprints, open sides).
 );
 
 -- Key/value metadata about the map and how it was made.
