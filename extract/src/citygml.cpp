@@ -125,11 +125,20 @@ std::string xml_escaped(const char *text) {
     std::string out;
     for (const char *c = text; c && *c; ++c) {
         switch (*c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            default: out += *c;
+            case '&':
+                out += "&amp;";
+                break;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            default:
+                out += *c;
         }
     }
     return out;
@@ -144,11 +153,13 @@ std::string xml_escaped(const char *text) {
 class MemberBatches {
   public:
     explicit MemberBatches(const std::string &path) : path_(path) {
-        reader_ = xmlReaderForFile(path.c_str(), nullptr, XML_PARSE_NONET | XML_PARSE_HUGE | XML_PARSE_NOWARNING);
+        reader_ =
+            xmlReaderForFile(path.c_str(), nullptr, XML_PARSE_NONET | XML_PARSE_HUGE | XML_PARSE_NOWARNING);
         if (!reader_) throw Error("cannot open CityGML file '" + path + "'");
         xmlTextReaderSetErrorHandler(reader_, &MemberBatches::on_error, this);
         // The root: its start tag, with its namespace declarations, heads every batch.
-        while ((ret_ = xmlTextReaderRead(reader_)) == 1 && xmlTextReaderNodeType(reader_) != XML_READER_TYPE_ELEMENT) {
+        while ((ret_ = xmlTextReaderRead(reader_)) == 1 &&
+               xmlTextReaderNodeType(reader_) != XML_READER_TYPE_ELEMENT) {
         }
         check("no root element (not XML?)");
         if (ret_ != 1) throw Error("cannot read CityGML file '" + path + "': no root element (empty?)");
@@ -157,8 +168,9 @@ class MemberBatches {
         head_ = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<" + root_name_;
         const bool empty = xmlTextReaderIsEmptyElement(reader_) == 1;
         while (xmlTextReaderMoveToNextAttribute(reader_) == 1)
-            head_ += std::string(" ") + reinterpret_cast<const char *>(xmlTextReaderConstName(reader_)) + "=\"" +
-                     xml_escaped(reinterpret_cast<const char *>(xmlTextReaderConstValue(reader_))) + "\"";
+            head_ += std::string(" ") + reinterpret_cast<const char *>(xmlTextReaderConstName(reader_)) +
+                     "=\"" + xml_escaped(reinterpret_cast<const char *>(xmlTextReaderConstValue(reader_))) +
+                     "\"";
         xmlTextReaderMoveToElement(reader_);
         head_ += ">";
         ret_ = empty ? 0 : xmlTextReaderRead(reader_);
@@ -174,7 +186,8 @@ class MemberBatches {
         std::string members;
         size_t count = 0;
         while (ret_ == 1 && count < max_members && members.size() < max_bytes) {
-            if (xmlTextReaderNodeType(reader_) != XML_READER_TYPE_ELEMENT || xmlTextReaderDepth(reader_) != 1) {
+            if (xmlTextReaderNodeType(reader_) != XML_READER_TYPE_ELEMENT ||
+                xmlTextReaderDepth(reader_) != 1) {
                 ret_ = xmlTextReaderRead(reader_);
                 continue;
             }
@@ -196,7 +209,8 @@ class MemberBatches {
     }
 
   private:
-    static void on_error(void *arg, const char *msg, xmlParserSeverities severity, xmlTextReaderLocatorPtr loc) {
+    static void on_error(void *arg, const char *msg, xmlParserSeverities severity,
+                         xmlTextReaderLocatorPtr loc) {
         auto *self = static_cast<MemberBatches *>(arg);
         if (severity != XML_PARSER_SEVERITY_ERROR && severity != XML_PARSER_SEVERITY_VALIDITY_ERROR) return;
         if (!self->error_.empty()) return;

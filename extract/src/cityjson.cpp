@@ -150,7 +150,8 @@ Transform transform_of(const json &doc, const std::string &path) {
         if (doc.contains("transform")) {
             const json &tr = doc["transform"];
             for (int k = 0; k < 3; ++k)
-                t.scale[k] = tr.at("scale").at(k).get<double>(), t.translate[k] = tr.at("translate").at(k).get<double>();
+                t.scale[k] = tr.at("scale").at(k).get<double>(),
+                t.translate[k] = tr.at("translate").at(k).get<double>();
         }
     } catch (const json::exception &) {
         throw Error("CityJSON file '" + path + "': unreadable \"transform\"");
@@ -168,7 +169,8 @@ bool vertices_of(const json &doc, const Transform &t, Vertices &vertices, Model3
     for (const json &v : *vs) {
         Model3dPoint p{NAN, NAN, NAN};
         if (v.is_array() && v.size() >= 3 && v[0].is_number() && v[1].is_number() && v[2].is_number())
-            p = {v[0].get<double>() * t.scale[0] + t.translate[0], v[1].get<double>() * t.scale[1] + t.translate[1],
+            p = {v[0].get<double>() * t.scale[0] + t.translate[0],
+                 v[1].get<double>() * t.scale[1] + t.translate[1],
                  v[2].get<double>() * t.scale[2] + t.translate[2]};
         if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) ++bad_vertices;
         vertices.points.push_back(p);
@@ -273,8 +275,9 @@ Model3dRead read_cityjson(const std::string &path) {
             if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
             const json feature = json::parse(line, nullptr, /*allow_exceptions=*/false);
             const auto fo = feature.is_object() ? feature.find("CityObjects") : feature.end();
-            if (feature.is_discarded() || !feature.is_object() || feature.value("type", "") != "CityJSONFeature" ||
-                fo == feature.end() || !fo->is_object() || !vertices_of(feature, transform, vertices, out)) {
+            if (feature.is_discarded() || !feature.is_object() ||
+                feature.value("type", "") != "CityJSONFeature" || fo == feature.end() || !fo->is_object() ||
+                !vertices_of(feature, transform, vertices, out)) {
                 ++bad_lines;  // a damaged or cut line loses its feature, not the file
                 continue;
             }
@@ -282,7 +285,8 @@ Model3dRead read_cityjson(const std::string &path) {
         }
         if (in.bad()) throw Error("cannot read CityJSON file '" + path + "' (read error)");
         if (bad_lines > 0)
-            out.warnings["cityjson: sequence line not a CityJSONFeature with vertices and CityObjects (skipped)"] +=
+            out.warnings
+                ["cityjson: sequence line not a CityJSONFeature with vertices and CityObjects (skipped)"] +=
                 bad_lines;
     }
     if (reader.bad_rings > 0)

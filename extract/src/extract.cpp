@@ -268,7 +268,8 @@ Summary run_extraction(const ExtractOptions &opt) {
         if (!err.empty()) throw Error("cannot write the report (no output replaced): " + err);
     }
     if (!opt.height_map_path.empty() && !data.buildings.empty())
-        write_height_map(opt.height_map_path, data.buildings, data.frame, opt.height_map_cell_m, 4e8, &height_map);
+        write_height_map(opt.height_map_path, data.buildings, data.frame, opt.height_map_cell_m, 4e8,
+                         &height_map);
     for (ut::io::AtomicFile *f : {&blob, &report, &height_map}) {
         if (f->temp_path().empty()) continue;
         if (const std::string err = f->commit(); !err.empty())

@@ -144,9 +144,10 @@ void input_files(const InputFile &in, std::vector<std::pair<std::string, InputFi
 
 // The ut_arcs columns by index: SetField by name compares every field name per call.
 struct MapWriter::ArcFields {
-    int arc_id, source_id, name, road_class, length_m, w_left_m, w_right_m, h_left_m, h_right_m, coverage_left,
-        coverage_right, w_left_spread_m, w_right_spread_m, h_left_spread_m, h_right_spread_m, stations, stations_left,
-        stations_right, stations_inside, h_left_source, h_right_source, ridge_left_m, ridge_right_m;
+    int arc_id, source_id, name, road_class, length_m, w_left_m, w_right_m, h_left_m, h_right_m,
+        coverage_left, coverage_right, w_left_spread_m, w_right_spread_m, h_left_spread_m, h_right_spread_m,
+        stations, stations_left, stations_right, stations_inside, h_left_source, h_right_source, ridge_left_m,
+        ridge_right_m;
     explicit ArcFields(OGRFeatureDefn *d) {
         auto at = [d](const char *column) {
             const int i = d->GetFieldIndex(column);
@@ -213,7 +214,8 @@ void write_arc(OGRLayer &layer, const MapWriter::ArcFields &k, const ArcProfile 
     if (std::isfinite(ap.left.ridge_m)) f.SetField(k.ridge_left_m, ap.left.ridge_m);  // else NULL: unknown
     if (std::isfinite(ap.right.ridge_m)) f.SetField(k.ridge_right_m, ap.right.ridge_m);
     if (layer.CreateFeature(&f) != OGRERR_NONE)
-        throw Error(with_disk_hint("cannot write arc " + std::to_string(ap.arc.arc_id) + ": " + errors.first_failure));
+        throw Error(with_disk_hint("cannot write arc " + std::to_string(ap.arc.arc_id) + ": " +
+                                   errors.first_failure));
 }
 
 std::string num17(double v) {
@@ -299,7 +301,8 @@ void finish_map(GDALDataset *ds, const std::map<std::string, std::string> &metad
                  "INSERT INTO ut_inputs (path, role, size_bytes, sha256) VALUES (" + sql_quote(r.path) + ", " +
                      sql_quote(r.role) + ", " + std::to_string(r.size_bytes) + ", " + sql_quote(r.sha256) + ")",
                  errors, "cannot write inputs");
-        if (ds->CommitTransaction() != OGRERR_NONE) throw Error(with_disk_hint("cannot commit: " + errors.first_failure));
+        if (ds->CommitTransaction() != OGRERR_NONE)
+            throw Error(with_disk_hint("cannot commit: " + errors.first_failure));
         errors.check("cannot commit");
         // The standard GeoPackage R-tree (rtree_ut_arcs_geom with its triggers), built once
         // from the finished table.

@@ -65,8 +65,8 @@ public:
     // commit false: everything but the rename, the complete map left at staged_path() (fsynced)
     // for commit(), so that other outputs made from it can be put in place first.
     void finish_trench_map(const std::vector<ArcProfile> &profiles, const MetricFrame &frame,
-                           const std::map<std::string, std::string> &metadata, const std::vector<InputRow> &rows,
-                           bool commit = true);
+                           const std::map<std::string, std::string> &metadata,
+                           const std::vector<InputRow> &rows, bool commit = true);
     const std::string &staged_path() const { return tmp_; }
     // Renames the finished map onto the target.
     void commit();
@@ -92,7 +92,8 @@ void write_map_file(const std::string &path, const std::function<void(OGRLayer &
 
 // write_map_blob() without the rename: the complete blob written and fsynced in `staged`
 // (opened on blob_path here), for the caller to commit() with its other outputs.
-BlobSummary stage_map_blob(const std::string &map_path, const std::string &blob_path, ut::io::AtomicFile &staged);
+BlobSummary stage_map_blob(const std::string &map_path, const std::string &blob_path,
+                           ut::io::AtomicFile &staged);
 
 }  // namespace extract
 }  // namespace ut

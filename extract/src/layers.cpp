@@ -207,7 +207,7 @@ struct RawBuilding {
     bool is_part = false;
     HeightSource measured_as = HeightSource::measured;  // the source of a given height_m
     double ridge_m = std::numeric_limits<double>::quiet_NaN();  // 3D models: above the ground
-    std::vector<Wall> walls;                                   // 3D models: source CRS until projected
+    std::vector<Wall> walls;                                    // 3D models: source CRS until projected
 };
 
 struct RawRoad {
@@ -1021,7 +1021,8 @@ std::vector<Footprint> merge_pieces(std::vector<Footprint> in, double tol_m, lon
             continue;
         }
         Footprint f = std::move(in[idx[0]]);
-        for (size_t k = 1; k < idx.size(); ++k) f.walls.insert(f.walls.end(), in[idx[k]].walls.begin(), in[idx[k]].walls.end());
+        for (size_t k = 1; k < idx.size(); ++k)
+            f.walls.insert(f.walls.end(), in[idx[k]].walls.begin(), in[idx[k]].walls.end());
         f.geom = std::move(shrunk);
         f.pieces = static_cast<int>(idx.size());
         merged += static_cast<long>(idx.size()) - 1;
@@ -1497,10 +1498,12 @@ LayerData read_layers(const LayerOptions &opt) {
                 if (!b.walls.empty()) {
                     std::vector<double> wx, wy;
                     for (const Wall &wall : b.walls)
-                        wx.insert(wx.end(), {wall.a.x_m, wall.b.x_m}), wy.insert(wy.end(), {wall.a.y_m, wall.b.y_m});
+                        wx.insert(wx.end(), {wall.a.x_m, wall.b.x_m}),
+                            wy.insert(wy.end(), {wall.a.y_m, wall.b.y_m});
                     std::vector<int> ok(wx.size(), 0);
                     CPLPushErrorHandler(CPLQuietErrorHandler);
-                    wk.to_metric->Transform(static_cast<int>(wx.size()), wx.data(), wy.data(), nullptr, ok.data());
+                    wk.to_metric->Transform(static_cast<int>(wx.size()), wx.data(), wy.data(), nullptr,
+                                            ok.data());
                     CPLPopErrorHandler();
                     std::vector<Wall> walls;
                     for (size_t k = 0; k < b.walls.size(); ++k) {
@@ -1510,9 +1513,9 @@ LayerData read_layers(const LayerOptions &opt) {
                     }
                     b.walls = std::move(walls);
                 }
-                out_chunk.fps.push_back(Footprint{b.id, std::move(g), b.height_m, b.levels, b.min_height_m, b.is_part,
-                                                  HeightSource::default_height, 1, b.measured_as, b.ridge_m,
-                                                  std::move(b.walls)});
+                out_chunk.fps.push_back(Footprint{b.id, std::move(g), b.height_m, b.levels, b.min_height_m,
+                                                  b.is_part, HeightSource::default_height, 1, b.measured_as,
+                                                  b.ridge_m, std::move(b.walls)});
             }
         });
         size_t off_earth = 0, far = 0, kept = 0;

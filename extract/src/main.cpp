@@ -198,8 +198,8 @@ int run(int argc, char **argv) {
         } else if (a == "--citygml") {
             opt.layers.citygml_path = args.value("--citygml needs a CityGML file");
         } else if (a == "--citygml-batch") {
-            opt.layers.citygml_batch_objects = static_cast<size_t>(
-                number_if("--citygml-batch needs a whole number >= 0", whole(0, 1e9)));
+            opt.layers.citygml_batch_objects =
+                static_cast<size_t>(number_if("--citygml-batch needs a whole number >= 0", whole(0, 1e9)));
         } else if (a == "--cityjson") {
             opt.layers.cityjson_path = args.value("--cityjson needs a CityJSON file");
         } else if (a == "--height-raster" || a == "--dsm" || a == "--dtm") {

@@ -33,7 +33,8 @@ BlobSummary write_map_blob(const std::string &map_path, const std::string &blob_
     return sum;
 }
 
-BlobSummary stage_map_blob(const std::string &map_path, const std::string &blob_path, ut::io::AtomicFile &out) {
+BlobSummary stage_map_blob(const std::string &map_path, const std::string &blob_path,
+                           ut::io::AtomicFile &out) {
     const std::vector<unsigned char> sha = hex_bytes(sha256_file(map_path));
     std::vector<unsigned char> blob;
     const ut_status s = ut::map::blob_from_geopackage(map_path.c_str(), sha.data(), &blob);

@@ -39,12 +39,13 @@ double median(std::vector<double> v) {
 
 double signed_plan_area(const Model3dFootprintRing &r) {
     double a = 0.0;
-    for (size_t i = 0, j = r.x.size() - 1; i < r.x.size(); j = i++) a += (r.x[j] - r.x[i]) * (r.y[j] + r.y[i]);
+    for (size_t i = 0, j = r.x.size() - 1; i < r.x.size(); j = i++)
+        a += (r.x[j] - r.x[i]) * (r.y[j] + r.y[i]);
     return 0.5 * a;  // > 0: counter-clockwise
 }
 
-constexpr double kMinWallM = 0.1;       // shorter footprint edges have no wall of their own
-constexpr double kWallSampleM = 0.25;   // the wall's top is sampled this often along it
+constexpr double kMinWallM = 0.1;      // shorter footprint edges have no wall of their own
+constexpr double kWallSampleM = 0.25;  // the wall's top is sampled this often along it
 constexpr int kMinWallSamples = 8;
 
 // The walls of the footprint's edges from the surfaces standing on them (model3d.hpp).
@@ -55,8 +56,8 @@ constexpr int kMinWallSamples = 8;
 // figure the median of that top at samples every kWallSampleM, when at least half the
 // edge is covered. The ridge: the highest roof point within the edge's stretch up to
 // kRidgeDepthM inside, or the wall's own highest top if higher (a gable's peak).
-void add_walls(const std::vector<const std::vector<Model3dRing> *> &tops, const std::vector<Model3dRing> &roofs,
-               Model3dBuilding &b) {
+void add_walls(const std::vector<const std::vector<Model3dRing> *> &tops,
+               const std::vector<Model3dRing> &roofs, Model3dBuilding &b) {
     for (const Model3dFootprintRing &r : b.rings) {
         const double inside = signed_plan_area(r) > 0 ? 1.0 : -1.0;
         const size_t n = r.x.size();
@@ -91,7 +92,8 @@ void add_walls(const std::vector<const std::vector<Model3dRing> *> &tops, const 
                 const double u = (k + 0.5) * len / samples;
                 double z = -std::numeric_limits<double>::infinity();
                 for (const Span &sp : spans)
-                    if (u >= sp.u0 && u <= sp.u1) z = std::max(z, sp.z0 + (sp.z1 - sp.z0) * (u - sp.u0) / (sp.u1 - sp.u0));
+                    if (u >= sp.u0 && u <= sp.u1)
+                        z = std::max(z, sp.z0 + (sp.z1 - sp.z0) * (u - sp.u0) / (sp.u1 - sp.u0));
                 if (std::isfinite(z)) top.push_back(z), highest = std::max(highest, z);
             }
             if (2 * top.size() < static_cast<size_t>(samples)) continue;

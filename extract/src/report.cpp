@@ -69,7 +69,8 @@ std::string quality_report_json(const ExtractOptions &opt, const Summary &sum, c
             height.push_back(s->height_m);
             w_spread.push_back(s->width_spread_m);
             h_spread.push_back(s->height_spread_m);
-            if (std::isfinite(s->ridge_m)) ridge.push_back(s->ridge_m), ridge_above.push_back(s->ridge_m - s->height_m);
+            if (std::isfinite(s->ridge_m))
+                ridge.push_back(s->ridge_m), ridge_above.push_back(s->ridge_m - s->height_m);
             const bool dw = s->width_spread_m > threshold, dh = s->height_spread_m > threshold;
             disagree_w += dw;
             disagree_h += dh;

@@ -458,7 +458,9 @@ std::string describe(const ux::Model3dRead &r) {
         for (const auto &ring : b.rings)
             for (size_t i = 0; i < ring.x.size(); ++i) s << ' ' << ring.x[i] << ',' << ring.y[i];
         s << " walls";
-        for (const auto &w : b.walls) s << ' ' << w.x0 << ',' << w.y0 << ',' << w.x1 << ',' << w.y1 << ':' << w.eave_z << '/' << w.ridge_z;
+        for (const auto &w : b.walls)
+            s << ' ' << w.x0 << ',' << w.y0 << ',' << w.x1 << ',' << w.y1 << ':' << w.eave_z << '/'
+              << w.ridge_z;
         s << '\n';
     }
     for (const auto &kv : r.warnings) s << kv.first << '=' << kv.second << '\n';
@@ -499,7 +501,8 @@ TEST(CityGml, BerlinMapDoesNotDependOnBatchSizeOrThreads) {
                             "--citygml-batch 9 --threads 1", "--threads 2"}) {
         std::string log;
         const std::string out = dir.file("m.gpkg");
-        ASSERT_EQ(run_cli("--roads '" + tiles + ":transportation' --citygml '" + gml + "' -q -o '" + out + "' " + how,
+        ASSERT_EQ(run_cli("--roads '" + tiles + ":transportation' --citygml '" + gml + "' -q -o '" + out +
+                              "' " + how,
                           &log),
                   0)
             << how << ": " << log;
@@ -508,6 +511,7 @@ TEST(CityGml, BerlinMapDoesNotDependOnBatchSizeOrThreads) {
     ASSERT_GT(maps[0].size(), 100u);
     for (size_t m = 1; m < maps.size(); ++m) {
         ASSERT_EQ(maps[m].size(), maps[0].size());
-        for (size_t i = 0; i < maps[0].size(); ++i) EXPECT_EQ(maps[m][i].all_fields, maps[0][i].all_fields) << m;
+        for (size_t i = 0; i < maps[0].size(); ++i)
+            EXPECT_EQ(maps[m][i].all_fields, maps[0][i].all_fields) << m;
     }
 }

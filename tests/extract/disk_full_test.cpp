@@ -27,7 +27,9 @@ int run_limited(const std::vector<std::string> &args, rlim_t limit_bytes, const 
         std::signal(SIGXFSZ, SIG_IGN);  // inherited through exec: writes fail with EFBIG instead
         const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
         if (fd >= 0) ::dup2(fd, 1), ::dup2(fd, 2);
-        struct rlimit rl {limit_bytes, limit_bytes};
+        struct rlimit rl {
+            limit_bytes, limit_bytes
+        };
         ::setrlimit(RLIMIT_FSIZE, &rl);
         std::vector<char *> argv;
         std::string exe = UT_EXTRACT_EXE;
@@ -54,8 +56,10 @@ class ExtractDiskFull : public ::testing::Test {
         std::vector<SceneBuilding> b;
         long long id = 1;
         for (int i = 0; i <= 12; ++i) {
-            r.push_back(SceneRoad{{{0, 40.0 * i}, {480, 40.0 * i}}, "residential", "east " + std::to_string(i), id++});
-            r.push_back(SceneRoad{{{40.0 * i, 0}, {40.0 * i, 480}}, "residential", "north " + std::to_string(i), id++});
+            r.push_back(SceneRoad{
+                {{0, 40.0 * i}, {480, 40.0 * i}}, "residential", "east " + std::to_string(i), id++});
+            r.push_back(SceneRoad{
+                {{40.0 * i, 0}, {40.0 * i, 480}}, "residential", "north " + std::to_string(i), id++});
         }
         for (int i = 0; i < 12; ++i)
             for (int j = 0; j < 12; ++j)
@@ -74,8 +78,21 @@ class ExtractDiskFull : public ::testing::Test {
     }
 
     std::vector<std::string> args() const {
-        return {"--roads", roads,       "--buildings", buildings, "-o",     map,   "--report", report,
-                "--blob",  blob,        "--height-map", height_map, "--height-map-cell-m", "0.1", "-q"};
+        return {"--roads",
+                roads,
+                "--buildings",
+                buildings,
+                "-o",
+                map,
+                "--report",
+                report,
+                "--blob",
+                blob,
+                "--height-map",
+                height_map,
+                "--height-map-cell-m",
+                "0.1",
+                "-q"};
     }
 
     long long size_of(const std::string &path) const {
@@ -89,20 +106,21 @@ class ExtractDiskFull : public ::testing::Test {
 TEST_F(ExtractDiskFull, AFailedWriteLeavesThePreviousOutputsAndNoTempFile) {
     write_scene("12");
     std::string log;
-    ASSERT_EQ(run_limited(args(), RLIM_INFINITY, dir.file("first.log")), 0) << file_bytes(dir.file("first.log"));
+    ASSERT_EQ(run_limited(args(), RLIM_INFINITY, dir.file("first.log")), 0)
+        << file_bytes(dir.file("first.log"));
     const std::string map_before = file_bytes(map), report_before = file_bytes(report),
                       heights_before = file_bytes(height_map), blob_before = file_bytes(blob);
     const long long map_bytes = size_of(map), heights_bytes = size_of(height_map);
     ASSERT_GT(map_bytes, 65536);
     ASSERT_GT(heights_bytes, map_bytes + 65536) << "the scene must make the raster the largest output";
-    std::printf("outputs: map %lld B, height map %lld B, blob %lld B, report %lld B\n", map_bytes, heights_bytes,
-                size_of(blob), size_of(report));
+    std::printf("outputs: map %lld B, height map %lld B, blob %lld B, report %lld B\n", map_bytes,
+                heights_bytes, size_of(blob), size_of(report));
 
     write_scene("20");  // another map: a run that went through would change every output
     // Up to map_bytes - 1 the map fails; (map_bytes + heights_bytes) / 2 lets the map through,
     // not the height map: then the map must not be put in place either.
-    const std::vector<long long> limits = {1024, 8192, map_bytes / 4, map_bytes / 2, map_bytes - 1,
-                                           (map_bytes + heights_bytes) / 2};
+    const std::vector<long long> limits = {1024,          8192,          map_bytes / 4,
+                                           map_bytes / 2, map_bytes - 1, (map_bytes + heights_bytes) / 2};
     for (const long long limit : limits) {
         SCOPED_TRACE("file size limit " + std::to_string(limit) + " B");
         const std::string run_log = dir.file("run.log");

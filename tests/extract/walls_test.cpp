@@ -40,7 +40,7 @@ using namespace ut_test;
 
 namespace {
 
-constexpr double kTolM = 1e-6;      // heights: exact up to the projection's rounding
+constexpr double kTolM = 1e-6;       // heights: exact up to the projection's rounding
 constexpr double kTolWidthM = 1e-3;  // EPSG:25833 into 32633: sub-millimetre apart
 constexpr double kZ0 = 34.0;
 
@@ -60,14 +60,15 @@ std::vector<House> scene_houses() {
     std::vector<House> h;
     {  // A: gabled
         const double x0 = 10, x1 = 30, y0 = 8, y1 = 20, ym = 14, e = kZ0 + 6, r = kZ0 + 10;
-        h.push_back({"gabled",
-                     {{"GroundSurface", {{x0, y0, kZ0}, {x0, y1, kZ0}, {x1, y1, kZ0}, {x1, y0, kZ0}}},
-                      {"RoofSurface", {{x0, y0, e}, {x1, y0, e}, {x1, ym, r}, {x0, ym, r}}},
-                      {"RoofSurface", {{x0, ym, r}, {x1, ym, r}, {x1, y1, e}, {x0, y1, e}}},
-                      {"WallSurface", {{x0, y0, kZ0}, {x1, y0, kZ0}, {x1, y0, e}, {x0, y0, e}}},
-                      {"WallSurface", {{x1, y1, kZ0}, {x0, y1, kZ0}, {x0, y1, e}, {x1, y1, e}}},
-                      {"WallSurface", {{x1, y0, kZ0}, {x1, y1, kZ0}, {x1, y1, e}, {x1, ym, r}, {x1, y0, e}}},
-                      {"WallSurface", {{x0, y1, kZ0}, {x0, y0, kZ0}, {x0, y0, e}, {x0, ym, r}, {x0, y1, e}}}}});
+        h.push_back(
+            {"gabled",
+             {{"GroundSurface", {{x0, y0, kZ0}, {x0, y1, kZ0}, {x1, y1, kZ0}, {x1, y0, kZ0}}},
+              {"RoofSurface", {{x0, y0, e}, {x1, y0, e}, {x1, ym, r}, {x0, ym, r}}},
+              {"RoofSurface", {{x0, ym, r}, {x1, ym, r}, {x1, y1, e}, {x0, y1, e}}},
+              {"WallSurface", {{x0, y0, kZ0}, {x1, y0, kZ0}, {x1, y0, e}, {x0, y0, e}}},
+              {"WallSurface", {{x1, y1, kZ0}, {x0, y1, kZ0}, {x0, y1, e}, {x1, y1, e}}},
+              {"WallSurface", {{x1, y0, kZ0}, {x1, y1, kZ0}, {x1, y1, e}, {x1, ym, r}, {x1, y0, e}}},
+              {"WallSurface", {{x0, y1, kZ0}, {x0, y0, kZ0}, {x0, y0, e}, {x0, ym, r}, {x0, y1, e}}}}});
     }
     {  // B: shed roof
         const double x0 = 60, x1 = 80, y0 = 8, y1 = 20, lo = kZ0 + 4, hi = kZ0 + 8;
@@ -81,9 +82,11 @@ std::vector<House> scene_houses() {
     }
     {  // C: no walls, an overhanging flat roof
         const double x0 = 110, x1 = 130, y0 = 8, y1 = 20, t = kZ0 + 10;
-        h.push_back({"overhang",
-                     {{"GroundSurface", {{x0, y0, kZ0}, {x0, y1, kZ0}, {x1, y1, kZ0}, {x1, y0, kZ0}}},
-                      {"RoofSurface", {{x0 - 1, y0 - 1, t}, {x1 + 1, y0 - 1, t}, {x1 + 1, y1 + 1, t}, {x0 - 1, y1 + 1, t}}}}});
+        h.push_back(
+            {"overhang",
+             {{"GroundSurface", {{x0, y0, kZ0}, {x0, y1, kZ0}, {x1, y1, kZ0}, {x1, y0, kZ0}}},
+              {"RoofSurface",
+               {{x0 - 1, y0 - 1, t}, {x1 + 1, y0 - 1, t}, {x1 + 1, y1 + 1, t}, {x0 - 1, y1 + 1, t}}}}});
     }
     return h;
 }
@@ -102,7 +105,8 @@ std::string houses_citygml() {
         s << "<cityObjectMember><bldg:Building gml:id=\"" << h.id << "\">";
         for (const Face &f : h.faces) {
             s << "<bldg:boundedBy><bldg:" << f.type << "><bldg:lod2MultiSurface><gml:MultiSurface>"
-              << "<gml:surfaceMember><gml:Polygon><gml:exterior><gml:LinearRing><gml:posList srsDimension=\"3\">";
+              << "<gml:surfaceMember><gml:Polygon><gml:exterior><gml:LinearRing><gml:posList "
+                 "srsDimension=\"3\">";
             for (size_t i = 0; i <= f.ring.size(); ++i) {
                 const V3 &p = f.ring[i % f.ring.size()];
                 s << (i ? " " : "") << kOriginX + p.x << ' ' << kOriginY + p.y << ' ' << p.z;
@@ -129,18 +133,20 @@ std::string houses_cityjson() {
             bound << (i ? "," : "") << "[[";
             for (size_t k = 0; k < f.ring.size(); ++k) {
                 bound << (k ? "," : "") << n;
-                vertices << (n ? "," : "") << '[' << kOriginX + f.ring[k].x << ',' << kOriginY + f.ring[k].y << ','
-                         << f.ring[k].z << ']';
+                vertices << (n ? "," : "") << '[' << kOriginX + f.ring[k].x << ',' << kOriginY + f.ring[k].y
+                         << ',' << f.ring[k].z << ']';
                 ++n;
             }
             bound << "]]";
             const std::string t = f.type;
             values << (i ? "," : "") << (t == "GroundSurface" ? 0 : t == "RoofSurface" ? 1 : 2);
         }
-        objects << (b ? "," : "") << '"' << houses[b].id
-                << R"(":{"type":"Building","geometry":[{"type":"MultiSurface","lod":"2","boundaries":[)" << bound.str()
-                << R"(],"semantics":{"surfaces":[{"type":"GroundSurface"},{"type":"RoofSurface"},{"type":"WallSurface"}],"values":[)"
-                << values.str() << "]}}]}";
+        objects
+            << (b ? "," : "") << '"' << houses[b].id
+            << R"(":{"type":"Building","geometry":[{"type":"MultiSurface","lod":"2","boundaries":[)"
+            << bound.str()
+            << R"(],"semantics":{"surfaces":[{"type":"GroundSurface"},{"type":"RoofSurface"},{"type":"WallSurface"}],"values":[)"
+            << values.str() << "]}}]}";
     }
     return R"({"type":"CityJSON","version":"2.0","transform":{"scale":[1,1,1],"translate":[0,0,0]},)"
            R"("metadata":{"referenceSystem":"https://www.opengis.net/def/crs/EPSG/0/25833"},"CityObjects":{)" +
@@ -165,8 +171,8 @@ std::string houses_cityjson_seq(bool damaged = false) {
             bound << (i ? "," : "") << "[[";
             for (size_t k = 0; k < f.ring.size(); ++k) {
                 bound << (k ? "," : "") << n;
-                vertices << (n ? "," : "") << '[' << kOriginX + f.ring[k].x << ',' << kOriginY + f.ring[k].y << ','
-                         << f.ring[k].z << ']';
+                vertices << (n ? "," : "") << '[' << kOriginX + f.ring[k].x << ',' << kOriginY + f.ring[k].y
+                         << ',' << f.ring[k].z << ']';
                 ++n;
             }
             bound << "]]";
@@ -175,7 +181,8 @@ std::string houses_cityjson_seq(bool damaged = false) {
         }
         const std::string line =
             R"({"type":"CityJSONFeature","id":")" + houses[b].id + R"(","CityObjects":{")" + houses[b].id +
-            R"(":{"type":"Building","geometry":[{"type":"MultiSurface","lod":"2","boundaries":[)" + bound.str() +
+            R"(":{"type":"Building","geometry":[{"type":"MultiSurface","lod":"2","boundaries":[)" +
+            bound.str() +
             R"(],"semantics":{"surfaces":[{"type":"GroundSurface"},{"type":"RoofSurface"},{"type":"WallSurface"}],"values":[)" +
             values.str() + R"(]}}]}},"vertices":[)" + vertices.str() + "]}";
         out << line << "\n";
@@ -187,7 +194,7 @@ std::string houses_cityjson_seq(bool damaged = false) {
 // One road per wall to look at, each on its own (no shared vertex): its answer by hand.
 struct Expect {
     SceneRoad road;
-    double w_left_m, h_left_m, ridge_left_m;     // NaN width: the side is open
+    double w_left_m, h_left_m, ridge_left_m;  // NaN width: the side is open
     double w_right_m, h_right_m, ridge_right_m;
 };
 
@@ -294,8 +301,8 @@ void check_scene(const std::string &model_option, const std::string &model_path,
     }
 
     std::string log;
-    ASSERT_EQ(run_cli("--roads '" + dir.file("roads.gpkg") + "' " + model_option + " '" + model_path + "' -o '" +
-                          dir.file("map.gpkg") + "' --threads 2",
+    ASSERT_EQ(run_cli("--roads '" + dir.file("roads.gpkg") + "' " + model_option + " '" + model_path +
+                          "' -o '" + dir.file("map.gpkg") + "' --threads 2",
                       &log),
               0)
         << log;
@@ -375,7 +382,8 @@ TEST(CityJsonSeq, SameBuildingsAsTheDocumentAndADamagedLineIsCounted) {
     std::ofstream(dir.file("a.city.jsonl")) << houses_cityjson_seq();
     std::ofstream(dir.file("d.city.jsonl")) << houses_cityjson_seq(true);
     auto by_id = [](ux::Model3dRead r) {
-        std::sort(r.buildings.begin(), r.buildings.end(), [](const auto &a, const auto &b) { return a.id < b.id; });
+        std::sort(r.buildings.begin(), r.buildings.end(),
+                  [](const auto &a, const auto &b) { return a.id < b.id; });
         return r;
     };
     const ux::Model3dRead doc = by_id(ux::read_cityjson(dir.file("a.city.json")));
@@ -410,8 +418,8 @@ TEST(Model3dWalls, FootprintMapHasNoRidge) {
     write_roads(dir.file("roads.gpkg"), {SceneRoad{{{0, 0}, {100, 0}}}});
     write_buildings(dir.file("b.gpkg"), {box(0, 8, 100, 20, "12")});
     std::string log;
-    ASSERT_EQ(run_cli("--roads '" + dir.file("roads.gpkg") + "' --buildings '" + dir.file("b.gpkg") + "' -o '" +
-                          dir.file("map.gpkg") + "'",
+    ASSERT_EQ(run_cli("--roads '" + dir.file("roads.gpkg") + "' --buildings '" + dir.file("b.gpkg") +
+                          "' -o '" + dir.file("map.gpkg") + "'",
                       &log),
               0)
         << log;
@@ -466,8 +474,8 @@ TEST(Model3dWalls, BerlinLod2TileWhatPerWallHeightsChange) {
             if (std::fabs(d) > 5.0)
                 std::printf("  arc %lld (%s) %s: %.2f m -> %.2f m (ridge %.2f m), %d hits, width %.1f m\n",
                             static_cast<long long>(now[i].arc.arc_id), now[i].arc.name.c_str(),
-                            side == &ux::ArcProfile::left ? "left" : "right", o.height_m, n.height_m, n.ridge_m,
-                            n.hits, n.width_m);
+                            side == &ux::ArcProfile::left ? "left" : "right", o.height_m, n.height_m,
+                            n.ridge_m, n.hits, n.width_m);
             all_abs.push_back(std::fabs(d));
             if (std::fabs(d) > 0.01) {
                 moved.push_back(std::fabs(d));

@@ -188,7 +188,8 @@ TEST_F(MapOpen, MissingColumnIsCorrupt) {
 TEST_F(MapOpen, MapWithoutTheOptionalRidgeColumnsOpens) {
     MapOptions o;
     o.layout_minor = "2";
-    o.extra_sql = {"ALTER TABLE ut_arcs DROP COLUMN ridge_left_m", "ALTER TABLE ut_arcs DROP COLUMN ridge_right_m"};
+    o.extra_sql = {"ALTER TABLE ut_arcs DROP COLUMN ridge_left_m",
+                   "ALTER TABLE ut_arcs DROP COLUMN ridge_right_m"};
     ASSERT_EQ(open_with(one_arc(), o), UT_OK);
     o.layout_minor = "3";
     o.extra_sql = {"UPDATE ut_arcs SET ridge_left_m = 14.5, ridge_right_m = NULL"};

@@ -67,7 +67,7 @@ std::string check_parent(const std::string &path, const std::string &shown) {
 // allocation, NFS) reports a full disk there, not at write().
 int fsync_path(const std::string &path, int flags) {
     const int fd = ::open(path.c_str(), flags | O_CLOEXEC);
-    if (fd < 0) return 0;  // nothing to flush that we could reach
+    if (fd < 0) return 0;                                     // nothing to flush that we could reach
     int err = fsync(fd) == 0 || errno == EINVAL ? 0 : errno;  // EINVAL: a folder that cannot be synced
     if (close(fd) != 0 && err == 0) err = errno;
     return err;

@@ -66,9 +66,9 @@ const char *height_source_name(HeightSource source);
 // A wall of a building from a 3D city model: a stretch of its footprint's outline with the
 // heights of the surfaces standing on it (model3d.hpp), metres above the building's ground.
 struct Wall {
-    XY a, b;                 // metric CRS, the footprint edge of the model
-    double height_m = 0.0;   // the wall's top, median along it: where the roof starts above it
-    double ridge_m = 0.0;    // the highest roof point over it or behind it (>= height_m)
+    XY a, b;                // metric CRS, the footprint edge of the model
+    double height_m = 0.0;  // the wall's top, median along it: where the roof starts above it
+    double ridge_m = 0.0;   // the highest roof point over it or behind it (>= height_m)
 };
 
 // One building footprint (one polygon; a multipolygon source feature gives several
