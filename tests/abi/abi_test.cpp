@@ -21,7 +21,7 @@ TEST(Version, LibraryMatchesHeader) {
                                  "." + std::to_string(UT_VERSION_PATCH);
     EXPECT_EQ(std::string(ut_version()), expected);
     EXPECT_STREQ(ut_version(), "0.5.0");  // the CMake project version is read from ut.h
-    EXPECT_EQ(ut_version_number(), 4000);
+    EXPECT_EQ(ut_version_number(), 5000);
 }
 
 TEST(Status, StructVersionHasItsOwnText) {
