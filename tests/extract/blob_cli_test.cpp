@@ -19,14 +19,7 @@ using namespace ut_test;
 
 namespace {
 
-int run_map_blob(const std::string &args, std::string *output) {
-    const std::string log = std::string("/tmp/ut_map_blob_cli_") + std::to_string(::getpid()) + ".log";
-    const std::string cmd = std::string("'") + UT_MAP_BLOB_EXE + "' " + args + " >'" + log + "' 2>&1";
-    const int rc = std::system(cmd.c_str());
-    *output = file_bytes(log);
-    std::remove(log.c_str());
-    return rc == -1 || !WIFEXITED(rc) ? -1 : WEXITSTATUS(rc);
-}
+int run_map_blob(const std::string &args, std::string *output) { return run_tool(UT_MAP_BLOB_EXE, args, output); }
 
 class ExtractBlob : public ::testing::Test {
   protected:

@@ -184,15 +184,21 @@ inline bool exists(const std::string &path) {
     return ::stat(path.c_str(), &st) == 0;
 }
 
-// Runs the CLI; returns its exit status, stderr+stdout in output.
-inline int run_cli(const std::string &args, std::string *output = nullptr) {
+// Runs one of the extract/ tools; returns its exit status (-1 if it did not exit), its
+// stderr+stdout in output.
+inline int run_tool(const char *exe, const std::string &args, std::string *output = nullptr) {
     const std::string log = std::string("/tmp/ut_extract_cli_") + std::to_string(::getpid()) + ".log";
-    const std::string cmd = std::string("'") + UT_EXTRACT_EXE + "' " + args + " >'" + log + "' 2>&1";
+    const std::string cmd = std::string("'") + exe + "' " + args + " >'" + log + "' 2>&1";
     const int rc = std::system(cmd.c_str());
     if (output) *output = file_bytes(log);
     std::remove(log.c_str());
     if (rc == -1 || !WIFEXITED(rc)) return -1;
     return WEXITSTATUS(rc);
+}
+
+// Runs utrench-extract.
+inline int run_cli(const std::string &args, std::string *output = nullptr) {
+    return run_tool(UT_EXTRACT_EXE, args, output);
 }
 
 }  // namespace ut_test

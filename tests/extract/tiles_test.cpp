@@ -28,13 +28,7 @@ namespace {
 using ut_test::data_dir;
 
 int run_merge(const std::string &args, std::string *output = nullptr) {
-    const std::string log = std::string("/tmp/ut_merge_cli_") + std::to_string(::getpid()) + ".log";
-    const std::string cmd = std::string("'") + UT_MERGE_EXE + "' " + args + " >'" + log + "' 2>&1";
-    const int rc = std::system(cmd.c_str());
-    if (output) *output = file_bytes(log);
-    std::remove(log.c_str());
-    if (rc == -1 || !WIFEXITED(rc)) return -1;
-    return WEXITSTATUS(rc);
+    return ut_test::run_tool(UT_MERGE_EXE, args, output);
 }
 
 // The web-mercator tile of a point by the textbook formula (OSM wiki, "Slippy map
